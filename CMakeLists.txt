@@ -1,0 +1,40 @@
+# porelab: pore-scale DEM (porescale) upscaled to reservoir scale (upscale, calibrate, reservoir).
+cmake_minimum_required(VERSION 3.25)
+project(porelab VERSION 0.1.0 LANGUAGES C CXX)   # C is needed by FindHDF5
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+option(PORELAB_NATIVE "Compile for this machine's CPU (-march=native); off gives generic x86-64" ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(NLopt REQUIRED)
+find_package(GTest REQUIRED)
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(PORELAB_NATIVE)
+  add_compile_options($<$<CONFIG:Release>:-march=native>)
+endif()
+add_compile_options($<$<CONFIG:Release>:-O3> $<$<CONFIG:Release>:-fno-math-errno>)
+add_compile_definitions(PORELAB_VERSION="${PROJECT_VERSION}" $<$<CONFIG:Release>:EIGEN_NO_DEBUG>)
+
+add_subdirectory(porescale)
+add_subdirectory(upscale)
+add_subdirectory(calibrate)
+add_subdirectory(reservoir)
+
+enable_testing()
+add_subdirectory(tests)

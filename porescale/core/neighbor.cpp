@@ -1,0 +1,186 @@
+#include "core/neighbor.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace porescale {
+
+double NeighborSearch::max_displacement(const ParticleStore& p) const {
+  if (reference_.size() != p.size()) return INFINITY;
+  double m2 = 0.0;
+  const size_t n = p.size();
+#pragma omp parallel for reduction(max : m2) schedule(static)
+  for (size_t k = 0; k < n; ++k) m2 = std::max(m2, (p.position[k] - reference_[k]).squaredNorm());
+  return std::sqrt(m2);
+}
+
+bool NeighborSearch::needs_rebuild(const ParticleStore& p) const {
+  return max_displacement(p) > 0.5 * skin_;
+}
+
+void NeighborSearch::bin(const ParticleStore& p) {
+  const size_t n = p.size();
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  double rmax = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    lo = lo.cwiseMin(p.position[k]);
+    hi = hi.cwiseMax(p.position[k]);
+    rmax = std::max(rmax, p.radius[k]);
+  }
+  if (n == 0) lo = hi = Vec3::Zero();
+  cell_ = std::max(2.0 * rmax + skin_, 1e-300);
+  // Cap the grid so a few stray particles far away cannot make it huge.
+  const Vec3 ext = hi - lo;
+  auto dim = [&](double e) { return std::clamp(static_cast<int>(e / cell_) + 1, 1, 1 << 20); };
+  const double max_cells = 8.0 * static_cast<double>(n) + 4096.0;
+  for (;;) {
+    nx_ = dim(ext.x()); ny_ = dim(ext.y()); nz_ = dim(ext.z());
+    if (static_cast<double>(nx_) * ny_ * nz_ <= max_cells) break;
+    cell_ *= 1.25;
+  }
+  lo_ = lo;
+  const size_t ncell = static_cast<size_t>(nx_) * ny_ * nz_;
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  for (size_t k = 0; k < n; ++k) {
+    const Vec3 s = (p.position[k] - lo_) / cell_;
+    const int cx = std::clamp(static_cast<int>(s.x()), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>(s.y()), 0, ny_ - 1);
+    const int cz = std::clamp(static_cast<int>(s.z()), 0, nz_ - 1);
+    cell_of_[k] = static_cast<uint32_t>((static_cast<size_t>(cz) * ny_ + cy) * nx_ + cx);
+    ++cell_start_[cell_of_[k] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_particles_.resize(n);
+  std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (size_t k = 0; k < n; ++k) cell_particles_[fill[cell_of_[k]]++] = static_cast<uint32_t>(k);
+}
+
+std::vector<uint32_t> NeighborSearch::cell_order(const ParticleStore& p) const {
+  // The binning already lists particles cell by cell (in index order inside a cell).
+  return cell_particles_;
+}
+
+namespace {
+// Regroups a pair list after particle indices changed: pairs renamed through `inverse`, oriented
+// i < j (history of a swapped pair changes sign), grouped by i and sorted by j.
+void remap_pairs(PairList& pl, const std::vector<uint32_t>& inverse, size_t n) {
+  const size_t m = pl.size();
+  std::vector<uint32_t> ni(m), nj(m);
+  std::vector<Vec3> nh(m);
+  for (size_t k = 0; k < m; ++k) {
+    uint32_t a = inverse[pl.i[k]], b = inverse[pl.j[k]];
+    Vec3 h = pl.history[k];
+    if (a > b) { std::swap(a, b); h = -h; }
+    ni[k] = a; nj[k] = b; nh[k] = h;
+  }
+  std::vector<uint32_t> start(n + 1, 0);
+  for (size_t k = 0; k < m; ++k) ++start[ni[k] + 1];
+  for (size_t q = 0; q < n; ++q) start[q + 1] += start[q];
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1), idx(m);
+  for (size_t k = 0; k < m; ++k) idx[fill[ni[k]]++] = static_cast<uint32_t>(k);
+  for (size_t q = 0; q < n; ++q)
+    std::sort(idx.begin() + start[q], idx.begin() + start[q + 1], [&](uint32_t a, uint32_t b) { return nj[a] < nj[b]; });
+  pl.i.resize(m); pl.j.resize(m); pl.history.resize(m);
+  for (size_t k = 0; k < m; ++k) { pl.i[k] = ni[idx[k]]; pl.j[k] = nj[idx[k]]; pl.history[k] = nh[idx[k]]; }
+  pl.start = std::move(start);
+}
+}  // namespace
+
+bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order) {
+  const size_t n = p.size();
+  bin(p);
+  bool sorted = false;
+  order.clear();
+  if (sort_interval_ > 0 && builds_ % sort_interval_ == 0 && n > 0) {
+    order = cell_order(p);
+    bool identity = true;
+    for (size_t k = 0; k < n && identity; ++k) identity = order[k] == k;
+    if (!identity) {
+      std::vector<uint32_t> inverse(n);
+      for (size_t k = 0; k < n; ++k) inverse[order[k]] = static_cast<uint32_t>(k);
+      p.permute(order);
+      if (pairs.start.size() == n + 1) remap_pairs(pairs, inverse, n);
+      else pairs = PairList{};
+      bin(p);
+      sorted = true;
+    } else {
+      order.clear();
+    }
+  }
+  const bool have_old = pairs.start.size() == n + 1;
+
+  // Each thread builds the pairs of a contiguous range of first particles; concatenating the
+  // thread buffers in thread order gives a list grouped by i, identical for any thread count.
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<uint32_t>> bi(nthreads), bj(nthreads);
+  std::vector<std::vector<Vec3>> bh(nthreads);
+  std::vector<uint32_t> count(n + 1, 0);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int t = omp_get_thread_num();
+    auto& li = bi[t]; auto& lj = bj[t]; auto& lh = bh[t];
+    std::vector<uint32_t> cand;
+#pragma omp for schedule(static)
+    for (size_t a = 0; a < n; ++a) {
+      const Vec3 xa = p.position[a];
+      const double ra = p.radius[a];
+      const uint32_t c = cell_of_[a];
+      const int cx = static_cast<int>(c % nx_), cy = static_cast<int>((c / nx_) % ny_), cz = static_cast<int>(c / (static_cast<size_t>(nx_) * ny_));
+      cand.clear();
+      for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, nz_ - 1); ++z)
+        for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny_ - 1); ++y)
+          for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, nx_ - 1); ++x) {
+            const size_t cc = (static_cast<size_t>(z) * ny_ + y) * nx_ + x;
+            for (uint32_t s = cell_start_[cc]; s < cell_start_[cc + 1]; ++s) {
+              const uint32_t b = cell_particles_[s];
+              if (b <= a) continue;
+              const double cut = ra + p.radius[b] + skin_;
+              if ((p.position[b] - xa).squaredNorm() < cut * cut) cand.push_back(b);
+            }
+          }
+      std::sort(cand.begin(), cand.end());
+      // carry history over from the old list (both sorted by j)
+      uint32_t o = have_old ? pairs.start[a] : 0;
+      const uint32_t oend = have_old ? pairs.start[a + 1] : 0;
+      for (uint32_t b : cand) {
+        Vec3 h = Vec3::Zero();
+        while (o < oend && pairs.j[o] < b) ++o;
+        if (o < oend && pairs.j[o] == b) h = pairs.history[o];
+        li.push_back(static_cast<uint32_t>(a));
+        lj.push_back(b);
+        lh.push_back(h);
+      }
+      count[a + 1] = static_cast<uint32_t>(cand.size());
+    }
+  }
+  PairList out;
+  size_t total = 0;
+  for (int t = 0; t < nthreads; ++t) total += bi[t].size();
+  out.i.reserve(total); out.j.reserve(total); out.history.reserve(total);
+  for (int t = 0; t < nthreads; ++t) {
+    out.i.insert(out.i.end(), bi[t].begin(), bi[t].end());
+    out.j.insert(out.j.end(), bj[t].begin(), bj[t].end());
+    out.history.insert(out.history.end(), bh[t].begin(), bh[t].end());
+  }
+  for (size_t a = 0; a < n; ++a) count[a + 1] += count[a];
+  out.start = std::move(count);
+  // pairs in which each particle is the second member, for the gather
+  out.as_j_start.assign(n + 1, 0);
+  for (size_t k = 0; k < total; ++k) ++out.as_j_start[out.j[k] + 1];
+  for (size_t a = 0; a < n; ++a) out.as_j_start[a + 1] += out.as_j_start[a];
+  out.as_j.resize(total);
+  {
+    std::vector<uint32_t> fill(out.as_j_start.begin(), out.as_j_start.end() - 1);
+    for (size_t k = 0; k < total; ++k) out.as_j[fill[out.j[k]]++] = static_cast<uint32_t>(k);
+  }
+  out.resize_outputs();
+  pairs = std::move(out);
+  reference_ = p.position;
+  ++builds_;
+  return sorted;
+}
+
+}  // namespace porescale

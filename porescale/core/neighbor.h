@@ -1,0 +1,74 @@
+// Verlet neighbour list over a uniform cell grid.  Pairs (i < j) whose gap is below the skin are
+// listed, grouped by i with j ascending, so the list is the same for any thread count.  The list is
+// rebuilt when some particle has moved more than skin/2 since the last build; the tangential
+// spring history of pairs present in both lists is carried over.  Every `sort_interval` builds the
+// particles are re-sorted in cell order so that neighbours sit close in memory.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/particles.h"
+#include "core/types.h"
+
+namespace porescale {
+
+struct PairList {
+  std::vector<uint32_t> i, j;          // pair k couples particles i[k] < j[k]
+  std::vector<uint32_t> start;         // pairs with first particle p: [start[p], start[p+1])
+  std::vector<uint32_t> as_j_start;    // CSR of the pairs in which p is the second particle
+  std::vector<uint32_t> as_j;
+  std::vector<Vec3> history;           // tangential spring xi of i relative to j, m
+  // Written by the pair pass, read by the gather: force on i (on j: -force), torques on i and j.
+  std::vector<Vec3> force, torque_i, torque_j;
+  std::vector<uint8_t> touching;
+
+  size_t size() const { return i.size(); }
+  void resize_outputs() {
+    force.assign(size(), Vec3::Zero());
+    torque_i.assign(size(), Vec3::Zero());
+    torque_j.assign(size(), Vec3::Zero());
+    touching.assign(size(), 0);
+  }
+};
+
+class NeighborSearch {
+ public:
+  explicit NeighborSearch(double skin = 0.0) : skin_(skin) {}
+  double skin() const { return skin_; }
+  void set_skin(double s) { skin_ = s; }
+  void set_sort_interval(int n) { sort_interval_ = n; }
+
+  // True when the largest displacement since the last build exceeds skin/2.
+  bool needs_rebuild(const ParticleStore& p) const;
+  // Largest displacement since the last build, m.
+  double max_displacement(const ParticleStore& p) const;
+
+  // Rebuilds `pairs` (keeping history).  May re-sort the particles; then `order` holds the
+  // permutation applied (new index k = old order[k]) and the return value is true.
+  bool build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order);
+
+  // State needed to continue bit-identically after a restart.
+  const std::vector<Vec3>& reference_positions() const { return reference_; }
+  void set_reference_positions(std::vector<Vec3> r) { reference_ = std::move(r); }
+  long builds() const { return builds_; }
+  void set_builds(long b) { builds_ = b; }
+  // Drops the reference positions, e.g. after particles were removed or added.
+  void invalidate() { reference_.clear(); }
+
+ private:
+  void bin(const ParticleStore& p);
+  std::vector<uint32_t> cell_order(const ParticleStore& p) const;
+
+  double skin_;
+  int sort_interval_ = 25;
+  long builds_ = 0;
+  std::vector<Vec3> reference_;
+  // cell grid
+  Vec3 lo_ = Vec3::Zero();
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1, nz_ = 1;
+  std::vector<uint32_t> cell_start_, cell_particles_;
+  std::vector<uint32_t> cell_of_;
+};
+
+}  // namespace porescale

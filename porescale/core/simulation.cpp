@@ -1,0 +1,438 @@
+#include "core/simulation.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace porescale {
+
+Simulation::Simulation() = default;
+Simulation::~Simulation() = default;
+
+void Simulation::set_contact_law(const std::string& name) { law_ = ContactLawRegistry::instance().create(name); }
+
+Wall& Simulation::add_wall(std::unique_ptr<Wall> w) {
+  walls_.push_back(std::move(w));
+  return *walls_.back();
+}
+
+std::vector<std::string> Simulation::modules() const {
+  std::vector<std::string> m{"particles"};
+  if (law_) m.push_back(std::string("contact:") + law_->name());
+  if (!walls_.empty()) m.push_back("walls");
+  for (const auto& w : walls_)
+    if (w->control == WallControl::servo) { m.push_back("servo"); break; }
+  if (settings_.gravity_on) m.push_back("gravity");
+  if (settings_.local_damping > 0.0) m.push_back("local_damping");
+  return m;
+}
+
+void Simulation::initialize() {
+  if (!law_) throw Error("simulation: no contact law set");
+  if (!(settings_.safety > 0.0 && settings_.safety <= 0.5))
+    throw Error(fmt::format("time step safety factor {} must be in (0, 0.5]", settings_.safety));
+  for (auto& w : walls_)
+    if (w->material < 0 || w->material >= materials_.size()) throw Error(fmt::format("wall '{}': no material", w->name));
+  law_->set_materials(materials_);
+  std::vector<int> wall_materials;
+  for (const auto& w : walls_) wall_materials.push_back(w->material);
+  time_scale_ = law_->time_scale(particles_, materials_, wall_materials, settings_.max_overlap_fraction);
+  dt_auto_ = settings_.safety * time_scale_.time;
+  if (settings_.dt > 0.0) {
+    if (settings_.dt > dt_auto_)
+      throw Error(fmt::format("time step {:.6g} s exceeds the automatic stable step {:.6g} s ({} x {}); a scene may only lower it",
+                              settings_.dt, dt_auto_, settings_.safety, time_scale_.limit));
+    dt_ = settings_.dt;
+  } else {
+    dt_ = dt_auto_;
+  }
+  if (!std::isfinite(dt_)) throw Error("no time step: the scene has no particles that can touch");
+  if (settings_.skin <= 0.0) {
+    double sum = 0.0;
+    for (double r : particles_.radius) sum += r;
+    settings_.skin = particles_.size() ? 0.5 * sum / static_cast<double>(particles_.size()) : 1e-3;
+  }
+  neighbor_.set_skin(settings_.skin);
+  neighbor_.set_sort_interval(settings_.sort_interval);
+  neighbor_.invalidate();
+  pairs_ = PairList{};
+  rebuild();
+  compute_forces(0.0, false);  // initial forces; no history increment
+  initialized_ = true;
+}
+
+void Simulation::resume(double time, long steps, double dt) {
+  if (!law_) throw Error("simulation: no contact law set");
+  law_->set_materials(materials_);
+  std::vector<int> wall_materials;
+  for (const auto& w : walls_) wall_materials.push_back(w->material);
+  time_scale_ = law_->time_scale(particles_, materials_, wall_materials, settings_.max_overlap_fraction);
+  dt_auto_ = settings_.safety * time_scale_.time;
+  dt_ = dt;
+  time_ = time;
+  steps_ = steps;
+  neighbor_.set_skin(settings_.skin);
+  neighbor_.set_sort_interval(settings_.sort_interval);
+  // wall candidate lists are rebuilt exactly as at the last neighbour build
+  for (auto& w : walls_) {
+    w->candidates.clear();
+    const auto& ref = neighbor_.reference_positions();
+    for (size_t p = 0; p < particles_.size(); ++p) {
+      double dist;
+      Vec3 n;
+      // candidates were chosen from the positions at the last build and the wall as it was then;
+      // the wall has moved by moved_since_build since, so widen the test by that amount.
+      if (w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
+        w->candidates.push_back(static_cast<uint32_t>(p));
+    }
+  }
+  initialized_ = true;
+}
+
+void Simulation::rebuild() {
+  std::vector<uint32_t> order;
+  const bool sorted = neighbor_.build(particles_, pairs_, order);
+  const size_t n = particles_.size();
+  box_lo_ = Vec3::Constant(INFINITY);
+  box_hi_ = Vec3::Constant(-INFINITY);
+  for (size_t p = 0; p < n; ++p) {
+    box_lo_ = box_lo_.cwiseMin(particles_.position[p] - Vec3::Constant(particles_.radius[p]));
+    box_hi_ = box_hi_.cwiseMax(particles_.position[p] + Vec3::Constant(particles_.radius[p]));
+  }
+  for (auto& w : walls_) {
+    if (w->history.size() != n) w->history.assign(n, Vec3::Zero());
+    if (sorted) {
+      std::vector<Vec3> h(n);
+      for (size_t k = 0; k < n; ++k) h[k] = w->history[order[k]];
+      w->history.swap(h);
+    }
+    w->candidates.clear();
+    for (size_t p = 0; p < n; ++p) {
+      double dist;
+      Vec3 nrm;
+      if (w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin())
+        w->candidates.push_back(static_cast<uint32_t>(p));
+      else
+        w->history[p].setZero();
+    }
+    w->moved_since_build = 0.0;
+  }
+}
+
+void Simulation::step() {
+  if (!initialized_) initialize();
+  const double dt = dt_, h = 0.5 * dt_;
+  ParticleStore& P = particles_;
+  const size_t n = P.size();
+  Vec3* x = P.position.data();
+  Vec3* v = P.velocity.data();
+  Vec3* w = P.angular_velocity.data();
+  Quat* q = P.orientation.data();
+  const Vec3* f = P.force.data();
+  const Vec3* t = P.torque.data();
+  const double* im = P.inv_mass.data();
+  const double* ii = P.inv_inertia.data();
+  const uint8_t* fixed = P.fixed.data();
+  const Vec3* ref = neighbor_.reference_positions().data();
+  Vec3* vp = P.velocity_predicted.data();
+  Vec3* wp = P.angular_velocity_predicted.data();
+  double moved2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : moved2)
+  for (size_t p = 0; p < n; ++p) {
+    if (!fixed[p]) {
+      const Vec3 dv = h * im[p] * f[p], dw = h * ii[p] * t[p];
+      v[p] += dv;
+      w[p] += dw;
+      vp[p] = v[p] + dv;
+      wp[p] = w[p] + dw;
+      x[p] += dt * v[p];
+      const Vec3 half = 0.5 * dt * w[p];
+      const double a = half.norm();
+      if (a > 0.0) {
+        const double s = std::sin(a) / a;
+        q[p] = (Quat(std::cos(a), s * half.x(), s * half.y(), s * half.z()) * q[p]).normalized();
+      }
+    }
+    moved2 = std::max(moved2, (x[p] - ref[p]).squaredNorm());
+  }
+  double wall_moved = 0.0;
+  for (auto& wp : walls_) {
+    Wall& W = *wp;
+    if (W.control == WallControl::servo) {
+      const ServoSettings& s = W.servo;
+      double gain = s.gain;
+      if (gain <= 0.0) {
+        const double area = W.area(box_lo_, box_hi_);
+        gain = W.stiffness > 0.0 ? s.gain_factor * area / (W.stiffness * dt) : INFINITY;
+      }
+      const double error = s.target_stress - W.stress;
+      W.normal_velocity = std::isinf(gain) ? s.max_velocity : std::clamp(gain * error, -s.max_velocity, s.max_velocity);
+    }
+    const double ds = W.normal_velocity * dt;
+    const Vec3 dx = W.velocity * dt;
+    if (ds != 0.0 || dx.squaredNorm() != 0.0) {
+      W.advance(ds, dx);
+      W.displacement += ds + dx.dot(W.approach_direction());
+      W.moved_since_build += std::abs(ds) + dx.norm();
+    }
+    wall_moved = std::max(wall_moved, W.moved_since_build);
+  }
+  time_ += dt;
+  ++steps_;
+  if (std::sqrt(moved2) > 0.5 * neighbor_.skin() || wall_moved > 0.5 * neighbor_.skin()) rebuild();
+  compute_forces(dt, true);
+}
+
+void Simulation::compute_forces(double history_dt, bool kick) {
+  double worst = law_->pair_pass(particles_, pairs_, history_dt);
+  ParticleStore& P = particles_;
+  const size_t n = P.size();
+  Vec3* f = P.force.data();
+  Vec3* t = P.torque.data();
+  if (!walls_.empty()) {
+#pragma omp parallel for schedule(static)
+    for (size_t p = 0; p < n; ++p) {
+      f[p].setZero();
+      t[p].setZero();
+    }
+    wall_pass(history_dt, worst);
+  }
+  last_overlap_ = worst;
+  if (worst > settings_.max_overlap_fraction) check_overlap(worst);
+
+  const bool have_walls = !walls_.empty();
+  const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
+  const bool gravity = settings_.gravity_on;
+  const double alpha = settings_.local_damping;
+  const double h = 0.5 * dt_;
+  Vec3* v = P.velocity.data();
+  Vec3* w = P.angular_velocity.data();
+  const double* m = P.mass.data();
+  const double* im = P.inv_mass.data();
+  const double* ii = P.inv_inertia.data();
+  const double* r = P.radius.data();
+  const uint8_t* fixed = P.fixed.data();
+  const uint32_t* start = pairs_.start.data();
+  const uint32_t* js = pairs_.as_j_start.data();
+  const uint32_t* jl = pairs_.as_j.data();
+  const Vec3* pf = pairs_.force.data();
+  const Vec3* pti = pairs_.torque_i.data();
+  const Vec3* ptj = pairs_.torque_j.data();
+  double travel = 0.0;
+  bool bad = false;
+#pragma omp parallel for schedule(static) reduction(max : travel) reduction(|| : bad)
+  for (size_t p = 0; p < n; ++p) {
+    Vec3 F = have_walls ? f[p] : Vec3::Zero();
+    Vec3 T = have_walls ? t[p] : Vec3::Zero();
+    for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
+      F += pf[k];
+      T += pti[k];
+    }
+    for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
+      const uint32_t k = jl[s];
+      F -= pf[k];
+      T += ptj[k];
+    }
+    if (gravity) F += m[p] * g;
+    if (alpha > 0.0) {
+      for (int c = 0; c < 3; ++c) {
+        F[c] -= alpha * std::abs(F[c]) * ((v[p][c] > 0.0) - (v[p][c] < 0.0));
+        T[c] -= alpha * std::abs(T[c]) * ((w[p][c] > 0.0) - (w[p][c] < 0.0));
+      }
+    }
+    f[p] = F;
+    t[p] = T;
+    if (kick && !fixed[p]) {
+      v[p] += h * im[p] * F;
+      w[p] += h * ii[p] * T;
+      travel = std::max(travel, v[p].squaredNorm() / (r[p] * r[p]));
+      bad = bad || !std::isfinite(v[p].squaredNorm() + w[p].squaredNorm() + P.position[p].squaredNorm());
+    }
+  }
+  if (bad) {
+    for (size_t p = 0; p < n; ++p)
+      if (!std::isfinite(v[p].squaredNorm() + w[p].squaredNorm() + P.position[p].squaredNorm()))
+        fail_particle(p, "non-finite position or velocity (NaN/Inf)");
+  }
+  const double limit = settings_.max_step_travel / dt_;
+  if (travel > limit * limit) {
+    for (size_t p = 0; p < n; ++p)
+      if (!fixed[p] && v[p].squaredNorm() / (r[p] * r[p]) > limit * limit)
+        fail_particle(p, fmt::format("runaway kinetic energy: speed {:.4g} m/s moves it {:.3g} radii per step (limit {})",
+                                     v[p].norm(), v[p].norm() * dt_ / r[p], settings_.max_step_travel));
+  }
+}
+
+void Simulation::wall_pass(double history_dt, double& worst) {
+  ParticleStore& P = particles_;
+  const Vec3* x = P.position.data();
+  const Vec3* v = P.velocity.data();
+  const Vec3* w = P.angular_velocity.data();
+  const Vec3* vp = P.velocity_predicted.data();
+  const Vec3* wpr = P.angular_velocity_predicted.data();
+  const double* r = P.radius.data();
+  const double* m = P.mass.data();
+  const int32_t* mat = P.material.data();
+  Vec3* f = P.force.data();
+  Vec3* t = P.torque.data();
+  for (auto& wp : walls_) {
+    Wall& W = *wp;
+    const size_t nc = W.candidates.size();
+    scratch_force_.resize(nc);
+    scratch_normal_.resize(nc);
+    scratch_stiffness_.resize(nc);
+    scratch_touch_.resize(nc);
+    const uint32_t* cand = W.candidates.data();
+    Vec3* hist = W.history.data();
+    const int wmat = W.material;
+    const ContactLaw& law = *law_;
+    double worst_w = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : worst_w)
+    for (size_t c = 0; c < nc; ++c) {
+      const uint32_t p = cand[c];
+      double dist;
+      Vec3 nrm;
+      if (!W.distance(x[p], dist, nrm) || dist >= r[p]) {
+        hist[p].setZero();
+        scratch_force_[c].setZero();
+        scratch_normal_[c] = 0.0;
+        scratch_stiffness_[c] = 0.0;
+        scratch_touch_[c] = 0;
+        continue;
+      }
+      ContactInput ci;
+      ci.overlap = r[p] - dist;
+      ci.r_eff = r[p];
+      ci.r_sum = 2.0 * r[p];
+      ci.m_eff = m[p];
+      ci.normal = nrm;
+      const double a = r[p] - 0.5 * ci.overlap;
+      const Vec3 vs = W.surface_velocity(x[p] - dist * nrm);
+      ci.v_rel = v[p] - a * w[p].cross(nrm) - vs;
+      ci.v_damp = vp[p] - a * wpr[p].cross(nrm) - vs;
+      ContactOutput out;
+      law.contact(mat[p], wmat, ci, hist[p], history_dt, out);
+      f[p] += out.force;
+      t[p] += -a * nrm.cross(out.tangential);
+      scratch_force_[c] = -out.force;
+      scratch_normal_[c] = out.normal_force;
+      scratch_stiffness_[c] = out.normal_stiffness;
+      scratch_touch_[c] = 1;
+      worst_w = std::max(worst_w, ci.overlap / r[p]);
+    }
+    worst = std::max(worst, worst_w);
+    Vec3 F = Vec3::Zero();
+    double fn = 0.0, k = 0.0;
+    int touching = 0;
+    for (size_t c = 0; c < nc; ++c) {  // serial, fixed order: same sums for any thread count
+      F += scratch_force_[c];
+      fn += scratch_normal_[c];
+      k += scratch_stiffness_[c];
+      touching += scratch_touch_[c];
+    }
+    W.force = F;
+    W.normal_force = fn;
+    W.stiffness = k;
+    W.contacts = touching;
+    W.stress = fn / W.area(box_lo_, box_hi_);
+  }
+}
+
+void Simulation::check_overlap(double worst) const {
+  const ParticleStore& P = particles_;
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    const uint32_t i = pairs_.i[k], j = pairs_.j[k];
+    const double ov = P.radius[i] + P.radius[j] - (P.position[i] - P.position[j]).norm();
+    if (ov / std::min(P.radius[i], P.radius[j]) >= worst * (1 - 1e-12))
+      throw InstabilityError(fmt::format(
+          "overlap {:.3g} of the smaller radius between particles {} and {} at t = {:.6g} s (step {}) exceeds max_overlap_fraction = {}; "
+          "the contacts are too soft for the load or the step too large",
+          ov / std::min(P.radius[i], P.radius[j]), P.id[i], P.id[j], time_, steps_, settings_.max_overlap_fraction));
+  }
+  for (const auto& w : walls_)
+    for (uint32_t p : w->candidates) {
+      double dist;
+      Vec3 nrm;
+      if (w->distance(P.position[p], dist, nrm) && (P.radius[p] - dist) / P.radius[p] >= worst * (1 - 1e-12))
+        throw InstabilityError(fmt::format("overlap {:.3g} of the radius between particle {} and wall '{}' at t = {:.6g} s (step {}) exceeds "
+                                           "max_overlap_fraction = {}",
+                                           (P.radius[p] - dist) / P.radius[p], P.id[p], w->name, time_, steps_,
+                                           settings_.max_overlap_fraction));
+    }
+  throw InstabilityError(fmt::format("overlap {:.3g} exceeds max_overlap_fraction = {} at t = {:.6g} s", worst,
+                                     settings_.max_overlap_fraction, time_));
+}
+
+void Simulation::fail_particle(size_t p, const std::string& what) const {
+  const Vec3& x = particles_.position[p];
+  throw InstabilityError(fmt::format("particle {} at ({:.6g}, {:.6g}, {:.6g}) m, t = {:.6g} s (step {}): {}", particles_.id[p], x.x(),
+                                     x.y(), x.z(), time_, steps_, what));
+}
+
+double Simulation::translational_energy() const {
+  double e = 0.0;
+  for (size_t p = 0; p < particles_.size(); ++p) e += 0.5 * particles_.mass[p] * particles_.velocity[p].squaredNorm();
+  return e;
+}
+
+double Simulation::rotational_energy() const {
+  double e = 0.0;
+  for (size_t p = 0; p < particles_.size(); ++p)
+    e += 0.5 / particles_.inv_inertia[p] * particles_.angular_velocity[p].squaredNorm();
+  return e;
+}
+
+double Simulation::elastic_energy() const {
+  const ParticleStore& P = particles_;
+  double e = 0.0;
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    const uint32_t i = pairs_.i[k], j = pairs_.j[k];
+    const double rs = P.radius[i] + P.radius[j];
+    const double ov = rs - (P.position[i] - P.position[j]).norm();
+    if (ov > 0.0) e += law_->energy(P.material[i], P.material[j], ov, P.radius[i] * P.radius[j] / rs, rs, pairs_.history[k]);
+  }
+  for (const auto& w : walls_)
+    for (uint32_t p : w->candidates) {
+      double dist;
+      Vec3 nrm;
+      if (w->distance(P.position[p], dist, nrm) && dist < P.radius[p])
+        e += law_->energy(P.material[p], w->material, P.radius[p] - dist, P.radius[p], 2.0 * P.radius[p], w->history[p]);
+    }
+  return e;
+}
+
+double Simulation::gravitational_energy() const {
+  if (!settings_.gravity_on) return 0.0;
+  double e = 0.0;
+  for (size_t p = 0; p < particles_.size(); ++p) e -= particles_.mass[p] * settings_.gravity.dot(particles_.position[p]);
+  return e;
+}
+
+Vec3 Simulation::linear_momentum() const {
+  Vec3 m = Vec3::Zero();
+  for (size_t p = 0; p < particles_.size(); ++p) m += particles_.mass[p] * particles_.velocity[p];
+  return m;
+}
+
+Vec3 Simulation::angular_momentum() const {
+  Vec3 l = Vec3::Zero();
+  for (size_t p = 0; p < particles_.size(); ++p)
+    l += particles_.mass[p] * particles_.position[p].cross(particles_.velocity[p]) +
+         particles_.angular_velocity[p] / particles_.inv_inertia[p];
+  return l;
+}
+
+long Simulation::touching_pairs() const {
+  long c = 0;
+  for (uint8_t t : pairs_.touching) c += t;
+  return c;
+}
+
+long Simulation::index_of(int64_t id) const {
+  for (size_t p = 0; p < particles_.size(); ++p)
+    if (particles_.id[p] == id) return static_cast<long>(p);
+  return -1;
+}
+
+}  // namespace porescale

@@ -1,0 +1,128 @@
+// The DEM engine: Newton-Euler dynamics of spheres (seed Eq. 2.47) with velocity-Verlet
+// integration, contacts through a registered contact law, optional walls, gravity and Cundall
+// local damping.  Only what was added is stepped: no walls, no wall loop; no gravity, none applied.
+//
+// Step (velocity Verlet, LAMMPS/LIGGGHTS nve/sphere order):
+//   v += dt/2 F/m,  w += dt/2 T/I,  x += dt v,  q = exp(w dt/2) q   (kick, drift, rotate)
+//   walls advance; neighbour list rebuilt if needed
+//   forces: pair pass (per-pair arrays), wall pass, gather + gravity + local damping
+//   v += dt/2 F/m,  w += dt/2 T/I
+// Contact forces use the half-step velocities (as LIGGGHTS).  The pair pass writes one result per
+// pair and the gather sums them per particle in a fixed order, so serial and threaded runs agree
+// bit for bit.
+//
+// Cundall local damping (PFC "local damping"): each component of the unbalanced force and torque
+// is reduced by alpha |F_c| sign(v_c), alpha in [0, 1) (`local_damping`).
+//
+// Time step: dt = safety * T, T from ContactLaw::time_scale (stiffest contact, translational and
+// rotational).  A scene may set a smaller dt, never a larger one.  Each step checks for NaN, for a
+// particle moving more than `max_step_travel` of its radius in one step (runaway kinetic energy)
+// and for an overlap beyond `max_overlap_fraction` of the smaller radius; any of these stops the
+// run with InstabilityError naming the particle (by id) and the time.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contact/contact_law.h"
+#include "core/material.h"
+#include "core/neighbor.h"
+#include "core/particles.h"
+#include "wall/wall.h"
+
+namespace porescale {
+
+struct EngineSettings {
+  bool gravity_on = false;
+  Vec3 gravity = Vec3::Zero();         // m/s^2
+  double local_damping = 0.0;          // Cundall alpha, -
+  double safety = 0.2;                 // fraction of the contact time scale, (0, 0.5]
+  double dt = 0.0;                     // s; 0: automatic; otherwise must not exceed it
+  double skin = 0.0;                   // Verlet skin, m; 0: half the mean radius
+  double max_overlap_fraction = 0.1;   // of the smaller radius
+  double max_step_travel = 0.25;       // |v| dt / R
+  int sort_interval = 25;              // neighbour builds between spatial re-sorts; 0: never
+};
+
+class Simulation {
+ public:
+  Simulation();
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  MaterialTable& materials() { return materials_; }
+  const MaterialTable& materials() const { return materials_; }
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  EngineSettings& settings() { return settings_; }
+  const EngineSettings& settings() const { return settings_; }
+
+  void set_contact_law(const std::string& name);
+  const ContactLaw& contact_law() const { return *law_; }
+  Wall& add_wall(std::unique_ptr<Wall> w);
+  std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
+  const std::vector<std::unique_ptr<Wall>>& walls() const { return walls_; }
+
+  // Chooses the time step, builds the neighbour list and computes the initial forces.
+  void initialize();
+  // Marks a restored state (particles with forces, pairs, neighbour reference, walls) as ready
+  // without recomputing anything, so a restart continues bit-identically.
+  void resume(double time, long steps, double dt);
+  void step();
+  void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
+
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  double dt() const { return dt_; }
+  double dt_automatic() const { return dt_auto_; }
+  const TimeScale& time_scale() const { return time_scale_; }
+  double skin() const { return neighbor_.skin(); }
+  long neighbor_builds() const { return neighbor_.builds(); }
+  bool initialized() const { return initialized_; }
+
+  // Energies, J, and momenta at the current (full) step.
+  double translational_energy() const;
+  double rotational_energy() const;
+  double elastic_energy() const;        // contacts, particle-particle and particle-wall
+  double gravitational_energy() const;  // -sum m g.x
+  Vec3 linear_momentum() const;
+  Vec3 angular_momentum() const;        // about the origin
+  long touching_pairs() const;          // particle-particle contacts
+  double max_overlap_fraction() const { return last_overlap_; }
+  // Index of the particle with the given stable id, or -1.
+  long index_of(int64_t id) const;
+  // Names of the modules this run steps ("contact:hertz_mindlin", "walls", "gravity", ...).
+  std::vector<std::string> modules() const;
+
+  PairList& pairs() { return pairs_; }
+  const PairList& pairs() const { return pairs_; }
+  NeighborSearch& neighbor() { return neighbor_; }
+
+ private:
+  void rebuild();
+  void compute_forces(double history_dt, bool kick);
+  void wall_pass(double history_dt, double& worst_overlap);
+  void check_overlap(double worst) const;
+  [[noreturn]] void fail_particle(size_t p, const std::string& what) const;
+
+  MaterialTable materials_;
+  ParticleStore particles_;
+  EngineSettings settings_;
+  std::unique_ptr<ContactLaw> law_;
+  std::vector<std::unique_ptr<Wall>> walls_;
+  NeighborSearch neighbor_;
+  PairList pairs_;
+  TimeScale time_scale_;
+  double dt_ = 0.0, dt_auto_ = 0.0, time_ = 0.0;
+  long steps_ = 0;
+  bool initialized_ = false;
+  double last_overlap_ = 0.0;
+  Vec3 box_lo_ = Vec3::Zero(), box_hi_ = Vec3::Zero();
+  // wall-pass scratch
+  std::vector<Vec3> scratch_force_;
+  std::vector<double> scratch_normal_, scratch_stiffness_;
+  std::vector<uint8_t> scratch_touch_;
+};
+
+}  // namespace porescale

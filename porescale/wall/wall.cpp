@@ -1,0 +1,92 @@
+#include "wall/wall.h"
+
+#include <cmath>
+
+namespace porescale {
+
+PlaneWall::PlaneWall(const Vec3& point, const Vec3& normal) : point_(point), normal_(normal.normalized()) {}
+
+void PlaneWall::set_rectangle(const Vec3& axis_u, double half_u, double half_v) {
+  u_ = (axis_u - axis_u.dot(normal_) * normal_).normalized();
+  v_ = normal_.cross(u_);
+  half_u_ = half_u;
+  half_v_ = half_v;
+  bound_ = Bound::rectangle;
+}
+
+void PlaneWall::set_disk(double radius) {
+  disk_ = radius;
+  bound_ = Bound::disk;
+}
+
+bool PlaneWall::distance(const Vec3& x, double& dist, Vec3& normal) const {
+  const Vec3 rel = x - point_;
+  dist = rel.dot(normal_);
+  normal = normal_;
+  if (dist < 0.0) return false;  // behind the plane: one-sided
+  switch (bound_) {
+    case Bound::none: return true;
+    case Bound::rectangle: return std::abs(rel.dot(u_)) <= half_u_ && std::abs(rel.dot(v_)) <= half_v_;
+    case Bound::disk: return (rel - dist * normal_).squaredNorm() <= disk_ * disk_;
+  }
+  return true;
+}
+
+double PlaneWall::area(const Vec3& lo, const Vec3& hi) const {
+  switch (bound_) {
+    case Bound::rectangle: return 4.0 * half_u_ * half_v_;
+    case Bound::disk: return M_PI * disk_ * disk_;
+    case Bound::none: break;
+  }
+  // Infinite plane: the particles' bounding box projected on the plane.
+  const Vec3 e = (hi - lo).cwiseMax(0.0);
+  const Vec3 n = normal_.cwiseAbs();
+  return n.x() * e.y() * e.z() + n.y() * e.x() * e.z() + n.z() * e.x() * e.y();
+}
+
+CylinderWall::CylinderWall(const Vec3& point, const Vec3& axis, double radius, bool inside, double half_length)
+    : point_(point), axis_(axis.normalized()), radius_(radius), inside_(inside), half_length_(half_length) {}
+
+bool CylinderWall::distance(const Vec3& x, double& dist, Vec3& normal) const {
+  const Vec3 rel = x - point_;
+  const double along = rel.dot(axis_);
+  if (half_length_ > 0.0 && std::abs(along) > half_length_) return false;
+  const Vec3 radial = rel - along * axis_;
+  const double rho = radial.norm();
+  if (rho == 0.0) {
+    if (!inside_) return false;
+    dist = radius_;
+    normal = axis_.unitOrthogonal();
+    return true;
+  }
+  const Vec3 e_r = radial / rho;
+  if (inside_) {
+    dist = radius_ - rho;
+    normal = -e_r;
+  } else {
+    dist = rho - radius_;
+    normal = e_r;
+  }
+  return dist >= 0.0;
+}
+
+Vec3 CylinderWall::surface_velocity(const Vec3& x) const {
+  const Vec3 rel = x - point_;
+  Vec3 radial = rel - rel.dot(axis_) * axis_;
+  const double rho = radial.norm();
+  if (rho == 0.0) return velocity;
+  // normal_velocity > 0 moves the surface towards the particles
+  const double dr_dt = inside_ ? -normal_velocity : normal_velocity;
+  return velocity + dr_dt * radial / rho;
+}
+
+double CylinderWall::area(const Vec3& lo, const Vec3& hi) const {
+  double length = 2.0 * half_length_;
+  if (length <= 0.0) {
+    const Vec3 e = (hi - lo).cwiseMax(0.0);
+    length = e.cwiseProduct(axis_.cwiseAbs()).norm();
+  }
+  return 2.0 * M_PI * radius_ * length;
+}
+
+}  // namespace porescale

@@ -1,0 +1,126 @@
+// Walls: infinite or finite planes and cylinders (particles inside or outside), fixed, moving
+// with a prescribed velocity, or stress-controlled by a servo.  Particle-wall contacts go through
+// the scene's contact law with the wall as a body of infinite mass and radius (ContactInput).
+//
+// Servo gain law (as PFC's wall servo): the wall's normal speed towards the particles is
+//   v = clamp(G (sigma_target - sigma), -v_max, v_max),  G = alpha A / (sum_c k_N,c dt)
+// with A the wall area, k_N,c the normal contact stiffness of each wall contact and alpha in
+// (0, 1] the relaxation factor (`gain_factor`, default 0.5: the stress error is halved per step
+// if the packing responds elastically).  An explicit `gain` (m/(s Pa)) replaces G.  Without
+// contacts the wall approaches at v_max.
+//
+// Every wall reports, each step: force exerted on it by the particles (N), normal stress
+// (compressive > 0, Pa), displacement of its surface towards the particles (m), contact count.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace porescale {
+
+enum class WallControl { fixed, velocity, servo };
+
+struct ServoSettings {
+  double target_stress = 0.0;  // Pa, compressive > 0
+  double max_velocity = 0.0;   // m/s
+  double gain_factor = 0.5;    // alpha, -
+  double gain = 0.0;           // m/(s Pa); > 0 replaces the automatic G
+};
+
+class Wall {
+ public:
+  virtual ~Wall() = default;
+  virtual const char* kind() const = 0;
+  virtual std::unique_ptr<Wall> clone() const = 0;
+
+  // Distance from the wall surface to the particle centre along the contact normal (from the wall
+  // towards the particle).  Returns false when the particle is out of the wall's reach (behind it,
+  // or beyond the edges of a finite wall).
+  virtual bool distance(const Vec3& x, double& dist, Vec3& normal) const = 0;
+  // Velocity of the wall surface at point x, m/s.
+  virtual Vec3 surface_velocity(const Vec3& x) const { return velocity; }
+  // Area that carries the stress, m^2; infinite walls use the extent [lo, hi] of the particles.
+  virtual double area(const Vec3& lo, const Vec3& hi) const = 0;
+  // Moves the surface towards the particles by s (m) and translates it by d (m).
+  virtual void advance(double s, const Vec3& d) = 0;
+  // Unit direction of the wall's "towards the particles" motion, for plane walls; zero otherwise.
+  virtual Vec3 approach_direction() const { return Vec3::Zero(); }
+
+  // Configuration
+  std::string name;
+  int material = 0;
+  WallControl control = WallControl::fixed;
+  Vec3 velocity = Vec3::Zero();   // prescribed translation, m/s
+  double normal_velocity = 0.0;   // prescribed (or servo) speed towards the particles, m/s
+  ServoSettings servo;
+
+  // Measured each step
+  Vec3 force = Vec3::Zero();      // on the wall, N
+  double normal_force = 0.0;      // sum of contact normal forces, N
+  double stiffness = 0.0;         // sum of contact normal stiffnesses, N/m
+  double stress = 0.0;            // normal_force / area, Pa
+  double displacement = 0.0;      // surface displacement towards the particles, m
+  double moved_since_build = 0.0; // for the neighbour-list rebuild criterion, m
+  int contacts = 0;
+
+  // Contact bookkeeping (owned by the engine): candidate particles and per-particle history.
+  std::vector<uint32_t> candidates;
+  std::vector<Vec3> history;
+};
+
+// Plane through `point` with unit `normal` pointing to the particle side.  Finite when given
+// in-plane half extents along two axes (a rectangle) or a disk radius; a particle interacts only
+// while its centre projects inside the boundary.
+class PlaneWall final : public Wall {
+ public:
+  PlaneWall(const Vec3& point, const Vec3& normal);
+  void set_rectangle(const Vec3& axis_u, double half_u, double half_v);
+  void set_disk(double radius);
+  const char* kind() const override { return "plane"; }
+  std::unique_ptr<Wall> clone() const override { return std::make_unique<PlaneWall>(*this); }
+  bool distance(const Vec3& x, double& dist, Vec3& normal) const override;
+  Vec3 surface_velocity(const Vec3&) const override { return velocity + normal_velocity * normal_; }
+  double area(const Vec3& lo, const Vec3& hi) const override;
+  void advance(double s, const Vec3& d) override { point_ += s * normal_ + d; }
+  Vec3 approach_direction() const override { return normal_; }
+  const Vec3& point() const { return point_; }
+  const Vec3& normal() const { return normal_; }
+
+ private:
+  Vec3 point_, normal_;
+  enum class Bound { none, rectangle, disk } bound_ = Bound::none;
+  Vec3 u_ = Vec3::Zero(), v_ = Vec3::Zero();
+  double half_u_ = 0, half_v_ = 0, disk_ = 0;
+};
+
+// Cylinder of radius R about the axis through `point` along unit `axis`.  inside = true holds
+// particles inside (a triaxial membrane or a die); false keeps them outside (a pile or pin).
+// Finite when half_length > 0 (measured from `point` along the axis).  Its servo and
+// normal_velocity change the radius.
+class CylinderWall final : public Wall {
+ public:
+  CylinderWall(const Vec3& point, const Vec3& axis, double radius, bool inside, double half_length = 0.0);
+  const char* kind() const override { return inside_ ? "cylinder_inside" : "cylinder_outside"; }
+  std::unique_ptr<Wall> clone() const override { return std::make_unique<CylinderWall>(*this); }
+  bool distance(const Vec3& x, double& dist, Vec3& normal) const override;
+  Vec3 surface_velocity(const Vec3& x) const override;
+  double area(const Vec3& lo, const Vec3& hi) const override;
+  void advance(double s, const Vec3& d) override {
+    radius_ += inside_ ? -s : s;
+    point_ += d;
+  }
+  double radius() const { return radius_; }
+  const Vec3& point() const { return point_; }
+  const Vec3& axis() const { return axis_; }
+  bool inside() const { return inside_; }
+
+ private:
+  Vec3 point_, axis_;
+  double radius_;
+  bool inside_;
+  double half_length_;
+};
+
+}  // namespace porescale
