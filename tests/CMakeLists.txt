@@ -13,3 +13,6 @@ function(porelab_test name source)
 endfunction()
 
 porelab_test(test_hertz_impact porescale/test_hertz_impact.cpp LIBS porelab::porescale)
+porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)
+porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
+porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)

@@ -1,1 +1,5 @@
-# placeholder
+# upscale: sweeps of lab tests -> constitutive tables; table schema, interpolation, export.
+add_library(upscale_lib SHARED table.cpp)
+set_target_properties(upscale_lib PROPERTIES OUTPUT_NAME upscale)
+target_include_directories(upscale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+add_library(porelab::upscale ALIAS upscale_lib)
