@@ -23,6 +23,7 @@ find_package(GTest REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(PORELAB_NATIVE)

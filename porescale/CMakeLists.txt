@@ -10,8 +10,24 @@ add_library(porescale_lib SHARED
   contact/linear.cpp
   contact/hertz_mindlin.cpp
   wall/wall.cpp
+  io/h5.cpp
+  io/output.cpp
+  io/checkpoint.cpp
+  build/packing.cpp
+  build/particle_file.cpp
+  scene/toml_reader.cpp
+  scene/scene.cpp
+  scene/scene_particles.cpp
+  run/runner.cpp
+  run/experiments.cpp
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(porescale_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt)
+target_link_libraries(porescale_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt HDF5::HDF5 toml11::toml11
+                      PRIVATE nlohmann_json::nlohmann_json)
 add_library(porelab::porescale ALIAS porescale_lib)
+
+add_executable(porescale_app app/main.cpp app/bench.cpp app/accuracy.cpp app/demo_scene.cpp)
+set_target_properties(porescale_app PROPERTIES OUTPUT_NAME porescale)
+target_compile_definitions(porescale_app PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(porescale_app PRIVATE porescale_lib CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -9,10 +9,21 @@ function(porelab_test name source)
   if(NOT T_LABEL)
     set(T_LABEL fast)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  # ctest -j2 runs two tests at once on the 2-core CI machine: one OpenMP thread each unless a
+  # test asks for more itself (test_threads), and passive waiting so oversubscribed threads do not spin.
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 porelab_test(test_hertz_impact porescale/test_hertz_impact.cpp LIBS porelab::porescale)
+porelab_test(test_force_derivative porescale/test_force_derivative.cpp LIBS porelab::porescale)
+porelab_test(test_energy_conservation porescale/test_energy_conservation.cpp LIBS porelab::porescale)
+porelab_test(test_friction_incline porescale/test_friction_incline.cpp LIBS porelab::porescale)
+porelab_test(test_oblique_impact porescale/test_oblique_impact.cpp LIBS porelab::porescale)
+porelab_test(test_threads porescale/test_threads.cpp LIBS porelab::porescale)
+porelab_test(test_hdf5_smoke porescale/test_hdf5_smoke.cpp LIBS porelab::porescale)
+porelab_test(test_checkpoint porescale/test_checkpoint.cpp LIBS porelab::porescale)
+porelab_test(test_run_writer porescale/test_run_writer.cpp LIBS porelab::porescale)
 porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)
 porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
 porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)

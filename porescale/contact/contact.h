@@ -32,7 +32,7 @@ struct ContactOutput {
 // rotated into the current tangent plane keeping its length, then loaded by v_t dt; the trial
 // force -k_T xi - d_T v_t is capped at mu |F_N|, and on sliding the spring is reset to the length
 // that reproduces the capped force (as LAMMPS/LIGGGHTS "tangential history").
-inline Vec3 tangential_force(Vec3& history, const Vec3& n, const Vec3& v_t, const Vec3& v_t_damp, double k_t,
+[[gnu::always_inline]] inline Vec3 tangential_force(Vec3& history, const Vec3& n, const Vec3& v_t, const Vec3& v_t_damp, double k_t,
                              double d_t, double friction, double normal_force, double dt, bool& sliding) {
   const double len2 = history.squaredNorm();
   if (len2 > 0.0) {

@@ -60,6 +60,7 @@ class ContactLawImpl final : public ContactLaw {
       const double rs = r[i] + r[j];
       const double dist2 = d.squaredNorm();
       if (dist2 >= rs * rs) {
+        if (!touch[k]) continue;  // outputs and history are already zero
         touch[k] = 0;
         hist[k].setZero();
         f[k].setZero();

@@ -23,6 +23,7 @@ struct HertzMindlin {
     double shear_eff;   // G*, Pa
     double beta;        // ln e / sqrt(ln^2 e + pi^2), <= 0
     double friction;    // mu
+    double shear_ratio; // sqrt(S_T / S_N) = sqrt(4 G* / E*), so gamma_T costs no extra root
   };
 
   static Params mix(const Material& a, const Material& b) {
@@ -32,6 +33,7 @@ struct HertzMindlin {
     const double l = std::log(std::min(a.restitution, b.restitution));
     p.beta = l / std::sqrt(l * l + M_PI * M_PI);
     p.friction = std::min(a.friction, b.friction);
+    p.shear_ratio = std::sqrt(4.0 * p.shear_eff / p.youngs_eff);
     return p;
   }
 
@@ -40,13 +42,14 @@ struct HertzMindlin {
     return 4.0 / 3.0 * p.youngs_eff * std::sqrt(r_eff * overlap) * overlap;
   }
 
-  static void force(const Params& p, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {
+  [[gnu::always_inline]] static inline void force(const Params& p, const ContactInput& c, Vec3& history, double dt,
+                                                  ContactOutput& out) {
     const double root = std::sqrt(c.r_eff * c.overlap);
     const double s_n = 2.0 * p.youngs_eff * root;
     const double s_t = 8.0 * p.shear_eff * root;
     constexpr double k56 = 1.8257418583505538;  // 2 sqrt(5/6)
     const double g_n = -k56 * p.beta * std::sqrt(s_n * c.m_eff);
-    const double g_t = -k56 * p.beta * std::sqrt(s_t * c.m_eff);
+    const double g_t = g_n * p.shear_ratio;
     const double v_n = c.v_rel.dot(c.normal);
     const double v_nd = c.v_damp.dot(c.normal);
     const double f_n = (2.0 / 3.0) * s_n * c.overlap - g_n * v_nd;

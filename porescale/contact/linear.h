@@ -38,7 +38,8 @@ struct LinearSpringDashpot {
 
   static double normal_stiffness(const Params& p, double r_sum) { return 2.0 * p.contact_modulus * r_sum; }
 
-  static void force(const Params& p, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {
+  [[gnu::always_inline]] static inline void force(const Params& p, const ContactInput& c, Vec3& history, double dt,
+                                                  ContactOutput& out) {
     const double k_n = normal_stiffness(p, c.r_sum);
     const double k_t = p.stiffness_ratio * k_n;
     const double d_n = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * k_n);

@@ -27,7 +27,7 @@ struct PairList {
     force.assign(size(), Vec3::Zero());
     torque_i.assign(size(), Vec3::Zero());
     torque_j.assign(size(), Vec3::Zero());
-    touching.assign(size(), 0);
+    touching.assign(size(), 1);  // 1: the first pair pass clears non-touching pairs (and their history)
   }
 };
 

@@ -75,6 +75,10 @@ void Simulation::resume(double time, long steps, double dt) {
   neighbor_.set_skin(settings_.skin);
   neighbor_.set_sort_interval(settings_.sort_interval);
   // wall candidate lists are rebuilt exactly as at the last neighbour build
+  const size_t n = particles_.size();
+  wall_force_.assign(n, Vec3::Zero());
+  wall_torque_.assign(n, Vec3::Zero());
+  near_wall_.assign(n, 0);
   for (auto& w : walls_) {
     w->candidates.clear();
     const auto& ref = neighbor_.reference_positions();
@@ -84,7 +88,10 @@ void Simulation::resume(double time, long steps, double dt) {
       // candidates were chosen from the positions at the last build and the wall as it was then;
       // the wall has moved by moved_since_build since, so widen the test by that amount.
       if (w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
+      {
         w->candidates.push_back(static_cast<uint32_t>(p));
+        near_wall_[p] = 1;
+      }
     }
   }
   initialized_ = true;
@@ -100,6 +107,9 @@ void Simulation::rebuild() {
     box_lo_ = box_lo_.cwiseMin(particles_.position[p] - Vec3::Constant(particles_.radius[p]));
     box_hi_ = box_hi_.cwiseMax(particles_.position[p] + Vec3::Constant(particles_.radius[p]));
   }
+  wall_force_.assign(n, Vec3::Zero());
+  wall_torque_.assign(n, Vec3::Zero());
+  near_wall_.assign(n, 0);
   for (auto& w : walls_) {
     if (w->history.size() != n) w->history.assign(n, Vec3::Zero());
     if (sorted) {
@@ -111,9 +121,10 @@ void Simulation::rebuild() {
     for (size_t p = 0; p < n; ++p) {
       double dist;
       Vec3 nrm;
-      if (w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin())
+      if (w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin()) {
         w->candidates.push_back(static_cast<uint32_t>(p));
-      else
+        near_wall_[p] = 1;
+      } else
         w->history[p].setZero();
     }
     w->moved_since_build = 0.0;
@@ -147,11 +158,20 @@ void Simulation::step() {
       vp[p] = v[p] + dv;
       wp[p] = w[p] + dw;
       x[p] += dt * v[p];
+      // q <- exp(w dt / 2) q, exact rotation by |w| dt about w (series below 1e-3 rad: error < 1e-17)
       const Vec3 half = 0.5 * dt * w[p];
-      const double a = half.norm();
-      if (a > 0.0) {
-        const double s = std::sin(a) / a;
-        q[p] = (Quat(std::cos(a), s * half.x(), s * half.y(), s * half.z()) * q[p]).normalized();
+      const double a2 = half.squaredNorm();
+      if (a2 > 0.0) {
+        double c, s;
+        if (a2 < 1e-6) {
+          c = 1.0 - a2 * (0.5 - a2 / 24.0);
+          s = 1.0 - a2 * (1.0 / 6.0 - a2 / 120.0);
+        } else {
+          const double a = std::sqrt(a2);
+          c = std::cos(a);
+          s = std::sin(a) / a;
+        }
+        q[p] = (Quat(c, s * half.x(), s * half.y(), s * half.z()) * q[p]).normalized();
       }
     }
     moved2 = std::max(moved2, (x[p] - ref[p]).squaredNorm());
@@ -190,14 +210,7 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const size_t n = P.size();
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
-  if (!walls_.empty()) {
-#pragma omp parallel for schedule(static)
-    for (size_t p = 0; p < n; ++p) {
-      f[p].setZero();
-      t[p].setZero();
-    }
-    wall_pass(history_dt, worst);
-  }
+  if (!walls_.empty()) wall_pass(history_dt, worst);
   last_overlap_ = worst;
   if (worst > settings_.max_overlap_fraction) check_overlap(worst);
 
@@ -219,12 +232,21 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const Vec3* pf = pairs_.force.data();
   const Vec3* pti = pairs_.torque_i.data();
   const Vec3* ptj = pairs_.torque_j.data();
-  double travel = 0.0;
+  Vec3* wf = wall_force_.data();
+  Vec3* wt = wall_torque_.data();
+  const uint8_t* near_wall = near_wall_.data();
+  // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
+  const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(max : travel) reduction(|| : bad)
+#pragma omp parallel for schedule(static) reduction(|| : bad)
   for (size_t p = 0; p < n; ++p) {
-    Vec3 F = have_walls ? f[p] : Vec3::Zero();
-    Vec3 T = have_walls ? t[p] : Vec3::Zero();
+    Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+    if (have_walls && near_wall[p]) {
+      F = wf[p];
+      T = wt[p];
+      wf[p].setZero();
+      wt[p].setZero();
+    }
     for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
       F += pf[k];
       T += pti[k];
@@ -246,21 +268,25 @@ void Simulation::compute_forces(double history_dt, bool kick) {
     if (kick && !fixed[p]) {
       v[p] += h * im[p] * F;
       w[p] += h * ii[p] * T;
-      travel = std::max(travel, v[p].squaredNorm() / (r[p] * r[p]));
-      bad = bad || !std::isfinite(v[p].squaredNorm() + w[p].squaredNorm() + P.position[p].squaredNorm());
+      // one comparison catches both a runaway speed and NaN (NaN <= x is false)
+      bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
     }
   }
-  if (bad) {
-    for (size_t p = 0; p < n; ++p)
-      if (!std::isfinite(v[p].squaredNorm() + w[p].squaredNorm() + P.position[p].squaredNorm()))
-        fail_particle(p, "non-finite position or velocity (NaN/Inf)");
-  }
+  if (bad) diagnose_particles();
+}
+
+void Simulation::diagnose_particles() const {
+  const ParticleStore& P = particles_;
   const double limit = settings_.max_step_travel / dt_;
-  if (travel > limit * limit) {
-    for (size_t p = 0; p < n; ++p)
-      if (!fixed[p] && v[p].squaredNorm() / (r[p] * r[p]) > limit * limit)
-        fail_particle(p, fmt::format("runaway kinetic energy: speed {:.4g} m/s moves it {:.3g} radii per step (limit {})",
-                                     v[p].norm(), v[p].norm() * dt_ / r[p], settings_.max_step_travel));
+  for (size_t p = 0; p < P.size(); ++p) {
+    if (P.fixed[p]) continue;
+    const double s2 = P.velocity[p].squaredNorm() + P.angular_velocity[p].squaredNorm() * P.radius[p] * P.radius[p];
+    if (!std::isfinite(s2 + P.position[p].squaredNorm())) fail_particle(p, "non-finite position or velocity (NaN/Inf)");
+    if (s2 > limit * limit * P.radius[p] * P.radius[p])
+      fail_particle(p, fmt::format("runaway kinetic energy: speed {:.4g} m/s (surface speed {:.4g} m/s) moves it {:.3g} radii per "
+                                   "step (limit {})",
+                                   P.velocity[p].norm(), P.angular_velocity[p].norm() * P.radius[p], std::sqrt(s2) * dt_ / P.radius[p],
+                                   settings_.max_step_travel));
   }
 }
 
@@ -274,8 +300,8 @@ void Simulation::wall_pass(double history_dt, double& worst) {
   const double* r = P.radius.data();
   const double* m = P.mass.data();
   const int32_t* mat = P.material.data();
-  Vec3* f = P.force.data();
-  Vec3* t = P.torque.data();
+  Vec3* f = wall_force_.data();
+  Vec3* t = wall_torque_.data();
   for (auto& wp : walls_) {
     Wall& W = *wp;
     const size_t nc = W.candidates.size();

@@ -70,6 +70,11 @@ class Simulation {
   // without recomputing anything, so a restart continues bit-identically.
   void resume(double time, long steps, double dt);
   void step();
+  // Sets the clock only (used when writing back a saved last good state).
+  void set_clock(double time, long steps) {
+    time_ = time;
+    steps_ = steps;
+  }
   void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
 
   double time() const { return time_; }
@@ -98,6 +103,12 @@ class Simulation {
   PairList& pairs() { return pairs_; }
   const PairList& pairs() const { return pairs_; }
   NeighborSearch& neighbor() { return neighbor_; }
+  const NeighborSearch& neighbor() const { return neighbor_; }
+  // Bounding box of the particles (position +- radius) at the last neighbour build, m: the area
+  // of infinite walls.  Part of the restart state (io/checkpoint.cpp).
+  const Vec3& particle_box_lo() const { return box_lo_; }
+  const Vec3& particle_box_hi() const { return box_hi_; }
+  void set_particle_box(const Vec3& lo, const Vec3& hi) { box_lo_ = lo; box_hi_ = hi; }
 
  private:
   void rebuild();
@@ -105,6 +116,7 @@ class Simulation {
   void wall_pass(double history_dt, double& worst_overlap);
   void check_overlap(double worst) const;
   [[noreturn]] void fail_particle(size_t p, const std::string& what) const;
+  void diagnose_particles() const;
 
   MaterialTable materials_;
   ParticleStore particles_;
@@ -119,6 +131,10 @@ class Simulation {
   bool initialized_ = false;
   double last_overlap_ = 0.0;
   Vec3 box_lo_ = Vec3::Zero(), box_hi_ = Vec3::Zero();
+  // Wall contact forces/torques on particles; non-zero only for wall candidates (near_wall_),
+  // consumed and cleared by the gather.
+  std::vector<Vec3> wall_force_, wall_torque_;
+  std::vector<uint8_t> near_wall_;
   // wall-pass scratch
   std::vector<Vec3> scratch_force_;
   std::vector<double> scratch_normal_, scratch_stiffness_;

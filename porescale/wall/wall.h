@@ -87,6 +87,7 @@ class PlaneWall final : public Wall {
   Vec3 approach_direction() const override { return normal_; }
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }
+  void set_point(const Vec3& p) { point_ = p; }  // restart: the moved surface
 
  private:
   Vec3 point_, normal_;
@@ -113,6 +114,8 @@ class CylinderWall final : public Wall {
   }
   double radius() const { return radius_; }
   const Vec3& point() const { return point_; }
+  void set_point(const Vec3& p) { point_ = p; }  // restart: the moved surface
+  void set_radius(double r) { radius_ = r; }
   const Vec3& axis() const { return axis_; }
   bool inside() const { return inside_; }
 

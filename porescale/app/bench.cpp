@@ -1,0 +1,124 @@
+// porescale bench: particle-steps per second of the engine on data/bench/packing10k.toml (10,000
+// Hertz-Mindlin spheres settling in a box of five planes, then the dense pile), at each thread
+// count, optionally beside LIGGGHTS on the identical scene in the same run (--peers).
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "app/commands.h"
+#include "core/simulation.h"
+#include "scene/scene.h"
+
+namespace porescale::app {
+
+std::string data_dir() {
+  if (const char* d = std::getenv("PORELAB_DATA")) return d;
+  return PORELAB_DATA_DIR;
+}
+
+namespace {
+
+struct Figure {
+  std::string code, phase;
+  int threads;
+  long steps;
+  double seconds, rate, contacts;
+};
+
+std::string run_capture(const std::string& cmd) {
+  std::array<char, 4096> buf{};
+  std::string out;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  if (!pipe) return out;
+  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
+  return out;
+}
+
+double field(const std::string& line, const std::string& key) {
+  const auto p = line.find(key + "=");
+  return p == std::string::npos ? NAN : std::atof(line.c_str() + p + key.size() + 1);
+}
+
+}  // namespace
+
+int bench(const BenchOptions& o) {
+  const std::string scene_path = o.scene.empty() ? data_dir() + "/bench/packing10k.toml" : o.scene;
+  std::vector<Figure> figures;
+  fmt::print("porescale bench: {}\n", scene_path);
+#if defined(__AVX512F__)
+  fmt::print("build: -march=native (AVX-512)\n");
+#elif defined(__AVX2__)
+  fmt::print("build: -march=native (AVX2)\n");
+#else
+  fmt::print("build: generic x86-64 (no -march=native)\n");
+#endif
+  for (int t : o.threads) {
+    omp_set_num_threads(t);
+    Simulation sim;
+    Scene scene = load_scene(scene_path, sim);
+    omp_set_num_threads(t);  // the scene's own `threads` key must not override the benchmark's
+    sim.initialize();
+    if (t == o.threads.front())
+      fmt::print("{} particles, dt = {:.4g} s = {} x {:.4g} s ({}), skin {:.3g} m\n", sim.particles().size(), sim.dt(), sim.settings().safety,
+                 sim.time_scale().time, sim.time_scale().limit, sim.skin());
+    const double n = static_cast<double>(sim.particles().size());
+    auto phase = [&](const char* name, long steps) {
+      const long b0 = sim.neighbor_builds();
+      const auto t0 = std::chrono::steady_clock::now();
+      sim.run(steps);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double cpp = 2.0 * static_cast<double>(sim.touching_pairs()) / n;
+      figures.push_back({"porelab", name, t, steps, s, n * static_cast<double>(steps) / s, cpp});
+      fmt::print("porelab  {:6s} threads {}  {:6d} steps  {:7.2f} s  {:.3g} particle-steps/s  {:.3f} contacts/particle  {} rebuilds\n", name,
+                 t, steps, s, n * static_cast<double>(steps) / s, cpp, sim.neighbor_builds() - b0);
+      std::fflush(stdout);
+    };
+    phase("settle", o.settle_steps);
+    phase("dense", o.dense_steps);
+  }
+  if (o.peers) {
+    const std::string script = data_dir() + "/bench/peers/run_liggghts.sh";
+    for (int t : o.threads) {
+      const std::string cmd = fmt::format("DENSE_STEPS={} bash '{}' '' {} {} 2>&1", o.dense_steps, script, t, o.settle_steps);
+      const std::string out = run_capture(cmd);
+      std::istringstream in(out);
+      std::string line;
+      bool any = false;
+      while (std::getline(in, line)) {
+        if (line.rfind("liggghts ", 0) != 0) continue;
+        any = true;
+        Figure f{"liggghts", line.find("phase=settle") != std::string::npos ? "settle" : "dense", t,
+                 static_cast<long>(field(line, "steps")), field(line, "loop_s"), field(line, "particle_steps_per_s"),
+                 field(line, "contacts_per_particle")};
+        figures.push_back(f);
+        fmt::print("liggghts {:6s} threads {}  {:6d} steps  {:7.2f} s  {:.3g} particle-steps/s  {:.3f} contacts/particle\n", f.phase, t,
+                   f.steps, f.seconds, f.rate, f.contacts);
+      }
+      if (!any) fmt::print("liggghts at {} cores did not run:\n{}\n", t, out);
+    }
+    fmt::print("\nratio porelab / liggghts (same run):\n");
+    for (const auto& a : figures) {
+      if (a.code != "porelab") continue;
+      for (const auto& b : figures)
+        if (b.code == "liggghts" && b.phase == a.phase && b.threads == a.threads)
+          fmt::print("  {:6s} threads {}: {:.2f}x\n", a.phase, a.threads, a.rate / b.rate);
+    }
+  }
+  if (!o.csv.empty()) {
+    std::ofstream c(o.csv);
+    c << "code,phase,threads,steps,seconds_s,particle_steps_per_s,contacts_per_particle_1\n";
+    for (const auto& f : figures)
+      c << fmt::format("{},{},{},{},{:.6g},{:.6g},{:.6g}\n", f.code, f.phase, f.threads, f.steps, f.seconds, f.rate, f.contacts);
+    fmt::print("wrote {}\n", o.csv);
+  }
+  return 0;
+}
+
+}  // namespace porescale::app

@@ -1,0 +1,27 @@
+// The `porescale` command's sub-commands (main.cpp wires them to CLI11).
+#pragma once
+#include <string>
+#include <vector>
+
+namespace porescale::app {
+
+struct BenchOptions {
+  std::string scene;               // default: data/bench/packing10k.toml
+  std::vector<int> threads{1, 2};
+  long settle_steps = 20000;
+  long dense_steps = 5000;
+  bool peers = false;              // also run LIGGGHTS on the same scene (data/bench/peers)
+  std::string csv;                 // optional CSV of the figures
+};
+int bench(const BenchOptions& o);
+
+struct AccuracyOptions {
+  std::string csv = "accuracy.csv";
+  bool quick = false;  // fewer points (used by the tests)
+};
+int accuracy(const AccuracyOptions& o);
+
+// Directory of the project's data/ (compiled in; overridable with PORELAB_DATA).
+std::string data_dir();
+
+}  // namespace porescale::app

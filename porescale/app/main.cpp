@@ -1,0 +1,133 @@
+// porescale: run, check and benchmark pore-scale DEM scenes.
+//   porescale run SCENE.toml --out DIR [--restart DIR/run.h5] [--steps N] [--threads N]
+//   porescale check SCENE.toml
+//   porescale bench [--threads 1,2] [--peers]
+//   porescale accuracy [--csv FILE]
+//   porescale demo [--out DIR]
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "app/demo_scene.h"
+#include "core/simulation.h"
+#include "run/runner.h"
+#include "scene/scene.h"
+
+using namespace porescale;
+
+namespace {
+
+void print_summary(const std::filesystem::path& summary) {
+  std::ifstream in(summary);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  fmt::print("status            {}\n", j["status"].get<std::string>());
+  fmt::print("modules           {}\n", j["modules"].dump());
+  fmt::print("particles         {}\n", j["particles"].get<long>());
+  fmt::print("steps             {} (t = {:.6g} s)\n", j["steps"].get<long>(), j["time_s"].get<double>());
+  fmt::print("time step         {:.4g} s = {} x {:.4g} s ({})\n", j["dt_s"].get<double>(), j["safety"].get<double>(),
+             j["contact_time_scale_s"].get<double>(), j["dt_limit"].get<std::string>());
+  fmt::print("contacts/particle {:.3f}\n", j["contacts_per_particle"].get<double>());
+  fmt::print("wall time         {:.2f} s ({:.3g} particle-steps/s, {} threads)\n", j["wall_s"].get<double>(),
+             j["particle_steps_per_s"].get<double>(), j["threads"].get<int>());
+  if (j.contains("walls"))
+    for (const auto& [name, w] : j["walls"].items())
+      fmt::print("wall {:12s} stress {:.4g} Pa, displacement {:.4g} m, {} contacts\n", name, w["stress_Pa"].get<double>(),
+                 w["displacement_m"].get<double>(), w["contacts"].get<int>());
+  fmt::print("summary           {}\n", summary.string());
+}
+
+int run_command(const std::string& scene_path, const std::string& scene_text, const RunOptions& o, int threads) {
+  Simulation sim;
+  Scene scene = scene_text.empty() ? load_scene(scene_path, sim) : load_scene_text(scene_text, scene_path, sim);
+  if (threads > 0) omp_set_num_threads(threads);
+  const RunResult r = run_scene(scene, sim, o);
+  print_summary(r.summary);
+  return r.status == "completed" ? 0 : 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"porescale: pore-scale DEM engine of porelab " PORELAB_VERSION};
+  app.require_subcommand(1);
+
+  std::string scene_path, out = "out", restart;
+  long steps = -1;
+  int threads = 0;
+  bool quiet = false;
+  auto* run = app.add_subcommand("run", "Run a scene: writes DIR/run.h5, run.xdmf, series.csv, summary.json");
+  run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out,-o", out, "Output directory")->capture_default_str();
+  run->add_option("--restart", restart, "Continue from the checkpoint in an earlier run.h5 of the same scene")->check(CLI::ExistingFile);
+  run->add_option("--steps", steps, "With --restart: number of steps to run (default: to the scene's end)");
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: the scene's, else all cores)");
+  run->add_flag("--quiet,-q", quiet, "No progress line");
+
+  auto* check = app.add_subcommand("check", "Validate a scene and build it (time step, particles, walls) without running");
+  check->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+
+  app::BenchOptions bo;
+  auto* bench = app.add_subcommand("bench", "Throughput benchmark (particle-steps/s) on data/bench scenes");
+  bench->add_option("--scene", bo.scene, "Benchmark scene (default data/bench/packing10k.toml)");
+  bench->add_option("--threads", bo.threads, "Thread counts to measure")->delimiter(',')->capture_default_str();
+  bench->add_option("--settle-steps", bo.settle_steps, "Steps of the settling phase")->capture_default_str();
+  bench->add_option("--dense-steps", bo.dense_steps, "Steps on the settled pile")->capture_default_str();
+  bench->add_flag("--peers", bo.peers, "Also run LIGGGHTS (Debian package liggghts) on the same scene, same run");
+  bench->add_option("--csv", bo.csv, "Write the figures as CSV");
+
+  app::AccuracyOptions ao;
+  auto* acc = app.add_subcommand("accuracy", "Error-versus-wall-time tables for the engine's accuracy knobs");
+  acc->add_option("--csv", ao.csv, "CSV output")->capture_default_str();
+  acc->add_flag("--quick", ao.quick, "Fewer points");
+
+  std::string demo_out = "out/demo";
+  auto* demo = app.add_subcommand("demo", "Run the embedded demo scene and print its summary");
+  demo->add_option("--out,-o", demo_out, "Output directory")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) {
+      RunOptions o;
+      o.out = out;
+      o.restart = restart;
+      o.extra_steps = steps;
+      o.progress = !quiet;
+      return run_command(scene_path, "", o, threads);
+    }
+    if (*check) {
+      Simulation sim;
+      Scene scene = load_scene(scene_path, sim);
+      sim.initialize();
+      finalize_run_control(scene.run, sim);
+      fmt::print("{}: OK\n  particles {}, walls {}, modules {}\n  time step {:.4g} s ({} x {:.4g} s: {})\n  steps {} (t_end = {:.6g} s)\n",
+                 scene_path, sim.particles().size(), sim.walls().size(), fmt::join(sim.modules(), ", "), sim.dt(),
+                 sim.settings().safety, sim.time_scale().time, sim.time_scale().limit, scene.run.steps,
+                 static_cast<double>(scene.run.steps) * sim.dt());
+      return 0;
+    }
+    if (*bench) return app::bench(bo);
+    if (*acc) return app::accuracy(ao);
+    if (*demo) {
+      RunOptions o;
+      o.out = demo_out;
+      return run_command("<embedded demo scene>", app::demo_scene(), o, 0);
+    }
+  } catch (const InstabilityError& e) {
+    fmt::print(stderr, "porescale: unstable: {}\n", e.what());
+    return 3;
+  } catch (const Error& e) {
+    fmt::print(stderr, "porescale: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "porescale: error: {}\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,39 @@
+// Restart checkpoints: the complete dynamic state of a Simulation in an HDF5 group `checkpoint/`,
+// enough to continue bit-identically (LAMMPS-style restart check: the same trajectory with and
+// without a round trip through the file).
+//
+// Written: particles (every ParticleStore array, incl. force, torque, orientation, the predicted
+// velocities, fixed, id, mass, inverse mass and inertia, next_id); pairs (i, j, tangential spring
+// history, touching; the per-pair forces are recomputed by the next pair pass); the neighbour
+// reference positions and build count; the particle bounding box of the last build; every engine
+// setting; time, step count, dt; per wall its control and servo settings and its movable state
+// (plane point, cylinder point and radius, velocities, measured force / stress / displacement /
+// stiffness / contacts, moved_since_build, candidate list, per-particle history).
+// Keys are names, never positions; `format` is bumped when the layout changes.
+//
+// Not written, so the reading side must supply it: materials, contact law and walls come from
+// the scene.  read_checkpoint restores into a Simulation built from the same scene and checks that
+// the contact law, the material names and the walls (count, order, kind, name) agree, throwing
+// Error on the first mismatch.
+#pragma once
+#include <filesystem>
+
+#include "io/h5.h"
+
+namespace porescale {
+
+class Simulation;
+
+// Writes `checkpoint/` into an open file, replacing an earlier one, and flushes.  (HDF5 does not
+// reclaim the replaced group's space; for frequent checkpoints prefer the file form below.)
+void write_checkpoint(h5::File& file, const Simulation& sim);
+// Writes a checkpoint file: first to `path`.tmp, then renamed over `path`, so a crash while
+// writing leaves the previous checkpoint intact.
+void write_checkpoint(const std::filesystem::path& path, const Simulation& sim);
+
+// Restores the state in `checkpoint/` into sim (built from the same scene, initialized or not)
+// and calls sim.resume(time, steps, dt).
+void read_checkpoint(const h5::File& file, Simulation& sim);
+void read_checkpoint(const std::filesystem::path& path, Simulation& sim);
+
+}  // namespace porescale

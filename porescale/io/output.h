@@ -1,0 +1,85 @@
+// Run output directory (DESIGN.md "Outputs"):
+//   DIR/run.h5      attributes `scene` (scene TOML text), `porelab_version`, `created` (UTC, ISO 8601);
+//                   series/<column>      one extendible 1-D double dataset per column, attribute `unit`;
+//                   frames/NNNNNN/       position (N x 3, m), velocity (N x 3, m/s),
+//                                        angular_velocity (N x 3, rad/s), orientation (N x 4, w x y z),
+//                                        radius (N, m), id (N, int64), material (N, int32);
+//                                        attributes time_s, step; every dataset has a `unit`;
+//                   frames/NNNNNN/walls/ one row per wall: name, kind, point (m; plane point or
+//                                        cylinder axis point), radius (m; NaN for planes),
+//                                        force (W x 3, N), normal_force (N), stress (Pa),
+//                                        displacement (m), normal_velocity (m/s), contacts;
+//                   materials            names of the material indices used by frames/*/material.
+//   DIR/series.csv  the same series; header row = column names.
+//   DIR/run.xdmf    XDMF 3 temporal collection of Polyvertex grids over the frames in run.h5, so
+//                   ParaView opens the particles over time (radius, velocity, angular_velocity,
+//                   id, material as point attributes).
+//
+// Column names carry their SI unit as suffix after the last '_' ("time_s", "kinetic_energy_J",
+// "wall_top_stress_Pa"); "_per_" joins a compound unit ("wall_speed_m_per_s" -> "m/s", since '/'
+// cannot appear in an HDF5 name); dimensionless quantities end in "_1" ("porosity_1").
+//
+// Crash safety: every call leaves all three files valid.  run.h5 is flushed (H5Fflush) after
+// each series row and frame, series.csv is flushed per row, and run.xdmf is rewritten through a
+// temporary file and an atomic rename after each frame.  A run killed between calls therefore
+// leaves files that open; one killed inside a call may lose that call's data.
+#pragma once
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "io/h5.h"
+
+namespace porescale {
+
+class Simulation;
+
+class RunWriter {
+ public:
+  // Creates DIR (and parents) and truncates DIR/run.h5 and DIR/series.csv.
+  RunWriter(std::filesystem::path dir, const std::string& scene_text);
+  ~RunWriter();
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
+
+  // Declares the time-series columns, once (a repeated call with the same names is a no-op).
+  void set_series_columns(std::vector<std::string> names_with_units);
+  // One value per declared column, in order.
+  void append_series(const std::vector<double>& row);
+  // Writes frames/NNNNNN for the current state and rewrites run.xdmf; returns the frame's group
+  // (open) so that callers can add bond or fluid datasets to it (then call flush()).
+  h5::Group write_frame(const Simulation& sim);
+  void flush();
+
+  const std::filesystem::path& dir() const { return dir_; }
+  h5::File& file() { return file_; }
+  const std::vector<std::string>& series_columns() const { return columns_; }
+  long series_rows() const { return rows_; }
+  int frames() const { return static_cast<int>(frames_.size()); }
+
+  // SI unit of a column from its suffix; throws Error naming the column when it has none.
+  static std::string unit_of(const std::string& column);
+  // "000042"
+  static std::string frame_name(int frame);
+
+ private:
+  struct FrameInfo {
+    int number;
+    double time;
+    long step;
+    size_t particles;
+  };
+  void write_xdmf() const;
+
+  std::filesystem::path dir_;
+  h5::File file_;
+  std::ofstream csv_;
+  std::vector<std::string> columns_;
+  std::vector<h5::Dataset> series_;
+  long rows_ = 0;
+  std::vector<FrameInfo> frames_;
+  bool materials_written_ = false;
+};
+
+}  // namespace porescale

@@ -1,0 +1,213 @@
+#include "run/runner.h"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/checkpoint.h"
+#include "io/output.h"
+
+namespace porescale {
+namespace {
+
+std::atomic<int> g_stop{0};
+void on_signal(int sig) { g_stop.store(sig); }
+
+struct SignalGuard {
+  bool active;
+  void (*old_int)(int) = nullptr;
+  void (*old_term)(int) = nullptr;
+  explicit SignalGuard(bool on) : active(on) {
+    g_stop.store(0);
+    if (active) {
+      old_int = std::signal(SIGINT, on_signal);
+      old_term = std::signal(SIGTERM, on_signal);
+    }
+  }
+  ~SignalGuard() {
+    if (active) {
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+    }
+  }
+};
+
+std::vector<std::string> series_columns(const Simulation& sim) {
+  std::vector<std::string> c = {"time_s",          "step_1",           "kinetic_energy_J",       "rotational_energy_J",
+                                "elastic_energy_J", "contacts_per_particle_1", "max_overlap_1", "neighbour_builds_1"};
+  if (sim.settings().gravity_on) c.push_back("gravitational_energy_J");
+  for (const auto& w : sim.walls()) {
+    const std::string n = "wall_" + w->name + "_";
+    for (const char* s : {"force_x_N", "force_y_N", "force_z_N", "stress_Pa", "displacement_m", "contacts_1"}) c.push_back(n + s);
+  }
+  return c;
+}
+
+std::vector<double> series_row(const Simulation& sim) {
+  const double n = std::max<double>(1.0, static_cast<double>(sim.particles().size()));
+  std::vector<double> r = {sim.time(),
+                           static_cast<double>(sim.steps()),
+                           sim.translational_energy(),
+                           sim.rotational_energy(),
+                           sim.elastic_energy(),
+                           2.0 * static_cast<double>(sim.touching_pairs()) / n,
+                           sim.max_overlap_fraction(),
+                           static_cast<double>(sim.neighbor_builds())};
+  if (sim.settings().gravity_on) r.push_back(sim.gravitational_energy());
+  for (const auto& w : sim.walls()) {
+    r.insert(r.end(), {w->force.x(), w->force.y(), w->force.z(), w->stress, w->displacement, static_cast<double>(w->contacts)});
+  }
+  return r;
+}
+
+nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const RunResult& res, const std::string& error) {
+  nlohmann::json j;
+  j["status"] = res.status;
+  if (!error.empty()) j["error"] = error;
+  j["scene"] = scene.path;
+  j["name"] = scene.run.name;
+  j["seed"] = scene.run.seed;
+  j["porelab_version"] = PORELAB_VERSION;
+  j["modules"] = sim.modules();
+  j["particles"] = sim.particles().size();
+  j["steps"] = sim.steps();
+  j["steps_this_run"] = res.steps;
+  j["time_s"] = sim.time();
+  j["dt_s"] = sim.dt();
+  j["dt_automatic_s"] = sim.dt_automatic();
+  j["dt_limit"] = sim.time_scale().limit;
+  j["contact_time_scale_s"] = sim.time_scale().time;
+  j["safety"] = sim.settings().safety;
+  j["skin_m"] = sim.skin();
+  j["threads"] = omp_get_max_threads();
+  j["wall_s"] = res.wall_s;
+  j["steps_per_s"] = res.wall_s > 0 ? static_cast<double>(res.steps) / res.wall_s : 0.0;
+  j["particle_steps_per_s"] = res.wall_s > 0 ? static_cast<double>(res.steps) * static_cast<double>(sim.particles().size()) / res.wall_s : 0.0;
+  j["neighbour_builds"] = sim.neighbor_builds();
+  j["contacts_per_particle"] = sim.particles().size() ? 2.0 * static_cast<double>(sim.touching_pairs()) / static_cast<double>(sim.particles().size()) : 0.0;
+  j["max_overlap_fraction"] = sim.max_overlap_fraction();
+  j["kinetic_energy_J"] = sim.translational_energy();
+  j["rotational_energy_J"] = sim.rotational_energy();
+  j["elastic_energy_J"] = sim.elastic_energy();
+  if (sim.settings().local_damping > 0) j["local_damping"] = sim.settings().local_damping;
+  if (sim.settings().gravity_on) j["gravity_m_per_s2"] = {sim.settings().gravity.x(), sim.settings().gravity.y(), sim.settings().gravity.z()};
+  for (const auto& w : sim.walls()) {
+    nlohmann::json jw;
+    jw["kind"] = w->kind();
+    jw["force_N"] = {w->force.x(), w->force.y(), w->force.z()};
+    jw["stress_Pa"] = w->stress;
+    jw["displacement_m"] = w->displacement;
+    jw["contacts"] = w->contacts;
+    if (w->control == WallControl::servo) jw["servo_target_stress_Pa"] = w->servo.target_stress;
+    j["walls"][w->name] = jw;
+  }
+  return j;
+}
+
+void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream o(tmp);
+    if (!o) throw Error(fmt::format("cannot write '{}'", tmp));
+    o << j.dump(2) << "\n";
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::string format_seconds(double s) {
+  if (!std::isfinite(s)) return "?";
+  if (s < 60) return fmt::format("{:.0f}s", s);
+  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+}  // namespace
+
+RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
+  using clock = std::chrono::steady_clock;
+  SignalGuard guard(options.install_signal_handlers);
+  if (!options.restart.empty()) {
+    // the checkpoint is read before the output directory is truncated (it may be the same file)
+    const auto copy = std::filesystem::temp_directory_path() / fmt::format("porelab-restart-{}.h5", ::getpid());
+    std::filesystem::copy_file(options.restart, copy, std::filesystem::copy_options::overwrite_existing);
+    try {
+      read_checkpoint(copy, sim);
+    } catch (...) {
+      std::filesystem::remove(copy);
+      throw;
+    }
+    std::filesystem::remove(copy);
+  } else {
+    sim.initialize();
+  }
+  finalize_run_control(scene.run, sim);
+  const RunControl& rc = scene.run;
+  long target = rc.steps;
+  if (!options.restart.empty() && options.extra_steps >= 0) target = sim.steps() + options.extra_steps;
+
+  RunWriter writer(options.out, scene.text);
+  writer.set_series_columns(series_columns(sim));
+  RunResult res;
+  res.summary = options.out / "summary.json";
+  auto write_checkpoint_now = [&] { write_checkpoint(writer.file(), sim); };
+  writer.append_series(series_row(sim));
+  if (rc.frame_every > 0) writer.write_frame(sim);
+
+  ParticleStore last_good = sim.particles();
+  double last_good_time = sim.time();
+  long last_good_step = sim.steps();
+  const long snapshot_every = 100;
+
+  const auto t0 = clock::now();
+  auto last_print = t0;
+  bool printed = false;
+  std::string error;
+  try {
+    while (sim.steps() < target) {
+      sim.step();
+      ++res.steps;
+      const long s = sim.steps();
+      if (s % rc.series_every == 0 || s == target) writer.append_series(series_row(sim));
+      if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) writer.write_frame(sim);
+      if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) write_checkpoint_now();
+      if (s % snapshot_every == 0) {
+        last_good = sim.particles();
+        last_good_time = sim.time();
+        last_good_step = s;
+      }
+      if (g_stop.load()) break;
+      if (options.progress && (s & 63) == 0) {
+        const auto now = clock::now();
+        const double el = std::chrono::duration<double>(now - t0).count();
+        if (el > 3.0 && std::chrono::duration<double>(now - last_print).count() > 1.0) {
+          const double rate = static_cast<double>(res.steps) / el;
+          fmt::print(stderr, "\r{:5.1f}%  t = {:.4g} s  {:.0f} steps/s  ETA {}   ", 100.0 * s / std::max(1L, target), sim.time(), rate,
+                     format_seconds(static_cast<double>(target - s) / rate));
+          last_print = now;
+          printed = true;
+        }
+      }
+    }
+    res.status = g_stop.load() ? "interrupted" : "completed";
+  } catch (const InstabilityError& e) {
+    res.status = "unstable";
+    error = e.what();
+    sim.particles() = last_good;
+    sim.set_clock(last_good_time, last_good_step);
+  }
+  if (printed) fmt::print(stderr, "\n");
+  res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  if (res.status != "completed") writer.write_frame(sim);  // the last (good) state
+  if (res.status != "unstable") write_checkpoint_now();
+  writer.flush();
+  write_json(res.summary, summary_json(scene, sim, res, error));
+  if (res.status == "unstable") throw InstabilityError(error + fmt::format(" (last good state, t = {:.6g} s, written to {})", last_good_time, (options.out / "run.h5").string()));
+  return res;
+}
+
+}  // namespace porescale

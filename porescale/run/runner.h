@@ -1,0 +1,35 @@
+// Running a scene: the step loop with its outputs (DESIGN.md "Outputs").  Writes DIR/run.h5,
+// DIR/series.csv, DIR/run.xdmf and DIR/summary.json; prints a progress line to stderr for runs
+// longer than a few seconds; ends cleanly on Ctrl-C (SIGINT/SIGTERM) with the last frame and a
+// checkpoint written; on an instability writes the last good state as the final frame and a
+// summary with status "unstable" and the error, then rethrows.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "core/simulation.h"
+#include "scene/scene.h"
+
+namespace porescale {
+
+struct RunOptions {
+  std::filesystem::path out = "out";
+  std::filesystem::path restart;  // run.h5 of an earlier run of the same scene: continue from its checkpoint
+  long extra_steps = -1;          // with restart: steps to run (default: to the scene's end)
+  bool progress = true;           // progress line on stderr (runs longer than ~3 s)
+  bool install_signal_handlers = true;
+};
+
+struct RunResult {
+  std::string status;  // "completed", "interrupted", "unstable"
+  long steps = 0;      // steps taken in this invocation
+  double wall_s = 0.0;
+  std::filesystem::path summary;
+};
+
+// Initialises (or restores) `sim`, runs it and writes the outputs.  The scene must have been
+// loaded into `sim` with load_scene.
+RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options);
+
+}  // namespace porescale

@@ -1,0 +1,220 @@
+#include "scene/scene.h"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "contact/contact_law.h"
+#include "scene/scene_particles.h"
+#include "scene/toml_reader.h"
+
+namespace porescale {
+namespace {
+
+void read_run(const TomlTable& t, Scene& scene, Simulation& sim) {
+  RunControl& r = scene.run;
+  r.name = t.string("name", r.name);
+  const long seed = t.integer("seed", 0);
+  t.require(seed >= 0, "seed", "must be a non-negative integer");
+  r.seed = static_cast<uint64_t>(seed);
+  const bool has_steps = t.has("steps"), has_duration = t.has("duration");
+  if (has_steps == has_duration) t.fail(has_steps ? "duration" : "steps", "give exactly one of 'steps' and 'duration'");
+  if (has_steps) {
+    r.steps = t.integer("steps");
+    t.require(r.steps >= 0, "steps", "must be >= 0");
+  } else {
+    r.duration = t.quantity("duration", dim::time);
+    t.require(r.duration > 0, "duration", "must be > 0");
+  }
+  EngineSettings& s = sim.settings();
+  s.safety = t.quantity("safety", dim::none, s.safety);
+  t.require(s.safety > 0 && s.safety <= 0.5, "safety", "must be in (0, 0.5] (fraction of the contact time scale)");
+  s.dt = t.quantity("dt", dim::time, 0.0);
+  t.require(s.dt >= 0, "dt", "must be > 0 (or absent for the automatic step)");
+  s.skin = t.quantity("skin", dim::length, 0.0);
+  t.require(s.skin >= 0, "skin", "must be > 0 (or absent: half the mean radius)");
+  s.max_overlap_fraction = t.quantity("max_overlap", dim::none, s.max_overlap_fraction);
+  t.require(s.max_overlap_fraction > 0 && s.max_overlap_fraction < 1, "max_overlap", "must be in (0, 1) (fraction of the radius)");
+  r.threads = static_cast<int>(t.integer("threads", 0));
+  t.require(r.threads >= 0, "threads", "must be >= 0 (0: all cores)");
+  s.sort_interval = static_cast<int>(t.integer("sort_interval", s.sort_interval));
+  t.require(s.sort_interval >= 0, "sort_interval", "must be >= 0 (neighbour builds between re-sorts; 0: never)");
+  t.finish();
+}
+
+void read_output(const TomlTable& t, RunControl& r) {
+  r.frames = t.integer("frames", r.frames);
+  t.require(r.frames >= 0, "frames", "must be >= 0");
+  r.frame_every = t.integer("frame_every", 0);
+  t.require(r.frame_every >= 0, "frame_every", "must be >= 0 (steps)");
+  r.series_every = t.integer("series_every", 0);
+  t.require(r.series_every >= 0, "series_every", "must be >= 0 (steps)");
+  r.checkpoint_every = t.integer("checkpoint_every", 0);
+  t.require(r.checkpoint_every >= 0, "checkpoint_every", "must be >= 0 (steps)");
+  t.finish();
+}
+
+void read_material(const TomlTable& t, Simulation& sim) {
+  Material m;
+  m.name = t.string("name");
+  t.require(sim.materials().find(m.name) < 0, "name", "a material of this name already exists");
+  m.density = t.quantity("density", dim::density);
+  t.require(m.density > 0, "density", "must be > 0");
+  m.youngs = t.quantity("youngs", dim::pressure);
+  t.require(m.youngs > 0, "youngs", "must be > 0 (Young's modulus; the contact modulus E_c for the linear law)");
+  m.poisson = t.quantity("poisson", dim::none, 0.25);
+  t.require(m.poisson >= 0 && m.poisson < 0.5, "poisson", "must be in [0, 0.5)");
+  m.friction = t.quantity("friction", dim::none, 0.5);
+  t.require(m.friction >= 0, "friction", "must be >= 0");
+  m.restitution = t.quantity("restitution", dim::none, 0.5);
+  t.require(m.restitution > 0 && m.restitution <= 1, "restitution", "must be in (0, 1]");
+  m.stiffness_ratio = t.quantity("stiffness_ratio", dim::none, 1.0);
+  t.require(m.stiffness_ratio >= 0, "stiffness_ratio", "must be >= 0 (k_T / k_N, linear law)");
+  t.finish();
+  sim.materials().add(m);
+}
+
+int material_by_name(const TomlTable& t, const std::string& key, const Simulation& sim) {
+  if (!t.has(key)) {
+    if (sim.materials().size() == 1) return 0;
+    t.fail(key, "required when the scene has more than one material");
+  }
+  const std::string name = t.string(key);
+  const int m = sim.materials().find(name);
+  if (m < 0) t.fail(key, "no [[material]] of this name");
+  return m;
+}
+
+Vec3 unit_vector(const TomlTable& t, const std::string& key) {
+  const Vec3 n = t.vector(key, dim::none);
+  t.require(n.norm() > 0, key, "must be a non-zero direction");
+  return n.normalized();
+}
+
+void read_wall(const TomlTable& t, Simulation& sim, size_t index) {
+  const std::string type = t.string("type");
+  std::unique_ptr<Wall> wall;
+  if (type == "plane") {
+    auto p = std::make_unique<PlaneWall>(t.vector("point", dim::length), unit_vector(t, "normal"));
+    if (t.has("size")) {
+      const std::vector<double> size = t.quantities("size", dim::length);
+      t.require(size.size() == 2 && size[0] > 0 && size[1] > 0, "size", "expected two positive lengths [along axis, across]");
+      const Vec3 axis = unit_vector(t, "axis");
+      t.require(std::abs(axis.dot(p->normal())) < 0.999, "axis", "must not be parallel to the normal");
+      p->set_rectangle(axis, 0.5 * size[0], 0.5 * size[1]);
+    } else if (t.has("disk_radius")) {
+      const double r = t.quantity("disk_radius", dim::length);
+      t.require(r > 0, "disk_radius", "must be > 0");
+      p->set_disk(r);
+    }
+    wall = std::move(p);
+  } else if (type == "cylinder") {
+    const double radius = t.quantity("radius", dim::length);
+    t.require(radius > 0, "radius", "must be > 0");
+    const double length = t.quantity("length", dim::length, 0.0);
+    t.require(length >= 0, "length", "must be > 0 (or absent: infinite)");
+    wall = std::make_unique<CylinderWall>(t.vector("point", dim::length), unit_vector(t, "axis"), radius,
+                                          t.boolean("inside", true), 0.5 * length);
+  } else {
+    t.fail("type", "must be \"plane\" or \"cylinder\"");
+  }
+  wall->name = t.string("name", fmt::format("wall{}", index));
+  for (const auto& w : sim.walls())
+    if (w->name == wall->name) t.fail("name", "another wall has this name");
+  wall->material = material_by_name(t, "material", sim);
+  if (t.has("velocity")) {
+    wall->velocity = t.vector("velocity", dim::velocity);
+    wall->control = WallControl::velocity;
+  }
+  if (t.has("normal_velocity")) {
+    wall->normal_velocity = t.quantity("normal_velocity", dim::velocity);
+    wall->control = WallControl::velocity;
+  }
+  if (auto servo = t.optional_table("servo")) {
+    t.require(wall->control == WallControl::fixed, "servo", "a servo wall cannot also have a prescribed velocity");
+    ServoSettings& s = wall->servo;
+    s.target_stress = servo->quantity("stress", dim::pressure);
+    servo->require(s.target_stress > 0, "stress", "must be > 0 (compressive)");
+    s.max_velocity = servo->quantity("max_velocity", dim::velocity);
+    servo->require(s.max_velocity > 0, "max_velocity", "must be > 0");
+    s.gain_factor = servo->quantity("gain_factor", dim::none, s.gain_factor);
+    servo->require(s.gain_factor > 0 && s.gain_factor <= 1, "gain_factor", "must be in (0, 1]");
+    s.gain = servo->quantity("gain", Dimension{{2, -1, 1, 0}}, 0.0);
+    servo->require(s.gain >= 0, "gain", "must be > 0 (m/(s Pa)) or absent for the automatic gain");
+    servo->finish();
+    wall->control = WallControl::servo;
+  }
+  t.finish();
+  sim.add_wall(std::move(wall));
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(fmt::format("cannot open scene file '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+Scene load_scene(const std::string& path, Simulation& sim) { return load_scene_text(read_file(path), path, sim); }
+
+Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim) {
+  Scene scene;
+  scene.path = path;
+  scene.text = text;
+  toml::value root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, path);
+  } catch (const toml::syntax_error& e) {
+    throw Error(fmt::format("{}: TOML syntax error:\n{}", path, e.what()));
+  }
+  const TomlTable top(root, path, "");
+  read_run(top.table("run"), scene, sim);
+  if (auto out = top.optional_table("output")) read_output(*out, scene.run);
+  if (auto g = top.optional_table("gravity")) {
+    sim.settings().gravity = g->vector("acceleration", dim::acceleration);
+    sim.settings().gravity_on = true;
+    g->finish();
+  }
+  if (auto d = top.optional_table("damping")) {
+    sim.settings().local_damping = d->quantity("local", dim::none);
+    d->require(sim.settings().local_damping >= 0 && sim.settings().local_damping < 1, "local", "must be in [0, 1) (Cundall coefficient)");
+    d->finish();
+  }
+  {
+    const TomlTable c = top.table("contact");
+    const std::string law = c.string("law");
+    try {
+      sim.set_contact_law(law);
+    } catch (const Error& e) {
+      c.fail("law", e.what());
+    }
+    c.finish();
+  }
+  const auto materials = top.tables("material");
+  if (materials.empty()) throw Error(fmt::format("{}: at least one [[material]] is required", path));
+  for (const auto& m : materials) read_material(m, sim);
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  add_scene_particles(top.table("particles"), sim, scene.run.seed, base);
+  size_t k = 0;
+  for (const auto& w : top.tables("wall")) read_wall(w, sim, k++);
+  top.finish();
+  if (scene.run.threads > 0) omp_set_num_threads(scene.run.threads);
+  return scene;
+}
+
+void finalize_run_control(RunControl& r, const Simulation& sim) {
+  if (r.duration > 0) r.steps = static_cast<long>(std::ceil(r.duration / sim.dt() - 1e-9));
+  if (r.series_every <= 0) r.series_every = std::max(1L, r.steps / 1000);
+  if (r.frame_every <= 0) r.frame_every = r.frames > 0 ? std::max(1L, r.steps / r.frames) : 0;
+  if (r.checkpoint_every <= 0) r.checkpoint_every = r.frame_every > 0 ? r.frame_every : r.steps;
+}
+
+}  // namespace porescale

@@ -1,0 +1,48 @@
+// Scenes (DESIGN.md "Scenes"): a TOML file whose sections name the physics.  load_scene parses
+// and validates every key (unknown, missing, wrong unit, out of range: an Error naming file, line,
+// key and constraint) and builds the Simulation; only what the scene names is built.
+//
+//   [run]       steps | duration, seed, safety, dt, skin, max_overlap, threads, sort_interval
+//   [output]    frames (count) | frame_every (steps), series_every (steps), checkpoint_every
+//   [gravity]   acceleration = [0, 0, "-9.81 m/s^2"]
+//   [damping]   local = 0.7                      (Cundall local damping)
+//   [contact]   law = "hertz_mindlin" | "linear"
+//   [[material]] name, density, youngs, poisson, friction, restitution, stiffness_ratio
+//   [particles] source = "lattice" | "random" | "file" | "frame", ...
+//   [[wall]]    type = "plane" | "cylinder", geometry, material, motion or servo
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "core/simulation.h"
+
+namespace porescale {
+
+struct RunControl {
+  std::string name = "run";
+  uint64_t seed = 0;
+  long steps = 0;           // steps to run (from `steps` or `duration` / dt)
+  double duration = 0.0;    // s, if given instead of steps
+  int threads = 0;          // 0: OpenMP default
+  long series_every = 0;    // steps between series rows (0: ~1000 rows)
+  long frame_every = 0;     // steps between frames (0: from `frames`)
+  long frames = 10;         // number of frames when frame_every is not given
+  long checkpoint_every = 0;  // steps between checkpoints (0: every frame)
+};
+
+struct Scene {
+  std::string path;  // file it came from ("<embedded demo>" for the demo)
+  std::string text;  // the scene's TOML text, stored in run.h5
+  RunControl run;
+};
+
+// Parses the scene at `path` (or the given text, with `path` only used in messages and to resolve
+// relative file names) and builds it into `sim` (materials, law, particles, walls, settings).
+// The simulation is not initialised; the caller calls sim.initialize().
+Scene load_scene(const std::string& path, Simulation& sim);
+Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim);
+
+// Settles the run length once the time step is known (duration -> steps; default intervals).
+void finalize_run_control(RunControl& run, const Simulation& sim);
+
+}  // namespace porescale

@@ -1,0 +1,131 @@
+#include "scene/toml_reader.h"
+
+#include <fmt/format.h>
+
+namespace porescale {
+
+TomlTable::TomlTable(const toml::value& v, std::string file, std::string where)
+    : v_(&v), file_(std::move(file)), where_(std::move(where)) {
+  if (!v.is_table()) throw Error(fmt::format("{}:{}: {} must be a table", file_, v.location().line(), where_));
+}
+
+bool TomlTable::has(const std::string& key) const {
+  used_.insert(key);
+  return v_->as_table().count(key) > 0;
+}
+
+const toml::value& TomlTable::get(const std::string& key) const {
+  used_.insert(key);
+  const auto& t = v_->as_table();
+  auto it = t.find(key);
+  if (it == t.end())
+    throw Error(fmt::format("{}:{}: {}: missing required key '{}'", file_, v_->location().line(), where_, key));
+  return it->second;
+}
+
+void TomlTable::fail(const std::string& key, const std::string& constraint) const {
+  const auto& t = v_->as_table();
+  auto it = t.find(key);
+  if (it == t.end()) throw Error(fmt::format("{}:{}: {} key '{}': {}", file_, v_->location().line(), where_, key, constraint));
+  throw Error(fmt::format("{}:{}: {} key '{}' = {}: {}", file_, it->second.location().line(), where_, key,
+                          toml::format(it->second, 0), constraint));
+}
+
+double TomlTable::to_quantity(const toml::value& v, const std::string& key, const Dimension& d) const {
+  if (v.is_floating() || v.is_integer()) {
+    return v.is_floating() ? v.as_floating() : static_cast<double>(v.as_integer());
+  }
+  if (v.is_string()) {
+    try {
+      return parse_quantity(v.as_string().str, d);
+    } catch (const std::invalid_argument& e) {
+      fail(key, fmt::format("{} (expected a number in {} or a string with units)", e.what(), si_unit(d)));
+    }
+  }
+  fail(key, fmt::format("expected a number in {} or a string with units", si_unit(d)));
+}
+
+double TomlTable::quantity(const std::string& key, const Dimension& d) const {
+  const double x = to_quantity(get(key), key, d);
+  if (!std::isfinite(x)) fail(key, "must be finite");
+  return x;
+}
+double TomlTable::quantity(const std::string& key, const Dimension& d, double fallback) const {
+  return has(key) ? quantity(key, d) : fallback;
+}
+
+std::vector<double> TomlTable::quantities(const std::string& key, const Dimension& d) const {
+  const toml::value& v = get(key);
+  if (!v.is_array()) fail(key, fmt::format("expected an array of quantities in {}", si_unit(d)));
+  std::vector<double> out;
+  for (const auto& e : v.as_array()) out.push_back(to_quantity(e, key, d));
+  return out;
+}
+
+Vec3 TomlTable::vector(const std::string& key, const Dimension& d) const {
+  const std::vector<double> q = quantities(key, d);
+  if (q.size() != 3) fail(key, "expected 3 components [x, y, z]");
+  return Vec3(q[0], q[1], q[2]);
+}
+Vec3 TomlTable::vector(const std::string& key, const Dimension& d, const Vec3& fallback) const {
+  return has(key) ? vector(key, d) : fallback;
+}
+
+std::string TomlTable::string(const std::string& key) const {
+  const toml::value& v = get(key);
+  if (!v.is_string()) fail(key, "expected a string");
+  return v.as_string().str;
+}
+std::string TomlTable::string(const std::string& key, const std::string& fallback) const {
+  return has(key) ? string(key) : fallback;
+}
+
+long TomlTable::integer(const std::string& key) const {
+  const toml::value& v = get(key);
+  if (!v.is_integer()) fail(key, "expected an integer");
+  return static_cast<long>(v.as_integer());
+}
+long TomlTable::integer(const std::string& key, long fallback) const { return has(key) ? integer(key) : fallback; }
+
+bool TomlTable::boolean(const std::string& key, bool fallback) const {
+  if (!has(key)) return fallback;
+  const toml::value& v = get(key);
+  if (!v.is_boolean()) fail(key, "expected true or false");
+  return v.as_boolean();
+}
+
+TomlTable TomlTable::table(const std::string& key) const {
+  const toml::value& v = get(key);
+  if (!v.is_table()) fail(key, "expected a table");
+  return TomlTable(v, file_, where_.empty() ? "[" + key + "]" : where_ + "." + key);
+}
+
+std::optional<TomlTable> TomlTable::optional_table(const std::string& key) const {
+  if (!has(key)) return std::nullopt;
+  return table(key);
+}
+
+std::vector<TomlTable> TomlTable::tables(const std::string& key) const {
+  std::vector<TomlTable> out;
+  if (!has(key)) return out;
+  const toml::value& v = get(key);
+  if (!v.is_array()) fail(key, fmt::format("expected an array of tables ([[{}]])", key));
+  size_t k = 0;
+  for (const auto& e : v.as_array()) {
+    if (!e.is_table()) fail(key, fmt::format("expected an array of tables ([[{}]])", key));
+    out.emplace_back(e, file_, fmt::format("[[{}]] #{}", key, ++k));
+  }
+  return out;
+}
+
+void TomlTable::finish() const {
+  for (const auto& [k, v] : v_->as_table()) {
+    if (used_.count(k)) continue;
+    std::string allowed;
+    for (const auto& u : used_) allowed += (allowed.empty() ? "" : ", ") + u;
+    throw Error(fmt::format("{}:{}: {}: unknown key '{}' (allowed here: {})", file_, v.location().line(),
+                            where_.empty() ? "top level" : where_, k, allowed));
+  }
+}
+
+}  // namespace porescale

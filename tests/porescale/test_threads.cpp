@@ -1,0 +1,145 @@
+// Serial vs OpenMP regression (LAMMPS unittest/force-styles style): the same scene run with one
+// and with two threads must give bit-identical particle states.  The engine is written for this
+// (simulation.h): the pair pass writes one result per pair, the gather sums per particle in a
+// fixed order, the wall sums are serial and the neighbour list is assembled in thread order, so
+// no floating-point sum depends on the thread count.  Any race or thread-order-dependent sum shows
+// up as a difference in the last bit, amplified by the chaotic dynamics of a granular packing.
+// Scenes: ~3,000 frictional spheres thrown down (0.5 m/s plus random velocities and spins) and
+// settling under gravity onto walls, for 2,000 steps with neighbour rebuilds and spatial
+// re-sorts (sort_interval 3): Hertz-Mindlin in a box of plane walls; linear law with Cundall local
+// damping in a cylinder with a floor.  Compared by stable id (particles().id); tolerance: exact.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cstring>
+#include <random>
+
+#include "core/simulation.h"
+#include "wall/wall.h"
+
+using namespace porescale;
+
+namespace {
+
+struct State {
+  std::vector<double> values;  // per id: position, velocity, angular velocity, orientation (13 doubles)
+  long builds = 0;
+  bool resorted = false;
+  long touching = 0, wall_contacts = 0;
+};
+
+constexpr int kSide = 14, kLayers = 16;
+constexpr double kSpacing = 2.4e-3;
+
+void add_wall(Simulation& sim, std::unique_ptr<Wall> w, const std::string& name) {
+  w->material = 0;
+  w->name = name;
+  sim.add_wall(std::move(w));
+}
+
+State run(const std::string& law, bool cylinder, int threads) {
+  omp_set_num_threads(threads);
+  int used = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    used = omp_get_num_threads();
+  }
+  EXPECT_EQ(used, threads) << "OpenMP did not give the requested thread count";
+
+  Simulation sim;
+  Material m;
+  m.name = "sand";
+  m.density = 2650;
+  m.youngs = law == "linear" ? 1e7 : 1e8;
+  m.poisson = 0.25;
+  m.friction = 0.5;
+  m.restitution = 0.5;
+  m.stiffness_ratio = 2.0 / 7.0;
+  sim.materials().add(m);
+  sim.set_contact_law(law);
+  sim.settings().gravity_on = true;
+  sim.settings().gravity = Vec3(0, 0, -9.81);
+  sim.settings().sort_interval = 3;
+  if (cylinder) sim.settings().local_damping = 0.1;
+
+  const double half = 0.5 * kSide * kSpacing;
+  add_wall(sim, std::make_unique<PlaneWall>(Vec3(0, 0, -half), Vec3::UnitZ()), "floor");
+  if (cylinder) {
+    add_wall(sim, std::make_unique<CylinderWall>(Vec3::Zero(), Vec3::UnitZ(), 1.42 * half, true), "membrane");
+  } else {
+    for (int axis = 0; axis < 2; ++axis)
+      for (double side : {-1.0, 1.0}) {
+        Vec3 n = Vec3::Zero();
+        n[axis] = -side;
+        add_wall(sim, std::make_unique<PlaneWall>(side * half * Vec3::Unit(axis), n), "side");
+      }
+  }
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> radius(0.9e-3, 1.1e-3), jitter(-0.04, 0.04);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int k = 0; k < kLayers; ++k)
+    for (int j = 0; j < kSide; ++j)
+      for (int i = 0; i < kSide; ++i) {
+        const Vec3 x = Vec3((i + 0.5) * kSpacing - half, (j + 0.5) * kSpacing - half, -half + (k + 0.6) * kSpacing) +
+                       kSpacing * Vec3(jitter(rng), jitter(rng), jitter(rng));
+        if (cylinder && x.head<2>().norm() > 1.42 * half - 1.2e-3) continue;
+        const Vec3 v = Vec3(0, 0, -0.5) + 0.3 * Vec3(gauss(rng), gauss(rng), gauss(rng));
+        const Vec3 w = 300.0 * Vec3(gauss(rng), gauss(rng), gauss(rng));
+        sim.particles().add(x, radius(rng), 0, sim.materials(), v, w);
+      }
+  sim.initialize();
+  const auto t0 = std::chrono::steady_clock::now();
+  State s;
+  for (int step = 0; step < 2000; ++step) {
+    sim.step();
+    s.touching += sim.touching_pairs();
+    for (const auto& w : sim.walls()) s.wall_contacts += w->contacts;
+  }
+  const auto& P = sim.particles();
+  s.values.assign(13 * P.size(), 0.0);
+  for (size_t p = 0; p < P.size(); ++p) {
+    s.resorted = s.resorted || P.id[p] != static_cast<int64_t>(p);
+    double* out = &s.values[13 * P.id[p]];
+    for (int c = 0; c < 3; ++c) {
+      out[c] = P.position[p][c];
+      out[3 + c] = P.velocity[p][c];
+      out[6 + c] = P.angular_velocity[p][c];
+    }
+    out[9] = P.orientation[p].w();
+    out[10] = P.orientation[p].x();
+    out[11] = P.orientation[p].y();
+    out[12] = P.orientation[p].z();
+  }
+  s.builds = sim.neighbor_builds();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s%s, %d thread(s), %.2f s: %zu particles, %ld neighbour builds, mean touching pairs %.0f, mean wall contacts %.0f\n",
+              law.c_str(), cylinder ? " (cylinder, local damping)" : " (box)", threads, seconds, P.size(), s.builds, s.touching / 2000.0,
+              s.wall_contacts / 2000.0);
+  return s;
+}
+
+void compare(const std::string& law, bool cylinder) {
+  const int before = omp_get_max_threads();
+  const State serial = run(law, cylinder, 1);
+  const State threaded = run(law, cylinder, 2);
+  omp_set_num_threads(before);
+  // the scene must exercise what can break: rebuilds, re-sorts, contacts with walls and pairs
+  EXPECT_GT(serial.builds, 10) << law;
+  EXPECT_TRUE(serial.resorted) << law;
+  EXPECT_GT(serial.touching, 0) << law;
+  EXPECT_GT(serial.wall_contacts, 0) << law;
+  EXPECT_EQ(serial.builds, threaded.builds) << law;
+  ASSERT_EQ(serial.values.size(), threaded.values.size());
+  size_t differing = 0;
+  for (size_t k = 0; k < serial.values.size(); ++k)
+    differing += std::memcmp(&serial.values[k], &threaded.values[k], sizeof(double)) != 0;
+  EXPECT_EQ(differing, 0u) << law << ": " << differing << " of " << serial.values.size()
+                           << " state values differ between 1 and 2 threads";
+}
+
+}  // namespace
+
+TEST(Threads, HertzBoxBitIdentical) { compare("hertz_mindlin", false); }
+TEST(Threads, LinearCylinderBitIdentical) { compare("linear", true); }
