@@ -2,15 +2,15 @@
 
 namespace porescale::app {
 
-// Gravity deposition of 3,200 frictional Hertz-Mindlin spheres into a 12 x 12 mm box, then
-// one-dimensional compression by a stress-controlled lid (servo to 10 kPa): the first step of
-// every oedometer test.  About 40 s on 2 cores.
+// Gravity deposition of 2,100 frictional Hertz-Mindlin spheres into a 12 x 12 mm box, then
+// one-dimensional compression by a stress-controlled lid (servo to 5 kPa) that approaches at
+// up to 0.1 m/s: the first stage of an oedometer test.  Well under a minute on 2 cores.
 const std::string& demo_scene() {
   static const std::string text = R"(# porelab demo: deposition and servo-controlled compression of a granular pack
 [run]
-name = "demo: deposition and 10 kPa servo compression"
+name = "demo: deposition and 5 kPa servo compression"
 seed = 2026
-duration = "0.15 s"
+duration = "0.25 s"
 safety = 0.2
 
 [output]
@@ -20,7 +20,7 @@ frames = 15
 acceleration = [0, 0, "-9.81 m/s^2"]
 
 [damping]
-local = 0.1
+local = 0.3
 
 [contact]
 law = "hertz_mindlin"
@@ -39,8 +39,8 @@ lattice = "simple_cubic"
 radius = "0.5 mm"
 spacing = "1.12 mm"
 jitter = "0.05 mm"
-min = ["0 mm", "0 mm", "0 mm"]
-max = ["12 mm", "12 mm", "36 mm"]
+min = ["0.05 mm", "0.05 mm", "0.05 mm"]
+max = ["11.95 mm", "11.95 mm", "24 mm"]
 
 [[wall]]
 name = "floor"
@@ -75,11 +75,11 @@ normal = [0, -1, 0]
 [[wall]]
 name = "lid"
 type = "plane"
-point = [0, 0, "40 mm"]
+point = ["6 mm", "6 mm", "26 mm"]
 normal = [0, 0, -1]
 size = ["12 mm", "12 mm"]
 axis = [1, 0, 0]
-servo = { stress = "10 kPa", max_velocity = "0.3 m/s" }
+servo = { stress = "5 kPa", max_velocity = "0.1 m/s" }
 )";
   return text;
 }

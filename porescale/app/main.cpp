@@ -4,6 +4,8 @@
 //   porescale bench [--threads 1,2] [--peers]
 //   porescale accuracy [--csv FILE]
 //   porescale demo [--out DIR]
+// Exit status: 0 completed (check: the scene is valid), 2 bad input or another error, 3 the run
+// went unstable, 130 interrupted (SIGINT/SIGTERM; outputs and checkpoint written).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <omp.h>
@@ -49,7 +51,7 @@ int run_command(const std::string& scene_path, const std::string& scene_text, co
   if (threads > 0) omp_set_num_threads(threads);
   const RunResult r = run_scene(scene, sim, o);
   print_summary(r.summary);
-  return r.status == "completed" ? 0 : 3;
+  return r.status == "completed" ? 0 : r.status == "interrupted" ? 130 : 3;
 }
 
 }  // namespace
@@ -65,8 +67,9 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Run a scene: writes DIR/run.h5, run.xdmf, series.csv, summary.json");
   run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out,-o", out, "Output directory")->capture_default_str();
-  run->add_option("--restart", restart, "Continue from the checkpoint in an earlier run.h5 of the same scene")->check(CLI::ExistingFile);
-  run->add_option("--steps", steps, "With --restart: number of steps to run (default: to the scene's end)");
+  auto* restart_option =
+      run->add_option("--restart", restart, "Continue from the checkpoint in an earlier run.h5 of the same scene")->check(CLI::ExistingFile);
+  run->add_option("--steps", steps, "With --restart: number of steps to run (default: to the scene's end)")->needs(restart_option)->check(CLI::NonNegativeNumber);
   run->add_option("--threads,-j", threads, "OpenMP threads (default: the scene's, else all cores)");
   run->add_flag("--quiet,-q", quiet, "No progress line");
 
@@ -104,7 +107,7 @@ int main(int argc, char** argv) {
     if (*check) {
       Simulation sim;
       Scene scene = load_scene(scene_path, sim);
-      sim.initialize();
+      initialize_scene(scene, sim);
       finalize_run_control(scene.run, sim);
       fmt::print("{}: OK\n  particles {}, walls {}, modules {}\n  time step {:.4g} s ({} x {:.4g} s: {})\n  steps {} (t_end = {:.6g} s)\n",
                  scene_path, sim.particles().size(), sim.walls().size(), fmt::join(sim.modules(), ", "), sim.dt(),

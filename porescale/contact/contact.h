@@ -25,6 +25,7 @@ struct ContactOutput {
   Vec3 tangential = Vec3::Zero();  // tangential part of force, N (drives the torques)
   double normal_force = 0.0;       // signed normal force along +normal, N
   double normal_stiffness = 0.0;   // dF_N/d delta at this overlap, N/m (servo gain, time step)
+  double normal_damping = 0.0;     // dashpot coefficient d_N, N s/m (servo gain)
   bool sliding = false;            // Coulomb cap active
 };
 

@@ -58,6 +58,7 @@ struct HertzMindlin {
     out.tangential = tangential_force(history, c.normal, v_t, v_td, s_t, g_t, p.friction, f_n, dt, out.sliding);
     out.normal_force = f_n;
     out.normal_stiffness = s_n;
+    out.normal_damping = g_n;
     out.force = f_n * c.normal + out.tangential;
   }
 

@@ -52,6 +52,7 @@ struct LinearSpringDashpot {
     out.tangential = tangential_force(history, c.normal, v_t, v_td, k_t, d_t, p.friction, f_n, dt, out.sliding);
     out.normal_force = f_n;
     out.normal_stiffness = k_n;
+    out.normal_damping = d_n;
     out.force = f_n * c.normal + out.tangential;
   }
 

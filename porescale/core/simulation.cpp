@@ -302,29 +302,38 @@ void Simulation::wall_pass(double history_dt, double& worst) {
   const int32_t* mat = P.material.data();
   Vec3* f = wall_force_.data();
   Vec3* t = wall_torque_.data();
-  for (auto& wp : walls_) {
-    Wall& W = *wp;
+  const ContactLaw& law = *law_;
+  wall_scratch_.resize(walls_.size());
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    WallScratch& S = wall_scratch_[iw];
+    const size_t nc = walls_[iw]->candidates.size();
+    S.force.resize(nc);
+    S.normal.resize(nc);
+    S.stiffness.resize(nc);
+    S.touch.resize(nc);
+  }
+  double worst_w = 0.0;
+  // One parallel region for all walls (a region costs more than a barrier); walls one after the
+  // other, since a particle in a corner touches several.
+#pragma omp parallel reduction(max : worst_w)
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    Wall& W = *walls_[iw];
+    WallScratch& S = wall_scratch_[iw];
     const size_t nc = W.candidates.size();
-    scratch_force_.resize(nc);
-    scratch_normal_.resize(nc);
-    scratch_stiffness_.resize(nc);
-    scratch_touch_.resize(nc);
     const uint32_t* cand = W.candidates.data();
     Vec3* hist = W.history.data();
     const int wmat = W.material;
-    const ContactLaw& law = *law_;
-    double worst_w = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst_w)
+#pragma omp for schedule(static)
     for (size_t c = 0; c < nc; ++c) {
       const uint32_t p = cand[c];
       double dist;
       Vec3 nrm;
       if (!W.distance(x[p], dist, nrm) || dist >= r[p]) {
         hist[p].setZero();
-        scratch_force_[c].setZero();
-        scratch_normal_[c] = 0.0;
-        scratch_stiffness_[c] = 0.0;
-        scratch_touch_[c] = 0;
+        S.force[c].setZero();
+        S.normal[c] = 0.0;
+        S.stiffness[c] = 0.0;
+        S.touch[c] = 0;
         continue;
       }
       ContactInput ci;
@@ -341,21 +350,26 @@ void Simulation::wall_pass(double history_dt, double& worst) {
       law.contact(mat[p], wmat, ci, hist[p], history_dt, out);
       f[p] += out.force;
       t[p] += -a * nrm.cross(out.tangential);
-      scratch_force_[c] = -out.force;
-      scratch_normal_[c] = out.normal_force;
-      scratch_stiffness_[c] = out.normal_stiffness;
-      scratch_touch_[c] = 1;
+      S.force[c] = -out.force;
+      S.normal[c] = out.normal_force;
+      // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
+      S.stiffness[c] = out.normal_stiffness + (history_dt > 0.0 ? out.normal_damping / history_dt : 0.0);
+      S.touch[c] = 1;
       worst_w = std::max(worst_w, ci.overlap / r[p]);
     }
-    worst = std::max(worst, worst_w);
+  }
+  worst = std::max(worst, worst_w);
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    Wall& W = *walls_[iw];
+    const WallScratch& S = wall_scratch_[iw];
     Vec3 F = Vec3::Zero();
     double fn = 0.0, k = 0.0;
     int touching = 0;
-    for (size_t c = 0; c < nc; ++c) {  // serial, fixed order: same sums for any thread count
-      F += scratch_force_[c];
-      fn += scratch_normal_[c];
-      k += scratch_stiffness_[c];
-      touching += scratch_touch_[c];
+    for (size_t c = 0; c < S.force.size(); ++c) {  // serial, fixed order: same sums for any thread count
+      F += S.force[c];
+      fn += S.normal[c];
+      k += S.stiffness[c];
+      touching += S.touch[c];
     }
     W.force = F;
     W.normal_force = fn;

@@ -135,10 +135,13 @@ class Simulation {
   // consumed and cleared by the gather.
   std::vector<Vec3> wall_force_, wall_torque_;
   std::vector<uint8_t> near_wall_;
-  // wall-pass scratch
-  std::vector<Vec3> scratch_force_;
-  std::vector<double> scratch_normal_, scratch_stiffness_;
-  std::vector<uint8_t> scratch_touch_;
+  // wall-pass results per candidate, summed in a fixed order after the pass
+  struct WallScratch {
+    std::vector<Vec3> force;
+    std::vector<double> normal, stiffness;
+    std::vector<uint8_t> touch;
+  };
+  std::vector<WallScratch> wall_scratch_;
 };
 
 }  // namespace porescale

@@ -3,8 +3,10 @@
 // the scene's contact law with the wall as a body of infinite mass and radius (ContactInput).
 //
 // Servo gain law (as PFC's wall servo): the wall's normal speed towards the particles is
-//   v = clamp(G (sigma_target - sigma), -v_max, v_max),  G = alpha A / (sum_c k_N,c dt)
-// with A the wall area, k_N,c the normal contact stiffness of each wall contact and alpha in
+//   v = clamp(G (sigma_target - sigma), -v_max, v_max),  G = alpha A / (sum_c (k_N,c + d_N,c/dt) dt)
+// with A the wall area, k_N,c the normal contact stiffness and d_N,c the normal dashpot of each
+// wall contact (a wall moving ds in one step changes the force by (k_N + d_N/dt) ds; leaving out
+// the dashpot makes the controller overshoot into a period-2 oscillation) and alpha in
 // (0, 1] the relaxation factor (`gain_factor`, default 0.5: the stress error is halved per step
 // if the packing responds elastically).  An explicit `gain` (m/(s Pa)) replaces G.  Without
 // contacts the wall approaches at v_max.
@@ -59,7 +61,7 @@ class Wall {
   // Measured each step
   Vec3 force = Vec3::Zero();      // on the wall, N
   double normal_force = 0.0;      // sum of contact normal forces, N
-  double stiffness = 0.0;         // sum of contact normal stiffnesses, N/m
+  double stiffness = 0.0;         // sum of contact normal stiffnesses k_N + d_N/dt, N/m
   double stress = 0.0;            // normal_force / area, Pa
   double displacement = 0.0;      // surface displacement towards the particles, m
   double moved_since_build = 0.0; // for the neighbour-list rebuild criterion, m
