@@ -26,6 +26,9 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# No fused multiply-add contraction: the one-thread scatter and the threaded gather must round
+# identically (bit-identical runs for any thread count), and results must not depend on -march.
+add_compile_options(-ffp-contract=off)
 if(PORELAB_NATIVE)
   add_compile_options($<$<CONFIG:Release>:-march=native>)
 endif()

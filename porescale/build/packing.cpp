@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -512,7 +510,6 @@ StageResult run_stage(const Region& region, const RandomPackingOptions& o, const
     // Jammed: overlaps above the tolerance held in static equilibrium, i.e. the motion has died
     // out (only rattlers move) and the stored elastic energy no longer falls.
     elastic.push_back(sim.elastic_energy());
-    if (getenv("PK_DEBUG")) fprintf(stderr, "scale %.5f step %ld ov %.4g ke/p %.3g ce %.3g el %.3g\n", scale, res.steps, res.max_overlap, ke_per_particle, contact_energy, elastic.back());
     if (res.max_overlap > tolerance && elastic.size() > window) {
       const double now = elastic.back(), before = elastic[elastic.size() - 1 - window];
       if (res.kinetic_energy < 1e-3 * now && now > (1.0 - 1e-3) * before) {
@@ -588,20 +585,31 @@ RandomPacking random_packing(const Region& region, const SizeDistribution& sizes
     // the last growth step lands on the target (it is never less than half a step)
     scale = scale * growth * std::sqrt(growth) >= scale_target ? scale_target : scale * growth;
     const bool final_stage = scale == scale_target;
-    StageResult st = run_stage(region, o, radius, scale, final_stage, position);
+    const double porosity_now = 1.0 - solid * scale * scale * scale / volume;
+    StageResult st;
+    try {
+      st = run_stage(region, o, radius, scale, final_stage, position);
+    } catch (const InstabilityError& e) {
+      throw Error(fmt::format("random packing: expansion stage {} at porosity {:.4g} went unstable ({}); lower growth_per_stage or safety",
+                              rep.stages + 1, porosity_now, e.what()));
+    }
     ++rep.stages;
     rep.steps += st.steps;
     rep.max_overlap = st.max_overlap;
     rep.kinetic_energy = st.kinetic_energy;
-    if (!st.converged) {
-      const double n_now = 1.0 - solid * scale * scale * scale / volume;
+    const double tolerance = final_stage ? o.overlap_tolerance : o.stage_overlap;
+    if (st.jammed)
       throw Error(fmt::format(
-          "random packing: target porosity {:.4g} unreachable: the spheres {} at porosity {:.4g} (stage {}, {} steps, largest overlap "
-          "{:.3g} of the radius, tolerance {:.3g}); frictionless random close packing of this size distribution in this region is "
-          "looser than the target",
-          o.porosity, st.jammed ? "jammed" : "did not relax within max_stage_steps", n_now, rep.stages, st.steps, st.max_overlap,
-          final_stage ? o.overlap_tolerance : o.stage_overlap));
-    }
+          "random packing: target porosity {:.4g} unreachable: the spheres jammed at porosity {:.4g} (stage {}, {} steps, largest overlap "
+          "{:.3g} of the radius, tolerance {:.3g}, elastic energy no longer falling); frictionless random close packing of this size "
+          "distribution in this region is looser than the target",
+          o.porosity, porosity_now, rep.stages, st.steps, st.max_overlap, tolerance));
+    if (!st.converged)
+      throw Error(fmt::format(
+          "random packing: target porosity {:.4g} not reached: at porosity {:.4g} (stage {}) the overlaps did not relax within "
+          "max_stage_steps = {} (largest overlap {:.3g} of the radius, tolerance {:.3g}); the packing is close to jamming: raise "
+          "max_stage_steps or aim looser",
+          o.porosity, porosity_now, rep.stages, o.max_stage_steps, st.max_overlap, tolerance));
     if (final_stage) break;
   }
   rep.radius_scale = scale_target;

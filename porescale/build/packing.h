@@ -2,10 +2,11 @@
 // target porosity by radius expansion (as PFC's and YADE's radius-expansion packers).  Stateless
 // functions; every random choice comes from the `seed` argument through std::mt19937_64 and this
 // file's own uniform mapping (u = (rng() >> 11) 2^-53, no std::*_distribution, whose output is
-// implementation-defined), so a seed gives the same packing, bit for bit, on every platform and for
-// any OpenMP thread count (the engine's pair pass and gather are thread-order independent).
+// implementation-defined): a seed draws the same sizes and positions on every platform, and gives
+// the same packing, bit for bit, from a given build on any OpenMP thread count (the engine's pair
+// pass and gather are thread-order independent; another compiler or -march may round otherwise).
 //
-// Porosity of a region (seed's definition for a packing):
+// Porosity of a region:
 //   n = 1 - sum_i (pi/6) d_i^3 / V_region
 // summing the full volume of every sphere whose centre lies in the region (-).
 //
@@ -15,17 +16,23 @@
 //   2. Random sequential insertion of the spheres at reduced radii s_0 r_i (largest first), fully
 //      inside the region, without overlap: solid fraction `initial_solid_fraction`.
 //   3. Radius expansion: all radii scaled by a common factor s in stages (solid volume +
-//      `growth_per_stage` each), each stage a fresh porescale::Simulation (masses and inertias
-//      from the density at the new radii, time step and neighbour list from the new radii) with
-//      walls bounding the region, a frictionless contact law and Cundall local damping, run until
-//      the largest overlap is below `stage_overlap` of the smaller radius.  The last stage uses
-//      s_t = ((1 - n_target) V_region / sum V_i)^(1/3), so the porosity is the target to rounding.
-//   4. Relaxation at s_t until the largest overlap (pairs and walls) is below `overlap_tolerance`
-//      and the kinetic energy per particle is below `kinetic_tolerance` times the elastic energy
-//      of one contact at that overlap (mean radius).
-// A stage whose overlaps do not relax (the kinetic energy vanishes with overlaps still there, or
-// its step budget runs out) means the spheres jammed: the target is unreachable for this
-// distribution, region and contact model, and porescale::Error says at which porosity it jammed.
+//      `growth_per_stage` each), each stage a fresh porescale::Simulation started at rest (masses
+//      and inertias from the density at the new radii, time step and neighbour list from the new
+//      radii) with walls on the region boundary, a frictionless contact law and Cundall local
+//      damping, run until the largest overlap is below `stage_overlap` of the smaller radius.  The
+//      last stage lands on s_t = ((1 - n_target) V_region / sum V_i)^(1/3), so the porosity is the
+//      target to rounding, and the drawn diameters change by s_t ~ 1 only.
+//   4. That last stage relaxes until the largest overlap (pairs and walls) is below
+//      `overlap_tolerance` and the kinetic energy per particle is below `kinetic_tolerance` times
+//      the elastic energy of one mean-radius contact at that overlap.
+// A stage whose overlaps stay above its tolerance while the motion has died out (kinetic energy
+// below 1e-3 of the elastic energy, elastic energy flat to 0.1% over 1000 steps) has jammed: the
+// target is unreachable for this distribution, region and protocol, and porescale::Error says at
+// which porosity the spheres jammed.  A stage that neither relaxes nor jams within
+// `max_stage_steps` also fails, saying so.
+// Cost: ~2,000 spheres (d 50-100 um) in a box 12.5 mean diameters wide reach n = 0.40 in ~35
+// stages and 6,000-10,000 steps (linear law; Hertz needs ~3x the steps, its time step being set
+// at 10% overlap), and jam near n = 0.39.
 // Limits: frictionless random close packing of monodisperse spheres is n ~ 0.36 in bulk and
 // higher next to walls (wall layers); wider distributions pack denser.
 #pragma once
@@ -146,7 +153,7 @@ struct RandomPackingOptions {
   double kinetic_tolerance = 1e-3;       // final kinetic energy per particle / contact energy at
                                          // overlap_tolerance, -
   long check_interval = 50;              // steps between convergence checks
-  long max_stage_steps = 20000;          // step budget of one stage (and of the final relaxation)
+  long max_stage_steps = 50000;          // step budget of one stage (and of the final relaxation)
   // Engine model for the expansion: frictionless contacts (friction and k_T/k_N are set to 0
   // whatever `packing_material` says), Cundall local damping.
   std::string contact_law = "linear";    // "linear" or "hertz_mindlin"
@@ -156,8 +163,8 @@ struct RandomPackingOptions {
   // contacts vibrates up to sqrt(z) faster than one contact, and the dashpots lower the stable
   // step further (0.2 with restitution 0.2 diverged in trials).
   double safety = 0.15;
-  // Verlet skin, of the mean radius: spheres barely move in a stage, and a thin skin keeps the
-  // pair list near the true contacts (the engine default, 0.5, lists ~3 times more pairs).
+  // Verlet skin, of the mean radius (engine default 0.5): spheres barely move in a stage, so a
+  // thin skin lists fewer idle pairs without frequent rebuilds (0.1-0.5 timed alike in trials).
   double skin_fraction = 0.1;
 };
 

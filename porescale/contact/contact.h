@@ -14,10 +14,8 @@ struct ContactInput {
   double r_sum;    // R_i + R_j, m; particle-wall: 2 R_i (the wall acts as a mirror sphere)
   double m_eff;    // m* = m_i m_j / (m_i + m_j), kg; particle-wall: m_i
   Vec3 normal;     // unit normal from j (or the wall) towards i
-  Vec3 v_rel;      // velocity of i relative to j at the contact point at the half step, m/s:
-                   // it loads the tangential spring, consistently with the position update
-  Vec3 v_damp;     // the same predicted at the full step (v + dt/2 a of the last step), m/s:
-                   // the dashpots use it, so damping is second-order accurate in dt
+  Vec3 v_rel;      // velocity of i relative to j at the contact point, m/s (half-step velocities,
+                   // consistent with the position update that loads the tangential spring)
 };
 
 struct ContactOutput {
@@ -33,8 +31,8 @@ struct ContactOutput {
 // rotated into the current tangent plane keeping its length, then loaded by v_t dt; the trial
 // force -k_T xi - d_T v_t is capped at mu |F_N|, and on sliding the spring is reset to the length
 // that reproduces the capped force (as LAMMPS/LIGGGHTS "tangential history").
-[[gnu::always_inline]] inline Vec3 tangential_force(Vec3& history, const Vec3& n, const Vec3& v_t, const Vec3& v_t_damp, double k_t,
-                             double d_t, double friction, double normal_force, double dt, bool& sliding) {
+[[gnu::always_inline]] inline Vec3 tangential_force(Vec3& history, const Vec3& n, const Vec3& v_t, double k_t, double d_t,
+                                                    double friction, double normal_force, double dt, bool& sliding) {
   const double len2 = history.squaredNorm();
   if (len2 > 0.0) {
     history -= history.dot(n) * n;
@@ -42,13 +40,13 @@ struct ContactOutput {
     if (new2 > 0.0) history *= std::sqrt(len2 / new2);
   }
   history += v_t * dt;
-  Vec3 f = -k_t * history - d_t * v_t_damp;
+  Vec3 f = -k_t * history - d_t * v_t;
   const double cap = friction * std::abs(normal_force);
   const double f2 = f.squaredNorm();
   sliding = f2 > cap * cap;
   if (sliding) {
     f *= cap / std::sqrt(f2);
-    history = k_t > 0.0 ? Vec3(-(f + d_t * v_t_damp) / k_t) : Vec3::Zero();
+    history = k_t > 0.0 ? Vec3(-(f + d_t * v_t) / k_t) : Vec3::Zero();
   }
   return f;
 }

@@ -36,9 +36,13 @@ class ContactLaw {
   virtual double energy(int mat_i, int mat_j, double overlap, double r_eff, double r_sum,
                         const Vec3& history) const = 0;
 
-  // Particle-particle pass: every listed pair's force and torques written to the pair arrays
-  // (no scatter, so threads never write the same particle).  Returns the largest overlap/radius.
-  virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt) const = 0;
+  // Particle-particle pass.  With force == nullptr (threaded): every listed pair's force and
+  // torques are written to the pair arrays and gathered per particle afterwards, so threads never
+  // write the same particle.  Otherwise (one thread) they are added straight to force/torque
+  // (zeroed by the caller) as +F on i and -F on j, in pair order: for each particle that is the
+  // same sequence of additions as the gather's, so both paths give bit-identical sums.
+  // Returns the largest overlap / smaller radius.
+  virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque) const = 0;
 
   // Characteristic time of the stiffest contact the scene can produce (translational and
   // rotational), for overlaps up to max_overlap_fraction * R.

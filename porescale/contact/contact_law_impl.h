@@ -35,13 +35,16 @@ class ContactLawImpl final : public ContactLaw {
     return overlap > 0.0 ? Kernel::energy(params(a, b), overlap, r_eff, r_sum, history) : 0.0;
   }
 
-  double pair_pass(const ParticleStore& p, PairList& pl, double dt) const override {
+  double pair_pass(const ParticleStore& p, PairList& pl, double dt, Vec3* force, Vec3* torque) const override {
+    return force ? pair_loop<true>(p, pl, dt, force, torque) : pair_loop<false>(p, pl, dt, nullptr, nullptr);
+  }
+
+  template <bool Scatter>
+  double pair_loop(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st) const {
     const size_t m = pl.size();
     const Vec3* x = p.position.data();
     const Vec3* v = p.velocity.data();
     const Vec3* w = p.angular_velocity.data();
-    const Vec3* vp = p.velocity_predicted.data();
-    const Vec3* wpr = p.angular_velocity_predicted.data();
     const double* r = p.radius.data();
     const double* mass = p.mass.data();
     const int32_t* mat = p.material.data();
@@ -52,8 +55,9 @@ class ContactLawImpl final : public ContactLaw {
     Vec3* ti = pl.torque_i.data();
     Vec3* tj = pl.torque_j.data();
     uint8_t* touch = pl.touching.data();
+    const bool one_material = n_ == 1;
     double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) reduction(max : worst) if (!Scatter)
     for (size_t k = 0; k < m; ++k) {
       const uint32_t i = pi[k], j = pj[k];
       const Vec3 d = x[i] - x[j];
@@ -63,7 +67,7 @@ class ContactLawImpl final : public ContactLaw {
         if (!touch[k]) continue;  // outputs and history are already zero
         touch[k] = 0;
         hist[k].setZero();
-        f[k].setZero();
+        f[k].setZero();  // also on the scatter path, in case a later step runs threaded
         ti[k].setZero();
         tj[k].setZero();
         continue;
@@ -77,13 +81,19 @@ class ContactLawImpl final : public ContactLaw {
       c.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
       const double ai = r[i] - 0.5 * c.overlap, aj = r[j] - 0.5 * c.overlap;  // lever arms
       c.v_rel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(c.normal);
-      c.v_damp = vp[i] - vp[j] - (ai * wpr[i] + aj * wpr[j]).cross(c.normal);
       ContactOutput out;
-      Kernel::force(params(mat[i], mat[j]), c, hist[k], dt, out);
+      Kernel::force(one_material ? params_[0] : params(mat[i], mat[j]), c, hist[k], dt, out);
       const Vec3 nxt = c.normal.cross(out.tangential);
-      f[k] = out.force;
-      ti[k] = -ai * nxt;
-      tj[k] = -aj * nxt;
+      if constexpr (Scatter) {
+        sf[i] += out.force;
+        sf[j] -= out.force;
+        st[i] += -ai * nxt;
+        st[j] += -aj * nxt;
+      } else {
+        f[k] = out.force;
+        ti[k] = -ai * nxt;
+        tj[k] = -aj * nxt;
+      }
       touch[k] = 1;
       worst = std::max(worst, c.overlap / std::min(r[i], r[j]));
     }

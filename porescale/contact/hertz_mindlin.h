@@ -51,11 +51,9 @@ struct HertzMindlin {
     const double g_n = -k56 * p.beta * std::sqrt(s_n * c.m_eff);
     const double g_t = g_n * p.shear_ratio;
     const double v_n = c.v_rel.dot(c.normal);
-    const double v_nd = c.v_damp.dot(c.normal);
-    const double f_n = (2.0 / 3.0) * s_n * c.overlap - g_n * v_nd;
+    const double f_n = (2.0 / 3.0) * s_n * c.overlap - g_n * v_n;
     const Vec3 v_t = c.v_rel - v_n * c.normal;
-    const Vec3 v_td = c.v_damp - v_nd * c.normal;
-    out.tangential = tangential_force(history, c.normal, v_t, v_td, s_t, g_t, p.friction, f_n, dt, out.sliding);
+    out.tangential = tangential_force(history, c.normal, v_t, s_t, g_t, p.friction, f_n, dt, out.sliding);
     out.normal_force = f_n;
     out.normal_stiffness = s_n;
     out.normal_damping = g_n;

@@ -45,11 +45,9 @@ struct LinearSpringDashpot {
     const double d_n = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * k_n);
     const double d_t = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * k_t);
     const double v_n = c.v_rel.dot(c.normal);
-    const double v_nd = c.v_damp.dot(c.normal);
-    const double f_n = k_n * c.overlap - d_n * v_nd;  // d(delta)/dt = -v_n
+    const double f_n = k_n * c.overlap - d_n * v_n;  // d(delta)/dt = -v_n
     const Vec3 v_t = c.v_rel - v_n * c.normal;
-    const Vec3 v_td = c.v_damp - v_nd * c.normal;
-    out.tangential = tangential_force(history, c.normal, v_t, v_td, k_t, d_t, p.friction, f_n, dt, out.sliding);
+    out.tangential = tangential_force(history, c.normal, v_t, k_t, d_t, p.friction, f_n, dt, out.sliding);
     out.normal_force = f_n;
     out.normal_stiffness = k_n;
     out.normal_damping = d_n;

@@ -19,7 +19,6 @@ template <class F>
 void for_each_array(ParticleStore& p, F&& f) {
   f(p.position); f(p.velocity); f(p.angular_velocity); f(p.force); f(p.torque); f(p.orientation);
   f(p.radius); f(p.mass); f(p.inv_mass); f(p.inv_inertia); f(p.material); f(p.id); f(p.fixed);
-  f(p.velocity_predicted); f(p.angular_velocity_predicted);
 }
 }  // namespace
 

@@ -19,8 +19,7 @@ struct ParticleStore {
   std::vector<int32_t> material;
   std::vector<int64_t> id;      // stable id, survives spatial re-sorting
   std::vector<uint8_t> fixed;   // 1: not integrated (clamped particle)
-  // Velocities predicted at the full step for the dashpots (derived each step, not state).
-  std::vector<Vec3> velocity_predicted, angular_velocity_predicted;
+
 
   size_t size() const { return position.size(); }
 
@@ -41,8 +40,7 @@ struct ParticleStore {
     material.push_back(mat);
     id.push_back(next_id_++);
     fixed.push_back(0);
-    velocity_predicted.push_back(v);
-    angular_velocity_predicted.push_back(w);
+
     return size() - 1;
   }
 

@@ -1,6 +1,7 @@
 #include "core/simulation.h"
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -140,23 +141,19 @@ void Simulation::step() {
   Vec3* v = P.velocity.data();
   Vec3* w = P.angular_velocity.data();
   Quat* q = P.orientation.data();
-  const Vec3* f = P.force.data();
-  const Vec3* t = P.torque.data();
+  Vec3* f = P.force.data();
+  Vec3* t = P.torque.data();
   const double* im = P.inv_mass.data();
   const double* ii = P.inv_inertia.data();
   const uint8_t* fixed = P.fixed.data();
   const Vec3* ref = neighbor_.reference_positions().data();
-  Vec3* vp = P.velocity_predicted.data();
-  Vec3* wp = P.angular_velocity_predicted.data();
+
   double moved2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : moved2)
   for (size_t p = 0; p < n; ++p) {
     if (!fixed[p]) {
-      const Vec3 dv = h * im[p] * f[p], dw = h * ii[p] * t[p];
-      v[p] += dv;
-      w[p] += dw;
-      vp[p] = v[p] + dv;
-      wp[p] = w[p] + dw;
+      v[p] += h * im[p] * f[p];
+      w[p] += h * ii[p] * t[p];
       x[p] += dt * v[p];
       // q <- exp(w dt / 2) q, exact rotation by |w| dt about w (series below 1e-3 rad: error < 1e-17)
       const Vec3 half = 0.5 * dt * w[p];
@@ -175,7 +172,10 @@ void Simulation::step() {
       }
     }
     moved2 = std::max(moved2, (x[p] - ref[p]).squaredNorm());
+    f[p].setZero();  // ready for the one-thread scatter
+    t[p].setZero();
   }
+  forces_zeroed_ = true;
   double wall_moved = 0.0;
   for (auto& wp : walls_) {
     Wall& W = *wp;
@@ -205,11 +205,19 @@ void Simulation::step() {
 }
 
 void Simulation::compute_forces(double history_dt, bool kick) {
-  double worst = law_->pair_pass(particles_, pairs_, history_dt);
   ParticleStore& P = particles_;
   const size_t n = P.size();
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
+  // One thread: the pair pass adds straight into force/torque (zeroed here unless the drift
+  // already did it); several: per-pair results and a gather.  Same sums either way.
+  const bool scatter = omp_get_max_threads() == 1;
+  if (scatter && !forces_zeroed_) {
+    std::fill(P.force.begin(), P.force.end(), Vec3::Zero());
+    std::fill(P.torque.begin(), P.torque.end(), Vec3::Zero());
+  }
+  forces_zeroed_ = false;
+  double worst = law_->pair_pass(P, pairs_, history_dt, scatter ? f : nullptr, scatter ? t : nullptr);
   if (!walls_.empty()) wall_pass(history_dt, worst);
   last_overlap_ = worst;
   if (worst > settings_.max_overlap_fraction) check_overlap(worst);
@@ -240,21 +248,29 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   bool bad = false;
 #pragma omp parallel for schedule(static) reduction(|| : bad)
   for (size_t p = 0; p < n; ++p) {
-    Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+    Vec3 F, T;
+    if (scatter) {
+      F = f[p];
+      T = t[p];
+    } else {
+      // the order of the one-thread scatter: pairs where p is second (lower k) first
+      F = Vec3::Zero();
+      T = Vec3::Zero();
+      for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
+        const uint32_t k = jl[s];
+        F -= pf[k];
+        T += ptj[k];
+      }
+      for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
+        F += pf[k];
+        T += pti[k];
+      }
+    }
     if (have_walls && near_wall[p]) {
-      F = wf[p];
-      T = wt[p];
+      F += wf[p];
+      T += wt[p];
       wf[p].setZero();
       wt[p].setZero();
-    }
-    for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
-      F += pf[k];
-      T += pti[k];
-    }
-    for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
-      const uint32_t k = jl[s];
-      F -= pf[k];
-      T += ptj[k];
     }
     if (gravity) F += m[p] * g;
     if (alpha > 0.0) {
@@ -295,8 +311,7 @@ void Simulation::wall_pass(double history_dt, double& worst) {
   const Vec3* x = P.position.data();
   const Vec3* v = P.velocity.data();
   const Vec3* w = P.angular_velocity.data();
-  const Vec3* vp = P.velocity_predicted.data();
-  const Vec3* wpr = P.angular_velocity_predicted.data();
+
   const double* r = P.radius.data();
   const double* m = P.mass.data();
   const int32_t* mat = P.material.data();
@@ -345,7 +360,6 @@ void Simulation::wall_pass(double history_dt, double& worst) {
       const double a = r[p] - 0.5 * ci.overlap;
       const Vec3 vs = W.surface_velocity(x[p] - dist * nrm);
       ci.v_rel = v[p] - a * w[p].cross(nrm) - vs;
-      ci.v_damp = vp[p] - a * wpr[p].cross(nrm) - vs;
       ContactOutput out;
       law.contact(mat[p], wmat, ci, hist[p], history_dt, out);
       f[p] += out.force;

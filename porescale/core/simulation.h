@@ -129,6 +129,7 @@ class Simulation {
   double dt_ = 0.0, dt_auto_ = 0.0, time_ = 0.0;
   long steps_ = 0;
   bool initialized_ = false;
+  bool forces_zeroed_ = false;  // force/torque cleared by the drift for the one-thread scatter
   double last_overlap_ = 0.0;
   Vec3 box_lo_ = Vec3::Zero(), box_hi_ = Vec3::Zero();
   // Wall contact forces/torques on particles; non-zero only for wall candidates (near_wall_),

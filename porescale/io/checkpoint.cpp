@@ -85,8 +85,6 @@ void write_group(h5::Group& c, const Simulation& sim) {
   gp.write("angular_velocity", P.angular_velocity);
   gp.write("force", P.force);
   gp.write("torque", P.torque);
-  gp.write("velocity_predicted", P.velocity_predicted);
-  gp.write("angular_velocity_predicted", P.angular_velocity_predicted);
   std::vector<double> q(4 * n);
   for (size_t p = 0; p < n; ++p) {
     const Quat& o = P.orientation[p];
@@ -228,8 +226,6 @@ void read_group(const h5::Group& c, Simulation& sim) {
   P.angular_velocity = read_vec3_rows(gp, "angular_velocity", n);
   P.force = read_vec3_rows(gp, "force", n);
   P.torque = read_vec3_rows(gp, "torque", n);
-  P.velocity_predicted = read_vec3_rows(gp, "velocity_predicted", n);
-  P.angular_velocity_predicted = read_vec3_rows(gp, "angular_velocity_predicted", n);
   {
     std::vector<hsize_t> d;
     const std::vector<double> q = gp.read<double>("orientation_wxyz", &d);

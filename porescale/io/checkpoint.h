@@ -2,7 +2,7 @@
 // enough to continue bit-identically (LAMMPS-style restart check: the same trajectory with and
 // without a round trip through the file).
 //
-// Written: particles (every ParticleStore array, incl. force, torque, orientation, the predicted
+// Written: particles (every ParticleStore array, incl. force, torque, orientation,
 // velocities, fixed, id, mass, inverse mass and inertia, next_id); pairs (i, j, tangential spring
 // history, touching; the per-pair forces are recomputed by the next pair pass); the neighbour
 // reference positions and build count; the particle bounding box of the last build; every engine

@@ -16,7 +16,12 @@ namespace porescale {
 namespace {
 
 std::atomic<int> g_stop{0};
-void on_signal(int sig) { g_stop.store(sig); }
+// The first signal asks the step loop to stop cleanly; a second one, with the default action
+// restored, ends the process at once (a run stuck in a long step stays killable with Ctrl-C).
+void on_signal(int sig) {
+  g_stop.store(sig);
+  std::signal(sig, SIG_DFL);
+}
 
 struct SignalGuard {
   bool active;
@@ -131,6 +136,7 @@ std::string format_seconds(double s) {
 RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   SignalGuard guard(options.install_signal_handlers);
+  std::string initial_error;
   if (!options.restart.empty()) {
     // the checkpoint is read before the output directory is truncated (it may be the same file)
     const auto copy = std::filesystem::temp_directory_path() / fmt::format("porelab-restart-{}.h5", ::getpid());
@@ -143,7 +149,14 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     }
     std::filesystem::remove(copy);
   } else {
-    sim.initialize();
+    try {
+      initialize_scene(scene, sim);
+    } catch (const InstabilityError& e) {
+      // already unstable at the start (e.g. spheres overlapping beyond max_overlap): there is no
+      // good state, but the outputs are still written (the initial state as the only frame, for
+      // inspection; summary status "unstable") before the error is rethrown
+      initial_error = e.what();
+    }
   }
   finalize_run_control(scene.run, sim);
   const RunControl& rc = scene.run;
@@ -156,7 +169,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   res.summary = options.out / "summary.json";
   auto write_checkpoint_now = [&] { write_checkpoint(writer.file(), sim); };
   writer.append_series(series_row(sim));
-  if (rc.frame_every > 0) writer.write_frame(sim);
+  if (rc.frame_every > 0 || !initial_error.empty()) writer.write_frame(sim);
 
   ParticleStore last_good = sim.particles();
   double last_good_time = sim.time();
@@ -166,9 +179,9 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   const auto t0 = clock::now();
   auto last_print = t0;
   bool printed = false;
-  std::string error;
+  std::string error = initial_error;
   try {
-    while (sim.steps() < target) {
+    while (initial_error.empty() && sim.steps() < target) {
       sim.step();
       ++res.steps;
       const long s = sim.steps();
@@ -193,7 +206,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
         }
       }
     }
-    res.status = g_stop.load() ? "interrupted" : "completed";
+    res.status = !initial_error.empty() ? "unstable" : g_stop.load() ? "interrupted" : "completed";
   } catch (const InstabilityError& e) {
     res.status = "unstable";
     error = e.what();
@@ -202,10 +215,12 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   }
   if (printed) fmt::print(stderr, "\n");
   res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
-  if (res.status != "completed") writer.write_frame(sim);  // the last (good) state
+  if (res.status != "completed" && initial_error.empty()) writer.write_frame(sim);  // the last (good) state
   if (res.status != "unstable") write_checkpoint_now();
   writer.flush();
   write_json(res.summary, summary_json(scene, sim, res, error));
+  if (!initial_error.empty())
+    throw InstabilityError(error + fmt::format(" (at the start, no step taken; the initial state is written to {})", (options.out / "run.h5").string()));
   if (res.status == "unstable") throw InstabilityError(error + fmt::format(" (last good state, t = {:.6g} s, written to {})", last_good_time, (options.out / "run.h5").string()));
   return res;
 }

@@ -1,8 +1,11 @@
 // Running a scene: the step loop with its outputs (DESIGN.md "Outputs").  Writes DIR/run.h5,
 // DIR/series.csv, DIR/run.xdmf and DIR/summary.json; prints a progress line to stderr for runs
 // longer than a few seconds; ends cleanly on Ctrl-C (SIGINT/SIGTERM) with the last frame and a
-// checkpoint written; on an instability writes the last good state as the final frame and a
-// summary with status "unstable" and the error, then rethrows.
+// checkpoint written (a second signal ends the process at once); on an instability writes the last
+// good state as the final frame and a summary with status "unstable" and the error, then rethrows.
+// A scene that is unstable before its first step (InstabilityError from initialize, e.g. spheres
+// overlapping beyond max_overlap) still gets its outputs: the initial state as the only frame and
+// an "unstable" summary.
 #pragma once
 #include <filesystem>
 #include <functional>

@@ -210,6 +210,19 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   return scene;
 }
 
+void initialize_scene(const Scene& scene, Simulation& sim) {
+  try {
+    sim.initialize();
+  } catch (const InstabilityError&) {
+    throw;
+  } catch (const Error& e) {
+    const double dt = sim.settings().dt;
+    if (dt > 0 && sim.dt_automatic() > 0 && dt > sim.dt_automatic())
+      throw Error(fmt::format("{}: [run] key 'dt' = {:.6g} s: {}", scene.path, dt, e.what()));
+    throw Error(fmt::format("{}: {}", scene.path, e.what()));
+  }
+}
+
 void finalize_run_control(RunControl& r, const Simulation& sim) {
   if (r.duration > 0) r.steps = static_cast<long>(std::ceil(r.duration / sim.dt() - 1e-9));
   if (r.series_every <= 0) r.series_every = std::max(1L, r.steps / 1000);

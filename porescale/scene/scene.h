@@ -42,6 +42,12 @@ struct Scene {
 Scene load_scene(const std::string& path, Simulation& sim);
 Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim);
 
+// Initialises `sim` (time step, neighbour list, initial forces; Simulation::initialize) for a
+// scene loaded with load_scene.  Its errors are rethrown naming the scene file, and the key for a
+// `dt` above the automatic step; an InstabilityError (spheres overlapping beyond max_overlap at
+// the start) passes unchanged.
+void initialize_scene(const Scene& scene, Simulation& sim);
+
 // Settles the run length once the time step is known (duration -> steps; default intervals).
 void finalize_run_control(RunControl& run, const Simulation& sim);
 

@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "build/packing.h"
 #include "build/particle_file.h"
+#include "io/h5.h"
 
 namespace porescale {
 namespace {
@@ -61,11 +64,130 @@ SizeDistribution read_sizes(const TomlTable& t) {
   return SizeDistribution::discrete(d, f);
 }
 
+// Rows of an N x C dataset of frame `g`, checked against the frame's particle count.
+std::vector<double> frame_rows(const h5::Group& g, const std::string& name, size_t n, size_t cols) {
+  std::vector<hsize_t> d;
+  std::vector<double> v = g.read<double>(name, &d);
+  const bool ok = cols == 1 ? (d.size() == 1 && d[0] == n) : (d.size() == 2 && d[0] == n && d[1] == cols);
+  if (!ok) throw Error(fmt::format("dataset '{}/{}' does not have {} x {} values", g.where(), name, n, cols));
+  return v;
+}
+
+// One frame of an earlier run (io/output.h layout), as stored: material indices of that run.
+struct FrameState {
+  long count = 0;                         // frames in the file
+  std::string name;                       // frames/<name> that was read
+  std::vector<std::string> run_materials;  // the file's root `materials` list
+  std::vector<int32_t> run_material;      // per particle, index into run_materials
+  PackingSpec spec;                       // positions, radii; materials filled by read_frame
+  std::vector<Vec3> velocity, angular_velocity;
+  std::vector<Quat> orientation;
+  std::vector<int64_t> id;
+};
+
+// Reads frame `frame` (negative: from the end) of `file`; false (with s.count set) when the file
+// has no such frame.  Throws Error on an unreadable file or a layout that is not RunWriter's.
+bool read_frame_file(const std::string& file, long frame, FrameState& s) {
+  const h5::File f = h5::File::open(file);
+  if (!f.exists("frames")) throw Error("no 'frames' group (not a porescale run.h5?)");
+  const h5::Group frames = f.group("frames");
+  const std::vector<std::string> names = frames.children();  // zero-padded: name order is frame order
+  s.count = static_cast<long>(names.size());
+  const long k = frame < 0 ? s.count + frame : frame;
+  if (k < 0 || k >= s.count) return false;
+  s.name = names[static_cast<size_t>(k)];
+  const h5::Group g = frames.group(s.name);
+  const std::vector<double> radius = g.read<double>("radius");
+  const size_t n = radius.size();
+  const std::vector<double> x = frame_rows(g, "position", n, 3), v = frame_rows(g, "velocity", n, 3),
+                            w = frame_rows(g, "angular_velocity", n, 3), q = frame_rows(g, "orientation", n, 4);
+  s.id = g.read<int64_t>("id");
+  s.run_material = g.read<int32_t>("material");
+  if (s.id.size() != n || s.run_material.size() != n)
+    throw Error(fmt::format("frame {}: 'id' and 'material' must have one value per particle ({})", s.name, n));
+  s.run_materials = f.read_strings("materials");
+  for (size_t p = 0; p < n; ++p) {
+    s.spec.position.emplace_back(x[3 * p], x[3 * p + 1], x[3 * p + 2]);
+    s.spec.radius.push_back(radius[p]);
+    s.velocity.emplace_back(v[3 * p], v[3 * p + 1], v[3 * p + 2]);
+    s.angular_velocity.emplace_back(w[3 * p], w[3 * p + 1], w[3 * p + 2]);
+    if (!(s.spec.position.back().allFinite() && std::isfinite(radius[p]) && s.velocity.back().allFinite() &&
+          s.angular_velocity.back().allFinite()))
+      throw Error(fmt::format("frame {}: particle {} has a non-finite position, radius or velocity", s.name, s.id[p]));
+    Quat o(q[4 * p], q[4 * p + 1], q[4 * p + 2], q[4 * p + 3]);
+    const double norm = o.norm();
+    if (!(std::abs(norm - 1.0) < 1e-6))
+      throw Error(fmt::format("frame {}: orientation of particle {} is not a unit quaternion (norm {:.6g})", s.name, s.id[p], norm));
+    if (std::abs(norm - 1.0) > 1e-12) o.normalize();  // a stored unit quaternion is kept bit for bit
+    s.orientation.push_back(o);
+  }
+  return true;
+}
+
+// The frame's particles with their material indices mapped by name to this scene's materials;
+// every failure names the scene key and the run file.
+FrameState read_frame(const TomlTable& t, const std::string& file, long frame, const MaterialTable& materials) {
+  FrameState s;
+  bool found = false;
+  try {
+    found = read_frame_file(file, frame, s);
+  } catch (const Error& e) {
+    t.fail("file", fmt::format("cannot read a frame of '{}': {}", file, e.what()));
+  }
+  if (!found) {
+    if (s.count == 0) t.fail("frame", fmt::format("'{}' holds no frames", file));
+    t.fail("frame", fmt::format("'{}' has {} frames: expected 0 .. {}, or -{} .. -1 counting from the end", file, s.count, s.count - 1, s.count));
+  }
+  std::string known;
+  for (const auto& m : materials.all()) known += (known.empty() ? "" : ", ") + m.name;
+  std::vector<int> map(s.run_materials.size(), -1);
+  for (size_t p = 0; p < s.run_material.size(); ++p) {
+    const int32_t m = s.run_material[p];
+    if (m < 0 || static_cast<size_t>(m) >= s.run_materials.size())
+      t.fail("file", fmt::format("'{}' frame {}: particle {} has material index {}, but the file's 'materials' list has {} names", file,
+                                 s.name, s.id[p], m, s.run_materials.size()));
+    int& to = map[static_cast<size_t>(m)];
+    if (to < 0) {
+      to = materials.find(s.run_materials[static_cast<size_t>(m)]);
+      if (to < 0)
+        t.fail("file", fmt::format("'{}' frame {}: material '{}' of the earlier run is not a [[material]] of this scene (this scene has: {})",
+                                   file, s.name, s.run_materials[static_cast<size_t>(m)], known));
+    }
+    s.spec.material.push_back(to);
+  }
+  return s;
+}
+
 }  // namespace
 
 void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir) {
   const std::string source = t.string("source");
-  const int material = scene_material(t, sim);
+  if (source == "frame") {
+    // materials and velocities come from the frame; a scene-wide override would silently lose them
+    for (const char* key : {"material", "velocity"})
+      if (t.has(key)) t.fail(key, "not allowed with source = \"frame\": the frame's values are used (materials mapped by name)");
+    const std::string file = resolve(base_dir, t.string("file"));
+    const long frame = t.integer("frame", -1);
+    t.finish();
+    FrameState s = read_frame(t, file, frame, sim.materials());
+    if (s.spec.size() == 0) throw Error(fmt::format("{}: frame {} of '{}' holds no particles", t.where(), frame, file));
+    ParticleStore& P = sim.particles();
+    const bool keep_ids = P.size() == 0;
+    const size_t first = add_to_store(s.spec, P, sim.materials());
+    int64_t next_id = P.next_id();
+    for (size_t k = 0; k < s.spec.size(); ++k) {
+      const size_t p = first + k;
+      P.velocity[p] = s.velocity[k];
+      P.angular_velocity[p] = s.angular_velocity[k];
+      P.orientation[p] = s.orientation[k];
+      if (keep_ids) {
+        P.id[p] = s.id[k];
+        next_id = std::max(next_id, s.id[k] + 1);
+      }
+    }
+    P.set_next_id(next_id);
+    return;
+  }
   const Vec3 velocity = t.vector("velocity", dim::velocity, Vec3::Zero());
   PackingSpec spec;
   if (source == "lattice") {
@@ -85,7 +207,7 @@ void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, con
     t.require(o.jitter >= 0, "jitter", "must be >= 0");
     o.seed = seed;
     const BoxRegion box = read_box(t);
-    spec = lattice_packing(type, box.lo, box.hi - box.lo, radius, o, material);
+    spec = lattice_packing(type, box.lo, box.hi - box.lo, radius, o, scene_material(t, sim));
   } else if (source == "random") {
     const std::string region_kind = t.string("region");
     Region region;
@@ -109,7 +231,7 @@ void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, con
     o.count = t.integer("count", 0);
     t.require(o.count >= 0, "count", "must be > 0 (or absent: from the region volume and porosity)");
     o.seed = seed;
-    o.material = material;
+    o.material = scene_material(t, sim);
     try {
       spec = random_packing(region, sizes, o).packing;
     } catch (const Error& e) {
@@ -117,16 +239,27 @@ void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, con
     }
   } else if (source == "file") {
     const std::string file = resolve(base_dir, t.string("file"));
-    spec = to_packing(read_particle_file(file), sim.materials(), material);
+    ParticleFile particles;
+    try {
+      particles = read_particle_file(file);
+    } catch (const Error& e) {
+      t.fail("file", e.what());
+    }
+    // a file with a material column names each sphere's material; `material` is then optional
+    const int material = particles.has_material() && !t.has("material") ? 0 : scene_material(t, sim);
+    try {
+      spec = to_packing(particles, sim.materials(), material);
+    } catch (const Error& e) {
+      t.fail("file", e.what());
+    }
   } else {
-    t.fail("source", "must be \"lattice\", \"random\" or \"file\"");
+    t.fail("source", "must be \"lattice\", \"random\", \"file\" or \"frame\"");
   }
   t.finish();
   if (spec.size() == 0) throw Error(fmt::format("{}: the [particles] section produced no particles", t.where()));
   const size_t first = add_to_store(spec, sim.particles(), sim.materials());
   for (size_t k = first; k < sim.particles().size(); ++k) {
     sim.particles().velocity[k] = velocity;
-    sim.particles().velocity_predicted[k] = velocity;
   }
 }
 

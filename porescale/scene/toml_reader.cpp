@@ -19,16 +19,30 @@ const toml::value& TomlTable::get(const std::string& key) const {
   const auto& t = v_->as_table();
   auto it = t.find(key);
   if (it == t.end())
-    throw Error(fmt::format("{}:{}: {}: missing required key '{}'", file_, v_->location().line(), where_, key));
+    throw Error(fmt::format("{}:{}: {}: missing required key '{}'", file_, v_->location().line(), where_.empty() ? "top level" : where_, key));
   return it->second;
 }
+
+namespace {
+
+// A value as a message shows it: on one line (arrays inline, a table's entries joined by ", ")
+// and floats to 15 digits, so 0.7 reads 0.7 rather than 0.69999999999999996.
+std::string one_line(const toml::value& v) {
+  std::string s = toml::format(v, 1000, 15, true, true);
+  while (!s.empty() && s.back() == '\n') s.pop_back();
+  for (size_t k = 0; (k = s.find('\n', k)) != std::string::npos;) s.replace(k, 1, ", ");
+  return s;
+}
+
+}  // namespace
 
 void TomlTable::fail(const std::string& key, const std::string& constraint) const {
   const auto& t = v_->as_table();
   auto it = t.find(key);
-  if (it == t.end()) throw Error(fmt::format("{}:{}: {} key '{}': {}", file_, v_->location().line(), where_, key, constraint));
-  throw Error(fmt::format("{}:{}: {} key '{}' = {}: {}", file_, it->second.location().line(), where_, key,
-                          toml::format(it->second, 0), constraint));
+  const std::string where = where_.empty() ? std::string("top level") : where_;
+  if (it == t.end()) throw Error(fmt::format("{}:{}: {} key '{}': {}", file_, v_->location().line(), where, key, constraint));
+  throw Error(fmt::format("{}:{}: {} key '{}' = {}: {}", file_, it->second.location().line(), where, key, one_line(it->second),
+                          constraint));
 }
 
 double TomlTable::to_quantity(const toml::value& v, const std::string& key, const Dimension& d) const {

@@ -58,7 +58,6 @@ ContactInput input(const Geometry& g, double overlap) {
   c.m_eff = g.m_eff;
   c.normal = Vec3(1, 2, -2).normalized();
   c.v_rel = Vec3::Zero();
-  c.v_damp = Vec3::Zero();
   return c;
 }
 

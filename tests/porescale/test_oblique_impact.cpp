@@ -118,9 +118,11 @@ Rebound sphere_sphere(double stiffness_ratio, double safety) {
       const auto& pl = sim.pairs();
       for (size_t k = 0; k < pl.size(); ++k) {
         if (!pl.touching[k]) continue;
+        // the only force on particle i is this contact's (no gravity, no walls)
         const Vec3 n = (P.position[pl.i[k]] - P.position[pl.j[k]]).normalized();
-        const double f_n = pl.force[k].dot(n);
-        slipping += (pl.force[k] - f_n * n).norm() >= kFriction * f_n * (1 - 1e-9);
+        const Vec3& force = P.force[pl.i[k]];
+        const double f_n = force.dot(n);
+        slipping += (force - f_n * n).norm() >= kFriction * f_n * (1 - 1e-9);
       }
     } else if (touched) {
       break;

@@ -74,9 +74,10 @@ void expect_lattice(LatticeType type, int coordination, double fraction, const V
   // a whole number of periods from an interior corner (offset so no site lies on a face)
   const Vec3 start = Vec3::Constant(2.0 * d + 0.137 * d);
   EXPECT_NEAR(cell_fraction(x, r, start, period, 3), fraction, 1e-12);
-  // the whole box approaches the infinite lattice from below (boundary layers are looser)
+  // the whole box approaches the infinite lattice from below (boundary layers are looser; a
+  // simple cubic box of whole diameters has none)
   const double box_fraction = x.size() * 4.0 / 3.0 * pi * r * r * r / ext.prod();
-  EXPECT_LT(box_fraction, fraction);
+  EXPECT_LE(box_fraction, fraction * (1 + 1e-12));
   EXPECT_GT(box_fraction, 0.75 * fraction);
 }
 
@@ -284,8 +285,9 @@ TEST(RandomPacking, CylinderReachesTargetPorosity) {
             << p.report.max_overlap << ", " << p.report.stages << " stages, " << p.report.steps << " steps\n";
 }
 
-TEST(RandomPacking, AddToStoreTakesMassFromDensity) {
-  const PackingSpec& s = box_packing().packing;
+TEST(Packing, AddToStoreTakesMassFromDensity) {
+  PackingSpec s = lattice_packing(LatticeType::fcc, Vec3::Zero(), Vec3::Constant(1e-3), 0.1e-3);
+  for (size_t k = 0; k < s.size(); ++k) s.radius[k] *= 1.0 - 0.01 * static_cast<double>(k % 7);
   MaterialTable mats;
   Material sand;
   sand.name = "sand";
@@ -294,7 +296,7 @@ TEST(RandomPacking, AddToStoreTakesMassFromDensity) {
   ParticleStore store;
   EXPECT_EQ(add_to_store(s, store, mats), 0u);
   ASSERT_EQ(store.size(), s.size());
-  for (size_t k = 0; k < s.size(); k += 97) {
+  for (size_t k = 0; k < s.size(); ++k) {
     const double m = 2650 * 4.0 / 3.0 * pi * std::pow(s.radius[k], 3);
     EXPECT_NEAR(store.mass[k] / m, 1.0, 1e-14);
     EXPECT_NEAR(store.inv_inertia[k] * 0.4 * m * s.radius[k] * s.radius[k], 1.0, 1e-14);
@@ -352,6 +354,7 @@ TEST(RandomPacking, UnreachableTargetSaysSo) {
   const std::string msg = error_of([&] { random_packing(box, SizeDistribution::mono(80e-6), o); });
   EXPECT_NE(msg.find("target porosity 0.3 unreachable"), std::string::npos) << msg;
   EXPECT_NE(msg.find("jammed at porosity"), std::string::npos) << msg;
+  std::cout << msg << "\n";
   // below the densest packing of equal spheres: refused before any work
   o.porosity = 0.2;
   EXPECT_NE(error_of([&] { random_packing(box, SizeDistribution::mono(80e-6), o); }).find("Kepler"), std::string::npos);
@@ -379,7 +382,8 @@ TEST(ParticleFile, CsvRoundTripKeepsEveryBit) {
   b.name = "feldspar";
   mats.add(a);
   mats.add(b);
-  PackingSpec s = lattice_packing(LatticeType::hcp, Vec3(0.1, -0.2, 0.3), Vec3::Constant(1e-3), 0.1e-3, {0, 1e-5, 9});
+  PackingSpec s = lattice_packing(LatticeType::hcp, Vec3(0.1, -0.2, 0.3), Vec3::Constant(1e-3), 0.1e-3,
+                                  {.spacing = 0.0, .jitter = 1e-5, .seed = 9});
   for (size_t k = 0; k < s.size(); ++k) s.material[k] = static_cast<int>(k % 2);
   const fs::path path = scratch_dir() / "roundtrip.csv";
   write_particle_file(path.string(), s, &mats);
@@ -414,13 +418,14 @@ TEST(ParticleFile, WhitespaceCommentsHeaderAndMaterials) {
 
   const fs::path q = write_text("mixed.csv", "x,y,z,radius,material\n0,0,0,1e-4,1\n1,1,1,1e-4,glass\n2,2,2,1e-4,clay\n");
   MaterialTable two;
-  Material glass;
+  Material sand, glass;
+  sand.name = "sand";
   glass.name = "glass";
-  two.add(Material{});
+  two.add(sand);
   two.add(glass);
   const ParticleFile g = read_particle_file(q.string());
   const std::string msg = error_of([&] { to_packing(g, two); });
-  EXPECT_NE(msg.find("line 4: material 'clay' unknown; known: , glass"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("line 4: material 'clay' unknown; known: sand, glass"), std::string::npos) << msg;
   Material clay;
   clay.name = "clay";
   two.add(clay);
