@@ -27,28 +27,70 @@ struct ContactOutput {
   bool sliding = false;            // Coulomb cap active
 };
 
-// Tangential spring history, common to both laws (seed Eqs. 2.51-2.52): the spring is first
-// rotated into the current tangent plane keeping its length, then loaded by v_t dt; the trial
-// force -k_T xi - d_T v_t is capped at mu |F_N|, and on sliding the spring is reset to the length
-// that reproduces the capped force (as LAMMPS/LIGGGHTS "tangential history").
-[[gnu::always_inline]] inline Vec3 tangential_force(Vec3& history, const Vec3& n, const Vec3& v_t, double k_t, double d_t,
-                                                    double friction, double normal_force, double dt, bool& sliding) {
-  const double len2 = history.squaredNorm();
-  if (len2 > 0.0) {
-    history -= history.dot(n) * n;
-    const double new2 = history.squaredNorm();
-    if (new2 > 0.0) history *= std::sqrt(len2 / new2);
-  }
-  history += v_t * dt;
-  Vec3 f = -k_t * history - d_t * v_t;
-  const double cap = friction * std::abs(normal_force);
-  const double f2 = f.squaredNorm();
+// What a law contributes at one overlap: the rest of the contact is common to both laws.
+struct ContactCoefficients {
+  double k_n;       // secant normal stiffness, elastic F_N = k_n delta, N/m
+  double s_n;       // tangent normal stiffness dF_N/d delta, N/m
+  double d_n;       // normal dashpot, N s/m
+  double k_t;       // tangential spring, N/m
+  double d_t;       // tangential dashpot, N s/m
+  double friction;  // Coulomb coefficient mu
+};
+
+// One contact in plain doubles and without branches (so the pair pass can run it in SIMD lanes),
+// seed Eqs. 2.49, 2.51-2.52:
+//   F_N = k_n delta - d_n v_n                      (v_n = v_rel . n, > 0 separating)
+//   xi  <- xi rotated into the current tangent plane, its length kept; xi += v_t dt
+//   F_T = -k_t xi - d_t v_t, capped at mu |F_N|; on sliding xi is reset to the length that
+//         reproduces the capped force (as LAMMPS/LIGGGHTS "tangential history").
+// n: unit normal from j to i; v: velocity of i relative to j at the contact point; h: spring
+// history (in/out); outputs: total force on i (f), its tangential part (ft), F_N.
+[[gnu::always_inline]] inline void contact_force(const ContactCoefficients& c, double overlap, double dt, double nx, double ny,
+                                                 double nz, double vx, double vy, double vz, double& hx, double& hy, double& hz,
+                                                 double& fx, double& fy, double& fz, double& ftx, double& fty, double& ftz,
+                                                 double& fn, bool& sliding) {
+  const double vn = vx * nx + vy * ny + vz * nz;
+  fn = c.k_n * overlap - c.d_n * vn;
+  const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
+  const double len2 = hx * hx + hy * hy + hz * hz;
+  const double hn = hx * nx + hy * ny + hz * nz;
+  hx -= hn * nx;
+  hy -= hn * ny;
+  hz -= hn * nz;
+  const double new2 = hx * hx + hy * hy + hz * hz;
+  const double keep = new2 > 0.0 ? std::sqrt(len2 / (new2 > 0.0 ? new2 : 1.0)) : 1.0;
+  hx = hx * keep + vtx * dt;
+  hy = hy * keep + vty * dt;
+  hz = hz * keep + vtz * dt;
+  double tx = -c.k_t * hx - c.d_t * vtx, ty = -c.k_t * hy - c.d_t * vty, tz = -c.k_t * hz - c.d_t * vtz;
+  const double cap = c.friction * std::abs(fn);
+  const double f2 = tx * tx + ty * ty + tz * tz;
   sliding = f2 > cap * cap;
-  if (sliding) {
-    f *= cap / std::sqrt(f2);
-    history = k_t > 0.0 ? Vec3(-(f + d_t * v_t) / k_t) : Vec3::Zero();
-  }
-  return f;
+  const double scale = sliding ? cap / std::sqrt(f2 > 0.0 ? f2 : 1.0) : 1.0;
+  tx *= scale;
+  ty *= scale;
+  tz *= scale;
+  const double inv_kt = c.k_t > 0.0 ? 1.0 / c.k_t : 0.0;
+  hx = sliding ? -(tx + c.d_t * vtx) * inv_kt : hx;
+  hy = sliding ? -(ty + c.d_t * vty) * inv_kt : hy;
+  hz = sliding ? -(tz + c.d_t * vtz) * inv_kt : hz;
+  ftx = tx;
+  fty = ty;
+  ftz = tz;
+  fx = fn * nx + tx;
+  fy = fn * ny + ty;
+  fz = fn * nz + tz;
+}
+
+// The same on Eigen vectors, for single contacts (walls, tests).
+inline void contact_force(const ContactCoefficients& cc, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {
+  double fn;
+  contact_force(cc, c.overlap, dt, c.normal.x(), c.normal.y(), c.normal.z(), c.v_rel.x(), c.v_rel.y(), c.v_rel.z(), history.x(),
+                history.y(), history.z(), out.force.x(), out.force.y(), out.force.z(), out.tangential.x(), out.tangential.y(),
+                out.tangential.z(), fn, out.sliding);
+  out.normal_force = fn;
+  out.normal_stiffness = cc.s_n;
+  out.normal_damping = cc.d_n;
 }
 
 // Damping ratio that gives normal restitution e for a linear oscillator,

@@ -74,11 +74,14 @@ class ContactLawImpl final : public ContactLaw {
       }
       const double dist = std::sqrt(dist2);
       ContactInput c;
-      c.normal = d / dist;
+      c.normal = d * (1.0 / dist);
       c.overlap = rs - dist;
       c.r_sum = rs;
-      c.r_eff = r[i] * r[j] / rs;
-      c.m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+      // R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j) with one division
+      const double msum = mass[i] + mass[j];
+      const double inv = 1.0 / (rs * msum);
+      c.r_eff = r[i] * r[j] * msum * inv;
+      c.m_eff = mass[i] * mass[j] * rs * inv;
       const double ai = r[i] - 0.5 * c.overlap, aj = r[j] - 0.5 * c.overlap;  // lever arms
       c.v_rel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(c.normal);
       ContactOutput out;

@@ -42,22 +42,17 @@ struct HertzMindlin {
     return 4.0 / 3.0 * p.youngs_eff * std::sqrt(r_eff * overlap) * overlap;
   }
 
-  [[gnu::always_inline]] static inline void force(const Params& p, const ContactInput& c, Vec3& history, double dt,
-                                                  ContactOutput& out) {
-    const double root = std::sqrt(c.r_eff * c.overlap);
+  [[gnu::always_inline]] static inline ContactCoefficients coefficients(const Params& p, double overlap, double r_eff, double,
+                                                                         double m_eff) {
+    const double root = std::sqrt(r_eff * overlap);
     const double s_n = 2.0 * p.youngs_eff * root;
-    const double s_t = 8.0 * p.shear_eff * root;
     constexpr double k56 = 1.8257418583505538;  // 2 sqrt(5/6)
-    const double g_n = -k56 * p.beta * std::sqrt(s_n * c.m_eff);
-    const double g_t = g_n * p.shear_ratio;
-    const double v_n = c.v_rel.dot(c.normal);
-    const double f_n = (2.0 / 3.0) * s_n * c.overlap - g_n * v_n;
-    const Vec3 v_t = c.v_rel - v_n * c.normal;
-    out.tangential = tangential_force(history, c.normal, v_t, s_t, g_t, p.friction, f_n, dt, out.sliding);
-    out.normal_force = f_n;
-    out.normal_stiffness = s_n;
-    out.normal_damping = g_n;
-    out.force = f_n * c.normal + out.tangential;
+    const double g_n = -k56 * p.beta * std::sqrt(s_n * m_eff);
+    return {(2.0 / 3.0) * s_n, s_n, g_n, 8.0 * p.shear_eff * root, g_n * p.shear_ratio, p.friction};
+  }
+
+  static void force(const Params& p, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {
+    contact_force(coefficients(p, c.overlap, c.r_eff, c.r_sum, c.m_eff), c, history, dt, out);
   }
 
   // Stored elastic energy, J: 8/15 E* sqrt(R*) delta^(5/2) (its -d/d(-delta) is the Hertz force)

@@ -25,6 +25,7 @@ struct LinearSpringDashpot {
     double stiffness_ratio;  // k_T / k_N
     double damping_ratio;    // zeta, from restitution
     double friction;         // mu
+    double sqrt_stiffness_ratio;  // sqrt(k_T / k_N): d_T = d_N sqrt(k_T / k_N)
   };
 
   static Params mix(const Material& a, const Material& b) {
@@ -33,25 +34,21 @@ struct LinearSpringDashpot {
     p.stiffness_ratio = 0.5 * (a.stiffness_ratio + b.stiffness_ratio);
     p.damping_ratio = damping_ratio_from_restitution(std::min(a.restitution, b.restitution));
     p.friction = std::min(a.friction, b.friction);
+    p.sqrt_stiffness_ratio = std::sqrt(p.stiffness_ratio);
     return p;
   }
 
   static double normal_stiffness(const Params& p, double r_sum) { return 2.0 * p.contact_modulus * r_sum; }
 
-  [[gnu::always_inline]] static inline void force(const Params& p, const ContactInput& c, Vec3& history, double dt,
-                                                  ContactOutput& out) {
-    const double k_n = normal_stiffness(p, c.r_sum);
-    const double k_t = p.stiffness_ratio * k_n;
-    const double d_n = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * k_n);
-    const double d_t = 2.0 * p.damping_ratio * std::sqrt(c.m_eff * k_t);
-    const double v_n = c.v_rel.dot(c.normal);
-    const double f_n = k_n * c.overlap - d_n * v_n;  // d(delta)/dt = -v_n
-    const Vec3 v_t = c.v_rel - v_n * c.normal;
-    out.tangential = tangential_force(history, c.normal, v_t, k_t, d_t, p.friction, f_n, dt, out.sliding);
-    out.normal_force = f_n;
-    out.normal_stiffness = k_n;
-    out.normal_damping = d_n;
-    out.force = f_n * c.normal + out.tangential;
+  [[gnu::always_inline]] static inline ContactCoefficients coefficients(const Params& p, double, double, double r_sum,
+                                                                         double m_eff) {
+    const double k_n = normal_stiffness(p, r_sum);
+    const double d_n = 2.0 * p.damping_ratio * std::sqrt(m_eff * k_n);
+    return {k_n, k_n, d_n, p.stiffness_ratio * k_n, d_n * p.sqrt_stiffness_ratio, p.friction};
+  }
+
+  static void force(const Params& p, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {
+    contact_force(coefficients(p, c.overlap, c.r_eff, c.r_sum, c.m_eff), c, history, dt, out);
   }
 
   // Stored elastic energy, J: normal 1/2 k_N delta^2 (so F_N = -dE/d(-delta)) plus 1/2 k_T |xi|^2.
