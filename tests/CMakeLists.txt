@@ -30,6 +30,7 @@ porelab_test(test_scene_errors porescale/test_scene_errors.cpp LIBS porelab::por
 porelab_test(test_cli porescale/test_cli.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>")
 add_dependencies(test_cli porescale_app)
+porelab_test(test_validate_convergence porescale/test_validate_convergence.cpp LIBS porelab::porescale LABEL validate)
 porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)
 porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
 porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)

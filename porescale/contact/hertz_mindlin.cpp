@@ -7,7 +7,8 @@ namespace porescale {
 // Time scale of the Hertz law: the Rayleigh-wave time of the smallest sphere of each material,
 // T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766) (as LIGGGHTS' check/timestep/gran), or the half
 // period pi sqrt(m* / S) of the normal and tangential-rotational modes at the largest overlap the
-// run accepts (max_overlap_fraction * R), whichever is shorter.
+// run accepts (max_overlap_fraction * R), shortened by the dashpot as for the linear law
+// (damping ratio sqrt(5/6) |beta|), whichever is shorter.
 template <>
 TimeScale ContactLawImpl<HertzMindlin>::time_scale(const ParticleStore& p, const MaterialTable& mats,
                                                    const std::vector<int>& wall_materials, double max_overlap_fraction) const {
@@ -36,7 +37,8 @@ TimeScale ContactLawImpl<HertzMindlin>::time_scale(const ParticleStore& p, const
       const double s_t = 8.0 * q.shear_eff * std::sqrt(r_eff * delta);
       const double rot = 1.0 / m_eff + 2.5 / m_a + (wall ? 0.0 : 2.5 / m_b);
       const double w2 = std::max(s_n / m_eff, s_t * rot);
-      const double t = M_PI / std::sqrt(w2);
+      const double zeta = std::sqrt(5.0 / 6.0) * std::abs(q.beta);
+      const double t = M_PI / std::sqrt(w2) * (std::sqrt(1.0 + zeta * zeta) - zeta);
       if (t < ts.time) {
         ts.time = t;
         ts.limit = fmt::format("Hertz stiffness at overlap {:.3g} R, material '{}' (R = {:.4g} m)", max_overlap_fraction, ma.name, ra);

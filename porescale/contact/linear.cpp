@@ -5,7 +5,10 @@
 namespace porescale {
 
 // Critical time of the linear law: the contact half period pi / omega of the stiffest mode, over
-// the pairs (smallest, smallest) and (smallest, largest) of every material pair and the walls.
+// the pairs (smallest, smallest) and (smallest, largest) of every material pair and the walls,
+// shortened by the dashpot: explicit Verlet on a damped oscillator is stable for
+// omega dt < 2 (sqrt(1 + zeta^2) - zeta), so T = (pi / omega)(sqrt(1 + zeta^2) - zeta) keeps every
+// safety factor <= 0.5 inside the stability limit.
 template <>
 TimeScale ContactLawImpl<LinearSpringDashpot>::time_scale(const ParticleStore& p, const MaterialTable& mats,
                                                           const std::vector<int>& wall_materials, double) const {
@@ -18,7 +21,9 @@ TimeScale ContactLawImpl<LinearSpringDashpot>::time_scale(const ParticleStore& p
     const double mb = wall ? INFINITY : rho_b * 4.0 / 3.0 * M_PI * rb * rb * rb;
     const double m_eff = wall ? ma : ma * mb / (ma + mb);
     const double rot = 1.0 / m_eff + 2.5 / ma + (wall ? 0.0 : 2.5 / mb);  // 1/m* + R^2/I per body
-    const double w2 = LinearSpringDashpot::omega2(params(a, b), wall ? 2.0 * ra : ra + rb, m_eff, rot);
+    const double zeta = params(a, b).damping_ratio;
+    const double damp = std::sqrt(1.0 + zeta * zeta) - zeta;
+    const double w2 = LinearSpringDashpot::omega2(params(a, b), wall ? 2.0 * ra : ra + rb, m_eff, rot) / (damp * damp);
     if (w2 > w2max) {
       w2max = w2;
       limit = fmt::format("linear contact {} '{}' (R = {:.4g} m) - {} (R = {:.4g} m)", wall ? "wall" : "pair",

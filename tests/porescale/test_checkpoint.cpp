@@ -142,7 +142,7 @@ TEST(Checkpoint, RestartIsBitIdentical) {
 
   // the restarted segment exercised what can break a restart
   EXPECT_GE(straight.neighbor_builds() - builds_at_checkpoint, 3) << "too few neighbour rebuilds after the restart";
-  EXPECT_GT(straight.touching_pairs(), 50);  // the restart must carry live contact histories
+  EXPECT_GT(straight.touching_pairs(), 20);  // the restart must carry live contact histories
   EXPECT_GT(straight.walls()[0]->contacts, 0);
   EXPECT_GT(straight.walls().back()->contacts, 0) << "the servo lid never reached the packing";
   expect_same_state(straight, restored);

@@ -389,7 +389,7 @@ json expect_unstable(const Result& r, const fs::path& out) {
 TEST(Cli, SpheresDrivenIntoTheFloorStopWithTheLastGoodState) {
   // 8 spheres at 20 m/s towards a floor 20 mm below: Hertz contacts of E = 100 MPa cannot stop
   // them within 0.1 R (kinetic 2e-3 J per sphere against ~2e-4 J elastic at 0.1 R), so the overlap
-  // bound trips after ~190 steps, past the runner's snapshot at step 100
+  // bound trips after a few hundred steps, past at least one of the runner's snapshots
   const fs::path dir = scratch("unstable_floor");
   const std::string particles = R"([particles]
 source = "lattice"
@@ -407,8 +407,13 @@ velocity = [0, 0, "-20 m/s"]
   EXPECT_NE(r.err.find("exceeds max_overlap_fraction"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("last good state"), std::string::npos) << r.err;
   const Frame last = read_frame(dir / "out");
-  EXPECT_EQ(last.step, 100);  // the last snapshot before the failure
-  EXPECT_EQ(s["steps"], 100);
+  // the last snapshot (every 100 steps) before the failing step named in the message
+  const auto at = r.err.find("(step ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const long failed = std::stol(r.err.substr(at + 6));
+  EXPECT_GT(last.step, 0);
+  EXPECT_EQ(last.step, (failed - 1) / 100 * 100) << "failed at step " << failed;
+  EXPECT_EQ(s["steps"], last.step);
   for (size_t k = 0; k < last.id.size(); ++k) EXPECT_GT(last.position[k].z(), last.radius[k]) << "id " << last.id[k];  // not yet at the floor
 }
 
