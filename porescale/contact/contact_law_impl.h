@@ -2,6 +2,7 @@
 // hertz_mindlin.h).  The pair pass is written once here for every kernel and inlines it.
 #pragma once
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -39,15 +40,14 @@ class ContactLawImpl final : public ContactLaw {
     return force ? pair_loop<true>(p, pl, dt, force, torque) : pair_loop<false>(p, pl, dt, nullptr, nullptr);
   }
 
+  // Two sweeps per thread over its own contiguous range of pairs: a cheap compaction of the
+  // touching pairs, then their forces in SIMD lanes (touching_forces), then (one thread) the
+  // scatter in pair order or (threaded) the copy into the per-pair arrays for the gather.
   template <bool Scatter>
   double pair_loop(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st) const {
     const size_t m = pl.size();
     const Vec3* x = p.position.data();
-    const Vec3* v = p.velocity.data();
-    const Vec3* w = p.angular_velocity.data();
     const double* r = p.radius.data();
-    const double* mass = p.mass.data();
-    const int32_t* mat = p.material.data();
     const uint32_t* pi = pl.i.data();
     const uint32_t* pj = pl.j.data();
     Vec3* hist = pl.history.data();
@@ -55,52 +55,117 @@ class ContactLawImpl final : public ContactLaw {
     Vec3* ti = pl.torque_i.data();
     Vec3* tj = pl.torque_j.data();
     uint8_t* touch = pl.touching.data();
-    const bool one_material = n_ == 1;
+    pl.active.resize(m);
+    pl.active_out.resize(9 * m);
+    uint32_t* active = pl.active.data();
+    double* out = pl.active_out.data();
     double worst = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (!Scatter)
-    for (size_t k = 0; k < m; ++k) {
-      const uint32_t i = pi[k], j = pj[k];
-      const Vec3 d = x[i] - x[j];
-      const double rs = r[i] + r[j];
-      const double dist2 = d.squaredNorm();
-      if (dist2 >= rs * rs) {
-        if (!touch[k]) continue;  // outputs and history are already zero
-        touch[k] = 0;
-        hist[k].setZero();
-        f[k].setZero();  // also on the scatter path, in case a later step runs threaded
-        ti[k].setZero();
-        tj[k].setZero();
-        continue;
+#pragma omp parallel reduction(max : worst) if (!Scatter)
+    {
+      const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
+      const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
+      size_t count = 0;
+      for (size_t k = k0; k < k1; ++k) {
+        const uint32_t i = pi[k], j = pj[k];
+        const double rs = r[i] + r[j];
+        const bool touching = (x[i] - x[j]).squaredNorm() < rs * rs;
+        active[k0 + count] = static_cast<uint32_t>(k);
+        count += touching;
+        if (!touching && touch[k]) {  // contact just opened: clear its outputs and history
+          touch[k] = 0;
+          hist[k].setZero();
+          f[k].setZero();
+          ti[k].setZero();
+          tj[k].setZero();
+        }
       }
-      const double dist = std::sqrt(dist2);
-      ContactInput c;
-      c.normal = d * (1.0 / dist);
-      c.overlap = rs - dist;
-      c.r_sum = rs;
-      // R* = R_i R_j / (R_i + R_j) and m* = m_i m_j / (m_i + m_j) with one division
-      const double msum = mass[i] + mass[j];
-      const double inv = 1.0 / (rs * msum);
-      c.r_eff = r[i] * r[j] * msum * inv;
-      c.m_eff = mass[i] * mass[j] * rs * inv;
-      const double ai = r[i] - 0.5 * c.overlap, aj = r[j] - 0.5 * c.overlap;  // lever arms
-      c.v_rel = v[i] - v[j] - (ai * w[i] + aj * w[j]).cross(c.normal);
-      ContactOutput out;
-      Kernel::force(one_material ? params_[0] : params(mat[i], mat[j]), c, hist[k], dt, out);
-      const Vec3 nxt = c.normal.cross(out.tangential);
-      if constexpr (Scatter) {
-        sf[i] += out.force;
-        sf[j] -= out.force;
-        st[i] += -ai * nxt;
-        st[j] += -aj * nxt;
-      } else {
-        f[k] = out.force;
-        ti[k] = -ai * nxt;
-        tj[k] = -aj * nxt;
+      worst = touching_forces(active + k0, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
+                              p.mass.data(), p.material.data(), hist->data(), out + 9 * k0, dt);
+      for (size_t a = 0; a < count; ++a) {
+        const uint32_t k = active[k0 + a];
+        const double* o = out + 9 * (k0 + a);
+        touch[k] = 1;
+        if constexpr (Scatter) {
+          const uint32_t i = pi[k], j = pj[k];
+          sf[i] += Vec3(o[0], o[1], o[2]);
+          sf[j] -= Vec3(o[0], o[1], o[2]);
+          st[i] += Vec3(o[3], o[4], o[5]);
+          st[j] += Vec3(o[6], o[7], o[8]);
+        } else {
+          f[k] = Vec3(o[0], o[1], o[2]);
+          ti[k] = Vec3(o[3], o[4], o[5]);
+          tj[k] = Vec3(o[6], o[7], o[8]);
+        }
       }
-      touch[k] = 1;
-      worst = std::max(worst, c.overlap / std::min(r[i], r[j]));
     }
     return worst;
+  }
+
+  // Forces of `n` touching pairs (indices in `active`), written as 9 doubles per pair (force on
+  // i, torque on i, torque on j); updates their spring history.  Plain doubles and restrict
+  // pointers so that the compiler runs it in SIMD lanes (AVX-512 gathers at -march=native); each
+  // lane does exactly the scalar arithmetic, so results do not depend on the vector width.  With
+  // several materials the parameter lookup per pair keeps the loop scalar.
+  double touching_forces(const uint32_t* __restrict active, size_t n, const uint32_t* __restrict pi, const uint32_t* __restrict pj,
+                         const double* __restrict X, const double* __restrict V, const double* __restrict W,
+                         const double* __restrict r, const double* __restrict mass, const int32_t* __restrict mat,
+                         double* __restrict H, double* __restrict out, double dt) const {
+    double worst = 0.0;
+    if (n_ == 1) {
+      const Params prm = params_[0];
+#pragma omp simd reduction(max : worst)
+      for (size_t a = 0; a < n; ++a)
+        worst = std::max(worst, one_pair(prm, active[a], pi, pj, X, V, W, r, mass, H, out + 9 * a, dt));
+    } else {
+      for (size_t a = 0; a < n; ++a) {
+        const uint32_t k = active[a];
+        const Params& prm = params(mat[pi[k]], mat[pj[k]]);
+        worst = std::max(worst, one_pair(prm, k, pi, pj, X, V, W, r, mass, H, out + 9 * a, dt));
+      }
+    }
+    return worst;
+  }
+
+  // One touching pair k; returns its overlap / smaller radius.
+  [[gnu::always_inline]] static inline double one_pair(const Params& prm, uint32_t k, const uint32_t* __restrict pi,
+                                                       const uint32_t* __restrict pj, const double* __restrict X,
+                                                       const double* __restrict V, const double* __restrict W,
+                                                       const double* __restrict r, const double* __restrict mass,
+                                                       double* __restrict H, double* __restrict o, double dt) {
+    const uint32_t i = pi[k], j = pj[k];
+    const double dx = X[3 * i] - X[3 * j], dy = X[3 * i + 1] - X[3 * j + 1], dz = X[3 * i + 2] - X[3 * j + 2];
+    const double ri = r[i], rj = r[j], rs = ri + rj;
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const double overlap = rs - dist;
+    const double mi = mass[i], mj = mass[j];
+    const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;  // lever arms
+    // v_rel = v_i - v_j - (a_i w_i + a_j w_j) x n
+    const double cx = ai * W[3 * i] + aj * W[3 * j], cy = ai * W[3 * i + 1] + aj * W[3 * j + 1],
+                 cz = ai * W[3 * i + 2] + aj * W[3 * j + 2];
+    const double vx = V[3 * i] - V[3 * j] - (cy * nz - cz * ny);
+    const double vy = V[3 * i + 1] - V[3 * j + 1] - (cz * nx - cx * nz);
+    const double vz = V[3 * i + 2] - V[3 * j + 2] - (cx * ny - cy * nx);
+    const ContactCoefficients cc = Kernel::coefficients(prm, overlap, ri * rj / rs, rs, mi * mj / (mi + mj));
+    double hx = H[3 * k], hy = H[3 * k + 1], hz = H[3 * k + 2];
+    double fx, fy, fz, tx, ty, tz, fn;
+    bool sliding;
+    contact_force(cc, overlap, dt, nx, ny, nz, vx, vy, vz, hx, hy, hz, fx, fy, fz, tx, ty, tz, fn, sliding);
+    H[3 * k] = hx;
+    H[3 * k + 1] = hy;
+    H[3 * k + 2] = hz;
+    const double qx = ny * tz - nz * ty, qy = nz * tx - nx * tz, qz = nx * ty - ny * tx;  // n x F_T
+    o[0] = fx;
+    o[1] = fy;
+    o[2] = fz;
+    o[3] = -ai * qx;
+    o[4] = -ai * qy;
+    o[5] = -ai * qz;
+    o[6] = -aj * qx;
+    o[7] = -aj * qy;
+    o[8] = -aj * qz;
+    return overlap / std::min(ri, rj);
   }
 
   TimeScale time_scale(const ParticleStore& p, const MaterialTable& materials, const std::vector<int>& wall_materials,

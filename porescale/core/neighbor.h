@@ -21,6 +21,8 @@ struct PairList {
   // Written by the pair pass, read by the gather: force on i (on j: -force), torques on i and j.
   std::vector<Vec3> force, torque_i, torque_j;
   std::vector<uint8_t> touching;
+  std::vector<uint32_t> active;         // scratch of the pair pass: touching pairs of this step
+  std::vector<double> active_out;       // and their force, torque_i, torque_j
 
   size_t size() const { return i.size(); }
   void resize_outputs() {
