@@ -21,6 +21,7 @@ porelab_test(test_energy_conservation porescale/test_energy_conservation.cpp LIB
 porelab_test(test_friction_incline porescale/test_friction_incline.cpp LIBS porelab::porescale)
 porelab_test(test_oblique_impact porescale/test_oblique_impact.cpp LIBS porelab::porescale)
 porelab_test(test_threads porescale/test_threads.cpp LIBS porelab::porescale)
+porelab_test(test_servo porescale/test_servo.cpp LIBS porelab::porescale)
 porelab_test(test_hdf5_smoke porescale/test_hdf5_smoke.cpp LIBS porelab::porescale)
 porelab_test(test_checkpoint porescale/test_checkpoint.cpp LIBS porelab::porescale)
 porelab_test(test_run_writer porescale/test_run_writer.cpp LIBS porelab::porescale)

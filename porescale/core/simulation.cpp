@@ -181,12 +181,13 @@ void Simulation::step() {
     Wall& W = *wp;
     if (W.control == WallControl::servo) {
       const ServoSettings& s = W.servo;
+      const bool by_force = s.target_force > 0.0;
       double gain = s.gain;
       if (gain <= 0.0) {
-        const double area = W.area(box_lo_, box_hi_);
+        const double area = by_force ? 1.0 : W.area(box_lo_, box_hi_);
         gain = W.stiffness > 0.0 ? s.gain_factor * area / (W.stiffness * dt) : INFINITY;
       }
-      const double error = s.target_stress - W.stress;
+      const double error = by_force ? s.target_force - W.normal_force : s.target_stress - W.stress;
       W.normal_velocity = std::isinf(gain) ? s.max_velocity : std::clamp(gain * error, -s.max_velocity, s.max_velocity);
     }
     const double ds = W.normal_velocity * dt;

@@ -135,6 +135,7 @@ void write_group(h5::Group& c, const Simulation& sim) {
     g.set_attribute("velocity_m_per_s", to_vector(w.velocity));
     g.set_attribute("normal_velocity_m_per_s", w.normal_velocity);
     g.set_attribute("servo_target_stress_Pa", w.servo.target_stress);
+    g.set_attribute("servo_target_force_N", w.servo.target_force);
     g.set_attribute("servo_max_velocity_m_per_s", w.servo.max_velocity);
     g.set_attribute("servo_gain_factor", w.servo.gain_factor);
     g.set_attribute("servo_gain_m_per_s_Pa", w.servo.gain);
@@ -312,6 +313,7 @@ void read_group(const h5::Group& c, Simulation& sim) {
     ws.velocity = vec3_attribute(g, "velocity_m_per_s");
     ws.normal_velocity = g.double_attribute("normal_velocity_m_per_s");
     ws.servo.target_stress = g.double_attribute("servo_target_stress_Pa");
+    ws.servo.target_force = g.double_attribute("servo_target_force_N");
     ws.servo.max_velocity = g.double_attribute("servo_max_velocity_m_per_s");
     ws.servo.gain_factor = g.double_attribute("servo_gain_factor");
     ws.servo.gain = g.double_attribute("servo_gain_m_per_s_Pa");

@@ -108,7 +108,10 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
     jw["stress_Pa"] = w->stress;
     jw["displacement_m"] = w->displacement;
     jw["contacts"] = w->contacts;
-    if (w->control == WallControl::servo) jw["servo_target_stress_Pa"] = w->servo.target_stress;
+    if (w->control == WallControl::servo) {
+      if (w->servo.target_force > 0) jw["servo_target_force_N"] = w->servo.target_force;
+      else jw["servo_target_stress_Pa"] = w->servo.target_stress;
+    }
     j["walls"][w->name] = jw;
   }
   return j;

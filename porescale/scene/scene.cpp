@@ -137,14 +137,21 @@ void read_wall(const TomlTable& t, Simulation& sim, size_t index) {
   if (auto servo = t.optional_table("servo")) {
     t.require(wall->control == WallControl::fixed, "servo", "a servo wall cannot also have a prescribed velocity");
     ServoSettings& s = wall->servo;
-    s.target_stress = servo->quantity("stress", dim::pressure);
-    servo->require(s.target_stress > 0, "stress", "must be > 0 (compressive)");
+    if (servo->has("stress") == servo->has("force"))
+      servo->fail("stress", "give exactly one of 'stress' (Pa, stress control) and 'force' (N, force control)");
+    if (servo->has("stress")) {
+      s.target_stress = servo->quantity("stress", dim::pressure);
+      servo->require(s.target_stress > 0, "stress", "must be > 0 (compressive)");
+    } else {
+      s.target_force = servo->quantity("force", dim::force);
+      servo->require(s.target_force > 0, "force", "must be > 0 (compressive)");
+    }
     s.max_velocity = servo->quantity("max_velocity", dim::velocity);
     servo->require(s.max_velocity > 0, "max_velocity", "must be > 0");
     s.gain_factor = servo->quantity("gain_factor", dim::none, s.gain_factor);
     servo->require(s.gain_factor > 0 && s.gain_factor <= 1, "gain_factor", "must be in (0, 1]");
-    s.gain = servo->quantity("gain", Dimension{{2, -1, 1, 0}}, 0.0);
-    servo->require(s.gain >= 0, "gain", "must be > 0 (m/(s Pa)) or absent for the automatic gain");
+    s.gain = servo->quantity("gain", s.target_force > 0 ? Dimension{{0, -1, 1, 0}} : Dimension{{2, -1, 1, 0}}, 0.0);
+    servo->require(s.gain >= 0, "gain", "must be > 0 (m/(s Pa), or m/(s N) with 'force') or absent for the automatic gain");
     servo->finish();
     wall->control = WallControl::servo;
   }

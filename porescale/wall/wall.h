@@ -9,7 +9,8 @@
 // the dashpot makes the controller overshoot into a period-2 oscillation) and alpha in
 // (0, 1] the relaxation factor (`gain_factor`, default 0.5: the stress error is halved per step
 // if the packing responds elastically).  An explicit `gain` (m/(s Pa)) replaces G.  Without
-// contacts the wall approaches at v_max.
+// contacts the wall approaches at v_max.  Force control (target_force > 0) is the same law on
+// the total normal force: v = clamp(G (F_target - F_N)), G = alpha / (sum_c (k_N,c + d_N,c/dt) dt).
 //
 // Every wall reports, each step: force exerted on it by the particles (N), normal stress
 // (compressive > 0, Pa), displacement of its surface towards the particles (m), contact count.
@@ -25,7 +26,8 @@ namespace porescale {
 enum class WallControl { fixed, velocity, servo };
 
 struct ServoSettings {
-  double target_stress = 0.0;  // Pa, compressive > 0
+  double target_stress = 0.0;  // Pa, compressive > 0 (stress control)
+  double target_force = 0.0;   // N, > 0 selects force control: sigma, A replaced by F_N, 1
   double max_velocity = 0.0;   // m/s
   double gain_factor = 0.5;    // alpha, -
   double gain = 0.0;           // m/(s Pa); > 0 replaces the automatic G
