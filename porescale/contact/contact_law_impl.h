@@ -40,9 +40,9 @@ class ContactLawImpl final : public ContactLaw {
     return force ? pair_loop<true>(p, pl, dt, force, torque) : pair_loop<false>(p, pl, dt, nullptr, nullptr);
   }
 
-  // Two sweeps per thread over its own contiguous range of pairs: a cheap compaction of the
-  // touching pairs, then their forces in SIMD lanes (touching_forces), then (one thread) the
-  // scatter in pair order or (threaded) the copy into the per-pair arrays for the gather.
+  // A cheap compaction of the touching pairs, then their forces in SIMD lanes (touching_forces),
+  // then (one thread) the scatter in pair order or (threaded) the copy into the per-pair arrays
+  // for the gather.  Each pair's arithmetic is the same on every path and thread.
   template <bool Scatter>
   double pair_loop(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st) const {
     const size_t m = pl.size();
@@ -60,38 +60,48 @@ class ContactLawImpl final : public ContactLaw {
     uint32_t* active = pl.active.data();
     double* out = pl.active_out.data();
     double worst = 0.0;
-#pragma omp parallel reduction(max : worst) if (!Scatter)
-    {
-      const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
-      const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
+    if constexpr (Scatter) {
       size_t count = 0;
-      for (size_t k = k0; k < k1; ++k) {
-        const uint32_t i = pi[k], j = pj[k];
-        const double rs = r[i] + r[j];
-        const bool touching = (x[i] - x[j]).squaredNorm() < rs * rs;
-        active[k0 + count] = static_cast<uint32_t>(k);
-        count += touching;
-        if (!touching && touch[k]) {  // contact just opened: clear its outputs and history
-          touch[k] = 0;
-          hist[k].setZero();
-          f[k].setZero();
-          ti[k].setZero();
-          tj[k].setZero();
-        }
-      }
-      worst = touching_forces(active + k0, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
-                              p.mass.data(), p.material.data(), hist->data(), out + 9 * k0, dt);
+      for (size_t k = 0; k < m; ++k) count = compact(k, count, pi, pj, x, r, active, touch, hist, f, ti, tj);
+      worst = touching_forces(active, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
+                              p.mass.data(), p.material.data(), hist->data(), out, dt);
       for (size_t a = 0; a < count; ++a) {
-        const uint32_t k = active[k0 + a];
-        const double* o = out + 9 * (k0 + a);
+        const uint32_t k = active[a];
+        const double* o = out + 9 * a;
         touch[k] = 1;
-        if constexpr (Scatter) {
-          const uint32_t i = pi[k], j = pj[k];
-          sf[i] += Vec3(o[0], o[1], o[2]);
-          sf[j] -= Vec3(o[0], o[1], o[2]);
-          st[i] += Vec3(o[3], o[4], o[5]);
-          st[j] += Vec3(o[6], o[7], o[8]);
-        } else {
+        const uint32_t i = pi[k], j = pj[k];
+        sf[i] += Vec3(o[0], o[1], o[2]);
+        sf[j] -= Vec3(o[0], o[1], o[2]);
+        st[i] += Vec3(o[3], o[4], o[5]);
+        st[j] += Vec3(o[6], o[7], o[8]);
+      }
+    } else {
+      // Compaction over equal shares of the list, then the touching pairs re-split evenly: in a
+      // settling pile the contacts crowd at the bottom, i.e. into one thread's share of the list.
+      const int nthreads = omp_get_max_threads();
+      std::vector<size_t> counts(static_cast<size_t>(nthreads) + 1, 0);
+      pl.active_all.resize(m);
+      uint32_t* all = pl.active_all.data();
+#pragma omp parallel reduction(max : worst) num_threads(nthreads)
+      {
+        const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
+        const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
+        size_t count = 0;
+        for (size_t k = k0; k < k1; ++k) count = compact(k, count, pi, pj, x, r, active + k0, touch, hist, f, ti, tj);
+        counts[t + 1] = count;
+#pragma omp barrier
+#pragma omp single
+        for (size_t q = 0; q < nt; ++q) counts[q + 1] += counts[q];
+        std::copy(active + k0, active + k0 + count, all + counts[t]);
+#pragma omp barrier
+        const size_t total = counts[nt];
+        const size_t a0 = total * t / nt, a1 = total * (t + 1) / nt;
+        worst = touching_forces(all + a0, a1 - a0, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
+                                p.mass.data(), p.material.data(), hist->data(), out + 9 * a0, dt);
+        for (size_t a = a0; a < a1; ++a) {
+          const uint32_t k = all[a];
+          const double* o = out + 9 * a;
+          touch[k] = 1;
           f[k] = Vec3(o[0], o[1], o[2]);
           ti[k] = Vec3(o[3], o[4], o[5]);
           tj[k] = Vec3(o[6], o[7], o[8]);
@@ -99,6 +109,25 @@ class ContactLawImpl final : public ContactLaw {
       }
     }
     return worst;
+  }
+
+  // Appends pair k to `active` when it touches (branch-free); a pair that just stopped touching
+  // has its outputs and history cleared.  Returns the new count.
+  [[gnu::always_inline]] static inline size_t compact(size_t k, size_t count, const uint32_t* pi, const uint32_t* pj, const Vec3* x,
+                                                      const double* r, uint32_t* active, uint8_t* touch, Vec3* hist, Vec3* f,
+                                                      Vec3* ti, Vec3* tj) {
+    const uint32_t i = pi[k], j = pj[k];
+    const double rs = r[i] + r[j];
+    const bool touching = (x[i] - x[j]).squaredNorm() < rs * rs;
+    active[count] = static_cast<uint32_t>(k);
+    if (!touching && touch[k]) {
+      touch[k] = 0;
+      hist[k].setZero();
+      f[k].setZero();
+      ti[k].setZero();
+      tj[k].setZero();
+    }
+    return count + touching;
   }
 
   // Forces of `n` touching pairs (indices in `active`), written as 9 doubles per pair (force on

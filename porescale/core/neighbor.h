@@ -22,6 +22,7 @@ struct PairList {
   std::vector<Vec3> force, torque_i, torque_j;
   std::vector<uint8_t> touching;
   std::vector<uint32_t> active;         // scratch of the pair pass: touching pairs of this step
+  std::vector<uint32_t> active_all;     // (threaded: all threads' touching pairs, in pair order)
   std::vector<double> active_out;       // and their force, torque_i, torque_j
 
   size_t size() const { return i.size(); }
