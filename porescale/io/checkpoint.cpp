@@ -85,15 +85,7 @@ void write_group(h5::Group& c, const Simulation& sim) {
   gp.write("angular_velocity", P.angular_velocity);
   gp.write("force", P.force);
   gp.write("torque", P.torque);
-  std::vector<double> q(4 * n);
-  for (size_t p = 0; p < n; ++p) {
-    const Quat& o = P.orientation[p];
-    q[4 * p] = o.w();
-    q[4 * p + 1] = o.x();
-    q[4 * p + 2] = o.y();
-    q[4 * p + 3] = o.z();
-  }
-  gp.write("orientation_wxyz", q, n, 4);
+  gp.write("orientation_wxyz", P.orientation);
   gp.write("radius", P.radius);
   gp.write("mass", P.mass);
   gp.write("inv_mass", P.inv_mass);

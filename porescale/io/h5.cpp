@@ -258,6 +258,17 @@ Dataset Group::write(const std::string& name, const std::vector<Vec3>& data) {
   return write_raw(name, H5T_NATIVE_DOUBLE, data.data(), {static_cast<hsize_t>(data.size()), 3});
 }
 
+Dataset Group::write(const std::string& name, const std::vector<Quat>& data) {
+  std::vector<double> q(4 * data.size());
+  for (size_t p = 0; p < data.size(); ++p) {
+    q[4 * p] = data[p].w();
+    q[4 * p + 1] = data[p].x();
+    q[4 * p + 2] = data[p].y();
+    q[4 * p + 3] = data[p].z();
+  }
+  return write(name, q, data.size(), 4);
+}
+
 std::vector<Vec3> Group::read_vec3(const std::string& name) const {
   std::vector<hsize_t> d;
   const std::vector<double> flat = read<double>(name, &d);

@@ -133,6 +133,7 @@ class Group : public Object {
   template <class T>
   Dataset write(const std::string& name, const std::vector<T>& data, size_t rows, size_t cols);
   Dataset write(const std::string& name, const std::vector<Vec3>& data);  // N x 3
+  Dataset write(const std::string& name, const std::vector<Quat>& data);  // N x 4, columns w x y z
   Dataset write_strings(const std::string& name, const std::vector<std::string>& values);
 
   template <class T>

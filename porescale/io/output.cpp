@@ -122,15 +122,7 @@ h5::Group RunWriter::write_frame(const Simulation& sim) {
   set_unit(g.write("position", P.position), "m");
   set_unit(g.write("velocity", P.velocity), "m/s");
   set_unit(g.write("angular_velocity", P.angular_velocity), "rad/s");
-  std::vector<double> q(4 * n);
-  for (size_t p = 0; p < n; ++p) {
-    const Quat& o = P.orientation[p];
-    q[4 * p] = o.w();
-    q[4 * p + 1] = o.x();
-    q[4 * p + 2] = o.y();
-    q[4 * p + 3] = o.z();
-  }
-  set_unit(g.write("orientation", q, n, 4), "1");
+  set_unit(g.write("orientation", P.orientation), "1");
   set_unit(g.write("radius", P.radius), "m");
   set_unit(g.write("id", P.id), "1");
   set_unit(g.write("material", P.material), "1");
