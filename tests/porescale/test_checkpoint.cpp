@@ -6,6 +6,7 @@
 // running M more.  The scene is set up so that contacts, neighbour rebuilds, spatial re-sorts and
 // the servo are all active in the M steps after the restart.
 #include <gtest/gtest.h>
+#include "scratch.h"
 #include <unistd.h>
 
 #include <filesystem>
@@ -21,23 +22,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using porelab_test::scratch_file;
+
 constexpr double kSpacing = 2.2e-3;  // lattice spacing, m
 constexpr int kNx = 6, kNy = 6, kNz = 8;
 constexpr long kStepsBefore = 1500, kStepsAfter = 1500;
 
-fs::path scratch_root() { return fs::temp_directory_path() / ("porelab_test_checkpoint_" + std::to_string(getpid())); }
 
-// Removes this process's scratch folder when the tests end.
-struct ScratchCleanup : testing::Environment {
-  void TearDown() override { fs::remove_all(scratch_root()); }
-};
-[[maybe_unused]] const auto* const kCleanup = testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = scratch_root();
-  fs::create_directories(dir);
-  return dir / name;
-}
 
 std::unique_ptr<PlaneWall> plane(const std::string& name, const Vec3& point, const Vec3& normal) {
   auto w = std::make_unique<PlaneWall>(point, normal);
@@ -129,7 +121,7 @@ TEST(Checkpoint, RestartIsBitIdentical) {
   straight.initialize();
   straight.run(kStepsBefore);
   const long builds_at_checkpoint = straight.neighbor_builds();
-  const fs::path path = scratch("restart.h5");
+  const fs::path path = scratch_file("restart.h5");
   write_checkpoint(path, straight);
   EXPECT_FALSE(fs::exists(path.string() + ".tmp"));
   straight.run(kStepsAfter);
@@ -152,7 +144,7 @@ TEST(Checkpoint, GroupInRunFileIsReplacedAndRestored) {
   Simulation straight;
   build_scene(straight);
   straight.initialize();
-  const fs::path path = scratch("run.h5");
+  const fs::path path = scratch_file("run.h5");
   h5::File file = h5::File::create(path);
   file.create_group("frames");
   straight.run(200);
@@ -175,7 +167,7 @@ TEST(Checkpoint, SceneMismatchIsReported) {
   build_scene(sim);
   sim.initialize();
   sim.run(10);
-  const fs::path path = scratch("mismatch.h5");
+  const fs::path path = scratch_file("mismatch.h5");
   write_checkpoint(path, sim);
 
   auto message = [&](auto&& tweak) {
@@ -199,7 +191,7 @@ TEST(Checkpoint, SceneMismatchIsReported) {
     Simulation other;
     build_scene(other);
     try {
-      read_checkpoint(scratch("no_such_file.h5"), other);
+      read_checkpoint(scratch_file("no_such_file.h5"), other);
     } catch (const Error& e) {
       return std::string(e.what());
     }

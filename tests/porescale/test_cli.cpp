@@ -13,6 +13,8 @@
 // Every child runs with OMP_NUM_THREADS=1.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+
+#include "scratch.h"
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,20 +42,14 @@ using json = nlohmann::json;
 
 namespace {
 
-fs::path scratch_root() { return fs::temp_directory_path() / ("porelab_test_cli_" + std::to_string(getpid())); }
+using porelab_test::scratch_dir;
+
 
 struct Environment : testing::Environment {
   void SetUp() override { setenv("OMP_NUM_THREADS", "1", 1); }
-  void TearDown() override { fs::remove_all(scratch_root()); }
 };
 [[maybe_unused]] const auto* const kEnvironment = testing::AddGlobalTestEnvironment(new Environment);
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = scratch_root() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 void write_text(const fs::path& p, const std::string& text) {
   std::ofstream out(p);
@@ -187,7 +183,7 @@ const std::vector<std::string> kBoxModules = {"particles", "contact:hertz_mindli
 // ---------------------------------------------------------------------------------------------
 
 TEST(Cli, CheckGoodAndBadScene) {
-  const fs::path dir = scratch("check");
+  const fs::path dir = scratch_dir("check");
   write_text(dir / "good.toml", box_scene(500));
   const Result good = run_cli("check " + q(dir / "good.toml"), dir);
   EXPECT_EQ(good.code, 0) << good.err;
@@ -220,7 +216,7 @@ TEST(Cli, CheckGoodAndBadScene) {
 }
 
 TEST(Cli, RunWritesAllOutputs) {
-  const fs::path dir = scratch("run");
+  const fs::path dir = scratch_dir("run");
   const std::string scene = box_scene(600, 3);
   write_text(dir / "box.toml", scene);
   const Result r = run_cli("run " + q(dir / "box.toml") + " --out " + q(dir / "out") + " --quiet", dir);
@@ -264,7 +260,7 @@ TEST(Cli, RunWritesAllOutputs) {
 }
 
 TEST(Cli, RestartContinuesBitIdentically) {
-  const fs::path dir = scratch("restart");
+  const fs::path dir = scratch_dir("restart");
   write_text(dir / "full.toml", box_scene(1000, 4));
   write_text(dir / "first.toml", box_scene(600, 2));
   const Result straight = run_cli("run " + q(dir / "full.toml") + " --out " + q(dir / "straight") + " -q", dir);
@@ -298,7 +294,7 @@ TEST(Cli, RestartContinuesBitIdentically) {
 }
 
 TEST(Cli, SigintLeavesAValidRestartableRun) {
-  const fs::path dir = scratch("sigint");
+  const fs::path dir = scratch_dir("sigint");
   write_text(dir / "long.toml", box_scene(10'000'000, 5));
   const fs::path out = dir / "out";
   const pid_t pid = fork();
@@ -390,7 +386,7 @@ TEST(Cli, SpheresDrivenIntoTheFloorStopWithTheLastGoodState) {
   // 8 spheres at 20 m/s towards a floor 20 mm below: Hertz contacts of E = 100 MPa cannot stop
   // them within 0.1 R (kinetic 2e-3 J per sphere against ~2e-4 J elastic at 0.1 R), so the overlap
   // bound trips after a few hundred steps, past at least one of the runner's snapshots
-  const fs::path dir = scratch("unstable_floor");
+  const fs::path dir = scratch_dir("unstable_floor");
   const std::string particles = R"([particles]
 source = "lattice"
 lattice = "simple_cubic"
@@ -419,7 +415,7 @@ velocity = [0, 0, "-20 m/s"]
 
 TEST(Cli, RunawaySpeedStopsAtTheFirstStep) {
   // 1 km/s moves a 1 mm sphere ~5 radii per step, far past the 0.25 radius limit
-  const fs::path dir = scratch("unstable_speed");
+  const fs::path dir = scratch_dir("unstable_speed");
   const std::string particles = R"([particles]
 source = "lattice"
 lattice = "simple_cubic"
@@ -441,7 +437,7 @@ velocity = ["1 km/s", 0, 0]
 
 TEST(Cli, SpheresOverlappingAtTheStartAreReportedWithOutputs) {
   // two stiff spheres (E = 70 GPa) whose centres are 1.5 R apart: a 50 % overlap before any step
-  const fs::path dir = scratch("unstable_overlap");
+  const fs::path dir = scratch_dir("unstable_overlap");
   write_text(dir / "pair.txt", "x,y,z,radius\n0,0,0,1e-3\n1.5e-3,0,0,1e-3\n");
   write_text(dir / "pair.toml", unstable_scene("[particles]\nsource = \"file\"\nfile = \"pair.txt\"\n", 100, false, "70 GPa"));
   const Result r = run_cli("run " + q(dir / "pair.toml") + " --out " + q(dir / "out") + " -q", dir);
@@ -457,7 +453,7 @@ TEST(Cli, SpheresOverlappingAtTheStartAreReportedWithOutputs) {
 }
 
 TEST(Cli, FrameSourceStartsFromAnEarlierRun) {
-  const fs::path dir = scratch("frame");
+  const fs::path dir = scratch_dir("frame");
   // 9 spheres of two materials sliding over a floor at 0.5 m/s: friction spins them up
   std::string spheres = "x,y,z,radius,material\n";
   for (int i = 0; i < 3; ++i)

@@ -3,6 +3,7 @@
 // failing calls turned into porescale::Error with the object and the operation in the message,
 // with nothing printed by HDF5 itself.
 #include <gtest/gtest.h>
+#include "scratch.h"
 #include <unistd.h>
 
 #include <filesystem>
@@ -14,22 +15,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch_root() { return fs::temp_directory_path() / ("porelab_test_hdf5_" + std::to_string(getpid())); }
+using porelab_test::scratch_file;
 
-// Removes this process's scratch folder when the tests end.
-struct ScratchCleanup : testing::Environment {
-  void TearDown() override { fs::remove_all(scratch_root()); }
-};
-[[maybe_unused]] const auto* const kCleanup = testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = scratch_root();
-  fs::create_directories(dir);
-  return dir / name;
-}
+
 
 TEST(Hdf5Smoke, DatasetsAndAttributesRoundTrip) {
-  const fs::path path = scratch("smoke.h5");
+  const fs::path path = scratch_file("smoke.h5");
   const std::vector<double> d1{1.5, -2.25, 1e-300, 3.141592653589793};
   const std::vector<int64_t> i2{1, 2, 3, -4, 5, 9007199254740993};
   const std::vector<int32_t> i32{7, -8};
@@ -80,7 +72,7 @@ TEST(Hdf5Smoke, DatasetsAndAttributesRoundTrip) {
 }
 
 TEST(Hdf5Smoke, FailuresThrowErrorsWithContextAndPrintNothing) {
-  const fs::path path = scratch("errors.h5");
+  const fs::path path = scratch_file("errors.h5");
   {
     h5::File f = h5::File::create(path);
     f.create_group("frames");
@@ -88,7 +80,7 @@ TEST(Hdf5Smoke, FailuresThrowErrorsWithContextAndPrintNothing) {
   testing::internal::CaptureStderr();
   std::string missing_file, missing_dataset, duplicate_group;
   try {
-    h5::File::open(scratch("does_not_exist.h5"));
+    h5::File::open(scratch_file("does_not_exist.h5"));
   } catch (const Error& e) {
     missing_file = e.what();
   }

@@ -3,6 +3,8 @@
 // well-formed run.xdmf that references every frame.  A writer whose process dies without closing
 // anything (fork + _exit) must still leave files that open and hold everything written so far.
 #include <gtest/gtest.h>
+
+#include "scratch.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,21 +22,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using porelab_test::scratch_dir;
+
 const std::string kScene = "[contact]\nlaw = \"hertz_mindlin\"\n\n[output]\nframes = 3\n";
 
-fs::path scratch_root() { return fs::temp_directory_path() / ("porelab_test_run_writer_" + std::to_string(getpid())); }
 
-// Removes this process's scratch folder when the tests end.
-struct ScratchCleanup : testing::Environment {
-  void TearDown() override { fs::remove_all(scratch_root()); }
-};
-[[maybe_unused]] const auto* const kCleanup = testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = scratch_root() / name;
-  fs::remove_all(dir);
-  return dir;
-}
 
 // 27 spheres dropping onto a floor inside a cylinder.
 void build_scene(Simulation& sim) {
@@ -113,7 +106,7 @@ TEST(RunWriter, UnitsFromColumnNames) {
 }
 
 TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {
-  const fs::path dir = scratch("layout");
+  const fs::path dir = scratch_dir("layout");
   Simulation sim;
   build_scene(sim);
   sim.initialize();
@@ -206,7 +199,7 @@ TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {
 }
 
 TEST(RunWriter, KilledProcessLeavesValidFiles) {
-  const fs::path dir = scratch("killed");
+  const fs::path dir = scratch_dir("killed");
   Simulation sim;
   build_scene(sim);
   sim.initialize();

@@ -7,6 +7,8 @@
 // (scene/scene_particles.h) against a run.h5 written here by RunWriter: state taken over by id,
 // materials mapped by name, frame counting from either end, and its errors.
 #include <gtest/gtest.h>
+
+#include "scratch.h"
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +27,8 @@ using namespace porescale;
 namespace fs = std::filesystem;
 
 namespace {
+
+using porelab_test::scratch_dir;
 
 const std::string kFile = "bad_scene.toml";
 
@@ -105,19 +109,8 @@ void expect_contains(const std::string& message, std::initializer_list<std::stri
   for (const auto& w : words) EXPECT_NE(message.find(w), std::string::npos) << "'" << w << "' missing from:\n" << message;
 }
 
-fs::path scratch_root() { return fs::temp_directory_path() / ("porelab_test_scene_errors_" + std::to_string(getpid())); }
 
-struct ScratchCleanup : testing::Environment {
-  void TearDown() override { fs::remove_all(scratch_root()); }
-};
-[[maybe_unused]] const auto* const kCleanup = testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = scratch_root() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 }  // namespace
 
@@ -247,7 +240,7 @@ TEST(SceneErrors, MissingParticleFileNamesTheFile) {
 
 TEST(SceneErrors, ParticleFileMaterials) {
   // with two materials a 4-column file needs `material`; a 5-column one names each sphere's own
-  const fs::path dir = scratch("particle_file");
+  const fs::path dir = scratch_dir("particle_file");
   const std::string two = edit("[particles]", "[[material]]\nname = \"clay\"\ndensity = 1800\nyoungs = \"10 MPa\"\n\n[particles]",
                                kBase.substr(0, kBase.find("\n[[wall]]") + 1));
   const std::string head = two.substr(0, two.find("[particles]"));
@@ -407,7 +400,7 @@ file = "earlier/run.h5"
 }  // namespace
 
 TEST(SceneFrameSource, TakesOverTheFrameByIdWithMaterialsMappedByName) {
-  const fs::path dir = scratch("frame_ok");
+  const fs::path dir = scratch_dir("frame_ok");
   write_run(dir / "earlier");
   const h5::File f = h5::File::open(dir / "earlier" / "run.h5");
   for (const auto& [frame_line, frame_name] : std::vector<std::pair<std::string, std::string>>{
@@ -451,7 +444,7 @@ TEST(SceneFrameSource, TakesOverTheFrameByIdWithMaterialsMappedByName) {
 }
 
 TEST(SceneFrameSource, Errors) {
-  const fs::path dir = scratch("frame_errors");
+  const fs::path dir = scratch_dir("frame_errors");
   write_run(dir / "earlier");
   const std::string path = (dir / "scene.toml").string();
   const std::string run_file = (dir / "earlier" / "run.h5").string();
