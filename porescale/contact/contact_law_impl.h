@@ -5,7 +5,12 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
+#include <immintrin.h>
+#define PORESCALE_AVX512_COMPACT 1
+#endif
 
 #include "contact/contact_law.h"
 #include "core/neighbor.h"
@@ -55,20 +60,18 @@ class ContactLawImpl final : public ContactLaw {
     Vec3* ti = pl.torque_i.data();
     Vec3* tj = pl.torque_j.data();
     uint8_t* touch = pl.touching.data();
-    pl.active.resize(m);
+    pl.active.resize(m + 8 * (static_cast<size_t>(omp_get_max_threads()) + 1));  // + slack of the SIMD compaction
     pl.active_out.resize(9 * m);
     uint32_t* active = pl.active.data();
     double* out = pl.active_out.data();
     double worst = 0.0;
     if constexpr (Scatter) {
-      size_t count = 0;
-      for (size_t k = 0; k < m; ++k) count = compact(k, count, pi, pj, x, r, active, touch, hist, f, ti, tj);
+      const size_t count = compact_range(0, m, pi, pj, x, r, active, touch, hist, f, ti, tj);
       worst = touching_forces(active, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
                               p.mass.data(), p.material.data(), hist->data(), out, dt);
       for (size_t a = 0; a < count; ++a) {
         const uint32_t k = active[a];
         const double* o = out + 9 * a;
-        touch[k] = 1;
         const uint32_t i = pi[k], j = pj[k];
         sf[i] += Vec3(o[0], o[1], o[2]);
         sf[j] -= Vec3(o[0], o[1], o[2]);
@@ -86,13 +89,13 @@ class ContactLawImpl final : public ContactLaw {
       {
         const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
         const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
-        size_t count = 0;
-        for (size_t k = k0; k < k1; ++k) count = compact(k, count, pi, pj, x, r, active + k0, touch, hist, f, ti, tj);
+        uint32_t* mine = active + k0 + 8 * t;  // each share has its own slack
+        const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, f, ti, tj);
         counts[t + 1] = count;
 #pragma omp barrier
 #pragma omp single
         for (size_t q = 0; q < nt; ++q) counts[q + 1] += counts[q];
-        std::copy(active + k0, active + k0 + count, all + counts[t]);
+        std::copy(mine, mine + count, all + counts[t]);
 #pragma omp barrier
         const size_t total = counts[nt];
         const size_t a0 = total * t / nt, a1 = total * (t + 1) / nt;
@@ -101,7 +104,6 @@ class ContactLawImpl final : public ContactLaw {
         for (size_t a = a0; a < a1; ++a) {
           const uint32_t k = all[a];
           const double* o = out + 9 * a;
-          touch[k] = 1;
           f[k] = Vec3(o[0], o[1], o[2]);
           ti[k] = Vec3(o[3], o[4], o[5]);
           tj[k] = Vec3(o[6], o[7], o[8]);
@@ -111,23 +113,64 @@ class ContactLawImpl final : public ContactLaw {
     return worst;
   }
 
-  // Appends pair k to `active` when it touches (branch-free); a pair that just stopped touching
-  // has its outputs and history cleared.  Returns the new count.
-  [[gnu::always_inline]] static inline size_t compact(size_t k, size_t count, const uint32_t* pi, const uint32_t* pj, const Vec3* x,
-                                                      const double* r, uint32_t* active, uint8_t* touch, Vec3* hist, Vec3* f,
-                                                      Vec3* ti, Vec3* tj) {
-    const uint32_t i = pi[k], j = pj[k];
-    const double rs = r[i] + r[j];
-    const bool touching = (x[i] - x[j]).squaredNorm() < rs * rs;
-    active[count] = static_cast<uint32_t>(k);
-    if (!touching && touch[k]) {
-      touch[k] = 0;
-      hist[k].setZero();
-      f[k].setZero();
-      ti[k].setZero();
-      tj[k].setZero();
+  // Lists the touching pairs of [k0, k1) in `active` (pair order) and returns their count; marks
+  // touch[k], and a pair that just stopped touching has its outputs and history cleared.  With
+  // AVX-512 eight pairs at a time (gathers, a register compress); `active` needs 8 slots of slack.
+  // The same test, |x_i - x_j|^2 < (R_i + R_j)^2 summed in the same order, on either path.
+  static size_t compact_range(size_t k0, size_t k1, const uint32_t* pi, const uint32_t* pj, const Vec3* x, const double* r,
+                              uint32_t* active, uint8_t* touch, Vec3* hist, Vec3* f, Vec3* ti, Vec3* tj) {
+    size_t count = 0, k = k0;
+#if PORESCALE_AVX512_COMPACT
+    const double* X = x->data();
+    // (the masked form: GCC 12 warns that the plain gather's pass-through register is uninitialised)
+    const auto gather = [](__m256i idx, const double* base) {
+      return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xff, idx, base, 8);
+    };
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m128i one = _mm_set1_epi8(1);
+    for (; k + 8 <= k1; k += 8) {
+      const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pi + k));
+      const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pj + k));
+      const __m256i i3 = _mm256_add_epi32(_mm256_add_epi32(vi, vi), vi);
+      const __m256i j3 = _mm256_add_epi32(_mm256_add_epi32(vj, vj), vj);
+      const __m512d dx = _mm512_sub_pd(gather(i3, X), gather(j3, X));
+      const __m512d dy = _mm512_sub_pd(gather(i3, X + 1), gather(j3, X + 1));
+      const __m512d dz = _mm512_sub_pd(gather(i3, X + 2), gather(j3, X + 2));
+      const __m512d rs = _mm512_add_pd(gather(vi, r), gather(vj, r));
+      const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+      const __mmask8 now = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+      const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(active + count), _mm256_maskz_compress_epi32(now, kk));
+      count += static_cast<size_t>(__builtin_popcount(now));
+      const __m128i was = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(touch + k));
+      const __m128i is = _mm_maskz_mov_epi8(now, one);
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(touch + k), is);
+      unsigned stopped = _mm_cmpgt_epi8_mask(was, is) & 0xffu;
+      while (stopped) {
+        const size_t q = k + static_cast<size_t>(__builtin_ctz(stopped));
+        stopped &= stopped - 1;
+        clear(q, hist, f, ti, tj);
+      }
     }
-    return count + touching;
+#endif
+    for (; k < k1; ++k) {
+      const uint32_t i = pi[k], j = pj[k];
+      const double dx = x[i].x() - x[j].x(), dy = x[i].y() - x[j].y(), dz = x[i].z() - x[j].z();
+      const double rs = r[i] + r[j];
+      const bool touching = (dx * dx + dy * dy) + dz * dz < rs * rs;
+      active[count] = static_cast<uint32_t>(k);
+      if (!touching && touch[k]) clear(k, hist, f, ti, tj);
+      touch[k] = touching;
+      count += touching;
+    }
+    return count;
+  }
+
+  static void clear(size_t k, Vec3* hist, Vec3* f, Vec3* ti, Vec3* tj) {
+    hist[k].setZero();
+    f[k].setZero();
+    ti[k].setZero();
+    tj[k].setZero();
   }
 
   // Forces of `n` touching pairs (indices in `active`), written as 9 doubles per pair (force on
