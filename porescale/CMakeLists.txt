@@ -20,6 +20,7 @@ add_library(porescale_lib SHARED
   scene/scene_particles.cpp
   run/runner.cpp
   run/experiments.cpp
+  lab/analysis.cpp
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -28,6 +28,7 @@ porelab_test(test_run_writer porescale/test_run_writer.cpp LIBS porelab::poresca
 porelab_test(test_packing porescale/test_packing.cpp LIBS porelab::porescale)
 porelab_test(test_units porescale/test_units.cpp LIBS porelab::porescale)
 porelab_test(test_scene_errors porescale/test_scene_errors.cpp LIBS porelab::porescale)
+porelab_test(test_lab_analysis porescale/test_lab_analysis.cpp LIBS porelab::porescale)
 porelab_test(test_cli porescale/test_cli.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>")
 add_dependencies(test_cli porescale_app)
