@@ -68,15 +68,16 @@ class ContactLawImpl final : public ContactLaw {
     if constexpr (Scatter) {
       const size_t count = compact_range(0, m, pi, pj, x, r, active, touch, hist, f, ti, tj);
       worst = touching_forces(active, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
-                              p.mass.data(), p.material.data(), hist->data(), out, dt);
+                              p.mass.data(), p.material.data(), hist->data(), out, m, dt);
       for (size_t a = 0; a < count; ++a) {
         const uint32_t k = active[a];
-        const double* o = out + 9 * a;
+        const double* o = out + a;
         const uint32_t i = pi[k], j = pj[k];
-        sf[i] += Vec3(o[0], o[1], o[2]);
-        sf[j] -= Vec3(o[0], o[1], o[2]);
-        st[i] += Vec3(o[3], o[4], o[5]);
-        st[j] += Vec3(o[6], o[7], o[8]);
+        const Vec3 fo(o[0], o[m], o[2 * m]);
+        sf[i] += fo;
+        sf[j] -= fo;
+        st[i] += Vec3(o[3 * m], o[4 * m], o[5 * m]);
+        st[j] += Vec3(o[6 * m], o[7 * m], o[8 * m]);
       }
     } else {
       // Compaction over equal shares of the list, then the touching pairs re-split evenly: in a
@@ -100,13 +101,13 @@ class ContactLawImpl final : public ContactLaw {
         const size_t total = counts[nt];
         const size_t a0 = total * t / nt, a1 = total * (t + 1) / nt;
         worst = touching_forces(all + a0, a1 - a0, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
-                                p.mass.data(), p.material.data(), hist->data(), out + 9 * a0, dt);
+                                p.mass.data(), p.material.data(), hist->data(), out + a0, m, dt);
         for (size_t a = a0; a < a1; ++a) {
           const uint32_t k = all[a];
-          const double* o = out + 9 * a;
-          f[k] = Vec3(o[0], o[1], o[2]);
-          ti[k] = Vec3(o[3], o[4], o[5]);
-          tj[k] = Vec3(o[6], o[7], o[8]);
+          const double* o = out + a;
+          f[k] = Vec3(o[0], o[m], o[2 * m]);
+          ti[k] = Vec3(o[3 * m], o[4 * m], o[5 * m]);
+          tj[k] = Vec3(o[6 * m], o[7 * m], o[8 * m]);
         }
       }
     }
@@ -173,26 +174,27 @@ class ContactLawImpl final : public ContactLaw {
     tj[k].setZero();
   }
 
-  // Forces of `n` touching pairs (indices in `active`), written as 9 doubles per pair (force on
-  // i, torque on i, torque on j); updates their spring history.  Plain doubles and restrict
+  // Forces of `n` touching pairs (indices in `active`), written as 9 planes `stride` apart (force
+  // on i, torque on i, torque on j; plane-wise so that the lanes store contiguously); updates their
+  // spring history.  Plain doubles and restrict
   // pointers so that the compiler runs it in SIMD lanes (AVX-512 gathers at -march=native); each
   // lane does exactly the scalar arithmetic, so results do not depend on the vector width.  With
   // several materials the parameter lookup per pair keeps the loop scalar.
   double touching_forces(const uint32_t* __restrict active, size_t n, const uint32_t* __restrict pi, const uint32_t* __restrict pj,
                          const double* __restrict X, const double* __restrict V, const double* __restrict W,
                          const double* __restrict r, const double* __restrict mass, const int32_t* __restrict mat,
-                         double* __restrict H, double* __restrict out, double dt) const {
+                         double* __restrict H, double* __restrict out, size_t stride, double dt) const {
     double worst = 0.0;
     if (n_ == 1) {
       const Params prm = params_[0];
 #pragma omp simd reduction(max : worst)
       for (size_t a = 0; a < n; ++a)
-        worst = std::max(worst, one_pair(prm, active[a], pi, pj, X, V, W, r, mass, H, out + 9 * a, dt));
+        worst = std::max(worst, one_pair(prm, active[a], pi, pj, X, V, W, r, mass, H, out + a, stride, dt));
     } else {
       for (size_t a = 0; a < n; ++a) {
         const uint32_t k = active[a];
         const Params& prm = params(mat[pi[k]], mat[pj[k]]);
-        worst = std::max(worst, one_pair(prm, k, pi, pj, X, V, W, r, mass, H, out + 9 * a, dt));
+        worst = std::max(worst, one_pair(prm, k, pi, pj, X, V, W, r, mass, H, out + a, stride, dt));
       }
     }
     return worst;
@@ -203,9 +205,11 @@ class ContactLawImpl final : public ContactLaw {
                                                        const uint32_t* __restrict pj, const double* __restrict X,
                                                        const double* __restrict V, const double* __restrict W,
                                                        const double* __restrict r, const double* __restrict mass,
-                                                       double* __restrict H, double* __restrict o, double dt) {
-    const uint32_t i = pi[k], j = pj[k];
-    const double dx = X[3 * i] - X[3 * j], dy = X[3 * i + 1] - X[3 * j + 1], dz = X[3 * i + 2] - X[3 * j + 2];
+                                                       double* __restrict H, double* __restrict o, size_t s, double dt) {
+    // 32-bit signed indices, so that the lanes gather with 32-bit offsets (limit: 7e8 particles/pairs)
+    const int32_t i = static_cast<int32_t>(pi[k]), j = static_cast<int32_t>(pj[k]);
+    const int32_t i3 = 3 * i, j3 = 3 * j, k3 = 3 * static_cast<int32_t>(k);
+    const double dx = X[i3] - X[j3], dy = X[i3 + 1] - X[j3 + 1], dz = X[i3 + 2] - X[j3 + 2];
     const double ri = r[i], rj = r[j], rs = ri + rj;
     const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv = 1.0 / dist;
@@ -214,29 +218,29 @@ class ContactLawImpl final : public ContactLaw {
     const double mi = mass[i], mj = mass[j];
     const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;  // lever arms
     // v_rel = v_i - v_j - (a_i w_i + a_j w_j) x n
-    const double cx = ai * W[3 * i] + aj * W[3 * j], cy = ai * W[3 * i + 1] + aj * W[3 * j + 1],
-                 cz = ai * W[3 * i + 2] + aj * W[3 * j + 2];
-    const double vx = V[3 * i] - V[3 * j] - (cy * nz - cz * ny);
-    const double vy = V[3 * i + 1] - V[3 * j + 1] - (cz * nx - cx * nz);
-    const double vz = V[3 * i + 2] - V[3 * j + 2] - (cx * ny - cy * nx);
+    const double cx = ai * W[i3] + aj * W[j3], cy = ai * W[i3 + 1] + aj * W[j3 + 1],
+                 cz = ai * W[i3 + 2] + aj * W[j3 + 2];
+    const double vx = V[i3] - V[j3] - (cy * nz - cz * ny);
+    const double vy = V[i3 + 1] - V[j3 + 1] - (cz * nx - cx * nz);
+    const double vz = V[i3 + 2] - V[j3 + 2] - (cx * ny - cy * nx);
     const ContactCoefficients cc = Kernel::coefficients(prm, overlap, ri * rj / rs, rs, mi * mj / (mi + mj));
-    double hx = H[3 * k], hy = H[3 * k + 1], hz = H[3 * k + 2];
+    double hx = H[k3], hy = H[k3 + 1], hz = H[k3 + 2];
     double fx, fy, fz, tx, ty, tz, fn;
     bool sliding;
     contact_force(cc, overlap, dt, nx, ny, nz, vx, vy, vz, hx, hy, hz, fx, fy, fz, tx, ty, tz, fn, sliding);
-    H[3 * k] = hx;
-    H[3 * k + 1] = hy;
-    H[3 * k + 2] = hz;
+    H[k3] = hx;
+    H[k3 + 1] = hy;
+    H[k3 + 2] = hz;
     const double qx = ny * tz - nz * ty, qy = nz * tx - nx * tz, qz = nx * ty - ny * tx;  // n x F_T
     o[0] = fx;
-    o[1] = fy;
-    o[2] = fz;
-    o[3] = -ai * qx;
-    o[4] = -ai * qy;
-    o[5] = -ai * qz;
-    o[6] = -aj * qx;
-    o[7] = -aj * qy;
-    o[8] = -aj * qz;
+    o[s] = fy;
+    o[2 * s] = fz;
+    o[3 * s] = -ai * qx;
+    o[4 * s] = -ai * qy;
+    o[5 * s] = -ai * qz;
+    o[6 * s] = -aj * qx;
+    o[7 * s] = -aj * qy;
+    o[8 * s] = -aj * qz;
     return overlap / std::min(ri, rj);
   }
 
