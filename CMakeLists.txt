@@ -35,6 +35,7 @@ endif()
 add_compile_options($<$<CONFIG:Release>:-O3> $<$<CONFIG:Release>:-fno-math-errno>)
 add_compile_definitions(PORELAB_VERSION="${PROJECT_VERSION}" $<$<CONFIG:Release>:EIGEN_NO_DEBUG>)
 
+add_subdirectory(common)
 add_subdirectory(porescale)
 add_subdirectory(upscale)
 add_subdirectory(calibrate)

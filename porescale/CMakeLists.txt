@@ -5,17 +5,14 @@ add_library(porescale_lib SHARED
   core/particles.cpp
   core/neighbor.cpp
   core/simulation.cpp
-  core/units.cpp
   contact/contact_law.cpp
   contact/linear.cpp
   contact/hertz_mindlin.cpp
   wall/wall.cpp
-  io/h5.cpp
   io/output.cpp
   io/checkpoint.cpp
   build/packing.cpp
   build/particle_file.cpp
-  scene/toml_reader.cpp
   scene/scene.cpp
   scene/scene_particles.cpp
   run/runner.cpp
@@ -23,7 +20,7 @@ add_library(porescale_lib SHARED
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(porescale_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt HDF5::HDF5 toml11::toml11
+target_link_libraries(porescale_lib PUBLIC porelab::common Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt HDF5::HDF5 toml11::toml11
                       PRIVATE nlohmann_json::nlohmann_json)
 add_library(porelab::porescale ALIAS porescale_lib)
 

@@ -3,18 +3,44 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <cstdio>
 #include <string>
 
 namespace reservoir {
+
+struct Cvode::Impl {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr, atol = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  std::string last_message;  // CVODE's own text of its last error
+  ~Impl() {
+    if (mem) CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (atol) N_VDestroy(atol);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+  void check(int flag, const char* call, double t) {
+    if (flag >= 0) return;
+    char tbuf[64];
+    std::snprintf(tbuf, sizeof tbuf, "%.9g", t);
+    std::string msg = std::string("CVODE: ") + call + " failed with code " + std::to_string(flag) + " (" +
+                      CVodeGetReturnFlagName(flag) + ") at t = " + tbuf + " s";
+    if (!last_message.empty()) msg += ": " + last_message;
+    last_message.clear();
+    throw SolverError(msg);
+  }
+};
+
 namespace {
-void check(int flag, const char* call, double t) {
-  if (flag < 0)
-    throw SolverError(std::string("CVODE: ") + call + " failed with code " + std::to_string(flag) + " (" +
-                      CVodeGetReturnFlagName(flag) + ") at t = " + std::to_string(t) + " s");
-}
 template <class P>
 P* check_ptr(P* p, const char* call) {
   if (!p) throw SolverError(std::string("CVODE: ") + call + " returned no object (out of memory?)");
@@ -22,38 +48,50 @@ P* check_ptr(P* p, const char* call) {
 }
 }  // namespace
 
-struct Cvode::Impl {
-  SUNContext ctx = nullptr;
-  N_Vector y = nullptr;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver LS = nullptr;
-  void* mem = nullptr;
-  ~Impl() {
-    if (mem) CVodeFree(&mem);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (y) N_VDestroy(y);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-};
-
 Cvode::Cvode(Rhs rhs, const std::vector<double>& y0, double t0, double rtol, double atol)
+    : Cvode(std::move(rhs), y0, t0, CvodeOptions{rtol, {atol}}) {}
+
+Cvode::Cvode(Rhs rhs, const std::vector<double>& y0, double t0, const CvodeOptions& o)
     : impl_(std::make_unique<Impl>()), rhs_(std::move(rhs)), y_(y0), t_(t0) {
   Impl& m = *impl_;
-  check(SUNContext_Create(nullptr, &m.ctx), "SUNContext_Create", t0);
+  m.check(SUNContext_Create(nullptr, &m.ctx), "SUNContext_Create", t0);
   const auto n = static_cast<sunindextype>(y0.size());
   m.y = check_ptr(N_VNew_Serial(n, m.ctx), "N_VNew_Serial");
   for (sunindextype k = 0; k < n; ++k) NV_Ith_S(m.y, k) = y0[static_cast<size_t>(k)];
   m.mem = check_ptr(CVodeCreate(CV_BDF, m.ctx), "CVodeCreate");
+  // CVODE's message goes into the exception instead of stderr.
+  m.check(CVodeSetErrHandlerFn(
+              m.mem,
+              [](int, const char* module, const char* function, char* msg, void* data) {
+                static_cast<Impl*>(data)->last_message = std::string(function) + ": " + msg;
+              },
+              &m),
+          "CVodeSetErrHandlerFn", t0);
   auto f = [](sunrealtype t, N_Vector y, N_Vector ydot, void* self) -> int {
     return static_cast<Cvode*>(self)->rhs_(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
   };
-  check(CVodeInit(m.mem, f, t0, m.y), "CVodeInit", t0);
-  check(CVodeSetUserData(m.mem, this), "CVodeSetUserData", t0);
-  check(CVodeSStolerances(m.mem, rtol, atol), "CVodeSStolerances", t0);
-  m.A = check_ptr(SUNDenseMatrix(n, n, m.ctx), "SUNDenseMatrix");
-  m.LS = check_ptr(SUNLinSol_Dense(m.y, m.A, m.ctx), "SUNLinSol_Dense");
-  check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver", t0);
+  m.check(CVodeInit(m.mem, f, t0, m.y), "CVodeInit", t0);
+  m.check(CVodeSetUserData(m.mem, this), "CVodeSetUserData", t0);
+  if (o.atol.size() == 1) {
+    m.check(CVodeSStolerances(m.mem, o.rtol, o.atol[0]), "CVodeSStolerances", t0);
+  } else {
+    if (o.atol.size() != y0.size())
+      throw SolverError("CVODE: " + std::to_string(o.atol.size()) + " absolute tolerances for " +
+                        std::to_string(y0.size()) + " components");
+    m.atol = check_ptr(N_VNew_Serial(n, m.ctx), "N_VNew_Serial");
+    for (sunindextype k = 0; k < n; ++k) NV_Ith_S(m.atol, k) = o.atol[static_cast<size_t>(k)];
+    m.check(CVodeSVtolerances(m.mem, o.rtol, m.atol), "CVodeSVtolerances", t0);
+  }
+  if (o.lower_bandwidth >= 0 && o.upper_bandwidth >= 0) {
+    m.A = check_ptr(SUNBandMatrix(n, o.upper_bandwidth, o.lower_bandwidth, m.ctx), "SUNBandMatrix");
+    m.LS = check_ptr(SUNLinSol_Band(m.y, m.A, m.ctx), "SUNLinSol_Band");
+  } else {
+    m.A = check_ptr(SUNDenseMatrix(n, n, m.ctx), "SUNDenseMatrix");
+    m.LS = check_ptr(SUNLinSol_Dense(m.y, m.A, m.ctx), "SUNLinSol_Dense");
+  }
+  m.check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver", t0);
+  m.check(CVodeSetMaxNumSteps(m.mem, o.max_steps), "CVodeSetMaxNumSteps", t0);
+  if (o.max_step > 0) m.check(CVodeSetMaxStep(m.mem, o.max_step), "CVodeSetMaxStep", t0);
 }
 
 Cvode::~Cvode() = default;
@@ -61,19 +99,25 @@ Cvode::~Cvode() = default;
 const std::vector<double>& Cvode::advance(double t_out) {
   Impl& m = *impl_;
   sunrealtype t = t_;
-  check(CVode(m.mem, t_out, m.y, &t, CV_NORMAL), "CVode", t);
+  const int flag = CVode(m.mem, t_out, m.y, &t, CV_NORMAL);
   t_ = t;
+  m.check(flag, "CVode", t);
   for (size_t k = 0; k < y_.size(); ++k) y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
   return y_;
 }
 
 CvodeStats Cvode::stats() const {
   CvodeStats s;
-  CVodeGetNumSteps(impl_->mem, &s.steps);
-  CVodeGetNumRhsEvals(impl_->mem, &s.rhs_evals);
-  CVodeGetNumNonlinSolvIters(impl_->mem, &s.newton_iters);
-  CVodeGetNumJacEvals(impl_->mem, &s.jac_evals);
-  CVodeGetNumErrTestFails(impl_->mem, &s.error_test_fails);
+  void* mem = impl_->mem;
+  CVodeGetNumSteps(mem, &s.steps);
+  CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+  CVodeGetNumNonlinSolvIters(mem, &s.newton_iters);
+  CVodeGetNumNonlinSolvConvFails(mem, &s.newton_conv_fails);
+  CVodeGetNumJacEvals(mem, &s.jac_evals);
+  CVodeGetNumLinRhsEvals(mem, &s.jac_rhs_evals);
+  CVodeGetNumLinSolvSetups(mem, &s.lin_setups);
+  CVodeGetNumErrTestFails(mem, &s.error_test_fails);
+  CVodeGetLastStep(mem, &s.last_step_s);
   return s;
 }
 

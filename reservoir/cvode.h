@@ -1,7 +1,10 @@
-// The one thin wrapper over SUNDIALS CVODE (BDF, Newton with a dense direct linear solver) used
-// by the reservoir model: y' = f(t, y).  Owns the SUNContext, vectors, matrix, linear solver and
-// integrator memory; every failing call becomes a porelab::reservoir::SolverError saying which
-// call failed, its return code and the time reached.
+// The one thin wrapper over SUNDIALS CVODE (6.x) used by the reservoir model: y' = f(t, y),
+// integrated by variable-order, variable-step BDF (orders 1-5) with a modified Newton iteration.
+// The Newton systems (I - gamma J) dx = r use a direct linear solver: dense, or banded
+// (SUNBandMatrix + SUNLinSol_Band) with CVODE's banded difference-quotient Jacobian, which costs
+// (lower + upper + 1) right-hand-side evaluations per Jacobian.  Owns the SUNContext, vectors,
+// matrix, linear solver and integrator memory; every failing call becomes a
+// reservoir::SolverError naming the call, its return code, CVODE's own message and the time reached.
 #pragma once
 #include <functional>
 #include <memory>
@@ -17,7 +20,18 @@ class SolverError : public std::runtime_error {
 };
 
 struct CvodeStats {
-  long steps = 0, rhs_evals = 0, newton_iters = 0, jac_evals = 0, error_test_fails = 0;
+  long steps = 0, rhs_evals = 0, newton_iters = 0, newton_conv_fails = 0, jac_evals = 0, jac_rhs_evals = 0,
+       lin_setups = 0, error_test_fails = 0;
+  double last_step_s = 0;
+};
+
+struct CvodeOptions {
+  double rtol = 1e-6;
+  std::vector<double> atol{1e-12};  // one value for every component, or one per component
+  int lower_bandwidth = -1;         // -1 (either): dense Jacobian
+  int upper_bandwidth = -1;
+  long max_steps = 100000;          // per advance() call
+  double max_step = 0;              // s; 0 = no limit
 };
 
 class Cvode {
@@ -25,7 +39,8 @@ class Cvode {
   // rhs(t, y, ydot): fills ydot; a non-zero return is a recoverable (>0) or fatal (<0) failure.
   using Rhs = std::function<int(double t, const double* y, double* ydot)>;
 
-  Cvode(Rhs rhs, const std::vector<double>& y0, double t0, double rtol, double atol);
+  Cvode(Rhs rhs, const std::vector<double>& y0, double t0, const CvodeOptions& options);
+  Cvode(Rhs rhs, const std::vector<double>& y0, double t0, double rtol, double atol);  // dense
   ~Cvode();
   Cvode(const Cvode&) = delete;
   Cvode& operator=(const Cvode&) = delete;

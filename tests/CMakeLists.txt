@@ -35,3 +35,4 @@ porelab_test(test_validate_convergence porescale/test_validate_convergence.cpp L
 porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)
 porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
 porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)
+porelab_test(test_depletion_analytic reservoir/test_depletion_analytic.cpp LIBS porelab::reservoir)

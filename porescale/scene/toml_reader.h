@@ -1,55 +1,9 @@
-// Reading validated input from TOML (scenes, and later field and sweep files) in one place:
-// every value is looked up through a TomlTable that knows the file and the section it reads, so
-// each error names file, line, key and the broken constraint, and finish() rejects unknown keys.
-// Quantities accept SI numbers or strings with units (core/units.h).
+// Validated TOML input lives in the shared leaf library (common/porelab/toml_reader.h) so that
+// scenes, sweeps and field files report errors one way; porescale names it in its own namespace.
 #pragma once
-#include <optional>
-#include <set>
-#include <string>
-#include <toml.hpp>
-#include <vector>
-
-#include "core/types.h"
 #include "core/units.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale {
-
-class TomlTable {
- public:
-  TomlTable(const toml::value& v, std::string file, std::string where);
-
-  bool has(const std::string& key) const;
-  const std::string& where() const { return where_; }
-
-  double quantity(const std::string& key, const Dimension& d) const;
-  double quantity(const std::string& key, const Dimension& d, double fallback) const;
-  Vec3 vector(const std::string& key, const Dimension& d) const;
-  Vec3 vector(const std::string& key, const Dimension& d, const Vec3& fallback) const;
-  std::vector<double> quantities(const std::string& key, const Dimension& d) const;  // an array
-  std::string string(const std::string& key) const;
-  std::string string(const std::string& key, const std::string& fallback) const;
-  long integer(const std::string& key) const;
-  long integer(const std::string& key, long fallback) const;
-  bool boolean(const std::string& key, bool fallback) const;
-  TomlTable table(const std::string& key) const;
-  std::optional<TomlTable> optional_table(const std::string& key) const;
-  std::vector<TomlTable> tables(const std::string& key) const;  // array of tables; empty if absent
-
-  // Throws Error "<file>:<line>: <section> key '<key>' = <value>: <constraint>".
-  [[noreturn]] void fail(const std::string& key, const std::string& constraint) const;
-  void require(bool ok, const std::string& key, const std::string& constraint) const {
-    if (!ok) fail(key, constraint);
-  }
-  // Unknown keys are errors listing the allowed ones.
-  void finish() const;
-
- private:
-  const toml::value& get(const std::string& key) const;
-  double to_quantity(const toml::value& v, const std::string& key, const Dimension& d) const;
-
-  const toml::value* v_;
-  std::string file_, where_;
-  mutable std::set<std::string> used_;
-};
-
+using porelab::TomlTable;
 }  // namespace porescale

@@ -1,10 +1,10 @@
-#include "io/h5.h"
+#include "porelab/h5.h"
 
 #include <fmt/format.h>
 
 #include <cstring>
 
-namespace porescale::h5 {
+namespace porelab::h5 {
 namespace {
 
 // Silences HDF5's automatic stack printing (per thread in thread-safe builds, so it is re-applied
@@ -339,4 +339,4 @@ File File::open(const std::filesystem::path& path, Mode mode) {
 
 void File::flush() { check(H5Fflush(id(), H5F_SCOPE_GLOBAL), "flush", path_.string()); }
 
-}  // namespace porescale::h5
+}  // namespace porelab::h5

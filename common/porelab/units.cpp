@@ -1,4 +1,4 @@
-#include "core/units.h"
+#include "porelab/units.h"
 
 #include <fmt/format.h>
 
@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-namespace porescale {
+namespace porelab {
 namespace {
 
 struct Unit {
@@ -27,7 +27,7 @@ const std::vector<Unit>& units() {
       {"L", 1e-3, {{3, 0, 0, 0}}},    {"bar", 1e5, dim::pressure},     {"psi", 6894.757293168361, dim::pressure},
       {"K", 1.0, {{0, 0, 0, 1}}},     {"min", 60.0, dim::time},        {"h", 3600.0, dim::time},
       {"d", 86400.0, dim::time},      {"day", 86400.0, dim::time},     {"yr", 365.25 * 86400.0, dim::time},
-      {"year", 365.25 * 86400.0, dim::time}, {"ft", 0.3048, dim::length}, {"in", 0.0254, dim::length},
+      {"year", 365.25 * 86400.0, dim::time}, {"month", 365.25 * 86400.0 / 12.0, dim::time}, {"ft", 0.3048, dim::length}, {"in", 0.0254, dim::length},
       {"mD", 9.869233e-16, dim::area}, {"D", 9.869233e-13, dim::area}, {"t", 1000.0, dim::mass},
   };
   return u;
@@ -52,7 +52,7 @@ bool lookup(std::string_view sym, double& factor, Dimension& d) {
       const std::string_view rest = sym.substr(pre.size());
       for (const auto& u : units())
         if (u.symbol == rest && rest != "min" && rest != "h" && rest != "d" && rest != "day" && rest != "yr" &&
-            rest != "year" && rest != "psi" && rest != "ft" && rest != "in" && rest != "D" && rest != "mD") {
+            rest != "year" && rest != "month" && rest != "psi" && rest != "ft" && rest != "in" && rest != "D" && rest != "mD") {
           factor = f * u.factor;
           d = u.dimension;
           return true;
@@ -90,6 +90,10 @@ std::string si_unit(const Dimension& d) {
   if (d == dim::area) return "m^2";
   if (d == dim::rate) return "1/s";
   if (d == dim::stiffness) return "N/m";
+  if (d == dim::compressibility) return "1/Pa";
+  if (d == dim::volume) return "m^3";
+  if (d == dim::volume_rate) return "m^3/s";
+  if (d == dim::mass_rate) return "kg/s";
   return d.str();
 }
 
@@ -149,4 +153,4 @@ double parse_quantity(std::string_view text, const Dimension& expected) {
   return q.value;
 }
 
-}  // namespace porescale
+}  // namespace porelab

@@ -1,8 +1,8 @@
-#include "scene/toml_reader.h"
+#include "porelab/toml_reader.h"
 
 #include <fmt/format.h>
 
-namespace porescale {
+namespace porelab {
 
 TomlTable::TomlTable(const toml::value& v, std::string file, std::string where)
     : v_(&v), file_(std::move(file)), where_(std::move(where)) {
@@ -142,4 +142,4 @@ void TomlTable::finish() const {
   }
 }
 
-}  // namespace porescale
+}  // namespace porelab

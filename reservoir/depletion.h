@@ -1,0 +1,118 @@
+// Single-phase, slightly compressible depletion of one reservoir layer, 1-D linear or radial,
+// by the finite-volume method of lines integrated with CVODE (BDF, banded Jacobian).
+//
+// Mass balance per cell i (bulk volume V_i), vertical effective stress s = sigma_v - alpha p:
+//   d(rho phi)_i/dt V_i = sum_faces F,   F_{i+1/2} = rhobar T_{i+1/2} (p_{i+1} - p_i)      [kg/s]
+//   T_{i+1/2} = 1 / (mu (1/(k_i G+_i) + 1/(k_{i+1} G-_{i+1})))  (two half-cell conductances)
+//   linear: G = A / (half-cell length);  radial: G = 2 pi h / ln(r_face / r_centre)   [m]
+// Faces: linear uniform on [0, L] (A = width x thickness); radial geometric on [r_w, r_e], cell
+// centres at the geometric mean of their faces.  The well is the inner face:
+//   q_w = rho_0 T_w (p_0 - p_wf),  T_w = k_0 G-_0 / mu   (radial: 2 pi h k_0 / (mu (ln(r_0/r_w) + skin)))
+// constant BHP, or constant rate q_target (volume at rho_ref) with q_w = min(rho_ref q_target,
+// rho_0 T_w (p_0 - p_limit)), i.e. switching to the pressure limit.  The outer face is closed or
+// held at a constant pressure (same half-cell conductance).
+//
+// State (so that total mass is a linear invariant that BDF with a difference-quotient Jacobian
+// keeps to rounding): u_i = (rho phi)_i(0) - (rho phi)_i(t) [kg/m^3], plus u_P = produced mass and
+// u_I = mass entered at the outer boundary, both divided by the total bulk volume.  Order
+// [u_P, u_0 .. u_{N-1}, u_I] keeps the Jacobian tridiagonal.  p_i is recovered from
+// rho(p) phi(sigma_v - alpha p) = (rho phi)_i by Newton's method per cell.
+// Mass balance: M_produced - M_influx = sum_i V_i u_i.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cvode.h"
+#include "rock.h"
+
+namespace reservoir {
+
+enum class Geometry { linear, radial };
+
+struct Grid {
+  Geometry geometry = Geometry::linear;
+  int cells = 100;
+  double inner = 0;      // linear: 0 (the well face); radial: well radius r_w, m
+  double outer = 100;    // linear: length L; radial: outer radius r_e, m
+  double thickness = 10; // m
+  double width = 1;      // linear only, m
+  // derived by build()
+  std::vector<double> face, centre, volume, g_minus, g_plus;
+  void build();
+  double total_volume() const;
+};
+
+struct Well {
+  enum class Control { bhp, rate };
+  Control control = Control::bhp;
+  double bhp_Pa = 0;                // control = bhp
+  double rate_m3_per_s = 0;         // control = rate: volume at the reference density
+  double bhp_limit_Pa = 0;          // control = rate: the pressure limit it switches to
+  double skin = 0;                  // radial only
+};
+
+struct OuterBoundary {
+  bool constant_pressure = false;
+  double pressure_Pa = 0;
+};
+
+struct DepletionSetup {
+  Grid grid;
+  Fluid fluid;
+  Rock rock = Rock::closed_form(0, 0.3, 0, 1e-13, 0);
+  double biot = 1;
+  double vertical_stress_Pa = 0;    // total, constant
+  double initial_pressure_Pa = 0;
+  Well well;
+  OuterBoundary outer;
+};
+
+// What the model looks like at one time.
+struct Snapshot {
+  double time_s = 0;
+  std::vector<double> pressure_Pa, effective_stress_Pa, porosity, k_over_k0, compaction_m;
+  double well_rate_kg_per_s = 0, bhp_Pa = 0;
+  bool on_pressure_limit = false;   // rate control switched to the limit
+  double produced_kg = 0, influx_kg = 0, stored_change_kg = 0;
+  double mean_pressure_Pa = 0;      // pore-volume weighted
+  double compaction_mean_m = 0, compaction_max_m = 0;  // bulk-volume (area) weighted mean, maximum
+};
+
+struct SolveOptions {
+  double rtol = 1e-6;
+  double pressure_scale_Pa = 0;     // absolute tolerance = rtol x the stored-mass change of this drawdown (0: from the setup)
+  long max_steps = 100000;
+  bool banded = true;               // false: dense Jacobian (for comparison)
+};
+
+struct SolveResult {
+  CvodeStats stats;
+  double wall_s = 0;
+  int outputs = 0;
+};
+
+class Depletion {
+ public:
+  explicit Depletion(DepletionSetup setup);
+  const DepletionSetup& setup() const { return s_; }
+  // Integrates through `times` (increasing, > 0), calling `report` at t = 0 and each time.
+  SolveResult run(const std::vector<double>& times, const SolveOptions& options,
+                  const std::function<void(const Snapshot&)>& report);
+  Snapshot snapshot(double t, const std::vector<double>& state) const;
+  int rhs(double t, const double* u, double* du);
+
+ private:
+  double pressure_from_content(size_t i, double content) const;  // Newton on rho phi = content
+  double well_mass_rate(double p0, double k0, bool* limited) const;
+
+  DepletionSetup s_;
+  size_t n_;
+  std::vector<double> content0_;          // (rho phi)_i at t = 0
+  mutable std::vector<double> p_guess_;   // last pressures, Newton's starting point
+  std::vector<double> p_, k_, rho_;       // scratch
+  double v_total_ = 0, t_well_geom_ = 0, t_outer_geom_ = 0;
+  std::string rhs_failure_;               // why the last right-hand side failed
+};
+
+}  // namespace reservoir

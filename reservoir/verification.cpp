@@ -1,0 +1,89 @@
+#include "verification.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "analytic.h"
+
+namespace reservoir::verification {
+namespace {
+constexpr double k = 1e-13, mu = 1e-3, phi_i = 0.25, c_phi = 1e-9, sigma_v = 60e6, p_i = 30e6;
+constexpr double eta = k / (mu * phi_i * c_phi);
+
+DepletionSetup base(int cells) {
+  DepletionSetup s;
+  s.grid.cells = cells;
+  s.fluid.viscosity_Pa_s = mu;
+  s.fluid.compressibility_per_Pa = 0;
+  s.fluid.reference_density = 1000;
+  s.fluid.reference_pressure = p_i;
+  s.rock = Rock::closed_form(sigma_v - p_i, phi_i, c_phi, k, 0);
+  s.biot = 1;
+  s.vertical_stress_Pa = sigma_v;
+  s.initial_pressure_Pa = p_i;
+  return s;
+}
+}  // namespace
+
+DepletionSetup linear_case(int cells) {
+  DepletionSetup s = base(cells);
+  s.grid.geometry = Geometry::linear;
+  s.grid.inner = 0;
+  s.grid.outer = 100;
+  s.grid.thickness = 10;
+  s.grid.width = 10;
+  s.well.control = Well::Control::bhp;
+  s.well.bhp_Pa = 20e6;
+  return s;
+}
+
+DepletionSetup radial_case(int cells) {
+  DepletionSetup s = base(cells);
+  s.grid.geometry = Geometry::radial;
+  s.grid.inner = 0.1;
+  s.grid.outer = 2e4;
+  s.grid.thickness = 10;
+  s.well.control = Well::Control::rate;
+  s.well.rate_m3_per_s = 0.01;
+  s.well.bhp_limit_Pa = 0;  // never reached
+  return s;
+}
+
+CaseResult run_linear(int cells, double rtol) {
+  const DepletionSetup s = linear_case(cells);
+  const double L = s.grid.outer, tau = L * L / eta;
+  Depletion model(s);
+  CaseResult r;
+  SolveOptions o;
+  o.rtol = rtol;
+  r.solve = model.run({0.02 * tau, 0.1 * tau, 0.5 * tau}, o, [&](const Snapshot& snap) {
+    if (snap.time_s == 0) return;
+    const auto& x = model.setup().grid.centre;
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double exact = analytic::linear_depletion(x[i], snap.time_s, L, eta, p_i, s.well.bhp_Pa);
+      r.error = std::max(r.error, std::abs(snap.pressure_Pa[i] - exact) / (p_i - s.well.bhp_Pa));
+    }
+  });
+  return r;
+}
+
+CaseResult run_radial(int cells, double rtol) {
+  const DepletionSetup s = radial_case(cells);
+  Depletion model(s);
+  CaseResult r;
+  SolveOptions o;
+  o.rtol = rtol;
+  o.pressure_scale_Pa = 1e6;
+  r.solve = model.run({1e3, 1e4, 1e5}, o, [&](const Snapshot& snap) {
+    if (snap.time_s == 0) return;
+    const auto& rc = model.setup().grid.centre;
+    for (size_t i = 0; i < rc.size(); ++i) {
+      if (rc[i] < 1 || rc[i] > 100 || rc[i] * rc[i] / (4 * eta * snap.time_s) > 1) continue;
+      const double exact = analytic::theis_drawdown(rc[i], snap.time_s, s.well.rate_m3_per_s, mu, k, s.grid.thickness, eta);
+      r.error = std::max(r.error, std::abs((p_i - snap.pressure_Pa[i]) - exact) / exact);
+    }
+  });
+  return r;
+}
+
+}  // namespace reservoir::verification

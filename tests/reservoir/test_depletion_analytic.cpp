@@ -1,0 +1,50 @@
+// Constant-property depletion against exact solutions (reservoir/verification.h):
+//  - linear, BHP at x = 0, closed at L: the Fourier/erfc series (Carslaw & Jaeger sec. 3.3), within 0.5%;
+//  - radial, constant rate: Theis's line source, p_i - p = q mu/(4 pi k h) E1(r^2/(4 eta t)), within 0.5%;
+//  - the observed spatial order of the linear case, log2(e_N / e_2N), is 2 (finite-volume, centred
+//    fluxes), checked in [1.8, 2.2] with CVODE tolerances far below the spatial error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analytic.h"
+#include "verification.h"
+
+using namespace reservoir;
+
+TEST(Analytic, ErfcAndFourierFormsAgree) {
+  for (double tau : {0.01, 0.05, 0.1, 0.3, 1.0})
+    for (double x : {1.0, 20.0, 50.0, 99.0})
+      EXPECT_NEAR(analytic::linear_erfc(x, tau * 1e4, 100, 1, 1, 0), analytic::linear_fourier(x, tau * 1e4, 100, 1, 1, 0), 1e-12)
+          << "tau " << tau << " x " << x;
+  // E1 against tabulated values (Abramowitz & Stegun table 5.1): E1(0.5) = 0.5597735948, E1(2) = 0.04890051071.
+  EXPECT_NEAR(analytic::exponential_integral_e1(0.5), 0.5597735948, 1e-10);
+  EXPECT_NEAR(analytic::exponential_integral_e1(2.0), 0.04890051071, 1e-11);
+}
+
+TEST(Depletion, LinearMatchesSeriesSolution) {
+  const auto r = verification::run_linear(100, 1e-8);
+  RecordProperty("max_relative_error", std::to_string(r.error));
+  std::printf("linear 1-D depletion, 100 cells: max |p - p_exact|/(p_i - p_w) = %.3e\n", r.error);
+  EXPECT_LT(r.error, 0.005);
+}
+
+TEST(Depletion, RadialConstantRateMatchesTheis) {
+  const auto r = verification::run_radial(200, 1e-8);
+  std::printf("radial constant rate, 200 cells: max |dp - dp_Theis|/dp_Theis = %.3e\n", r.error);
+  EXPECT_LT(r.error, 0.005);
+}
+
+TEST(Depletion, SpatialConvergenceOrderIsTwo) {
+  double previous = 0;
+  for (int cells : {20, 40, 80, 160}) {
+    const double e = verification::run_linear(cells, 1e-11).error;
+    if (previous > 0) {
+      const double order = std::log2(previous / e);
+      std::printf("cells %d: error %.3e, observed order %.3f\n", cells, e, order);
+      EXPECT_GT(order, 1.8) << cells;
+      EXPECT_LT(order, 2.2) << cells;
+    }
+    previous = e;
+  }
+}
