@@ -91,10 +91,37 @@ Cvode::Cvode(Rhs rhs, const std::vector<double>& y0, double t0, const CvodeOptio
   }
   m.check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver", t0);
   m.check(CVodeSetMaxNumSteps(m.mem, o.max_steps), "CVodeSetMaxNumSteps", t0);
+  if (o.exact_linear_invariants) m.check(CVodeSetDeltaGammaMaxLSetup(m.mem, 0.0), "CVodeSetDeltaGammaMaxLSetup", t0);
   if (o.max_step > 0) m.check(CVodeSetMaxStep(m.mem, o.max_step), "CVodeSetMaxStep", t0);
 }
 
 Cvode::~Cvode() = default;
+
+void Cvode::set_band_jacobian(BandJacobian jac) {
+  jac_ = std::move(jac);
+  auto fn = [](sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* self, N_Vector, N_Vector, N_Vector) -> int {
+    auto* c = static_cast<Cvode*>(self);
+    return c->jac_(t, N_VGetArrayPointer(y), [J](long i, long j, double v) { SM_ELEMENT_B(J, i, j) = v; });
+  };
+  impl_->check(CVodeSetJacFn(impl_->mem, fn), "CVodeSetJacFn", t_);
+}
+
+void Cvode::set_roots(int count, Roots roots) {
+  roots_ = std::move(roots);
+  auto g = [](sunrealtype t, N_Vector y, sunrealtype* gout, void* self) -> int {
+    return static_cast<Cvode*>(self)->roots_(t, N_VGetArrayPointer(y), gout);
+  };
+  impl_->check(CVodeRootInit(impl_->mem, count, g), "CVodeRootInit", t_);
+}
+
+void Cvode::reinit(double t, const std::vector<double>& y) {
+  Impl& m = *impl_;
+  for (size_t k = 0; k < y.size(); ++k) NV_Ith_S(m.y, static_cast<sunindextype>(k)) = y[k];
+  carried_ = stats();
+  m.check(CVodeReInit(m.mem, t, m.y), "CVodeReInit", t);
+  t_ = t;
+  y_ = y;
+}
 
 const std::vector<double>& Cvode::advance(double t_out) {
   Impl& m = *impl_;
@@ -102,6 +129,7 @@ const std::vector<double>& Cvode::advance(double t_out) {
   const int flag = CVode(m.mem, t_out, m.y, &t, CV_NORMAL);
   t_ = t;
   m.check(flag, "CVode", t);
+  root_found_ = flag == CV_ROOT_RETURN;
   for (size_t k = 0; k < y_.size(); ++k) y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
   return y_;
 }
@@ -118,6 +146,14 @@ CvodeStats Cvode::stats() const {
   CVodeGetNumLinSolvSetups(mem, &s.lin_setups);
   CVodeGetNumErrTestFails(mem, &s.error_test_fails);
   CVodeGetLastStep(mem, &s.last_step_s);
+  s.steps += carried_.steps;
+  s.rhs_evals += carried_.rhs_evals;
+  s.newton_iters += carried_.newton_iters;
+  s.newton_conv_fails += carried_.newton_conv_fails;
+  s.jac_evals += carried_.jac_evals;
+  s.jac_rhs_evals += carried_.jac_rhs_evals;
+  s.lin_setups += carried_.lin_setups;
+  s.error_test_fails += carried_.error_test_fails;
   return s;
 }
 

@@ -32,6 +32,11 @@ struct CvodeOptions {
   int upper_bandwidth = -1;
   long max_steps = 100000;          // per advance() call
   double max_step = 0;              // s; 0 = no limit
+  // Re-form the Newton matrix I - gamma J whenever gamma changes (CVodeSetDeltaGammaMaxLSetup 0)
+  // instead of rescaling corrections by 2/(1 + gamma/gamma_old): then every Newton iterate keeps the
+  // linear invariants of f (e.g. total mass, when w^T f = 0 and so w^T J = 0) to rounding, not
+  // merely to the Newton tolerance.  Costs one banded factorisation per step-size change.
+  bool exact_linear_invariants = false;
 };
 
 class Cvode {
@@ -45,8 +50,23 @@ class Cvode {
   Cvode(const Cvode&) = delete;
   Cvode& operator=(const Cvode&) = delete;
 
-  // Integrates to t_out (normal mode) and returns the state there.
+  // An analytic banded Jacobian J = df/dy (needs lower/upper bandwidths): jac(t, y, set) calls
+  // set(i, j, value) for the entries inside the band (the matrix starts zeroed).
+  using BandSetter = std::function<void(long i, long j, double value)>;
+  using BandJacobian = std::function<int(double t, const double* y, const BandSetter& set)>;
+  void set_band_jacobian(BandJacobian jac);
+
+  // Event functions g_k(t, y) (CVODE root finding): advance() stops where one changes sign.
+  using Roots = std::function<int(double t, const double* y, double* g)>;
+  void set_roots(int count, Roots roots);
+
+  // Integrates to t_out (normal mode), or to an earlier root of the event functions, and returns
+  // the state there; root_found() says which.  time() is where it stopped.
   const std::vector<double>& advance(double t_out);
+  bool root_found() const { return root_found_; }
+  // Restarts the integration at (t, y) (after a discontinuity, e.g. a well switching control):
+  // order 1, history dropped; stats() keeps counting across restarts.
+  void reinit(double t, const std::vector<double>& y);
   double time() const { return t_; }
   CvodeStats stats() const;
 
@@ -54,8 +74,12 @@ class Cvode {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   Rhs rhs_;
+  Roots roots_;
+  BandJacobian jac_;
   std::vector<double> y_;
   double t_;
+  bool root_found_ = false;
+  CvodeStats carried_;  // counters of the integrations before the last reinit()
 };
 
 }  // namespace reservoir

@@ -48,7 +48,7 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   v_total_ = s_.grid.total_volume();
   const double rho = s_.fluid.density(s_.initial_pressure_Pa);
   const double phi = s_.rock.porosity(s_.vertical_stress_Pa - s_.biot * s_.initial_pressure_Pa);
-  content0_.assign(n_, rho * phi);
+  content0_.assign(n_, rho * phi);  // uniform initial state
   p_guess_.assign(n_, s_.initial_pressure_Pa);
   p_.assign(n_, 0);
   k_.assign(n_, 0);
@@ -60,38 +60,44 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   t_outer_geom_ = g.g_plus[n_ - 1];
 }
 
-double Depletion::pressure_from_content(size_t i, double content) const {
+double Depletion::dcontent_dp(double p) const {
+  const double sig = s_.vertical_stress_Pa - s_.biot * p;
+  return s_.fluid.density(p) * (s_.fluid.compressibility_per_Pa * s_.rock.porosity(sig) - s_.biot * s_.rock.dporosity_ds(sig));
+}
+
+double Depletion::pressure_from_removed(size_t i, double removed) const {
   const Fluid& f = s_.fluid;
+  const double p_i = s_.initial_pressure_Pa, phi_i = s_.rock.initial_porosity();
   double p = p_guess_[i];
+  bool last = false;
   for (int it = 0; it < 60; ++it) {
-    const double s = s_.vertical_stress_Pa - s_.biot * p;
-    const double phi = s_.rock.porosity(s), rho = f.density(p);
-    const double g = rho * phi - content;
-    const double dg = rho * (f.compressibility_per_Pa * phi - s_.biot * s_.rock.dporosity_ds(s));
-    if (!(dg > 0)) throw SolverError("cell " + std::to_string(i) + ": stored mass does not increase with pressure at p = " +
-                                     std::to_string(p) + " Pa (porosity table not monotone?)");
+    const double sig = s_.vertical_stress_Pa - s_.biot * p;
+    // content_0 - content(p) = -(rho (phi - phi_i) + phi_i (rho - rho_i))
+    const double g = -(f.density(p) * s_.rock.porosity_change(sig) + phi_i * f.density_change(p, p_i)) - removed;
+    const double dg = -dcontent_dp(p);
+    if (!(dg < 0))
+      throw SolverError("cell " + std::to_string(i) + ": stored mass does not increase with pressure at p = " + std::to_string(p) +
+                        " Pa (porosity table not monotone?)");
     const double dp = -g / dg;
     p += dp;
-    if (std::abs(dp) <= 1e-13 * (std::abs(p) + 1e5)) {
+    if (last || dp == 0) {
       p_guess_[i] = p;
       return p;
     }
+    // Quadratic convergence: one more step after 1e-10 reaches rounding.
+    last = std::abs(dp) <= 1e-10 * (std::abs(p) + 1e5);
   }
   throw SolverError("cell " + std::to_string(i) + ": pressure from stored mass did not converge");
 }
 
-double Depletion::well_mass_rate(double p0, double k0, bool* limited) const {
-  const double rho0 = s_.fluid.density(p0);
-  const double conductance = rho0 * k0 * t_well_geom_ / s_.fluid.viscosity_Pa_s;  // kg/(s Pa)
-  if (limited) *limited = false;
-  if (s_.well.control == Well::Control::bhp) return conductance * (p0 - s_.well.bhp_Pa);
-  const double target = s_.fluid.reference_density * s_.well.rate_m3_per_s;
-  const double at_limit = conductance * (p0 - s_.well.bhp_limit_Pa);
-  if (at_limit < target) {
-    if (limited) *limited = true;
-    return at_limit;
-  }
-  return target;
+double Depletion::well_conductance(double p0, double k0) const {
+  return s_.fluid.density(p0) * k0 * t_well_geom_ / s_.fluid.viscosity_Pa_s;
+}
+
+double Depletion::well_mass_rate(double p0, double k0) const {
+  if (s_.well.control == Well::Control::bhp) return well_conductance(p0, k0) * (p0 - s_.well.bhp_Pa);
+  if (on_limit_) return well_conductance(p0, k0) * (p0 - s_.well.bhp_limit_Pa);
+  return s_.fluid.reference_density * s_.well.rate_m3_per_s;
 }
 
 int Depletion::rhs(double, const double* u, double* du) {
@@ -99,7 +105,7 @@ int Depletion::rhs(double, const double* u, double* du) {
     const double mu = s_.fluid.viscosity_Pa_s;
     const Grid& g = s_.grid;
     for (size_t i = 0; i < n_; ++i) {
-      p_[i] = pressure_from_content(i, content0_[i] - u[1 + i]);
+      p_[i] = pressure_from_removed(i, u[1 + i]);
       k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i]);
       rho_[i] = s_.fluid.density(p_[i]);
       du[1 + i] = 0;
@@ -110,7 +116,7 @@ int Depletion::rhs(double, const double* u, double* du) {
       du[1 + i] += F / g.volume[i];
       du[2 + i] -= F / g.volume[i + 1];
     }
-    const double qw = well_mass_rate(p_[0], k_[0], nullptr);
+    const double qw = well_mass_rate(p_[0], k_[0]);
     du[1] += qw / g.volume[0];
     du[0] = qw / v_total_;
     double qb = 0;
@@ -128,6 +134,64 @@ int Depletion::rhs(double, const double* u, double* du) {
   }
 }
 
+int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
+  try {
+    const double mu = s_.fluid.viscosity_Pa_s, alpha = s_.biot;
+    const Grid& g = s_.grid;
+    std::vector<double> dpdu(n_), dk(n_), drho(n_);
+    for (size_t i = 0; i < n_; ++i) {
+      p_[i] = pressure_from_removed(i, u[1 + i]);
+      const double sig = s_.vertical_stress_Pa - alpha * p_[i];
+      k_[i] = s_.rock.permeability(sig);
+      rho_[i] = s_.fluid.density(p_[i]);
+      dpdu[i] = -1.0 / dcontent_dp(p_[i]);
+      dk[i] = -alpha * s_.rock.dpermeability_ds(sig);  // dk/dp
+      drho[i] = s_.fluid.ddensity_dp(p_[i]);
+    }
+    std::vector<double> diag(n_, 0.0), lower(n_, 0.0), upper(n_, 0.0);  // in cell indices
+    for (size_t i = 0; i + 1 < n_; ++i) {
+      const double a = 1.0 / (k_[i] * g.g_plus[i]), b = 1.0 / (k_[i + 1] * g.g_minus[i + 1]);
+      const double T = 1.0 / (mu * (a + b));
+      const double dp = p_[i] - p_[i + 1], rhobar = 0.5 * (rho_[i] + rho_[i + 1]);
+      const double dTdk_i = T * T * mu * a / k_[i], dTdk_j = T * T * mu * b / k_[i + 1];
+      const double dF_dpi = 0.5 * drho[i] * T * dp + rhobar * dTdk_i * dk[i] * dp + rhobar * T;
+      const double dF_dpj = 0.5 * drho[i + 1] * T * dp + rhobar * dTdk_j * dk[i + 1] * dp - rhobar * T;
+      const double dF_dui = dF_dpi * dpdu[i], dF_duj = dF_dpj * dpdu[i + 1];
+      diag[i] += dF_dui / g.volume[i];
+      upper[i] += dF_duj / g.volume[i];          // d du_i / d u_{i+1}
+      lower[i + 1] -= dF_dui / g.volume[i + 1];  // d du_{i+1} / d u_i
+      diag[i + 1] -= dF_duj / g.volume[i + 1];
+    }
+    double dqw_du0 = 0;
+    if (s_.well.control == Well::Control::bhp || on_limit_) {
+      const double p_w = s_.well.control == Well::Control::bhp ? s_.well.bhp_Pa : s_.well.bhp_limit_Pa;
+      const double G = t_well_geom_ / mu;
+      dqw_du0 = ((drho[0] * k_[0] + rho_[0] * dk[0]) * G * (p_[0] - p_w) + rho_[0] * k_[0] * G) * dpdu[0];
+    }
+    diag[0] += dqw_du0 / g.volume[0];
+    double dqb_dul = 0;
+    const size_t l = n_ - 1;
+    if (s_.outer.constant_pressure) {
+      const double G = t_outer_geom_ / mu, pb = s_.outer.pressure_Pa;
+      const double rho_b = 0.5 * (s_.fluid.density(pb) + rho_[l]);
+      dqb_dul = ((0.5 * drho[l] * k_[l] + rho_b * dk[l]) * G * (pb - p_[l]) - rho_b * k_[l] * G) * dpdu[l];
+      diag[l] -= dqb_dul / g.volume[l];
+    }
+    for (size_t i = 0; i < n_; ++i) {
+      const long r = static_cast<long>(i) + 1;
+      set(r, r, diag[i]);
+      if (i > 0) set(r, r - 1, lower[i]);
+      if (i + 1 < n_) set(r, r + 1, upper[i]);
+    }
+    set(0, 1, dqw_du0 / v_total_);
+    set(static_cast<long>(n_) + 1, static_cast<long>(n_), dqb_dul / v_total_);
+    return 0;
+  } catch (const std::exception& e) {
+    rhs_failure_ = e.what();
+    return 1;
+  }
+}
+
 Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   Snapshot o;
   o.time_s = t;
@@ -139,7 +203,7 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   o.compaction_m.resize(n_);
   double pv = 0, pv_p = 0, vol_dh = 0, stored = 0;
   for (size_t i = 0; i < n_; ++i) {
-    const double p = pressure_from_content(i, content0_[i] - u[1 + i]);
+    const double p = pressure_from_removed(i, u[1 + i]);
     const double s = s_.vertical_stress_Pa - s_.biot * p;
     o.pressure_Pa[i] = p;
     o.effective_stress_Pa[i] = s;
@@ -158,9 +222,9 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   o.influx_kg = u[n_ + 1] * v_total_;
   o.stored_change_kg = stored;
   const double k0 = s_.rock.permeability(o.effective_stress_Pa[0]);
-  o.well_rate_kg_per_s = well_mass_rate(o.pressure_Pa[0], k0, &o.on_pressure_limit);
-  const double conductance = s_.fluid.density(o.pressure_Pa[0]) * k0 * t_well_geom_ / s_.fluid.viscosity_Pa_s;
-  o.bhp_Pa = o.pressure_Pa[0] - o.well_rate_kg_per_s / conductance;
+  o.well_rate_kg_per_s = well_mass_rate(o.pressure_Pa[0], k0);
+  o.on_pressure_limit = on_limit_;
+  o.bhp_Pa = o.pressure_Pa[0] - o.well_rate_kg_per_s / well_conductance(o.pressure_Pa[0], k0);
   return o;
 }
 
@@ -174,32 +238,57 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
     const double p_well = s_.well.control == Well::Control::bhp ? s_.well.bhp_Pa : s_.well.bhp_limit_Pa;
     dp = std::max(1e5, std::abs(p0 - p_well));
   }
-  const double s0 = s_.vertical_stress_Pa - s_.biot * p0;
-  const double phi0 = s_.rock.porosity(s0), rho0 = s_.fluid.density(p0);
-  const double dcontent_dp = rho0 * (s_.fluid.compressibility_per_Pa * phi0 - s_.biot * s_.rock.dporosity_ds(s0));
   CvodeOptions o;
   o.rtol = opt.rtol;
-  o.atol = {opt.rtol * dcontent_dp * dp};
+  o.atol = {opt.rtol * dcontent_dp(p0) * dp};
   o.max_steps = opt.max_steps;
-  if (opt.banded) o.lower_bandwidth = o.upper_bandwidth = 1;
+  o.exact_linear_invariants = true;  // mass balance to rounding (see the header)
+  if (opt.jacobian != SolveOptions::Jacobian::dense) o.lower_bandwidth = o.upper_bandwidth = 1;
   std::vector<double> u(n_ + 2, 0.0);
+  on_limit_ = false;
+  switch_time_ = -1;
   Cvode cvode([this](double t, const double* y, double* ydot) { return rhs(t, y, ydot); }, u, 0.0, o);
-  SolveResult r;
+  if (opt.jacobian == SolveOptions::Jacobian::analytic)
+    cvode.set_band_jacobian([this](double, const double* y, const Cvode::BandSetter& set) { return jacobian(y, set); });
+  const bool can_switch = s_.well.control == Well::Control::rate;
+  if (can_switch)
+    cvode.set_roots(1, [this](double, const double* y, double* g) {
+      try {
+        const double p0 = pressure_from_removed(0, y[1]);
+        const double k0 = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0);
+        g[0] = on_limit_ ? 1.0 : well_conductance(p0, k0) * (p0 - s_.well.bhp_limit_Pa) -
+                                     s_.fluid.reference_density * s_.well.rate_m3_per_s;
+        return 0;
+      } catch (const std::exception& e) {
+        rhs_failure_ = e.what();
+        return -1;
+      }
+    });
+  last_ = SolveResult{};
   if (report) report(snapshot(0.0, u));
   for (double t : times) {
     try {
-      const auto& y = cvode.advance(t);
-      if (report) report(snapshot(t, y));
+      const std::vector<double>* y = &cvode.advance(t);
+      while (cvode.root_found()) {
+        // The bottom-hole pressure reached its limit: switch, restart, go on to t.
+        on_limit_ = true;
+        switch_time_ = cvode.time();
+        cvode.reinit(cvode.time(), *y);
+        y = &cvode.advance(t);
+      }
+      if (report) report(snapshot(t, *y));
     } catch (const SolverError& e) {
+      last_.stats = cvode.stats();
+      last_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::string msg = e.what();
       if (!rhs_failure_.empty()) msg += "; last right-hand-side failure: " + rhs_failure_;
       throw SolverError(msg);
     }
-    ++r.outputs;
+    ++last_.outputs;
   }
-  r.stats = cvode.stats();
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return r;
+  last_.stats = cvode.stats();
+  last_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return last_;
 }
 
 }  // namespace reservoir

@@ -8,8 +8,10 @@
 // Faces: linear uniform on [0, L] (A = width x thickness); radial geometric on [r_w, r_e], cell
 // centres at the geometric mean of their faces.  The well is the inner face:
 //   q_w = rho_0 T_w (p_0 - p_wf),  T_w = k_0 G-_0 / mu   (radial: 2 pi h k_0 / (mu (ln(r_0/r_w) + skin)))
-// constant BHP, or constant rate q_target (volume at rho_ref) with q_w = min(rho_ref q_target,
-// rho_0 T_w (p_0 - p_limit)), i.e. switching to the pressure limit.  The outer face is closed or
+// constant BHP, or constant rate q_target (volume at rho_ref) until the bottom-hole pressure
+// p_wf = p_0 - q_w/(rho_0 T_w) reaches p_limit (found by CVODE's root finding, g = rho_0 T_w
+// (p_0 - p_limit) - rho_ref q_target), then q_w = rho_0 T_w (p_0 - p_limit) for good; the
+// integration restarts there (the right-hand side is not smooth across the switch).  The outer face is closed or
 // held at a constant pressure (same half-cell conductance).
 //
 // State (so that total mass is a linear invariant that BDF with a difference-quotient Jacobian
@@ -83,7 +85,8 @@ struct SolveOptions {
   double rtol = 1e-6;
   double pressure_scale_Pa = 0;     // absolute tolerance = rtol x the stored-mass change of this drawdown (0: from the setup)
   long max_steps = 100000;
-  bool banded = true;               // false: dense Jacobian (for comparison)
+  enum class Jacobian { analytic, difference_quotient, dense };  // banded analytic, banded DQ, dense DQ
+  Jacobian jacobian = Jacobian::analytic;
 };
 
 struct SolveResult {
@@ -100,19 +103,32 @@ class Depletion {
   SolveResult run(const std::vector<double>& times, const SolveOptions& options,
                   const std::function<void(const Snapshot&)>& report);
   Snapshot snapshot(double t, const std::vector<double>& state) const;
+  // When rate control switched to the pressure limit (s), or -1.
+  double switch_time() const { return switch_time_; }
+  // Counters of the last run(), also after it failed.
+  const SolveResult& last_result() const { return last_; }
   int rhs(double t, const double* u, double* du);
+  // The tridiagonal df/du; set(i, j, v) for each entry.  Each flux's derivative enters its two
+  // cells with opposite signs, so the weighted column sums (total mass) vanish to rounding.
+  int jacobian(const double* u, const Cvode::BandSetter& set);
 
  private:
-  double pressure_from_content(size_t i, double content) const;  // Newton on rho phi = content
-  double well_mass_rate(double p0, double k0, bool* limited) const;
+  // Newton on content_0 - rho(p) phi(sigma_v - alpha p) = removed (difference formed without cancellation).
+  double pressure_from_removed(size_t i, double removed) const;
+  double dcontent_dp(double p) const;
+  double well_conductance(double p0, double k0) const;  // rho_0 T_w, kg/(s Pa)
+  double well_mass_rate(double p0, double k0) const;
 
   DepletionSetup s_;
   size_t n_;
   std::vector<double> content0_;          // (rho phi)_i at t = 0
   mutable std::vector<double> p_guess_;   // last pressures, Newton's starting point
   std::vector<double> p_, k_, rho_;       // scratch
+  SolveResult last_;
   double v_total_ = 0, t_well_geom_ = 0, t_outer_geom_ = 0;
   std::string rhs_failure_;               // why the last right-hand side failed
+  bool on_limit_ = false;                 // rate control has switched to the pressure limit
+  double switch_time_ = -1;
 };
 
 }  // namespace reservoir

@@ -8,6 +8,9 @@ double Fluid::density(double p) const {
   return reference_density * std::exp(compressibility_per_Pa * (p - reference_pressure));
 }
 double Fluid::ddensity_dp(double p) const { return compressibility_per_Pa * density(p); }
+double Fluid::density_change(double p, double p0) const {
+  return density(p0) * std::expm1(compressibility_per_Pa * (p - p0));
+}
 
 Rock Rock::closed_form(double s_i, double phi_i, double c_phi, double k_i, double gamma) {
   Rock r;
@@ -57,6 +60,12 @@ Rock Rock::from_table(const upscale::TableData& t, double s_i, std::optional<dou
 
 double Rock::porosity(double s) const { return phi_ ? (*phi_)(s) : phi_i_ * (1 - c_phi_ * (s - s_i_)); }
 double Rock::dporosity_ds(double s) const { return phi_ ? phi_->derivative(s) : -phi_i_ * c_phi_; }
+double Rock::porosity_change(double s) const {
+  return phi_ ? (*phi_)(s) - phi_i_ : -phi_i_ * c_phi_ * (s - s_i_);
+}
+double Rock::dpermeability_ds(double s) const {
+  return k_ ? k_scale_ * k_->derivative(s) : -gamma_ * permeability(s);
+}
 double Rock::permeability(double s) const {
   return k_ ? k_scale_ * (*k_)(s) : k_i_ * std::exp(-gamma_ * (s - s_i_));
 }

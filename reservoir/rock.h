@@ -31,6 +31,8 @@ struct Fluid {
   double reference_pressure = 0;      // p_ref, Pa
   double density(double p) const;
   double ddensity_dp(double p) const;
+  // rho(p) - rho(p0) without cancellation (expm1).
+  double density_change(double p, double p0) const;
 };
 
 class Rock {
@@ -46,7 +48,9 @@ class Rock {
 
   double porosity(double s) const;
   double dporosity_ds(double s) const;
+  double porosity_change(double s) const;  // phi(s) - phi_i
   double permeability(double s) const;
+  double dpermeability_ds(double s) const;
   double compaction_strain(double s) const;  // e(s), relative to the initial state
   double initial_effective_stress() const { return s_i_; }
   double initial_porosity() const { return phi_i_; }

@@ -113,6 +113,7 @@ Quantity parse_quantity(std::string_view text) {
   skip();
   if (rest.substr(k) == "%") return {number * 0.01, dim::none};
   if (rest.substr(k) == "ppm") return {number * 1e-6, dim::none};
+  if (rest.substr(k, 2) == "1/") ++k;  // reciprocal units: "1.5e-9 1/Pa", "0.2 1/yr"
   while (k < rest.size()) {
     if (rest[k] == '/') {
       if (divide) throw std::invalid_argument(fmt::format("'{}': only one '/' is allowed in a unit", s));

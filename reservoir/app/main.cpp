@@ -1,0 +1,158 @@
+// reservoir: depletion, compaction, permeability-decline and stress-transfer forecasts.
+//   reservoir run FIELD.toml --out DIR     forecast.csv/.h5/.svg, profiles.csv, summary.json (forecast.h)
+//   reservoir check FIELD.toml             validate a field file
+//   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions
+//   reservoir bench [--cells N] [--years Y] 1,000 cells, 30 years, monthly output of the Ewing Bank field
+//   reservoir table ewing-bank --out DIR   writes the closed-form Ewing Bank table (CSV + HDF5)
+// Exit status: 0 done, 2 bad input, 3 the solver failed (outputs written, summary status "failed").
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "porelab/types.h"
+
+#include "app/closed_form_table.h"
+#include "forecast.h"
+#include "verification.h"
+
+using namespace reservoir;
+
+namespace {
+
+void print_forecast(const nlohmann::json& j) {
+  fmt::print("status              {}\n", j["status"].get<std::string>());
+  if (j.contains("cumulative_m3")) {
+    fmt::print("cells               {} ({})\n", j["cells"].get<int>(), j["geometry"].get<std::string>());
+    fmt::print("final time          {:.4g} yr\n", j["final_time_s"].get<double>() / (365.25 * 86400));
+    fmt::print("cumulative          {:.6g} m^3 ({:.6g} kg)\n", j["cumulative_m3"].get<double>(), j["cumulative_kg"].get<double>());
+    fmt::print("final rate          {:.6g} m^3/d\n", j["final_rate_m3_per_s"].get<double>() * 86400);
+    fmt::print("mean pressure       {:.6g} MPa\n", j["final_mean_pressure_Pa"].get<double>() / 1e6);
+    fmt::print("k/k0 at well, mean  {:.4f}, {:.4f}\n", j["final_k_over_k0_well"].get<double>(), j["final_k_over_k0_mean"].get<double>());
+    fmt::print("compaction mean/max {:.4g} / {:.4g} m\n", j["final_compaction_mean_m"].get<double>(),
+               j["final_compaction_max_m"].get<double>());
+    if (j.contains("final_subsidence_m")) fmt::print("subsidence          {:.4g} m\n", j["final_subsidence_m"].get<double>());
+    fmt::print("mass balance        {:.3e} (relative)\n", j["mass_balance_relative_error"].get<double>());
+    const auto& c = j["cvode"];
+    fmt::print("CVODE               {} steps, {} Newton iterations, {} Jacobians ({})\n", c["steps"].get<long>(),
+               c["newton_iters"].get<long>(), c["jac_evals"].get<long>(), c["jacobian"].get<std::string>());
+  }
+  if (j.contains("stress_transfer"))
+    for (const auto& [name, l] : j["stress_transfer"]["layers"].items())
+      fmt::print("stress transfer     {:10s} max dCFS {:.4g} MPa{}\n", name, l["max_dcfs_Pa"].get<double>() / 1e6,
+                 l["threshold_crossed"].get<bool>() ? "  (threshold crossed)" : "");
+  fmt::print("wall time           {:.3f} s\n", j["wall_s"].get<double>());
+}
+
+int accuracy(const std::string& csv_path) {
+  std::ofstream csv(csv_path);
+  csv << "case,cells,rtol,relative_error,wall_s,steps,rhs_evals,newton_iters,jac_evals\n";
+  fmt::print("{:8s} {:>6s} {:>8s} {:>12s} {:>9s} {:>7s} {:>8s} {:>7s} {:>5s}\n", "case", "cells", "rtol", "rel. error", "wall s",
+             "steps", "rhs", "newton", "jac");
+  auto row = [&](const char* name, int cells, double rtol, const verification::CaseResult& r) {
+    const auto& s = r.solve.stats;
+    fmt::print("{:8s} {:6d} {:8.0e} {:12.4e} {:9.4f} {:7d} {:8d} {:7d} {:5d}\n", name, cells, rtol, r.error, r.solve.wall_s, s.steps,
+               s.rhs_evals, s.newton_iters, s.jac_evals);
+    csv << fmt::format("{},{},{:g},{:.6e},{:.6f},{},{},{},{}\n", name, cells, rtol, r.error, r.solve.wall_s, s.steps, s.rhs_evals,
+                       s.newton_iters, s.jac_evals);
+  };
+  for (int n : {25, 50, 100, 200, 400}) row("linear", n, 1e-10, verification::run_linear(n, 1e-10));
+  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("linear", 400, rtol, verification::run_linear(400, rtol));
+  for (int n : {50, 100, 200, 400, 800}) row("radial", n, 1e-10, verification::run_radial(n, 1e-10));
+  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("radial", 800, rtol, verification::run_radial(800, rtol));
+  fmt::print("csv: {}\n", csv_path);
+  return 0;
+}
+
+int bench(int cells, double years, const std::string& field_path) {
+  std::ifstream in(field_path);
+  if (!in) throw porelab::Error(field_path + ": cannot open bench field");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Field f = load_field_text(ss.str(), field_path);
+  f.depletion->grid.cells = cells;
+  f.end_s = years * 365.25 * 86400;
+  f.output_interval_s = 365.25 * 86400 / 12;
+  const std::vector<double> times = f.output_times();
+  fmt::print("bench: {} ({} cells, {:.0f} years, {} monthly outputs, rtol {:g}, analytic banded Jacobian, one core)\n", field_path, cells,
+             years, times.size(), f.solver.rtol);
+  double best = 1e300;
+  SolveResult r;
+  for (int rep = 0; rep < 3; ++rep) {
+    Depletion model(*f.depletion);
+    double sink = 0;
+    r = model.run(times, f.solver, [&](const Snapshot& s) { sink += s.produced_kg; });
+    best = std::min(best, r.wall_s);
+    if (!(sink > 0)) throw porelab::Error("bench produced nothing");
+  }
+  fmt::print("wall time (best of 3): {:.4f} s {}\n", best, best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
+  fmt::print("CVODE: {} steps, {} rhs evaluations (+{} for Jacobians), {} Newton iterations ({} convergence failures), "
+             "{} Jacobian evaluations, {} error-test failures\n",
+             r.stats.steps, r.stats.rhs_evals, r.stats.jac_rhs_evals, r.stats.newton_iters, r.stats.newton_conv_fails,
+             r.stats.jac_evals, r.stats.error_test_fails);
+  return best < 1 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reservoir: depletion / compaction / stress-transfer forecasts of porelab " PORELAB_VERSION};
+  app.require_subcommand(1);
+  std::string field_path, out = "out/reservoir", csv = "accuracy.csv", which;
+  bool quiet = false;
+  auto* run = app.add_subcommand("run", "Run a field: writes DIR/forecast.csv, .h5, .svg, profiles.csv, summary.json");
+  run->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out,-o", out, "Output directory")->capture_default_str();
+  run->add_flag("--quiet,-q", quiet, "No progress lines");
+  auto* check = app.add_subcommand("check", "Validate a field file");
+  check->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
+  auto* acc = app.add_subcommand("accuracy", "Error vs cells and CVODE rtol against the analytic solutions (table + CSV)");
+  acc->add_option("--csv", csv, "CSV file")->capture_default_str();
+  int cells = 1000;
+  double years = 30;
+  std::string bench_field = std::string(PORELAB_DATA_DIR) + "/fields/ewing_bank.toml";
+  auto* b = app.add_subcommand("bench", "1,000 cells, 30 years, monthly output (target < 1 s on one core)");
+  b->add_option("--cells", cells)->capture_default_str();
+  b->add_option("--years", years)->capture_default_str();
+  b->add_option("--field", bench_field)->capture_default_str();
+  auto* table = app.add_subcommand("table", "Write a closed-form table in the DESIGN.md schema (CSV + HDF5)");
+  table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
+  table->add_option("--out,-o", out, "Output directory")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) {
+      const Field f = load_field(field_path);
+      try {
+        print_forecast(run_forecast(f, out, quiet));
+      } catch (const SolverError& e) {
+        std::cerr << "reservoir: " << e.what() << "\n(outputs up to the failure are in " << out << ")\n";
+        return 3;
+      }
+      fmt::print("outputs             {}\n", out);
+      return 0;
+    }
+    if (*check) {
+      const Field f = load_field(field_path);
+      fmt::print("{}: valid ({} outputs{}{})\n", field_path, f.output_times().size(), f.depletion ? ", depletion" : "",
+                 f.stress_transfer ? ", stress transfer" : "");
+      return 0;
+    }
+    if (*acc) return accuracy(csv);
+    if (*b) return bench(cells, years, bench_field);
+    if (*table) {
+      std::filesystem::create_directories(out);
+      const upscale::TableData t = ewing_bank_closed_form_table();
+      upscale::write_table_csv(t, std::filesystem::path(out) / (t.name + ".csv"));
+      upscale::write_table_h5(t, std::filesystem::path(out) / (t.name + ".h5"));
+      fmt::print("wrote {}/{}.csv and .h5\n", out, t.name);
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "reservoir: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

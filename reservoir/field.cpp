@@ -1,0 +1,295 @@
+#include "field.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "porelab/toml_reader.h"
+
+namespace reservoir {
+
+using porelab::TomlTable;
+namespace dim = porelab::dim;
+
+std::vector<double> Field::output_times() const {
+  std::vector<double> t;
+  const long n = static_cast<long>(std::ceil(end_s / output_interval_s - 1e-9));
+  for (long k = 1; k <= n; ++k) t.push_back(std::min(end_s, static_cast<double>(k) * output_interval_s));
+  return t;
+}
+
+namespace {
+
+std::filesystem::path relative_to(const std::string& field_path, const std::string& p) {
+  const std::filesystem::path q(p);
+  return q.is_absolute() ? q : std::filesystem::path(field_path).parent_path() / q;
+}
+
+double positive(const TomlTable& t, const std::string& key, const porelab::Dimension& d) {
+  const double x = t.quantity(key, d);
+  t.require(x > 0, key, "must be > 0");
+  return x;
+}
+double nonnegative(const TomlTable& t, const std::string& key, const porelab::Dimension& d, double fallback) {
+  const double x = t.quantity(key, d, fallback);
+  t.require(x >= 0, key, "must be >= 0");
+  return x;
+}
+double fraction(const TomlTable& t, const std::string& key, double lo, double hi) {
+  const double x = t.quantity(key, dim::none);
+  t.require(x > lo && x < hi, key, "must lie in (" + std::to_string(lo) + ", " + std::to_string(hi) + ")");
+  return x;
+}
+
+upscale::TableData read_table_key(const TomlTable& t, const std::string& key, const std::string& field_path,
+                                  const std::string& name_key) {
+  const std::string file = t.string(key);
+  const std::string name = t.string(name_key, "");
+  try {
+    return upscale::read_table(relative_to(field_path, file), name);
+  } catch (const std::exception& e) {
+    t.fail(key, e.what());
+  }
+}
+
+void read_depletion(const TomlTable& top, Field& f) {
+  DepletionSetup s;
+  {
+    const TomlTable g = top.table("grid");
+    const std::string geometry = g.string("geometry");
+    g.require(geometry == "linear" || geometry == "radial", "geometry", "expected \"linear\" or \"radial\"");
+    s.grid.geometry = geometry == "linear" ? Geometry::linear : Geometry::radial;
+    s.grid.cells = static_cast<int>(g.integer("cells"));
+    g.require(s.grid.cells >= 2 && s.grid.cells <= 1000000, "cells", "must lie in [2, 1000000]");
+    s.grid.thickness = positive(g, "thickness", dim::length);
+    if (s.grid.geometry == Geometry::linear) {
+      s.grid.inner = 0;
+      s.grid.outer = positive(g, "length", dim::length);
+      s.grid.width = positive(g, "width", dim::length);
+    } else {
+      s.grid.inner = positive(g, "well_radius", dim::length);
+      s.grid.outer = positive(g, "outer_radius", dim::length);
+      g.require(s.grid.outer > s.grid.inner, "outer_radius", "must exceed well_radius");
+    }
+    g.finish();
+  }
+  {
+    const TomlTable fl = top.table("fluid");
+    s.fluid.viscosity_Pa_s = positive(fl, "viscosity", dim::viscosity);
+    s.fluid.compressibility_per_Pa = nonnegative(fl, "compressibility", dim::compressibility, 0);
+    s.fluid.reference_density = positive(fl, "density", dim::density);
+    fl.finish();
+  }
+  const TomlTable in = top.table("initial");
+  s.initial_pressure_Pa = positive(in, "pressure", dim::pressure);
+  s.fluid.reference_pressure = s.initial_pressure_Pa;  // density is given at the initial pressure
+  const TomlTable r = top.table("rock");
+  s.biot = r.quantity("biot", dim::none, 1.0);
+  r.require(s.biot > 0 && s.biot <= 1, "biot", "must lie in (0, 1]");
+  const bool has_sv = in.has("vertical_stress"), has_se = in.has("vertical_effective_stress");
+  if (has_sv == has_se) in.fail(has_sv ? "vertical_stress" : "vertical_effective_stress",
+                                "give exactly one of vertical_stress (total) and vertical_effective_stress");
+  s.vertical_stress_Pa = has_sv ? positive(in, "vertical_stress", dim::pressure)
+                                : positive(in, "vertical_effective_stress", dim::pressure) + s.biot * s.initial_pressure_Pa;
+  const double s_i = s.vertical_stress_Pa - s.biot * s.initial_pressure_Pa;
+  in.require(s_i > 0, has_sv ? "vertical_stress" : "vertical_effective_stress",
+             "the initial effective vertical stress sigma_v - alpha p must be > 0");
+  in.finish();
+  if (r.has("table")) {
+    f.rock_table = read_table_key(r, "table", f.path, "table_name");
+    const bool extrapolate = r.boolean("extrapolate", false);
+    std::optional<double> k_i;
+    if (r.has("permeability")) k_i = positive(r, "permeability", dim::area);
+    try {
+      s.rock = Rock::from_table(*f.rock_table, s_i, k_i, extrapolate);
+    } catch (const std::exception& e) {
+      r.fail("table", std::string(e.what()) + " (initial effective vertical stress " + std::to_string(s_i) + " Pa)");
+    }
+  } else {
+    const double phi = fraction(r, "porosity", 0, 1);
+    const double c_phi = nonnegative(r, "pore_compressibility", dim::compressibility, 0);
+    const double k = positive(r, "permeability", dim::area);
+    const double gamma = nonnegative(r, "stress_sensitivity", dim::compressibility, 0);
+    s.rock = Rock::closed_form(s_i, phi, c_phi, k, gamma);
+  }
+  r.finish();
+  {
+    const TomlTable w = top.table("well");
+    const std::string control = w.string("control");
+    w.require(control == "bhp" || control == "rate", "control", "expected \"bhp\" or \"rate\"");
+    if (control == "bhp") {
+      s.well.control = Well::Control::bhp;
+      s.well.bhp_Pa = positive(w, "bhp", dim::pressure);
+    } else {
+      s.well.control = Well::Control::rate;
+      s.well.rate_m3_per_s = positive(w, "rate", dim::volume_rate);
+      s.well.bhp_limit_Pa = positive(w, "bhp_limit", dim::pressure);
+      w.require(s.well.bhp_limit_Pa < s.initial_pressure_Pa, "bhp_limit", "must be below the initial pressure");
+    }
+    s.well.skin = w.quantity("skin", dim::none, 0.0);
+    w.require(s.grid.geometry == Geometry::radial || s.well.skin == 0, "skin", "only radial grids take a skin");
+    // The rock must be defined down to the lowest pressure the well can impose.
+    const double p_min = control == "bhp" ? s.well.bhp_Pa : s.well.bhp_limit_Pa;
+    const double s_max = s.vertical_stress_Pa - s.biot * p_min;
+    if (s_max > s.rock.max_stress() || s_i < s.rock.min_stress())
+      w.fail(control == "bhp" ? "bhp" : "bhp_limit",
+             "implies an effective vertical stress up to " + std::to_string(s_max) + " Pa, outside the rock table's range [" +
+                 std::to_string(s.rock.min_stress()) + ", " + std::to_string(s.rock.max_stress()) +
+                 "] Pa (set [rock] extrapolate = true to extend it)");
+    w.finish();
+  }
+  if (auto ob = top.optional_table("outer_boundary")) {
+    const std::string type = ob->string("type");
+    ob->require(type == "closed" || type == "constant_pressure", "type", "expected \"closed\" or \"constant_pressure\"");
+    s.outer.constant_pressure = type == "constant_pressure";
+    s.outer.pressure_Pa = ob->quantity("pressure", dim::pressure, s.initial_pressure_Pa);
+    ob->require(!ob->has("pressure") || s.outer.constant_pressure, "pressure", "only a constant_pressure boundary takes one");
+    ob->finish();
+  }
+  f.depletion = s;
+}
+
+void read_stress_transfer(const TomlTable& st, Field& f) {
+  StressTransferConfig c;
+  c.friction = st.quantity("friction", dim::none);
+  st.require(c.friction > 0 && c.friction < 2, "friction", "must lie in (0, 2)");
+  c.threshold_Pa = st.quantity("threshold", dim::pressure, 0.1e6);
+  const TomlTable lam = st.table("lambda");
+  const std::string model = lam.string("model");
+  lam.require(model == "first_order" || model == "schedule", "model", "expected \"first_order\" or \"schedule\"");
+  if (model == "first_order") {
+    c.lambda.kind = LambdaLaw::Kind::first_order;
+    c.lambda.initial = lam.quantity("initial", dim::none);
+    c.lambda.final_value = lam.quantity("final", dim::none);
+    c.lambda.rate_per_s = positive(lam, "rate", dim::rate);
+  } else {
+    c.lambda.kind = LambdaLaw::Kind::schedule;
+    c.lambda.times_s = lam.quantities("times", dim::time);
+    c.lambda.values = lam.quantities("values", dim::none);
+    lam.require(c.lambda.times_s.size() == c.lambda.values.size() && c.lambda.times_s.size() >= 2, "values",
+                "needs as many values as times, at least 2");
+    for (size_t k = 1; k < c.lambda.times_s.size(); ++k)
+      lam.require(c.lambda.times_s[k] > c.lambda.times_s[k - 1], "times", "must increase strictly");
+    c.lambda.initial = c.lambda.values.front();
+  }
+  lam.finish();
+  // Dissolution-weakening table: a file (kind dissolution_weakening / stressed_dissolution) or inline arrays.
+  upscale::TableData t;
+  if (st.has("table")) {
+    t = read_table_key(st, "table", f.path, "table_name");
+  } else {
+    const TomlTable w = st.table("weakening");
+    t.source = f.path + " [stress_transfer.weakening]";
+    t.column_order = {"lambda", "youngs_Pa", "sigma_xx_over_initial"};
+    t.columns["lambda"] = w.quantities("lambda", dim::none);
+    t.columns["youngs_Pa"] = w.quantities("youngs", dim::pressure);
+    t.columns["sigma_xx_over_initial"] = w.quantities("sigma_xx_over_initial", dim::none);
+    w.finish();
+  }
+  c.table_source = t.source;
+  try {
+    using upscale::Interpolation;
+    const auto& axis = t.column("lambda");
+    c.table.youngs = std::make_shared<upscale::Table1D>(t.source + " youngs_Pa", axis, t.column("youngs_Pa"), false,
+                                                        Interpolation::monotone_cubic);
+    c.table.sigma_ratio = std::make_shared<upscale::Table1D>(t.source + " sigma_xx_over_initial", axis,
+                                                             t.column("sigma_xx_over_initial"), false,
+                                                             Interpolation::monotone_cubic);
+    (*c.table.youngs)(c.lambda.initial);
+    (*c.table.youngs)(c.lambda.kind == LambdaLaw::Kind::first_order ? c.lambda.final_value : c.lambda.values.back());
+  } catch (const std::exception& e) {
+    st.fail(st.has("table") ? "table" : "weakening", std::string(e.what()) + " (the lambda law must stay inside the table)");
+  }
+  for (const TomlTable& l : st.tables("layers")) {
+    Layer layer;
+    layer.name = l.string("name");
+    layer.thickness = positive(l, "thickness", dim::length);
+    layer.youngs_Pa = positive(l, "youngs", dim::pressure);
+    layer.poisson = l.quantity("poisson", dim::none, 0.25);
+    l.require(layer.poisson >= 0 && layer.poisson < 0.5, "poisson", "must lie in [0, 0.5)");
+    layer.sigma_h_Pa = l.quantity("sigma_h", dim::pressure);
+    layer.sigma_v_Pa = l.quantity("sigma_v", dim::pressure);
+    layer.weakens = l.boolean("weakens", false);
+    l.finish();
+    c.layers.push_back(layer);
+  }
+  st.require(c.layers.size() >= 2, "layers", "needs at least two [[stress_transfer.layers]]");
+  bool any = false;
+  for (const Layer& l : c.layers) any = any || l.weakens;
+  st.require(any, "layers", "no layer has weakens = true");
+  st.finish();
+  f.stress_transfer = c;
+}
+
+}  // namespace
+
+Field load_field_text(const std::string& text, const std::string& path) {
+  Field f;
+  f.path = path;
+  f.text = text;
+  toml::value root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, path);
+  } catch (const toml::syntax_error& e) {
+    throw porelab::Error(path + ": TOML syntax error:\n" + e.what());
+  }
+  const TomlTable top(root, path, "");
+  f.title = top.string("title", "");
+  if (top.has("grid") || top.has("well") || top.has("rock")) read_depletion(top, f);
+  // The keys read_depletion consumed (or they are absent).
+  for (const char* k : {"grid", "fluid", "rock", "initial", "well", "outer_boundary"}) top.has(k);
+  {
+    const TomlTable sc = top.table("schedule");
+    f.end_s = positive(sc, "end", dim::time);
+    f.output_interval_s = positive(sc, "output_interval", dim::time);
+    sc.require(f.output_interval_s <= f.end_s, "output_interval", "must not exceed end");
+    sc.require(f.end_s / f.output_interval_s <= 1e6, "output_interval", "gives more than 1e6 outputs");
+    sc.finish();
+  }
+  if (auto so = top.optional_table("solver")) {
+    f.solver.rtol = so->quantity("rtol", dim::none, f.solver.rtol);
+    so->require(f.solver.rtol >= 1e-14 && f.solver.rtol <= 1e-2, "rtol", "must lie in [1e-14, 1e-2]");
+    f.solver.max_steps = so->integer("max_steps", f.solver.max_steps);
+    so->require(f.solver.max_steps > 0, "max_steps", "must be > 0");
+    const std::string jac = so->string("jacobian", "analytic");
+    so->require(jac == "analytic" || jac == "difference_quotient" || jac == "dense", "jacobian",
+                "expected \"analytic\" (banded), \"difference_quotient\" (banded) or \"dense\"");
+    f.solver.jacobian = jac == "analytic"              ? SolveOptions::Jacobian::analytic
+                        : jac == "difference_quotient" ? SolveOptions::Jacobian::difference_quotient
+                                                       : SolveOptions::Jacobian::dense;
+    so->finish();
+  }
+  if (auto sb = top.optional_table("subsidence")) {
+    if (!f.depletion) sb->fail("depth", "subsidence needs the depletion model ([grid], [well], ...)");
+    SubsidenceConfig c;
+    c.depth_m = positive(*sb, "depth", dim::length);
+    c.poisson = sb->quantity("poisson", dim::none, 0.25);
+    sb->require(c.poisson >= 0 && c.poisson < 0.5, "poisson", "must lie in [0, 0.5)");
+    if (f.depletion->grid.geometry == Geometry::linear) c.radius_m = positive(*sb, "radius", dim::length);
+    else sb->require(!sb->has("radius"), "radius", "radial grids subside ring by ring; no radius");
+    sb->finish();
+    f.subsidence = c;
+  }
+  if (auto st = top.optional_table("stress_transfer")) read_stress_transfer(*st, f);
+  if (auto ex = top.optional_table("export")) {
+    f.export_rocktab = ex->boolean("rocktab", false);
+    ex->require(!f.export_rocktab || f.rock_table, "rocktab", "needs [rock] table");
+    ex->finish();
+  }
+  if (!f.depletion && !f.stress_transfer)
+    throw porelab::Error(path + ": nothing to run: give the depletion model ([grid], [fluid], [rock], [initial], [well]) and/or [stress_transfer]");
+  top.finish();
+  return f;
+}
+
+Field load_field(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw porelab::Error(path + ": cannot open field file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return load_field_text(ss.str(), path);
+}
+
+}  // namespace reservoir

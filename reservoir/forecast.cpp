@@ -1,0 +1,266 @@
+#include "forecast.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include "porelab/h5.h"
+#include "svg_plot.h"
+
+namespace reservoir {
+namespace {
+
+// Columns appended row by row, echoed to a CSV as they come.
+class SeriesWriter {
+ public:
+  SeriesWriter(const std::filesystem::path& path, std::vector<std::string> columns) : names_(std::move(columns)), out_(path) {
+    if (!out_) throw porelab::Error(path.string() + ": cannot write");
+    out_.precision(12);
+    for (size_t c = 0; c < names_.size(); ++c) out_ << (c ? "," : "") << names_[c];
+    out_ << "\n" << std::flush;
+    data_.resize(names_.size());
+  }
+  void row(const std::vector<double>& v) {
+    for (size_t c = 0; c < v.size(); ++c) {
+      out_ << (c ? "," : "") << v[c];
+      data_[c].push_back(v[c]);
+    }
+    out_ << "\n" << std::flush;
+  }
+  const std::vector<double>& column(const std::string& name) const {
+    for (size_t c = 0; c < names_.size(); ++c)
+      if (names_[c] == name) return data_[c];
+    throw porelab::Error("no series column " + name);
+  }
+  void write_h5(porelab::h5::Group g) const {
+    for (size_t c = 0; c < names_.size(); ++c) {
+      // The unit is the name's suffix ("rate_m3_per_s" -> "m3_per_s").
+      g.write(names_[c], data_[c]).set_attribute("unit", unit_of(names_[c]));
+    }
+  }
+  static std::string unit_of(const std::string& n) {
+    for (const char* u : {"_m3_per_s", "_kg_per_s", "_Pa", "_kg", "_m3", "_N_per_m", "_yr", "_s", "_m"}) {
+      const std::string s(u);
+      if (n.size() > s.size() && n.compare(n.size() - s.size(), s.size(), s) == 0) return s.substr(1);
+    }
+    return "1";
+  }
+  size_t rows() const { return data_.empty() ? 0 : data_[0].size(); }
+
+ private:
+  std::vector<std::string> names_;
+  std::ofstream out_;
+  std::vector<std::vector<double>> data_;
+};
+
+}  // namespace
+
+nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bool quiet) {
+  std::filesystem::create_directories(out);
+  nlohmann::json summary;
+  summary["field"] = f.path;
+  summary["title"] = f.title;
+  summary["version"] = PORELAB_VERSION;
+  summary["status"] = "ok";
+  const std::vector<double> times = f.output_times();
+  std::string error;
+  const auto start = std::chrono::steady_clock::now();
+
+  std::unique_ptr<SeriesWriter> series;
+  std::vector<std::vector<double>> prof_p, prof_s, prof_phi, prof_k, prof_dh;
+  std::optional<Depletion> model;
+  SolveResult solve;
+  double switch_time = -1, max_mass_error = 0;
+  if (f.depletion) {
+    model.emplace(*f.depletion);
+    const DepletionSetup& s = model->setup();
+    series = std::make_unique<SeriesWriter>(
+        out / "forecast.csv",
+        std::vector<std::string>{"time_s", "time_yr", "well_rate_kg_per_s", "rate_m3_per_s", "bhp_Pa", "on_pressure_limit",
+                                 "cumulative_kg", "cumulative_m3", "influx_kg", "stored_change_kg", "mean_pressure_Pa",
+                                 "well_cell_pressure_Pa", "k_over_k0_well", "k_over_k0_mean", "porosity_well", "porosity_mean",
+                                 "compaction_mean_m", "compaction_max_m", "subsidence_m"});
+    std::ofstream profiles(out / "profiles.csv");
+    profiles.precision(12);
+    profiles << "time_s,cell,position_m,pressure_Pa,effective_stress_Pa,porosity,k_over_k0,compaction_m\n";
+    const Grid& g = s.grid;
+    const double vt = g.total_volume();
+    auto report = [&](const Snapshot& o) {
+      double kmean = 0, phimean = 0, subs = 0;
+      for (size_t i = 0; i < o.k_over_k0.size(); ++i) {
+        kmean += o.k_over_k0[i] * g.volume[i] / vt;
+        phimean += o.porosity[i] * g.volume[i] / vt;
+      }
+      if (f.subsidence) {
+        const SubsidenceConfig& c = *f.subsidence;
+        if (g.geometry == Geometry::radial) {
+          for (size_t i = 0; i < o.compaction_m.size(); ++i)
+            subs += geertsma_ring_subsidence(g.face[i], g.face[i + 1], o.compaction_m[i], c.depth_m, c.poisson);
+        } else {
+          subs = geertsma_ring_subsidence(0, c.radius_m, o.compaction_mean_m, c.depth_m, c.poisson);
+        }
+      }
+      const double rate_m3 = o.well_rate_kg_per_s / s.fluid.reference_density;
+      series->row({o.time_s, o.time_s / (365.25 * 86400), o.well_rate_kg_per_s, rate_m3, o.bhp_Pa, o.on_pressure_limit ? 1.0 : 0.0,
+                   o.produced_kg, o.produced_kg / s.fluid.reference_density, o.influx_kg, o.stored_change_kg, o.mean_pressure_Pa,
+                   o.pressure_Pa[0], o.k_over_k0[0], kmean, o.porosity[0], phimean, o.compaction_mean_m, o.compaction_max_m, subs});
+      if (o.produced_kg != 0)
+        max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) /
+                                                      std::max(std::abs(o.produced_kg), std::abs(o.influx_kg)));
+      for (size_t i = 0; i < o.pressure_Pa.size(); ++i)
+        profiles << o.time_s << "," << i << "," << g.centre[i] << "," << o.pressure_Pa[i] << "," << o.effective_stress_Pa[i]
+                 << "," << o.porosity[i] << "," << o.k_over_k0[i] << "," << o.compaction_m[i] << "\n";
+      profiles.flush();
+      prof_p.push_back(o.pressure_Pa);
+      prof_s.push_back(o.effective_stress_Pa);
+      prof_phi.push_back(o.porosity);
+      prof_k.push_back(o.k_over_k0);
+      prof_dh.push_back(o.compaction_m);
+      if (!quiet && times.size() >= 10 && series->rows() % (times.size() / 10) == 0)
+        std::fprintf(stderr, "reservoir: %3.0f%%  t = %.4g yr\n", 100.0 * o.time_s / f.end_s, o.time_s / (365.25 * 86400));
+    };
+    try {
+      solve = model->run(times, f.solver, report);
+    } catch (const std::exception& e) {
+      error = e.what();
+      solve = model->last_result();
+    }
+    switch_time = model->switch_time();
+  }
+
+  // Stress transfer on the same output times.
+  std::unique_ptr<SeriesWriter> stress;
+  nlohmann::json st_summary;
+  if (f.stress_transfer) {
+    const StressTransferConfig& c = *f.stress_transfer;
+    const StressTransfer column(c.layers, c.table, c.lambda.initial, c.friction);
+    std::vector<std::string> cols{"time_s", "lambda", "strain_increment", "force_N_per_m"};
+    for (const Layer& l : c.layers)
+      for (const char* q : {"_sigma_h_Pa", "_dsigma_h_Pa", "_dcfs_Pa"}) cols.push_back(l.name + q);
+    stress = std::make_unique<SeriesWriter>(out / "stress_transfer.csv", cols);
+    std::vector<double> first_cross(c.layers.size(), -1), max_dcfs(c.layers.size(), -1e300);
+    std::vector<double> all{0.0};
+    all.insert(all.end(), times.begin(), times.end());
+    double max_force_error = 0;
+    for (double t : all) {
+      const ColumnState cs = column.at(c.lambda(t));
+      std::vector<double> row{t, cs.lambda, cs.strain_increment, cs.force_N_per_m};
+      for (size_t j = 0; j < c.layers.size(); ++j) {
+        row.insert(row.end(), {cs.sigma_h_Pa[j], cs.dsigma_h_Pa[j], cs.dcfs_Pa[j]});
+        max_dcfs[j] = std::max(max_dcfs[j], cs.dcfs_Pa[j]);
+        if (cs.dcfs_Pa[j] >= c.threshold_Pa && first_cross[j] < 0) first_cross[j] = t;
+      }
+      max_force_error = std::max(max_force_error, std::abs(cs.force_N_per_m - column.initial_force()) / column.initial_force());
+      stress->row(row);
+    }
+    st_summary["friction"] = c.friction;
+    st_summary["threshold_Pa"] = c.threshold_Pa;
+    st_summary["table"] = c.table_source;
+    st_summary["force_relative_change"] = max_force_error;
+    bool flagged = false;
+    for (size_t j = 0; j < c.layers.size(); ++j) {
+      nlohmann::json l;
+      l["max_dcfs_Pa"] = max_dcfs[j];
+      l["threshold_crossed"] = first_cross[j] >= 0;
+      l["crossing_time_s"] = first_cross[j] >= 0 ? nlohmann::json(first_cross[j]) : nlohmann::json(nullptr);
+      flagged = flagged || first_cross[j] >= 0;
+      st_summary["layers"][c.layers[j].name] = l;
+    }
+    st_summary["reactivation_flagged"] = flagged;
+    summary["stress_transfer"] = st_summary;
+  }
+
+  // HDF5, plot, ROCKTAB and summary: written whether or not the run finished.
+  porelab::h5::File h5 = porelab::h5::File::create(out / "forecast.h5");
+  h5.set_attribute("field_text", f.text);
+  h5.set_attribute("version", std::string(PORELAB_VERSION));
+  if (series) {
+    series->write_h5(h5.create_group("series"));
+    porelab::h5::Group pg = h5.create_group("profiles");
+    const auto& centre = model->setup().grid.centre;
+    pg.write("position_m", centre).set_attribute("unit", std::string("m"));
+    auto write2d = [&](const std::string& name, const std::vector<std::vector<double>>& rows, const char* unit) {
+      std::vector<double> flat;
+      for (const auto& r : rows) flat.insert(flat.end(), r.begin(), r.end());
+      pg.write(name, flat, rows.size(), centre.size()).set_attribute("unit", std::string(unit));
+    };
+    write2d("pressure_Pa", prof_p, "Pa");
+    write2d("effective_stress_Pa", prof_s, "Pa");
+    write2d("porosity", prof_phi, "1");
+    write2d("k_over_k0", prof_k, "1");
+    write2d("compaction_m", prof_dh, "m");
+    if (series->rows() > 1) {
+      std::vector<double> t_yr = series->column("time_yr"), rate_d;
+      for (double q : series->column("rate_m3_per_s")) rate_d.push_back(q * 86400);
+      std::vector<PlotPanel> panels{{"rate (m^3/d at reference density)", rate_d},
+                                    {"k/k0 at the well (1)", series->column("k_over_k0_well")},
+                                    {"mean compaction (m)", series->column("compaction_mean_m")}};
+      if (f.subsidence) panels.push_back({"subsidence above the centre (m)", series->column("subsidence_m")});
+      write_svg_plot(out / "forecast.svg", f.title.empty() ? f.path : f.title, "time (yr)", t_yr, panels);
+    }
+  }
+  if (stress) {
+    stress->write_h5(h5.create_group("stress_transfer"));
+    if (!series && stress->rows() > 1) {
+      std::vector<double> t_yr;
+      for (double t : stress->column("time_s")) t_yr.push_back(t / (365.25 * 86400));
+      std::vector<PlotPanel> panels{{"lambda (1)", stress->column("lambda")}};
+      for (const Layer& l : f.stress_transfer->layers) {
+        std::vector<double> mpa;
+        for (double v : stress->column(l.name + "_dcfs_Pa")) mpa.push_back(v / 1e6);
+        panels.push_back({l.name + " dCFS (MPa)", mpa});
+      }
+      write_svg_plot(out / "forecast.svg", f.title.empty() ? f.path : f.title, "time (yr)", t_yr, panels);
+    }
+  }
+  h5.flush();
+  if (f.export_rocktab && f.depletion)
+    upscale::write_rocktab(*f.rock_table, f.depletion->vertical_stress_Pa, f.depletion->biot,
+                           f.depletion->rock.initial_effective_stress(), out / "rocktab.inc");
+
+  if (series && series->rows() > 0) {
+    const DepletionSetup& s = model->setup();
+    auto last = [&](const char* c) { return series->column(c).back(); };
+    summary["geometry"] = s.grid.geometry == Geometry::linear ? "linear" : "radial";
+    summary["cells"] = s.grid.cells;
+    summary["rock"] = s.rock.description();
+    summary["initial_pressure_Pa"] = s.initial_pressure_Pa;
+    summary["vertical_stress_Pa"] = s.vertical_stress_Pa;
+    summary["initial_effective_stress_Pa"] = s.rock.initial_effective_stress();
+    summary["final_time_s"] = last("time_s");
+    summary["cumulative_kg"] = last("cumulative_kg");
+    summary["cumulative_m3"] = last("cumulative_m3");
+    summary["final_rate_m3_per_s"] = last("rate_m3_per_s");
+    summary["final_bhp_Pa"] = last("bhp_Pa");
+    summary["final_mean_pressure_Pa"] = last("mean_pressure_Pa");
+    summary["final_k_over_k0_well"] = last("k_over_k0_well");
+    summary["final_k_over_k0_mean"] = last("k_over_k0_mean");
+    summary["final_porosity_mean"] = last("porosity_mean");
+    summary["final_compaction_mean_m"] = last("compaction_mean_m");
+    summary["final_compaction_max_m"] = last("compaction_max_m");
+    if (f.subsidence) summary["final_subsidence_m"] = last("subsidence_m");
+    summary["switch_to_pressure_limit_s"] = switch_time >= 0 ? nlohmann::json(switch_time) : nlohmann::json(nullptr);
+    summary["mass_balance_relative_error"] = max_mass_error;
+    summary["outputs"] = series->rows();
+    summary["cvode"] = {{"steps", solve.stats.steps},           {"rhs_evals", solve.stats.rhs_evals},
+                        {"newton_iters", solve.stats.newton_iters}, {"newton_conv_fails", solve.stats.newton_conv_fails},
+                        {"jac_evals", solve.stats.jac_evals},     {"jac_rhs_evals", solve.stats.jac_rhs_evals},
+                        {"error_test_fails", solve.stats.error_test_fails}, {"rtol", f.solver.rtol},
+                        {"jacobian", f.solver.jacobian == SolveOptions::Jacobian::analytic              ? "analytic (banded)"
+                                     : f.solver.jacobian == SolveOptions::Jacobian::difference_quotient ? "difference quotient (banded)"
+                                                                                                         : "difference quotient (dense)"}};
+    summary["solver_wall_s"] = solve.wall_s;
+  }
+  summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!error.empty()) {
+    summary["status"] = "failed";
+    summary["error"] = error;
+  }
+  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  if (!error.empty()) throw SolverError(error);
+  return summary;
+}
+
+}  // namespace reservoir
