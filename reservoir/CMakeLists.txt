@@ -1,5 +1,5 @@
 # reservoir: 1-D depletion / compaction / stress-transfer model on SUNDIALS (CVODE), reading tables.
-add_library(reservoir_lib SHARED cvode.cpp rock.cpp depletion.cpp analytic.cpp verification.cpp geomechanics.cpp field.cpp forecast.cpp svg_plot.cpp)
+add_library(reservoir_lib SHARED cvode.cpp rock.cpp depletion.cpp analytic.cpp verification.cpp geomechanics.cpp field.cpp forecast.cpp svg_plot.cpp closed_form_table.cpp)
 set_target_properties(reservoir_lib PROPERTIES OUTPUT_NAME reservoir)
 target_include_directories(reservoir_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(reservoir_lib PUBLIC porelab::upscale porelab::common SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
@@ -8,7 +8,7 @@ target_link_libraries(reservoir_lib PUBLIC porelab::upscale porelab::common SUND
                       PRIVATE fmt::fmt)
 add_library(porelab::reservoir ALIAS reservoir_lib)
 
-add_executable(reservoir_app app/main.cpp app/closed_form_table.cpp)
+add_executable(reservoir_app app/main.cpp)
 set_target_properties(reservoir_app PROPERTIES OUTPUT_NAME reservoir)
 target_include_directories(reservoir_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(reservoir_app PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

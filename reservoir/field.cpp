@@ -228,13 +228,7 @@ Field load_field_text(const std::string& text, const std::string& path) {
   Field f;
   f.path = path;
   f.text = text;
-  toml::value root;
-  try {
-    std::istringstream in(text);
-    root = toml::parse(in, path);
-  } catch (const toml::syntax_error& e) {
-    throw porelab::Error(path + ": TOML syntax error:\n" + e.what());
-  }
+  const toml::value root = porelab::parse_toml(text, path);
   const TomlTable top(root, path, "");
   f.title = top.string("title", "");
   if (top.has("grid") || top.has("well") || top.has("rock")) read_depletion(top, f);

@@ -36,3 +36,7 @@ porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reser
 porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
 porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)
 porelab_test(test_depletion_analytic reservoir/test_depletion_analytic.cpp LIBS porelab::reservoir)
+porelab_test(test_mass_balance reservoir/test_mass_balance.cpp LIBS porelab::reservoir)
+porelab_test(test_jacobian reservoir/test_jacobian.cpp LIBS porelab::reservoir)
+porelab_test(test_rock_table reservoir/test_rock_table.cpp LIBS porelab::reservoir)
+porelab_test(test_stress_transfer reservoir/test_stress_transfer.cpp LIBS porelab::reservoir)

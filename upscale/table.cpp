@@ -81,17 +81,9 @@ void Table1D::eval(size_t k, double x, double& f, double& dfdx) const {
   const double s = (x - axis_[k]) / h;
   const double f0 = nodes_[k], f1 = nodes_[k + 1];
   if (interpolation_ == Interpolation::linear || s < 0 || s > 1) {
-    // Linear inside (linear mode) or along the end secant/slope outside (extrapolation).
-    double slope = (f1 - f0) / h;
-    if (interpolation_ == Interpolation::monotone_cubic) slope = s < 0 ? slopes_[k] : slopes_[k + 1];
-    const double xa = s > 1 ? axis_[k + 1] : axis_[k];
-    const double fa = s > 1 ? f1 : f0;
-    if (interpolation_ == Interpolation::linear) {
-      f = f0 + s * (f1 - f0);
-    } else {
-      f = fa + slope * (x - xa);
-    }
-    dfdx = slope;
+    // Linear inside (linear mode); outside (extrapolation) along the end segment's secant.
+    f = f0 + s * (f1 - f0);
+    dfdx = (f1 - f0) / h;
     return;
   }
   const double m0 = slopes_[k] * h, m1 = slopes_[k + 1] * h;

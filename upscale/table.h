@@ -7,7 +7,7 @@
 // With log_values the interpolant acts on ln v (for permeability: k falls by decades and must stay
 // positive), so v(x) = exp(interp(ln v)); all values must then be > 0.
 // Outside the axis range evaluation is an error naming the table, the value and the range, unless
-// extrapolation was asked for (then the end segments are extended linearly, in ln v if log_values).
+// extrapolation was asked for (then along the end segment's secant, in ln v if log_values).
 #pragma once
 #include <stdexcept>
 #include <string>

@@ -2,7 +2,18 @@
 
 #include <fmt/format.h>
 
+#include <sstream>
+
 namespace porelab {
+
+toml::value parse_toml(const std::string& text, const std::string& path) {
+  try {
+    std::istringstream in(text);
+    return toml::parse(in, path);
+  } catch (const toml::syntax_error& e) {
+    throw Error(fmt::format("{}: TOML syntax error:\n{}", path, e.what()));
+  }
+}
 
 TomlTable::TomlTable(const toml::value& v, std::string file, std::string where)
     : v_(&v), file_(std::move(file)), where_(std::move(where)) {

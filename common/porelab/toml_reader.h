@@ -14,6 +14,9 @@
 
 namespace porelab {
 
+// Parses TOML text; a syntax error becomes Error "<path>: TOML syntax error:\n<toml11's message>".
+toml::value parse_toml(const std::string& text, const std::string& path);
+
 class TomlTable {
  public:
   TomlTable(const toml::value& v, std::string file, std::string where);

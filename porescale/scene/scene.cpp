@@ -175,13 +175,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   Scene scene;
   scene.path = path;
   scene.text = text;
-  toml::value root;
-  try {
-    std::istringstream in(text);
-    root = toml::parse(in, path);
-  } catch (const toml::syntax_error& e) {
-    throw Error(fmt::format("{}: TOML syntax error:\n{}", path, e.what()));
-  }
+  const toml::value root = porelab::parse_toml(text, path);
   const TomlTable top(root, path, "");
   read_run(top.table("run"), scene, sim);
   if (auto out = top.optional_table("output")) read_output(*out, scene.run);

@@ -15,7 +15,7 @@
 
 #include "porelab/types.h"
 
-#include "app/closed_form_table.h"
+#include "closed_form_table.h"
 #include "forecast.h"
 #include "verification.h"
 

@@ -1,0 +1,92 @@
+// The analytic banded Jacobian of the depletion model against central finite differences of its
+// right-hand side (relative step 1e-6 of the removed mass), entry by entry relative to the largest
+// entry of its row, with tables and a constant-pressure boundary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "closed_form_table.h"
+#include "depletion.h"
+
+using namespace reservoir;
+
+namespace {
+void check_jacobian(Depletion& model, std::vector<double> u) {
+  const size_t n = u.size();
+  std::map<std::pair<long, long>, double> J;
+  ASSERT_EQ(model.jacobian(u.data(), [&](long i, long j, double v) { J[{i, j}] = v; }), 0);
+  // Central differences, column by column; compared row by row against the row's largest entry.
+  std::vector<std::vector<double>> fd(n, std::vector<double>(n));
+  std::vector<double> fp(n), fm(n);
+  for (size_t j = 0; j < n; ++j) {
+    const double h = 1e-6 * std::max(std::abs(u[j]), 1.0);  // columns of zero state: a step well above rounding
+    std::vector<double> up = u, um = u;
+    up[j] += h;
+    um[j] -= h;
+    ASSERT_EQ(model.rhs(0, up.data(), fp.data()), 0);
+    ASSERT_EQ(model.rhs(0, um.data(), fm.data()), 0);
+    for (size_t i = 0; i < n; ++i) fd[i][j] = (fp[i] - fm[i]) / (2 * h);
+  }
+  double worst = 0;
+  for (size_t i = 0; i < n; ++i) {
+    double scale = 0;
+    for (size_t j = 0; j < n; ++j) scale = std::max(scale, std::abs(fd[i][j]));
+    if (scale == 0) continue;
+    for (size_t j = 0; j < n; ++j) {
+      const auto it = J.find({static_cast<long>(i), static_cast<long>(j)});
+      const double an = it == J.end() ? 0.0 : it->second;
+      if (std::abs(an - fd[i][j]) / scale > 1e-5) std::printf("  J(%zu,%zu) analytic %.6e fd %.6e\n", i, j, an, fd[i][j]);
+      worst = std::max(worst, std::abs(an - fd[i][j]) / scale);
+    }
+  }
+  std::printf(" max |J - J_fd| / max|row| = %.3e\n", worst);
+  EXPECT_LT(worst, 1e-5);
+}
+
+std::vector<double> random_state(size_t cells, double scale) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> d(0.2, 1.0);
+  std::vector<double> u(cells + 2, 0.0);
+  for (size_t i = 0; i < cells; ++i) u[1 + i] = scale * d(rng);
+  return u;
+}
+}  // namespace
+
+TEST(Jacobian, TableRockBhpConstantPressureBoundary) {
+  DepletionSetup s;
+  s.grid.geometry = Geometry::radial;
+  s.grid.cells = 12;
+  s.grid.inner = 0.1;
+  s.grid.outer = 300;
+  s.grid.thickness = 20;
+  s.fluid.viscosity_Pa_s = 1e-3;
+  s.fluid.compressibility_per_Pa = 1.5e-9;
+  s.fluid.reference_density = 750;
+  s.fluid.reference_pressure = 50e6;
+  s.initial_pressure_Pa = 50e6;
+  s.vertical_stress_Pa = 76e6;
+  s.rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
+  s.well.bhp_Pa = 30e6;
+  s.outer.constant_pressure = true;
+  s.outer.pressure_Pa = 50e6;
+  Depletion model(s);
+  // Removed mass of a few kg/m^3: pressures between about 35 and 48 MPa, across the crushing knee.
+  check_jacobian(model, random_state(12, 20.0));
+}
+
+TEST(Jacobian, LinearClosedFormStressSensitive) {
+  DepletionSetup s;
+  s.grid.geometry = Geometry::linear;
+  s.grid.cells = 10;
+  s.grid.outer = 100;
+  s.fluid.compressibility_per_Pa = 1e-9;
+  s.fluid.reference_pressure = 30e6;
+  s.initial_pressure_Pa = 30e6;
+  s.vertical_stress_Pa = 60e6;
+  s.rock = Rock::closed_form(30e6, 0.25, 2e-9, 1e-13, std::log(10.0) / 1e6);
+  s.well.bhp_Pa = 28e6;
+  Depletion model(s);
+  check_jacobian(model, random_state(10, 2.0));
+}

@@ -1,0 +1,156 @@
+// Mass balance with tables active: produced mass = change in stored mass (+ boundary influx) to
+// 1e-8 relative (the model keeps it to rounding, depletion.h), on the Ewing Bank closed-form table
+// with a rate-to-pressure-limit switch, and on a linear reservoir fed by a constant-pressure outer
+// boundary.  The stiff case (k falling 10x over 1 MPa of depletion, rtol 1e-10) completes and
+// conserves mass.  SUNDIALS failures surface as SolverErrors naming the call, the code and the time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "closed_form_table.h"
+#include "depletion.h"
+
+using namespace reservoir;
+
+namespace {
+
+DepletionSetup ewing_like(Geometry geometry, int cells) {
+  DepletionSetup s;
+  s.grid.geometry = geometry;
+  s.grid.cells = cells;
+  s.grid.inner = geometry == Geometry::radial ? 0.1 : 0.0;
+  s.grid.outer = 1500;
+  s.grid.thickness = 30;
+  s.grid.width = 500;
+  s.fluid.viscosity_Pa_s = 1e-3;
+  s.fluid.compressibility_per_Pa = 1.5e-9;
+  s.fluid.reference_density = 750;
+  s.fluid.reference_pressure = 50e6;
+  s.initial_pressure_Pa = 50e6;
+  s.vertical_stress_Pa = 76e6;
+  s.rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
+  return s;
+}
+
+double relative_imbalance(const Snapshot& o) {
+  return std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / std::max(std::abs(o.produced_kg), 1e-300);
+}
+
+std::vector<double> years(int n, double dt_yr) {
+  std::vector<double> t;
+  for (int k = 1; k <= n; ++k) t.push_back(k * dt_yr * 365.25 * 86400);
+  return t;
+}
+
+}  // namespace
+
+TEST(MassBalance, RadialRateSwitchingToLimitWithTable) {
+  DepletionSetup s = ewing_like(Geometry::radial, 100);
+  s.well.control = Well::Control::rate;
+  s.well.rate_m3_per_s = 2000.0 / 86400;
+  s.well.bhp_limit_Pa = 25e6;
+  Depletion model(s);
+  double worst = 0;
+  Snapshot last;
+  model.run(years(30, 1.0), SolveOptions{}, [&](const Snapshot& o) {
+    if (o.time_s > 0) worst = std::max(worst, relative_imbalance(o));
+    last = o;
+  });
+  std::printf("radial, table, rate -> BHP limit at %.3f yr: worst |produced - dstored|/produced = %.3e\n",
+              model.switch_time() / (365.25 * 86400), worst);
+  EXPECT_GT(model.switch_time(), 0) << "the well never reached its pressure limit";
+  EXPECT_TRUE(last.on_pressure_limit);
+  EXPECT_NEAR(last.bhp_Pa, 25e6, 1);
+  EXPECT_LT(last.k_over_k0[0], 0.5) << "the table's permeability decline is active";
+  EXPECT_LT(worst, 1e-8);
+}
+
+TEST(MassBalance, LinearWithConstantPressureBoundaryAndTable) {
+  DepletionSetup s = ewing_like(Geometry::linear, 80);
+  s.well.control = Well::Control::bhp;
+  s.well.bhp_Pa = 30e6;
+  s.outer.constant_pressure = true;
+  s.outer.pressure_Pa = 50e6;
+  Depletion model(s);
+  double worst = 0;
+  Snapshot last;
+  model.run(years(20, 1.0), SolveOptions{}, [&](const Snapshot& o) {
+    if (o.time_s > 0) worst = std::max(worst, relative_imbalance(o));
+    last = o;
+  });
+  std::printf("linear, table, constant-pressure boundary: influx %.4g kg of %.4g produced, worst imbalance %.3e\n",
+              last.influx_kg, last.produced_kg, worst);
+  EXPECT_GT(last.influx_kg, 0.5 * last.produced_kg) << "aquifer support should dominate late";
+  EXPECT_LT(worst, 1e-8);
+}
+
+TEST(MassBalance, StiffPermeabilityCollapseCompletes) {
+  // k = k_i exp(-gamma (s - s_i)) with gamma = ln(10) / 1 MPa: a 10x fall per MPa of depletion;
+  // the well draws down 2 MPa, so k near the well falls 100x.
+  DepletionSetup s;
+  s.grid.geometry = Geometry::radial;
+  s.grid.cells = 100;
+  s.grid.inner = 0.1;
+  s.grid.outer = 500;
+  s.grid.thickness = 10;
+  s.fluid.viscosity_Pa_s = 1e-3;
+  s.fluid.compressibility_per_Pa = 1e-9;
+  s.fluid.reference_density = 1000;
+  s.fluid.reference_pressure = 30e6;
+  s.initial_pressure_Pa = 30e6;
+  s.vertical_stress_Pa = 60e6;
+  s.rock = Rock::closed_form(30e6, 0.25, 2e-9, 1e-13, std::log(10.0) / 1e6);
+  s.well.control = Well::Control::bhp;
+  s.well.bhp_Pa = 28e6;
+  Depletion model(s);
+  SolveOptions o;
+  o.rtol = 1e-10;
+  double worst = 0;
+  Snapshot last;
+  const SolveResult r = model.run(years(10, 1.0), o, [&](const Snapshot& snap) {
+    if (snap.time_s > 0) worst = std::max(worst, relative_imbalance(snap));
+    last = snap;
+  });
+  std::printf("stiff: k/k0 at the well %.4g, %ld steps, %ld Newton iterations, imbalance %.3e\n", last.k_over_k0[0], r.stats.steps,
+              r.stats.newton_iters, worst);
+  EXPECT_LT(last.k_over_k0[0], 0.1);
+  EXPECT_EQ(r.outputs, 10);
+  EXPECT_LT(worst, 1e-8);
+}
+
+TEST(SolverFailure, TooMuchWorkNamesCallAndTime) {
+  DepletionSetup s = ewing_like(Geometry::radial, 50);
+  s.well.bhp_Pa = 30e6;
+  Depletion model(s);
+  SolveOptions o;
+  o.max_steps = 5;
+  try {
+    model.run(years(1, 1.0), o, nullptr);
+    FAIL() << "expected a SolverError";
+  } catch (const SolverError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("CVode failed"), std::string::npos) << m;
+    EXPECT_NE(m.find("CV_TOO_MUCH_WORK"), std::string::npos) << m;
+    EXPECT_NE(m.find("at t = "), std::string::npos) << m;
+  }
+  EXPECT_GT(model.last_result().stats.steps, 0) << "counters survive the failure";
+}
+
+TEST(SolverFailure, LeavingTheTableSaysWhichTable) {
+  // BHP 20 MPa drives the effective stress to 56 MPa; a table that stops at 40 MPa cannot follow.
+  upscale::TableData t = ewing_bank_closed_form_table();
+  for (auto& [name, col] : t.columns) col.resize(15);  // 5 .. 40 MPa
+  DepletionSetup s = ewing_like(Geometry::radial, 40);
+  s.rock = Rock::from_table(t, 26e6, std::nullopt, false);
+  s.well.bhp_Pa = 20e6;
+  Depletion model(s);
+  try {
+    model.run(years(5, 1.0), SolveOptions{}, nullptr);
+    FAIL() << "expected a SolverError";
+  } catch (const SolverError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("at t = "), std::string::npos) << m;
+    EXPECT_NE(m.find("outside the axis range"), std::string::npos) << m;
+    EXPECT_NE(m.find("porosity"), std::string::npos) << m;
+  }
+}

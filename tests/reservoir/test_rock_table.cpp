@@ -1,0 +1,113 @@
+// The reservoir's rock from a uniaxial_strain table (rock.h): exact at the nodes, monotone between
+// them (porosity falls and permeability falls with effective stress everywhere, sampled densely),
+// permeability interpolated in ln k (never below the smaller neighbour), a clear error outside the
+// table's range naming the table and the value unless extrapolation is asked for, and the same
+// table read back from CSV and HDF5 (DESIGN.md schema) giving the same rock.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "closed_form_table.h"
+#include "rock.h"
+#include "table_io.h"
+
+using namespace reservoir;
+
+namespace {
+// Nodes with a sharp crushing knee: the worst case for overshoot.
+upscale::TableData knee_table() {
+  upscale::TableData t;
+  t.name = "knee";
+  t.source = "knee.csv";
+  t.attributes["kind"] = "uniaxial_strain";
+  t.column_order = {"effective_stress_Pa", "porosity", "permeability_m2"};
+  t.columns["effective_stress_Pa"] = {10e6, 20e6, 30e6, 35e6, 40e6, 60e6};
+  t.columns["porosity"] = {0.40, 0.39, 0.385, 0.33, 0.32, 0.315};
+  t.columns["permeability_m2"] = {1e-12, 9e-13, 8.5e-13, 1e-13, 8e-14, 7e-14};
+  return t;
+}
+}  // namespace
+
+TEST(RockTable, ExactAtNodesMonotoneBetween) {
+  const upscale::TableData t = knee_table();
+  const Rock rock = Rock::from_table(t, 20e6, std::nullopt, false);
+  const auto& s = t.column("effective_stress_Pa");
+  for (size_t k = 0; k < s.size(); ++k) {
+    EXPECT_DOUBLE_EQ(rock.porosity(s[k]), t.column("porosity")[k]) << k;
+    EXPECT_DOUBLE_EQ(rock.permeability(s[k]), t.column("permeability_m2")[k]) << k;
+  }
+  double phi_prev = rock.porosity(s.front()), k_prev = rock.permeability(s.front());
+  for (double x = s.front(); x <= s.back(); x += 1e4) {
+    const double phi = rock.porosity(x), k = rock.permeability(x);
+    EXPECT_LE(phi, phi_prev + 1e-15) << x;
+    EXPECT_LE(k, k_prev * (1 + 1e-14)) << x;
+    EXPECT_LE(rock.dporosity_ds(x), 1e-30) << x;
+    phi_prev = phi;
+    k_prev = k;
+  }
+  // ln k interpolation: inside the knee segment k stays between its end values.
+  EXPECT_GT(rock.permeability(32.5e6), 1e-13);
+  EXPECT_LT(rock.permeability(32.5e6), 8.5e-13);
+}
+
+TEST(RockTable, DerivativesMatchDifferences) {
+  const Rock rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
+  for (double x : {12.3e6, 26e6 + 1, 37.1e6, 51e6}) {
+    const double h = 1e3;
+    const double dphi = (rock.porosity(x + h) - rock.porosity(x - h)) / (2 * h);
+    EXPECT_NEAR(rock.dporosity_ds(x), dphi, 1e-6 * std::abs(dphi)) << x;
+    const double dk = (rock.permeability(x + h) - rock.permeability(x - h)) / (2 * h);
+    EXPECT_NEAR(rock.dpermeability_ds(x), dk, 1e-6 * std::abs(dk)) << x;
+  }
+}
+
+TEST(RockTable, OutsideRangeIsAnErrorUnlessExtrapolating) {
+  const Rock rock = Rock::from_table(knee_table(), 20e6, std::nullopt, false);
+  try {
+    rock.porosity(70e6);
+    FAIL() << "expected a TableError";
+  } catch (const upscale::TableError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("knee.csv porosity"), std::string::npos) << m;
+    EXPECT_NE(m.find("70000000"), std::string::npos) << m;
+    EXPECT_NE(m.find("outside the axis range [10000000, 60000000]"), std::string::npos) << m;
+  }
+  EXPECT_THROW(rock.permeability(5e6), upscale::TableError);
+  const Rock extended = Rock::from_table(knee_table(), 20e6, std::nullopt, true);
+  EXPECT_LT(extended.porosity(70e6), 0.315);
+  EXPECT_LT(extended.permeability(70e6), 7e-14);
+  EXPECT_GT(extended.permeability(70e6), 0);
+}
+
+TEST(RockTable, KindAndColumnsAreChecked) {
+  upscale::TableData t = knee_table();
+  t.attributes["kind"] = "dissolution_weakening";
+  EXPECT_THROW(Rock::from_table(t, 20e6, std::nullopt, false), upscale::TableError);
+  t = knee_table();
+  t.columns.erase("permeability_m2");
+  t.column_order.pop_back();
+  try {
+    Rock::from_table(t, 20e6, std::nullopt, false);
+    FAIL();
+  } catch (const upscale::TableError& e) {
+    EXPECT_NE(std::string(e.what()).find("initial permeability"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RockTable, CsvAndHdf5RoundTrip) {
+  const auto dir = std::filesystem::temp_directory_path() / "porelab_test_rock_table";
+  std::filesystem::create_directories(dir);
+  const upscale::TableData t = ewing_bank_closed_form_table();
+  upscale::write_table_csv(t, dir / "t.csv");
+  upscale::write_table_h5(t, dir / "t.h5");
+  const upscale::TableData a = upscale::read_table(dir / "t.csv"), b = upscale::read_table(dir / "t.h5");
+  EXPECT_EQ(a.kind(), "uniaxial_strain");
+  EXPECT_EQ(b.kind(), "uniaxial_strain");
+  EXPECT_EQ(b.column_order.front(), "effective_stress_Pa");
+  for (const auto& c : t.column_order) {
+    EXPECT_EQ(a.column(c), t.column(c)) << c;  // 17 significant digits: exact
+    EXPECT_EQ(b.column(c), t.column(c)) << c;
+  }
+  std::filesystem::remove_all(dir);
+}
