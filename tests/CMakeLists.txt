@@ -40,3 +40,5 @@ porelab_test(test_mass_balance reservoir/test_mass_balance.cpp LIBS porelab::res
 porelab_test(test_jacobian reservoir/test_jacobian.cpp LIBS porelab::reservoir)
 porelab_test(test_rock_table reservoir/test_rock_table.cpp LIBS porelab::reservoir)
 porelab_test(test_stress_transfer reservoir/test_stress_transfer.cpp LIBS porelab::reservoir)
+porelab_test(test_field reservoir/test_field.cpp LIBS porelab::reservoir)
+target_compile_definitions(test_field PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

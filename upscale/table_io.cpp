@@ -163,11 +163,12 @@ void write_rocktab(const TableData& t, double vertical_stress_Pa, double biot, d
   if (!out) throw TableError(path.string() + ": cannot write");
   out << "-- ROCKTAB from porelab table '" << t.name << "' (" << t.source << ")\n"
       << "-- pore pressure p = (sigma_v - sigma'_v)/alpha, sigma_v = " << vertical_stress_Pa << " Pa, alpha = " << biot
-      << "\n-- columns: pressure (barsa, METRIC), pore-volume multiplier, transmissibility multiplier\nROCKTAB\n";
+      << "\n-- columns: pressure (barsa, METRIC), pore-volume multiplier, transmissibility multiplier\n-- (table rows whose effective stress exceeds sigma_v, i.e. p <= 0, are left out)\nROCKTAB\n";
   out.precision(10);
   // Increasing pressure = decreasing effective stress.
   for (size_t r = s.size(); r-- > 0;) {
     const double p = (vertical_stress_Pa - s[r]) / biot;
+    if (p <= 0) continue;  // effective stress above sigma_v: no pore pressure maps there
     out << "  " << p / 1e5 << "  " << pv[r] << "  " << tm[r] << "\n";
   }
   out << "/\n";

@@ -7,8 +7,7 @@
 #include <map>
 #include <random>
 
-#include "closed_form_table.h"
-#include "depletion.h"
+#include "setups.h"
 
 using namespace reservoir;
 
@@ -55,19 +54,9 @@ std::vector<double> random_state(size_t cells, double scale) {
 }  // namespace
 
 TEST(Jacobian, TableRockBhpConstantPressureBoundary) {
-  DepletionSetup s;
-  s.grid.geometry = Geometry::radial;
-  s.grid.cells = 12;
-  s.grid.inner = 0.1;
+  DepletionSetup s = reservoir::test::ewing_table_setup(Geometry::radial, 12);
   s.grid.outer = 300;
   s.grid.thickness = 20;
-  s.fluid.viscosity_Pa_s = 1e-3;
-  s.fluid.compressibility_per_Pa = 1.5e-9;
-  s.fluid.reference_density = 750;
-  s.fluid.reference_pressure = 50e6;
-  s.initial_pressure_Pa = 50e6;
-  s.vertical_stress_Pa = 76e6;
-  s.rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
   s.well.bhp_Pa = 30e6;
   s.outer.constant_pressure = true;
   s.outer.pressure_Pa = 50e6;
@@ -77,16 +66,7 @@ TEST(Jacobian, TableRockBhpConstantPressureBoundary) {
 }
 
 TEST(Jacobian, LinearClosedFormStressSensitive) {
-  DepletionSetup s;
-  s.grid.geometry = Geometry::linear;
-  s.grid.cells = 10;
-  s.grid.outer = 100;
-  s.fluid.compressibility_per_Pa = 1e-9;
-  s.fluid.reference_pressure = 30e6;
-  s.initial_pressure_Pa = 30e6;
-  s.vertical_stress_Pa = 60e6;
-  s.rock = Rock::closed_form(30e6, 0.25, 2e-9, 1e-13, std::log(10.0) / 1e6);
-  s.well.bhp_Pa = 28e6;
+  DepletionSetup s = reservoir::test::stress_sensitive_setup(Geometry::linear, 10);
   Depletion model(s);
   check_jacobian(model, random_state(10, 2.0));
 }

@@ -7,30 +7,12 @@
 
 #include <cmath>
 
-#include "closed_form_table.h"
-#include "depletion.h"
+#include "setups.h"
 
 using namespace reservoir;
+using reservoir::test::ewing_table_setup;
 
 namespace {
-
-DepletionSetup ewing_like(Geometry geometry, int cells) {
-  DepletionSetup s;
-  s.grid.geometry = geometry;
-  s.grid.cells = cells;
-  s.grid.inner = geometry == Geometry::radial ? 0.1 : 0.0;
-  s.grid.outer = 1500;
-  s.grid.thickness = 30;
-  s.grid.width = 500;
-  s.fluid.viscosity_Pa_s = 1e-3;
-  s.fluid.compressibility_per_Pa = 1.5e-9;
-  s.fluid.reference_density = 750;
-  s.fluid.reference_pressure = 50e6;
-  s.initial_pressure_Pa = 50e6;
-  s.vertical_stress_Pa = 76e6;
-  s.rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
-  return s;
-}
 
 double relative_imbalance(const Snapshot& o) {
   return std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / std::max(std::abs(o.produced_kg), 1e-300);
@@ -45,7 +27,7 @@ std::vector<double> years(int n, double dt_yr) {
 }  // namespace
 
 TEST(MassBalance, RadialRateSwitchingToLimitWithTable) {
-  DepletionSetup s = ewing_like(Geometry::radial, 100);
+  DepletionSetup s = ewing_table_setup(Geometry::radial, 100);
   s.well.control = Well::Control::rate;
   s.well.rate_m3_per_s = 2000.0 / 86400;
   s.well.bhp_limit_Pa = 25e6;
@@ -66,7 +48,7 @@ TEST(MassBalance, RadialRateSwitchingToLimitWithTable) {
 }
 
 TEST(MassBalance, LinearWithConstantPressureBoundaryAndTable) {
-  DepletionSetup s = ewing_like(Geometry::linear, 80);
+  DepletionSetup s = ewing_table_setup(Geometry::linear, 80);
   s.well.control = Well::Control::bhp;
   s.well.bhp_Pa = 30e6;
   s.outer.constant_pressure = true;
@@ -86,22 +68,8 @@ TEST(MassBalance, LinearWithConstantPressureBoundaryAndTable) {
 
 TEST(MassBalance, StiffPermeabilityCollapseCompletes) {
   // k = k_i exp(-gamma (s - s_i)) with gamma = ln(10) / 1 MPa: a 10x fall per MPa of depletion;
-  // the well draws down 2 MPa, so k near the well falls 100x.
-  DepletionSetup s;
-  s.grid.geometry = Geometry::radial;
-  s.grid.cells = 100;
-  s.grid.inner = 0.1;
-  s.grid.outer = 500;
-  s.grid.thickness = 10;
-  s.fluid.viscosity_Pa_s = 1e-3;
-  s.fluid.compressibility_per_Pa = 1e-9;
-  s.fluid.reference_density = 1000;
-  s.fluid.reference_pressure = 30e6;
-  s.initial_pressure_Pa = 30e6;
-  s.vertical_stress_Pa = 60e6;
-  s.rock = Rock::closed_form(30e6, 0.25, 2e-9, 1e-13, std::log(10.0) / 1e6);
-  s.well.control = Well::Control::bhp;
-  s.well.bhp_Pa = 28e6;
+  // the well draws down 2 MPa, so k near the well falls 100x (setups.h).
+  DepletionSetup s = reservoir::test::stress_sensitive_setup(Geometry::radial, 100);
   Depletion model(s);
   SolveOptions o;
   o.rtol = 1e-10;
@@ -119,7 +87,7 @@ TEST(MassBalance, StiffPermeabilityCollapseCompletes) {
 }
 
 TEST(SolverFailure, TooMuchWorkNamesCallAndTime) {
-  DepletionSetup s = ewing_like(Geometry::radial, 50);
+  DepletionSetup s = ewing_table_setup(Geometry::radial, 50);
   s.well.bhp_Pa = 30e6;
   Depletion model(s);
   SolveOptions o;
@@ -140,7 +108,7 @@ TEST(SolverFailure, LeavingTheTableSaysWhichTable) {
   // BHP 20 MPa drives the effective stress to 56 MPa; a table that stops at 40 MPa cannot follow.
   upscale::TableData t = ewing_bank_closed_form_table();
   for (auto& [name, col] : t.columns) col.resize(15);  // 5 .. 40 MPa
-  DepletionSetup s = ewing_like(Geometry::radial, 40);
+  DepletionSetup s = ewing_table_setup(Geometry::radial, 40);
   s.rock = Rock::from_table(t, 26e6, std::nullopt, false);
   s.well.bhp_Pa = 20e6;
   Depletion model(s);

@@ -1,0 +1,139 @@
+// Field files and the forecast run (field.h, forecast.h): the Ewing Bank example reads as the
+// seed states it (sigma_v = 26 MPa + 50 MPa); bad input is an error naming file, line, key and
+// constraint; a run writes every output with units in its column names; a failing run still
+// leaves valid CSV/HDF5 and a summary saying what failed; the stress-transfer example flags the
+// threshold crossing.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "field.h"
+#include "forecast.h"
+#include "porelab/h5.h"
+
+using namespace reservoir;
+
+namespace {
+const std::string fields = std::string(PORELAB_DATA_DIR) + "/fields/";
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto k = s.find(from);
+  EXPECT_NE(k, std::string::npos) << from;
+  return k == std::string::npos ? s : s.replace(k, from.size(), to);
+}
+std::string error_of(const std::string& text) {
+  try {
+    load_field_text(text, fields + "test.toml");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+std::filesystem::path scratch(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("porelab_test_field_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+}  // namespace
+
+TEST(Field, EwingBankExampleReads) {
+  const Field f = load_field(fields + "ewing_bank.toml");
+  ASSERT_TRUE(f.depletion);
+  EXPECT_DOUBLE_EQ(f.depletion->vertical_stress_Pa, 76e6);
+  EXPECT_DOUBLE_EQ(f.depletion->rock.initial_effective_stress(), 26e6);
+  EXPECT_NEAR(f.depletion->well.rate_m3_per_s, 2000.0 / 86400, 1e-15);
+  EXPECT_EQ(f.output_times().size(), 360u);
+  EXPECT_NE(f.rock_table->attributes.at("provenance").find("CLOSED FORM"), std::string::npos);
+  EXPECT_TRUE(f.subsidence);
+}
+
+TEST(Field, ErrorsNameFileLineKeyAndConstraint) {
+  const std::string good = read(fields + "ewing_bank.toml");
+  std::string e = error_of(replace(good, "viscosity = \"1 cP\"", "viscosty = \"1 cP\""));
+  EXPECT_NE(e.find("test.toml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing required key 'viscosity'"), std::string::npos) << e;
+  e = error_of(replace(good, "viscosity = \"1 cP\"", "viscosity = \"1 cP\"\nviscosty = 2"));
+  EXPECT_NE(e.find("unknown key 'viscosty'"), std::string::npos) << e;
+  e = error_of(replace(good, "viscosity = \"1 cP\"", "viscosity = \"1 MPa\""));
+  EXPECT_NE(e.find("[fluid] key 'viscosity'"), std::string::npos) << e;
+  EXPECT_NE(e.find("Pa s"), std::string::npos) << e;
+  e = error_of(replace(good, "cells = 200", "cells = 1"));
+  EXPECT_NE(e.find("test.toml:13:"), std::string::npos) << e;  // the line of the key
+  EXPECT_NE(e.find("must lie in [2, 1000000]"), std::string::npos) << e;
+  e = error_of(replace(good, "bhp_limit = \"25 MPa\"", "bhp_limit = \"-5 MPa\""));
+  EXPECT_NE(e.find("bhp_limit"), std::string::npos) << e;
+  e = error_of(replace(good, "bhp_limit = \"25 MPa\"", "bhp_limit = \"1 MPa\""));  // sigma' = 75 MPa: inside the table
+  EXPECT_EQ(e, "no error");
+  e = error_of(replace(good, "vertical_effective_stress = \"26 MPa\"", "vertical_effective_stress = \"26 MPa\"\nvertical_stress = \"76 MPa\""));
+  EXPECT_NE(e.find("exactly one of"), std::string::npos) << e;
+  e = error_of(replace(good, "table = \"../tables/ewing_bank_closed_form.csv\"", "table = \"missing.csv\""));
+  EXPECT_NE(e.find("[rock] key 'table'"), std::string::npos) << e;
+  EXPECT_NE(e.find("cannot open"), std::string::npos) << e;
+  // The table stops at 80 MPa: a 50 MPa initial effective stress and a BHP limit of 10 MPa need 116 MPa.
+  e = error_of(replace(good, "vertical_effective_stress = \"26 MPa\"", "vertical_effective_stress = \"76 MPa\""));
+  EXPECT_NE(e.find("outside the rock table's range"), std::string::npos) << e;
+}
+
+TEST(Forecast, WritesEveryOutputWithUnits) {
+  std::string text = read(fields + "ewing_bank.toml");
+  text = replace(replace(text, "cells = 200", "cells = 30"), "end = \"30 yr\"", "end = \"2 yr\"");
+  const Field f = load_field_text(text, fields + "short.toml");
+  const auto dir = scratch("ok");
+  const nlohmann::json s = run_forecast(f, dir, true);
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_LT(s["mass_balance_relative_error"].get<double>(), 1e-8);
+  for (const char* name : {"forecast.csv", "profiles.csv", "forecast.h5", "forecast.svg", "summary.json", "rocktab.inc"})
+    EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
+  std::ifstream csv(dir / "forecast.csv");
+  std::string header;
+  std::getline(csv, header);
+  for (const char* col : {"time_s", "rate_m3_per_s", "bhp_Pa", "cumulative_kg", "compaction_mean_m", "subsidence_m", "k_over_k0_well"})
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  int rows = 0;
+  for (std::string line; std::getline(csv, line);) ++rows;
+  EXPECT_EQ(rows, 25);  // t = 0 and 24 months
+  const auto h5 = porelab::h5::File::open(dir / "forecast.h5");
+  EXPECT_EQ(h5.group("series").dataset("bhp_Pa").string_attribute("unit"), "Pa");
+  std::vector<hsize_t> dims;
+  h5.group("profiles").read<double>("pressure_Pa", &dims);
+  EXPECT_EQ(dims, (std::vector<hsize_t>{25, 30}));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Forecast, FailingRunLeavesValidOutputAndSaysWhy) {
+  std::string text = read(fields + "ewing_bank.toml");
+  text = replace(replace(text, "cells = 200", "cells = 20"), "rtol = 1e-6", "rtol = 1e-6\nmax_steps = 3");
+  const Field f = load_field_text(text, fields + "failing.toml");
+  const auto dir = scratch("fail");
+  EXPECT_THROW(run_forecast(f, dir, true), SolverError);
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["status"], "failed");
+  EXPECT_NE(s["error"].get<std::string>().find("CV_TOO_MUCH_WORK"), std::string::npos) << s["error"];
+  EXPECT_GT(s["cvode"]["steps"].get<long>(), 0);
+  const auto h5 = porelab::h5::File::open(dir / "forecast.h5");
+  EXPECT_GE(h5.group("series").read<double>("time_s").size(), 1u);  // at least the initial state
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Forecast, StressTransferExampleFlagsReactivation) {
+  const Field f = load_field(fields + "decatur_stress_transfer.toml");
+  const auto dir = scratch("stress");
+  const nlohmann::json s = run_forecast(f, dir, true);
+  const auto& st = s["stress_transfer"];
+  EXPECT_LT(st["force_relative_change"].get<double>(), 1e-14);
+  EXPECT_TRUE(st["reactivation_flagged"].get<bool>());
+  EXPECT_TRUE(st["layers"]["bedrock"]["threshold_crossed"].get<bool>());
+  EXPECT_FALSE(st["layers"]["reservoir"]["threshold_crossed"].get<bool>());
+  EXPECT_TRUE(std::filesystem::exists(dir / "stress_transfer.csv"));
+  std::filesystem::remove_all(dir);
+}
