@@ -72,9 +72,12 @@ double Depletion::pressure_from_removed(size_t i, double removed) const {
   bool last = false;
   for (int it = 0; it < 60; ++it) {
     const double sig = s_.vertical_stress_Pa - s_.biot * p;
+    double dphi, dphi_ds;
+    s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds);
+    const double rho = f.density(p);
     // content_0 - content(p) = -(rho (phi - phi_i) + phi_i (rho - rho_i))
-    const double g = -(f.density(p) * s_.rock.porosity_change(sig) + phi_i * f.density_change(p, p_i)) - removed;
-    const double dg = -dcontent_dp(p);
+    const double g = -(rho * dphi + phi_i * f.density_change(p, p_i)) - removed;
+    const double dg = -rho * (f.compressibility_per_Pa * (phi_i + dphi) - s_.biot * dphi_ds);  // -d content/dp
     if (!(dg < 0))
       throw SolverError("cell " + std::to_string(i) + ": stored mass does not increase with pressure at p = " + std::to_string(p) +
                         " Pa (porosity table not monotone?)");

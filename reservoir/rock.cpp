@@ -63,6 +63,15 @@ double Rock::dporosity_ds(double s) const { return phi_ ? phi_->derivative(s) : 
 double Rock::porosity_change(double s) const {
   return phi_ ? (*phi_)(s) - phi_i_ : -phi_i_ * c_phi_ * (s - s_i_);
 }
+void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_ds) const {
+  if (phi_) {
+    phi_->value_and_derivative(s, dphi, dphi_ds);
+    dphi -= phi_i_;
+  } else {
+    dphi = -phi_i_ * c_phi_ * (s - s_i_);
+    dphi_ds = -phi_i_ * c_phi_;
+  }
+}
 double Rock::dpermeability_ds(double s) const {
   return k_ ? k_scale_ * k_->derivative(s) : -gamma_ * permeability(s);
 }

@@ -49,6 +49,8 @@ class Rock {
   double porosity(double s) const;
   double dporosity_ds(double s) const;
   double porosity_change(double s) const;  // phi(s) - phi_i
+  // phi(s) - phi_i and dphi/ds in one table search.
+  void porosity_change_and_derivative(double s, double& dphi, double& dphi_ds) const;
   double permeability(double s) const;
   double dpermeability_ds(double s) const;
   double compaction_strain(double s) const;  // e(s), relative to the initial state

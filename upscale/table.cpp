@@ -110,6 +110,19 @@ double Table1D::operator()(double x) const {
   return f;
 }
 
+void Table1D::value_and_derivative(double x, double& value, double& dvdx) const {
+  const size_t k = segment(x);
+  double f, d;
+  eval(k, x, f, d);
+  if (log_values_) {
+    value = (x == axis_[k]) ? values_[k] : (x == axis_[k + 1]) ? values_[k + 1] : std::exp(f);
+    dvdx = value * d;
+  } else {
+    value = f;
+    dvdx = d;
+  }
+}
+
 double Table1D::derivative(double x) const {
   const size_t k = segment(x);
   double f, d;

@@ -30,6 +30,8 @@ class Table1D {
   // dv/dx of the same interpolant (one-sided at nodes: the right segment's slope, the left one's at
   // the last node).
   double derivative(double x) const;
+  // Both at once (one search of the axis).
+  void value_and_derivative(double x, double& value, double& dvdx) const;
   const std::string& name() const { return name_; }
   const std::vector<double>& axis() const { return axis_; }
   const std::vector<double>& values() const { return values_; }

@@ -111,3 +111,21 @@ TEST(RockTable, CsvAndHdf5RoundTrip) {
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST(RockTable, CompactionFromStrainOrFromPorosityEq62) {
+  // With strain_zz: e = (eps(s) - eps(s_i)) / (1 - eps(s_i)).
+  const upscale::TableData t = ewing_bank_closed_form_table();
+  const Rock with_strain = Rock::from_table(t, 25e6, std::nullopt, false);
+  const auto& eps = t.column("strain_zz");
+  EXPECT_NEAR(with_strain.compaction_strain(40e6), (eps[14] - eps[8]) / (1 - eps[8]), 1e-15);  // nodes 40 and 25 MPa
+  EXPECT_EQ(with_strain.compaction_strain(25e6), 0.0);
+  // Without it, seed Eq. 6.2 solved for the strain: e = (phi_i - phi)/(1 - phi).
+  const Rock from_phi = Rock::from_table(knee_table(), 20e6, std::nullopt, false);
+  EXPECT_NEAR(from_phi.compaction_strain(40e6), (0.39 - 0.32) / (1 - 0.32), 1e-15);
+  // The closed-form table obeys Eq. 6.2 itself, so both routes agree exactly at its nodes.
+  upscale::TableData no_strain = t;
+  no_strain.columns.erase("strain_zz");
+  const Rock via_phi = Rock::from_table(no_strain, 25e6, std::nullopt, false);
+  for (double s : {30e6, 40e6, 55e6})
+    EXPECT_NEAR(via_phi.compaction_strain(s), with_strain.compaction_strain(s), 1e-14) << s;
+}
