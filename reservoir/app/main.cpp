@@ -2,7 +2,8 @@
 //   reservoir run FIELD.toml --out DIR     forecast.csv/.h5/.svg, profiles.csv, summary.json (forecast.h)
 //   reservoir check FIELD.toml             validate a field file
 //   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions
-//   reservoir bench [--cells N] [--years Y] 1,000 cells, 30 years, monthly output of the Ewing Bank field
+//   reservoir bench [--cells N] [--years Y] [--jacobian analytic|difference_quotient|dense]
+//                                          1,000 cells, 30 years, monthly output of the Ewing Bank field
 //   reservoir table ewing-bank --out DIR   writes the closed-form Ewing Bank table (CSV + HDF5)
 // Exit status: 0 done, 2 bad input, 3 the solver failed (outputs written, summary status "failed").
 #include <fmt/format.h>
@@ -67,7 +68,7 @@ int accuracy(const std::string& csv_path) {
   return 0;
 }
 
-int bench(int cells, double years, const std::string& field_path) {
+int bench(int cells, double years, const std::string& field_path, const std::string& jacobian) {
   std::ifstream in(field_path);
   if (!in) throw porelab::Error(field_path + ": cannot open bench field");
   std::stringstream ss;
@@ -76,9 +77,12 @@ int bench(int cells, double years, const std::string& field_path) {
   f.depletion->grid.cells = cells;
   f.end_s = years * 365.25 * 86400;
   f.output_interval_s = 365.25 * 86400 / 12;
+  f.solver.jacobian = jacobian == "analytic"              ? SolveOptions::Jacobian::analytic
+                      : jacobian == "difference_quotient" ? SolveOptions::Jacobian::difference_quotient
+                                                          : SolveOptions::Jacobian::dense;
   const std::vector<double> times = f.output_times();
-  fmt::print("bench: {} ({} cells, {:.0f} years, {} monthly outputs, rtol {:g}, analytic banded Jacobian, one core)\n", field_path, cells,
-             years, times.size(), f.solver.rtol);
+  fmt::print("bench: {} ({} cells, {:.0f} years, {} monthly outputs, rtol {:g}, {} Jacobian, one core)\n", field_path, cells,
+             years, times.size(), f.solver.rtol, jacobian);
   double best = 1e300;
   SolveResult r;
   for (int rep = 0; rep < 3; ++rep) {
@@ -118,6 +122,10 @@ int main(int argc, char** argv) {
   b->add_option("--cells", cells)->capture_default_str();
   b->add_option("--years", years)->capture_default_str();
   b->add_option("--field", bench_field)->capture_default_str();
+  std::string jacobian = "analytic";
+  b->add_option("--jacobian", jacobian, "analytic (banded), difference_quotient (banded) or dense")
+      ->check(CLI::IsMember({"analytic", "difference_quotient", "dense"}))
+      ->capture_default_str();
   auto* table = app.add_subcommand("table", "Write a closed-form table in the DESIGN.md schema (CSV + HDF5)");
   table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
   table->add_option("--out,-o", out, "Output directory")->capture_default_str();
@@ -141,7 +149,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*acc) return accuracy(csv);
-    if (*b) return bench(cells, years, bench_field);
+    if (*b) return bench(cells, years, bench_field, jacobian);
     if (*table) {
       std::filesystem::create_directories(out);
       const upscale::TableData t = ewing_bank_closed_form_table();
