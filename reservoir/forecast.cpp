@@ -1,7 +1,9 @@
 #include "forecast.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -11,6 +13,24 @@
 
 namespace reservoir {
 namespace {
+
+// SIGINT/SIGTERM during a run: stop after the current output, write everything, status "interrupted".
+std::atomic<bool> stop_requested{false};
+extern "C" void request_stop(int) { stop_requested = true; }
+struct StopOnSignal {
+  using Handler = void (*)(int);
+  Handler old_int, old_term;
+  StopOnSignal() : old_int(std::signal(SIGINT, request_stop)), old_term(std::signal(SIGTERM, request_stop)) {
+    stop_requested = false;
+  }
+  ~StopOnSignal() {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  }
+};
+struct Interrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 // Columns appended row by row, echoed to a CSV as they come.
 class SeriesWriter {
@@ -66,6 +86,8 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   summary["status"] = "ok";
   const std::vector<double> times = f.output_times();
   std::string error;
+  bool interrupted = false;
+  const StopOnSignal stop_on_signal;
   const auto start = std::chrono::steady_clock::now();
 
   std::unique_ptr<SeriesWriter> series;
@@ -118,11 +140,16 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
       prof_phi.push_back(o.porosity);
       prof_k.push_back(o.k_over_k0);
       prof_dh.push_back(o.compaction_m);
+      if (stop_requested) throw Interrupted("interrupted at t = " + std::to_string(o.time_s) + " s");
       if (!quiet && times.size() >= 10 && series->rows() % (times.size() / 10) == 0)
         std::fprintf(stderr, "reservoir: %3.0f%%  t = %.4g yr\n", 100.0 * o.time_s / f.end_s, o.time_s / (365.25 * 86400));
     };
     try {
       solve = model->run(times, f.solver, report);
+    } catch (const Interrupted& e) {
+      interrupted = true;
+      error = e.what();
+      solve = model->last_result();
     } catch (const std::exception& e) {
       error = e.what();
       solve = model->last_result();
@@ -255,10 +282,11 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   }
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!error.empty()) {
-    summary["status"] = "failed";
+    summary["status"] = interrupted ? "interrupted" : "failed";
     summary["error"] = error;
   }
   std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  if (interrupted) throw RunInterrupted(error);
   if (!error.empty()) throw SolverError(error);
   return summary;
 }

@@ -10,17 +10,24 @@
 //   rocktab.inc         ECLIPSE/OPM ROCKTAB of the rock table (with [export] rocktab = true)
 //   summary.json        headline numbers, CVODE counts, wall time, status ("ok" or "failed" + error)
 // CSV rows are written as they are computed, so a failing run leaves valid files up to its last
-// good output; the HDF5 file, plot and summary are written in both cases.
+// good output; the HDF5 file, plot and summary are written in both cases.  SIGINT/SIGTERM stop the
+// run after the current output with everything written (status "interrupted").
 #pragma once
 #include <filesystem>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 #include "field.h"
 
 namespace reservoir {
 
+class RunInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Runs the field; returns summary.json's content.  On a solver failure the outputs are still
-// written (status "failed") and the SolverError is rethrown.
+// written (status "failed") and the SolverError is rethrown; after a signal, RunInterrupted.
 nlohmann::json run_forecast(const Field& field, const std::filesystem::path& out_dir, bool quiet = false);
 
 }  // namespace reservoir

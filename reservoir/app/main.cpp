@@ -5,7 +5,8 @@
 //   reservoir bench [--cells N] [--years Y] [--jacobian analytic|difference_quotient|dense]
 //                                          1,000 cells, 30 years, monthly output of the Ewing Bank field
 //   reservoir table ewing-bank --out DIR   writes the closed-form Ewing Bank table (CSV + HDF5)
-// Exit status: 0 done, 2 bad input, 3 the solver failed (outputs written, summary status "failed").
+// Exit status: 0 done, 2 bad input, 3 the solver failed (outputs written, summary status "failed"),
+// 130 interrupted by SIGINT/SIGTERM (outputs written, status "interrupted").
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -138,6 +139,9 @@ int main(int argc, char** argv) {
       } catch (const SolverError& e) {
         std::cerr << "reservoir: " << e.what() << "\n(outputs up to the failure are in " << out << ")\n";
         return 3;
+      } catch (const RunInterrupted& e) {
+        std::cerr << "reservoir: " << e.what() << " (outputs up to there are in " << out << ")\n";
+        return 130;
       }
       fmt::print("outputs             {}\n", out);
       return 0;

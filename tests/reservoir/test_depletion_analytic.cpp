@@ -48,3 +48,22 @@ TEST(Depletion, SpatialConvergenceOrderIsTwo) {
     previous = e;
   }
 }
+
+TEST(Depletion, JacobianChoicesAgree) {
+  // The same linear case with the analytic banded, difference-quotient banded and dense Jacobians.
+  const DepletionSetup s = verification::linear_case(40);
+  std::vector<std::vector<double>> finals;
+  for (auto j : {SolveOptions::Jacobian::analytic, SolveOptions::Jacobian::difference_quotient, SolveOptions::Jacobian::dense}) {
+    Depletion model(s);
+    SolveOptions o;
+    o.rtol = 1e-9;
+    o.jacobian = j;
+    std::vector<double> p;
+    model.run({5000.0}, o, [&](const Snapshot& snap) { p = snap.pressure_Pa; });
+    finals.push_back(p);
+  }
+  for (size_t i = 0; i < finals[0].size(); ++i) {
+    EXPECT_NEAR(finals[1][i], finals[0][i], 1e-6 * 1e7) << i;
+    EXPECT_NEAR(finals[2][i], finals[0][i], 1e-6 * 1e7) << i;
+  }
+}

@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <array>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "closed_form_table.h"
 #include "rock.h"
@@ -128,4 +131,32 @@ TEST(RockTable, CompactionFromStrainOrFromPorosityEq62) {
   const Rock via_phi = Rock::from_table(no_strain, 25e6, std::nullopt, false);
   for (double s : {30e6, 40e6, 55e6})
     EXPECT_NEAR(via_phi.compaction_strain(s), with_strain.compaction_strain(s), 1e-14) << s;
+}
+
+TEST(RockTable, RocktabExportIsIncreasingInPressure) {
+  const auto dir = std::filesystem::temp_directory_path() / "porelab_test_rocktab";
+  std::filesystem::create_directories(dir);
+  const upscale::TableData t = ewing_bank_closed_form_table();
+  upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "rocktab.inc");
+  std::ifstream in(dir / "rocktab.inc");
+  std::vector<std::array<double, 3>> rows;
+  bool in_table = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line == "ROCKTAB") { in_table = true; continue; }
+    if (!in_table || line.rfind("--", 0) == 0) continue;
+    if (line == "/") break;
+    std::istringstream ss(line);
+    std::array<double, 3> r{};
+    ss >> r[0] >> r[1] >> r[2];
+    rows.push_back(r);
+  }
+  // Nodes 5..80 MPa of effective stress; p = 76 MPa - s > 0 keeps s < 76 MPa: 29 rows.
+  ASSERT_EQ(rows.size(), 29u);
+  for (size_t k = 1; k < rows.size(); ++k) {
+    EXPECT_GT(rows[k][0], rows[k - 1][0]);
+    EXPECT_GT(rows[k][1], rows[k - 1][1]);
+    EXPECT_GT(rows[k][2], rows[k - 1][2]);
+  }
+  EXPECT_NEAR(rows.back()[0], (76e6 - 5e6) / 1e5, 1e-6);  // barsa
+  std::filesystem::remove_all(dir);
 }
