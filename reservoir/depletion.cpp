@@ -268,6 +268,17 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
       }
     });
   last_ = SolveResult{};
+  if (can_switch) {
+    // A rate the well cannot deliver even at t = 0 starts on the pressure limit (no sign change to find).
+    double g0;
+    const double p0 = s_.initial_pressure_Pa;
+    g0 = well_conductance(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0)) * (p0 - s_.well.bhp_limit_Pa) -
+         s_.fluid.reference_density * s_.well.rate_m3_per_s;
+    if (g0 <= 0) {
+      on_limit_ = true;
+      switch_time_ = 0;
+    }
+  }
   if (report) report(snapshot(0.0, u));
   for (double t : times) {
     try {

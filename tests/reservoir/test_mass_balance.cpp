@@ -122,3 +122,22 @@ TEST(SolverFailure, LeavingTheTableSaysWhichTable) {
     EXPECT_NE(m.find("porosity"), std::string::npos) << m;
   }
 }
+
+TEST(MassBalance, RateTooHighFromTheStartRunsOnTheLimit) {
+  DepletionSetup s = ewing_table_setup(Geometry::radial, 50);
+  s.well.control = Well::Control::rate;
+  // 1 m^3/s against a limit 10 kPa below the initial pressure: the well cannot deliver it even at t = 0.
+  s.well.rate_m3_per_s = 1.0;
+  s.well.bhp_limit_Pa = 49.99e6;
+  Depletion model(s);
+  Snapshot first, last;
+  model.run(years(2, 1.0), SolveOptions{}, [&](const Snapshot& o) {
+    if (o.time_s == 0) first = o;
+    last = o;
+  });
+  EXPECT_EQ(model.switch_time(), 0.0);
+  EXPECT_NEAR(first.bhp_Pa, 49.99e6, 1e-3);
+  EXPECT_NEAR(last.bhp_Pa, 49.99e6, 1e-3);
+  EXPECT_LT(last.well_rate_kg_per_s, 750 * 1.0);
+  EXPECT_LT(relative_imbalance(last), 1e-8);
+}
