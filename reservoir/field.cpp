@@ -106,6 +106,16 @@ void read_depletion(const TomlTable& top, Field& f) {
     } catch (const std::exception& e) {
       r.fail("table", std::string(e.what()) + " (initial effective vertical stress " + std::to_string(s_i) + " Pa)");
     }
+  } else if (r.has("rocktab")) {
+    // ECLIPSE/OPM ROCKTAB: multipliers over pressure, with the porosity and permeability where they are 1.
+    const double phi = fraction(r, "porosity", 0, 1);
+    const double k = positive(r, "permeability", dim::area);
+    try {
+      f.rock_table = upscale::read_rocktab(relative_to(f.path, r.string("rocktab")), s.vertical_stress_Pa, s.biot, phi, k);
+      s.rock = Rock::from_table(*f.rock_table, s_i, std::nullopt, r.boolean("extrapolate", false));
+    } catch (const std::exception& e) {
+      r.fail("rocktab", e.what());
+    }
   } else {
     const double phi = fraction(r, "porosity", 0, 1);
     const double c_phi = nonnegative(r, "pore_compressibility", dim::compressibility, 0);

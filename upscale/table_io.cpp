@@ -1,6 +1,7 @@
 #include "table_io.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -172,6 +173,47 @@ void write_rocktab(const TableData& t, double vertical_stress_Pa, double biot, d
     out << "  " << p / 1e5 << "  " << pv[r] << "  " << tm[r] << "\n";
   }
   out << "/\n";
+}
+
+TableData read_rocktab(const std::filesystem::path& path, double vertical_stress_Pa, double biot, double porosity_ref,
+                       double permeability_ref_m2) {
+  std::ifstream in(path);
+  if (!in) throw TableError(path.string() + ": cannot open ROCKTAB file");
+  std::vector<std::array<double, 3>> rows;
+  bool in_table = false;
+  size_t line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (const auto c = line.find("--"); c != std::string::npos) line.resize(c);
+    line = trim(line);
+    if (line.empty()) continue;
+    if (!in_table) {
+      in_table = line == "ROCKTAB";
+      continue;
+    }
+    if (line[0] == '/') break;
+    std::istringstream ss(line);
+    std::array<double, 3> r{};
+    if (!(ss >> r[0] >> r[1] >> r[2]))
+      throw TableError(fmt_line(path, line_no, "needs pressure, pore-volume and transmissibility multipliers"));
+    rows.push_back(r);
+    if (line.back() == '/') break;
+  }
+  if (rows.size() < 2) throw TableError(path.string() + ": no ROCKTAB table with at least 2 rows");
+  TableData t;
+  t.name = path.stem().string();
+  t.source = path.string();
+  t.attributes["kind"] = "uniaxial_strain";
+  t.attributes["provenance"] = "ROCKTAB " + path.string();
+  t.column_order = {"effective_stress_Pa", "porosity", "permeability_m2", "pv_multiplier", "trans_multiplier"};
+  for (size_t k = rows.size(); k-- > 0;) {  // decreasing pressure = increasing effective stress
+    t.columns["effective_stress_Pa"].push_back(vertical_stress_Pa - biot * rows[k][0] * 1e5);
+    t.columns["porosity"].push_back(porosity_ref * rows[k][1]);
+    t.columns["permeability_m2"].push_back(permeability_ref_m2 * rows[k][2]);
+    t.columns["pv_multiplier"].push_back(rows[k][1]);
+    t.columns["trans_multiplier"].push_back(rows[k][2]);
+  }
+  return t;
 }
 
 }  // namespace upscale

@@ -37,4 +37,12 @@ void write_table_h5(const TableData& t, const std::filesystem::path& path);  // 
 void write_rocktab(const TableData& t, double vertical_stress_Pa, double biot, double initial_effective_stress_Pa,
                    const std::filesystem::path& path);
 
+// Reads the first table of an ECLIPSE/OPM ROCKTAB include (METRIC: pressure in barsa, pore-volume
+// and transmissibility multipliers; "--" comments; rows up to "/") as a uniaxial_strain table over
+// effective stress s = sigma_v - alpha p (increasing), with porosity = porosity_ref x PV multiplier
+// and permeability_m2 = permeability_ref x transmissibility multiplier (the references are the
+// values where the multipliers are 1, ECLIPSE's ROCK reference pressure).
+TableData read_rocktab(const std::filesystem::path& path, double vertical_stress_Pa, double biot, double porosity_ref,
+                       double permeability_ref_m2);
+
 }  // namespace upscale

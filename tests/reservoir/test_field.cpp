@@ -137,3 +137,22 @@ TEST(Forecast, StressTransferExampleFlagsReactivation) {
   EXPECT_TRUE(std::filesystem::exists(dir / "stress_transfer.csv"));
   std::filesystem::remove_all(dir);
 }
+
+TEST(Field, RockFromRocktabInclude) {
+  // The Ewing Bank table exported as ROCKTAB, then read back as the field's rock.
+  const Field original = load_field(fields + "ewing_bank.toml");
+  const auto dir = scratch("rocktab");
+  std::filesystem::create_directories(dir);
+  const upscale::TableData& t = *original.rock_table;
+  upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "ewing.inc");
+  const double phi_ref = t.column("porosity")[0] / t.column("pv_multiplier")[0];
+  const double k_ref = t.column("permeability_m2")[0] / t.column("trans_multiplier")[0];
+  const std::string text = replace(read(fields + "ewing_bank.toml"), "table = \"../tables/ewing_bank_closed_form.csv\"",
+                                   "rocktab = \"" + (dir / "ewing.inc").string() + "\"\nporosity = " + std::to_string(phi_ref) +
+                                       "\npermeability = \"" + std::to_string(k_ref / 9.869233e-16) + " mD\"");
+  const Field f = load_field_text(text, fields + "rocktab.toml");
+  EXPECT_NEAR(f.depletion->rock.initial_porosity(), original.depletion->rock.initial_porosity(), 1e-6);
+  EXPECT_NEAR(f.depletion->rock.initial_permeability(), original.depletion->rock.initial_permeability(),
+              1e-5 * original.depletion->rock.initial_permeability());
+  std::filesystem::remove_all(dir);
+}

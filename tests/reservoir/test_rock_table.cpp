@@ -160,3 +160,24 @@ TEST(RockTable, RocktabExportIsIncreasingInPressure) {
   EXPECT_NEAR(rows.back()[0], (76e6 - 5e6) / 1e5, 1e-6);  // barsa
   std::filesystem::remove_all(dir);
 }
+
+TEST(RockTable, RocktabRoundTrip) {
+  // Export the Ewing Bank table as ROCKTAB and read it back: the same porosity and permeability at
+  // the nodes (10 significant digits in the file).
+  const auto dir = std::filesystem::temp_directory_path() / "porelab_test_rocktab_in";
+  std::filesystem::create_directories(dir);
+  const upscale::TableData t = ewing_bank_closed_form_table();
+  upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "rocktab.inc");
+  const double phi_ref = t.column("porosity")[0] / t.column("pv_multiplier")[0];
+  const double k_ref = t.column("permeability_m2")[0] / t.column("trans_multiplier")[0];
+  const upscale::TableData back = upscale::read_rocktab(dir / "rocktab.inc", 76e6, 1.0, phi_ref, k_ref);
+  ASSERT_EQ(back.column("effective_stress_Pa").size(), 29u);
+  for (size_t k = 0; k < 29; ++k) {
+    EXPECT_NEAR(back.column("effective_stress_Pa")[k], t.column("effective_stress_Pa")[k], 1e-3);
+    EXPECT_NEAR(back.column("porosity")[k], t.column("porosity")[k], 1e-9 * t.column("porosity")[k]);
+    EXPECT_NEAR(back.column("permeability_m2")[k], t.column("permeability_m2")[k], 1e-9 * t.column("permeability_m2")[k]);
+  }
+  const Rock rock = Rock::from_table(back, 26e6, std::nullopt, false);
+  EXPECT_NEAR(rock.porosity(26e6), Rock::from_table(t, 26e6, std::nullopt, false).porosity(26e6), 1e-9);
+  std::filesystem::remove_all(dir);
+}
