@@ -24,6 +24,22 @@ std::vector<double> years(int n, double dt_yr) {
   return t;
 }
 
+// Runs to `times`, tracking the worst relative imbalance over the outputs after t = 0.
+struct Tracked {
+  double worst = 0;
+  Snapshot first, last;
+  SolveResult result;
+};
+Tracked run_tracked(Depletion& model, const std::vector<double>& times, const SolveOptions& o = SolveOptions{}) {
+  Tracked t;
+  t.result = model.run(times, o, [&](const Snapshot& snap) {
+    if (snap.time_s == 0) t.first = snap;
+    else t.worst = std::max(t.worst, relative_imbalance(snap));
+    t.last = snap;
+  });
+  return t;
+}
+
 }  // namespace
 
 TEST(MassBalance, RadialRateSwitchingToLimitWithTable) {
@@ -32,12 +48,7 @@ TEST(MassBalance, RadialRateSwitchingToLimitWithTable) {
   s.well.rate_m3_per_s = 2000.0 / 86400;
   s.well.bhp_limit_Pa = 25e6;
   Depletion model(s);
-  double worst = 0;
-  Snapshot last;
-  model.run(years(30, 1.0), SolveOptions{}, [&](const Snapshot& o) {
-    if (o.time_s > 0) worst = std::max(worst, relative_imbalance(o));
-    last = o;
-  });
+  const auto [worst, first, last, result] = run_tracked(model, years(30, 1.0));
   std::printf("radial, table, rate -> BHP limit at %.3f yr: worst |produced - dstored|/produced = %.3e\n",
               model.switch_time() / (365.25 * 86400), worst);
   EXPECT_GT(model.switch_time(), 0) << "the well never reached its pressure limit";
@@ -54,12 +65,7 @@ TEST(MassBalance, LinearWithConstantPressureBoundaryAndTable) {
   s.outer.constant_pressure = true;
   s.outer.pressure_Pa = 50e6;
   Depletion model(s);
-  double worst = 0;
-  Snapshot last;
-  model.run(years(20, 1.0), SolveOptions{}, [&](const Snapshot& o) {
-    if (o.time_s > 0) worst = std::max(worst, relative_imbalance(o));
-    last = o;
-  });
+  const auto [worst, first, last, result] = run_tracked(model, years(20, 1.0));
   std::printf("linear, table, constant-pressure boundary: influx %.4g kg of %.4g produced, worst imbalance %.3e\n",
               last.influx_kg, last.produced_kg, worst);
   EXPECT_GT(last.influx_kg, 0.5 * last.produced_kg) << "aquifer support should dominate late";
@@ -73,12 +79,7 @@ TEST(MassBalance, StiffPermeabilityCollapseCompletes) {
   Depletion model(s);
   SolveOptions o;
   o.rtol = 1e-10;
-  double worst = 0;
-  Snapshot last;
-  const SolveResult r = model.run(years(10, 1.0), o, [&](const Snapshot& snap) {
-    if (snap.time_s > 0) worst = std::max(worst, relative_imbalance(snap));
-    last = snap;
-  });
+  const auto [worst, first, last, r] = run_tracked(model, years(10, 1.0), o);
   std::printf("stiff: k/k0 at the well %.4g, %ld steps, %ld Newton iterations, imbalance %.3e\n", last.k_over_k0[0], r.stats.steps,
               r.stats.newton_iters, worst);
   EXPECT_LT(last.k_over_k0[0], 0.1);
@@ -130,14 +131,10 @@ TEST(MassBalance, RateTooHighFromTheStartRunsOnTheLimit) {
   s.well.rate_m3_per_s = 1.0;
   s.well.bhp_limit_Pa = 49.99e6;
   Depletion model(s);
-  Snapshot first, last;
-  model.run(years(2, 1.0), SolveOptions{}, [&](const Snapshot& o) {
-    if (o.time_s == 0) first = o;
-    last = o;
-  });
+  const auto [worst, first, last, result] = run_tracked(model, years(2, 1.0));
   EXPECT_EQ(model.switch_time(), 0.0);
   EXPECT_NEAR(first.bhp_Pa, 49.99e6, 1e-3);
   EXPECT_NEAR(last.bhp_Pa, 49.99e6, 1e-3);
   EXPECT_LT(last.well_rate_kg_per_s, 750 * 1.0);
-  EXPECT_LT(relative_imbalance(last), 1e-8);
+  EXPECT_LT(worst, 1e-8);
 }
