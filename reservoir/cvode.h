@@ -1,8 +1,9 @@
 // The one thin wrapper over SUNDIALS CVODE (6.x) used by the reservoir model: y' = f(t, y),
 // integrated by variable-order, variable-step BDF (orders 1-5) with a modified Newton iteration.
 // The Newton systems (I - gamma J) dx = r use a direct linear solver: dense, or banded
-// (SUNBandMatrix + SUNLinSol_Band) with CVODE's banded difference-quotient Jacobian, which costs
-// (lower + upper + 1) right-hand-side evaluations per Jacobian.  Owns the SUNContext, vectors,
+// (SUNBandMatrix + SUNLinSol_Band) with either a user Jacobian (set_band_jacobian) or CVODE's
+// banded difference quotients, which cost (lower + upper + 1) right-hand-side evaluations per
+// Jacobian.  Optional root finding (set_roots) and restarts (reinit).  Owns the SUNContext, vectors,
 // matrix, linear solver and integrator memory; every failing call becomes a
 // reservoir::SolverError naming the call, its return code, CVODE's own message and the time reached.
 #pragma once

@@ -1,5 +1,5 @@
 // Single-phase, slightly compressible depletion of one reservoir layer, 1-D linear or radial,
-// by the finite-volume method of lines integrated with CVODE (BDF, banded Jacobian).
+// by the finite-volume method of lines integrated with CVODE (BDF, analytic tridiagonal Jacobian).
 //
 // Mass balance per cell i (bulk volume V_i), vertical effective stress s = sigma_v - alpha p:
 //   d(rho phi)_i/dt V_i = sum_faces F,   F_{i+1/2} = rhobar T_{i+1/2} (p_{i+1} - p_i)      [kg/s]
