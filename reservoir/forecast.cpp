@@ -101,7 +101,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
     series = std::make_unique<SeriesWriter>(
         out / "forecast.csv",
         std::vector<std::string>{"time_s", "time_yr", "well_rate_kg_per_s", "rate_m3_per_s", "bhp_Pa", "on_pressure_limit",
-                                 "cumulative_kg", "cumulative_m3", "influx_kg", "stored_change_kg", "mean_pressure_Pa",
+                                 "cumulative_kg", "cumulative_m3", "influx_kg", "stored_change_kg", "mean_pressure_Pa", "depletion_Pa",
                                  "well_cell_pressure_Pa", "k_over_k0_well", "k_over_k0_mean", "porosity_well", "porosity_mean",
                                  "compaction_mean_m", "compaction_max_m", "subsidence_m"});
     std::ofstream profiles(out / "profiles.csv");
@@ -127,6 +127,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
       const double rate_m3 = o.well_rate_kg_per_s / s.fluid.reference_density;
       series->row({o.time_s, o.time_s / (365.25 * 86400), o.well_rate_kg_per_s, rate_m3, o.bhp_Pa, o.on_pressure_limit ? 1.0 : 0.0,
                    o.produced_kg, o.produced_kg / s.fluid.reference_density, o.influx_kg, o.stored_change_kg, o.mean_pressure_Pa,
+                   s.initial_pressure_Pa - o.mean_pressure_Pa,
                    o.pressure_Pa[0], o.k_over_k0[0], kmean, o.porosity[0], phimean, o.compaction_mean_m, o.compaction_max_m, subs});
       if (o.produced_kg != 0)
         max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) /
