@@ -184,7 +184,7 @@ void read_stress_transfer(const TomlTable& st, Field& f) {
     c.lambda.initial = c.lambda.values.front();
   }
   lam.finish();
-  // Dissolution-weakening table: a file (kind dissolution_weakening / stressed_dissolution) or inline arrays.
+  // Dissolution-weakening table: a file (columns lambda, youngs_Pa[, sigma_xx_over_initial]) or inline arrays.
   upscale::TableData t;
   if (st.has("table")) {
     t = read_table_key(st, "table", f.path, "table_name");
@@ -197,17 +197,24 @@ void read_stress_transfer(const TomlTable& st, Field& f) {
     t.columns["sigma_xx_over_initial"] = w.quantities("sigma_xx_over_initial", dim::none);
     w.finish();
   }
-  c.table_source = t.source;
+  // DESIGN.md keeps youngs_Pa in dissolution_weakening and sigma_xx_over_initial in
+  // stressed_dissolution tables: a second file may supply the latter.
+  upscale::TableData ts;
+  if (st.has("stress_table")) ts = read_table_key(st, "stress_table", f.path, "stress_table_name");
+  const upscale::TableData& tsig = st.has("stress_table") ? ts : t;
+  c.table_source = t.source + (st.has("stress_table") ? " + " + ts.source : "");
   try {
     using upscale::Interpolation;
-    const auto& axis = t.column("lambda");
-    c.table.youngs = std::make_shared<upscale::Table1D>(t.source + " youngs_Pa", axis, t.column("youngs_Pa"), false,
+    c.table.youngs = std::make_shared<upscale::Table1D>(t.source + " youngs_Pa", t.column("lambda"), t.column("youngs_Pa"), false,
                                                         Interpolation::monotone_cubic);
-    c.table.sigma_ratio = std::make_shared<upscale::Table1D>(t.source + " sigma_xx_over_initial", axis,
-                                                             t.column("sigma_xx_over_initial"), false,
+    c.table.sigma_ratio = std::make_shared<upscale::Table1D>(tsig.source + " sigma_xx_over_initial", tsig.column("lambda"),
+                                                             tsig.column("sigma_xx_over_initial"), false,
                                                              Interpolation::monotone_cubic);
-    (*c.table.youngs)(c.lambda.initial);
-    (*c.table.youngs)(c.lambda.kind == LambdaLaw::Kind::first_order ? c.lambda.final_value : c.lambda.values.back());
+    for (double lambda : {c.lambda.initial,
+                          c.lambda.kind == LambdaLaw::Kind::first_order ? c.lambda.final_value : c.lambda.values.back()}) {
+      (*c.table.youngs)(lambda);
+      (*c.table.sigma_ratio)(lambda);
+    }
   } catch (const std::exception& e) {
     st.fail(st.has("table") ? "table" : "weakening", std::string(e.what()) + " (the lambda law must stay inside the table)");
   }

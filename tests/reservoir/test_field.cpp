@@ -156,3 +156,28 @@ TEST(Field, RockFromRocktabInclude) {
               1e-5 * original.depletion->rock.initial_permeability());
   std::filesystem::remove_all(dir);
 }
+
+TEST(Field, StressTransferFromTwoTableFiles) {
+  // youngs_Pa from a dissolution_weakening file, sigma_xx_over_initial from a stressed_dissolution
+  // file (DESIGN.md): the same column state as the inline table of the Decatur example.
+  const auto dir = scratch("two_tables");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream a(dir / "weak.csv");
+    a << "# kind = dissolution_weakening\nlambda,youngs_Pa\n0.4,8e9\n0.5,11e9\n0.6,14e9\n0.7,17e9\n0.8,20e9\n";
+    std::ofstream b(dir / "stressed.csv");
+    b << "# kind = stressed_dissolution\nlambda,sigma_xx_over_initial\n0.4,0.55\n0.5,0.68\n0.6,0.80\n0.7,0.90\n0.8,1.0\n";
+  }
+  const std::string inline_text = read(fields + "decatur_stress_transfer.toml");
+  const auto a = inline_text.find("[stress_transfer.weakening]"), b = inline_text.find("[[stress_transfer.layers]]");
+  std::string files_text = inline_text.substr(0, a) + inline_text.substr(b);
+  files_text = replace(files_text, "threshold = \"0.1 MPa\"", "threshold = \"0.1 MPa\"\ntable = \"" + (dir / "weak.csv").string() +
+                                                                  "\"\nstress_table = \"" + (dir / "stressed.csv").string() + "\"");
+  const Field f1 = load_field(fields + "decatur_stress_transfer.toml"), f2 = load_field_text(files_text, fields + "two.toml");
+  const auto& c1 = *f1.stress_transfer;
+  const auto& c2 = *f2.stress_transfer;
+  const ColumnState s1 = StressTransfer(c1.layers, c1.table, 0.8, 0.6).at(0.45);
+  const ColumnState s2 = StressTransfer(c2.layers, c2.table, 0.8, 0.6).at(0.45);
+  for (size_t j = 0; j < s1.sigma_h_Pa.size(); ++j) EXPECT_DOUBLE_EQ(s1.sigma_h_Pa[j], s2.sigma_h_Pa[j]) << j;
+  std::filesystem::remove_all(dir);
+}
