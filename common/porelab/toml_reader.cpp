@@ -1,8 +1,19 @@
-#include "scene/toml_reader.h"
+#include "porelab/toml_reader.h"
 
 #include <fmt/format.h>
 
-namespace porescale {
+#include <sstream>
+
+namespace porelab {
+
+toml::value parse_toml(const std::string& text, const std::string& path) {
+  try {
+    std::istringstream in(text);
+    return toml::parse(in, path);
+  } catch (const toml::syntax_error& e) {
+    throw Error(fmt::format("{}: TOML syntax error:\n{}", path, e.what()));
+  }
+}
 
 TomlTable::TomlTable(const toml::value& v, std::string file, std::string where)
     : v_(&v), file_(std::move(file)), where_(std::move(where)) {
@@ -142,4 +153,4 @@ void TomlTable::finish() const {
   }
 }
 
-}  // namespace porescale
+}  // namespace porelab
