@@ -9,6 +9,7 @@ add_library(porescale_lib SHARED
   contact/contact_law.cpp
   contact/linear.cpp
   contact/hertz_mindlin.cpp
+  bond/bond_model.cpp
   wall/wall.cpp
   io/h5.cpp
   io/output.cpp

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bond/bond_model.h"
+
 namespace porescale {
 
 Simulation::Simulation() = default;
@@ -24,6 +26,7 @@ std::vector<std::string> Simulation::modules() const {
   if (!walls_.empty()) m.push_back("walls");
   for (const auto& w : walls_)
     if (w->control == WallControl::servo) { m.push_back("servo"); break; }
+  if (bonds_) m.push_back("bonds");
   if (settings_.gravity_on) m.push_back("gravity");
   if (settings_.local_damping > 0.0) m.push_back("local_damping");
   return m;
@@ -36,10 +39,8 @@ void Simulation::initialize() {
   for (auto& w : walls_)
     if (w->material < 0 || w->material >= materials_.size()) throw Error(fmt::format("wall '{}': no material", w->name));
   law_->set_materials(materials_);
-  std::vector<int> wall_materials;
-  for (const auto& w : walls_) wall_materials.push_back(w->material);
-  time_scale_ = law_->time_scale(particles_, materials_, wall_materials, settings_.max_overlap_fraction);
-  dt_auto_ = settings_.safety * time_scale_.time;
+  if (bonds_) bonds_->reindex(particles_);
+  choose_time_scale();
   if (settings_.dt > 0.0) {
     if (settings_.dt > dt_auto_)
       throw Error(fmt::format("time step {:.6g} s exceeds the automatic stable step {:.6g} s ({} x {}); a scene may only lower it",
@@ -66,10 +67,8 @@ void Simulation::initialize() {
 void Simulation::resume(double time, long steps, double dt) {
   if (!law_) throw Error("simulation: no contact law set");
   law_->set_materials(materials_);
-  std::vector<int> wall_materials;
-  for (const auto& w : walls_) wall_materials.push_back(w->material);
-  time_scale_ = law_->time_scale(particles_, materials_, wall_materials, settings_.max_overlap_fraction);
-  dt_auto_ = settings_.safety * time_scale_.time;
+  if (bonds_) bonds_->reindex(particles_);
+  choose_time_scale();
   dt_ = dt;
   time_ = time;
   steps_ = steps;
@@ -98,10 +97,34 @@ void Simulation::resume(double time, long steps, double dt) {
   initialized_ = true;
 }
 
+void Simulation::choose_time_scale() {
+  std::vector<int> wall_materials;
+  for (const auto& w : walls_) wall_materials.push_back(w->material);
+  time_scale_ = law_->time_scale(particles_, materials_, wall_materials, settings_.max_overlap_fraction);
+  // bonds (present and planned) add their stiffness: omega^2 = (pi / T_contact)^2 + omega_bonds^2
+  std::string what = "a scheduled cementation";
+  double w2 = planned_bond_omega2_;
+  if (bonds_) {
+    std::string present;
+    const double wb = bonds_->omega2_bound(particles_, present);
+    if (wb > w2) {
+      w2 = wb;
+      what = present;
+    }
+  }
+  if (w2 > 0.0) {
+    const double wc = std::isfinite(time_scale_.time) ? M_PI / time_scale_.time : 0.0;
+    if (w2 > wc * wc) time_scale_.limit = what + " (with " + time_scale_.limit + ")";
+    time_scale_.time = M_PI / std::sqrt(wc * wc + w2);
+  }
+  dt_auto_ = settings_.safety * time_scale_.time;
+}
+
 void Simulation::rebuild() {
   std::vector<uint32_t> order;
   const bool sorted = neighbor_.build(particles_, pairs_, order);
   const size_t n = particles_.size();
+  if (bonds_ && sorted) bonds_->reorder(order);
   box_lo_ = Vec3::Constant(INFINITY);
   box_hi_ = Vec3::Constant(-INFINITY);
   for (size_t p = 0; p < n; ++p) {
@@ -134,6 +157,7 @@ void Simulation::rebuild() {
 
 void Simulation::step() {
   if (!initialized_) initialize();
+  for (auto& hook : step_hooks_) hook(*this);
   const double dt = dt_, h = 0.5 * dt_;
   ParticleStore& P = particles_;
   const size_t n = P.size();
@@ -222,6 +246,8 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   if (!walls_.empty()) wall_pass(history_dt, worst);
   last_overlap_ = worst;
   if (worst > settings_.max_overlap_fraction) check_overlap(worst);
+  BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
+  if (bonds) bonds->pass(P);
 
   const bool have_walls = !walls_.empty();
   const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
@@ -267,6 +293,7 @@ void Simulation::compute_forces(double history_dt, bool kick) {
         T += pti[k];
       }
     }
+    if (bonds) bonds->gather(p, F, T);
     if (have_walls && near_wall[p]) {
       F += wf[p];
       T += wt[p];
@@ -289,6 +316,7 @@ void Simulation::compute_forces(double history_dt, bool kick) {
       bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
     }
   }
+  if (bonds) bonds->commit_breaks(P, time_);
   if (bad) diagnose_particles();
 }
 
@@ -455,6 +483,28 @@ double Simulation::elastic_energy() const {
         e += law_->energy(P.material[p], w->material, P.radius[p] - dist, P.radius[p], 2.0 * P.radius[p], w->history[p]);
     }
   return e;
+}
+
+BondModel& Simulation::bonds() {
+  if (!bonds_) {
+    bonds_ = std::make_unique<BondModel>();
+    bonds_->build_layout(particles_.size());
+  }
+  return *bonds_;
+}
+
+double Simulation::bond_energy() const { return bonds_ ? bonds_->energy(particles_) : 0.0; }
+
+void Simulation::remove_particles(const std::vector<uint8_t>& remove) {
+  if (bonds_) bonds_->remove_particles(remove);
+  particles_.remove_if(remove);
+  for (auto& w : walls_) w->history.clear();
+  pairs_ = PairList{};
+  neighbor_.invalidate();
+  if (initialized_) {
+    rebuild();
+    compute_forces(0.0, false);
+  }
 }
 
 double Simulation::gravitational_energy() const {

@@ -15,11 +15,13 @@
 // is reduced by alpha |F_c| sign(v_c), alpha in [0, 1) (`local_damping`).
 //
 // Time step: dt = safety * T, T from ContactLaw::time_scale (stiffest contact, translational and
-// rotational).  A scene may set a smaller dt, never a larger one.  Each step checks for NaN, for a
+// rotational), combined with the bonds' bound (BondModel::omega2_bound) as
+// omega^2 = (pi/T_contact)^2 + omega_bonds^2, T = pi/omega.  A scene may set a smaller dt, never a larger one.  Each step checks for NaN, for a
 // particle moving more than `max_step_travel` of its radius in one step (runaway kinetic energy)
 // and for an overlap beyond `max_overlap_fraction` of the smaller radius; any of these stops the
 // run with InstabilityError naming the particle (by id) and the time.
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +33,8 @@
 #include "wall/wall.h"
 
 namespace porescale {
+
+class BondModel;  // bond/bond_model.h
 
 struct EngineSettings {
   bool gravity_on = false;
@@ -100,6 +104,18 @@ class Simulation {
   // Names of the modules this run steps ("contact:hertz_mindlin", "walls", "gravity", ...).
   std::vector<std::string> modules() const;
 
+  // --- bonded-particle model (bond/): none unless bonds() is called; costs nothing without ---
+  BondModel& bonds();                        // created on first use
+  BondModel* bond_model() { return bonds_.get(); }
+  const BondModel* bond_model() const { return bonds_.get(); }
+  double bond_energy() const;                // J
+  // Bond stiffness still to come (a scheduled cementation), rad^2/s^2: added to the time-step bound.
+  void set_planned_bond_omega2(double w2) { planned_bond_omega2_ = w2; }
+  // Called at the start of every step, before the kick (cementation, lambda schedules, removal).
+  void add_step_hook(std::function<void(Simulation&)> hook) { step_hooks_.push_back(std::move(hook)); }
+  // Removes the flagged particles (and their bonds) and recomputes pairs and forces.
+  void remove_particles(const std::vector<uint8_t>& remove);
+
   PairList& pairs() { return pairs_; }
   const PairList& pairs() const { return pairs_; }
   NeighborSearch& neighbor() { return neighbor_; }
@@ -112,6 +128,7 @@ class Simulation {
 
  private:
   void rebuild();
+  void choose_time_scale();
   void compute_forces(double history_dt, bool kick);
   void wall_pass(double history_dt, double& worst_overlap);
   void check_overlap(double worst) const;
@@ -143,6 +160,9 @@ class Simulation {
     std::vector<uint8_t> touch;
   };
   std::vector<WallScratch> wall_scratch_;
+  std::unique_ptr<BondModel> bonds_;
+  double planned_bond_omega2_ = 0.0;
+  std::vector<std::function<void(Simulation&)>> step_hooks_;
 };
 
 }  // namespace porescale

@@ -1,0 +1,290 @@
+#include "bond/bond_model.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <unordered_map>
+
+namespace porescale {
+
+void BondModel::add(const ParticleStore& p, uint32_t a, uint32_t b, const BondValues& v) {
+  const BondReference r = bond_reference(p.position[a], p.position[b], p.radius[a], p.radius[b], p.orientation[a], p.orientation[b]);
+  i.push_back(a);
+  j.push_back(b);
+  id_i.push_back(p.id[a]);
+  id_j.push_back(p.id[b]);
+  arm_i.push_back(r.arm_i);
+  arm_j.push_back(r.arm_j);
+  q_ref.push_back(r.q_ref);
+  length.push_back(r.length);
+  values.push_back(v);
+  constants.emplace_back();
+  update_constants(p, size() - 1);
+  ++made_;
+}
+
+void BondModel::update_constants(const ParticleStore& p, size_t b) {
+  const uint32_t a = i[b], c = j[b];
+  const BondValues& v = values[b];
+  const double mr = p.mass[a] * p.mass[c] / (p.mass[a] + p.mass[c]);
+  const double ia = 1.0 / p.inv_inertia[a], ic = 1.0 / p.inv_inertia[c];
+  constants[b] = bond_constants(v.youngs, v.shear_modulus, v.lambda * 0.5 * (p.radius[a] + p.radius[c]), length[b], v.damping, mr,
+                                ia * ic / (ia + ic));
+}
+
+void BondModel::update_constants(const ParticleStore& p) {
+  for (size_t b = 0; b < size(); ++b) update_constants(p, b);
+}
+
+size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, const std::function<BondValues(uint32_t, uint32_t)>& values_for) {
+  const size_t n = p.size();
+  if (n < 2) return 0;
+  std::set<std::pair<int64_t, int64_t>> existing;
+  for (size_t b = 0; b < size(); ++b) existing.insert(std::minmax(id_i[b], id_j[b]));
+  double rmax = 0;
+  Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+  for (size_t k = 0; k < n; ++k) {
+    rmax = std::max(rmax, p.radius[k]);
+    lo = lo.cwiseMin(p.position[k]);
+    hi = hi.cwiseMax(p.position[k]);
+  }
+  const double cell = 2.0 * rmax + gap_tolerance;
+  const Vec3 ext = hi - lo;
+  int dims[3];
+  for (int d = 0; d < 3; ++d) dims[d] = std::max(1, std::min(1024, static_cast<int>(ext[d] / cell) + 1));
+  auto cell_of = [&](const Vec3& x, int d) { return std::min(dims[d] - 1, static_cast<int>((x[d] - lo[d]) / cell)); };
+  std::unordered_map<long, std::vector<uint32_t>> grid;
+  auto key = [&](int a, int b, int c) { return (static_cast<long>(a) * dims[1] + b) * dims[2] + c; };
+  for (size_t k = 0; k < n; ++k)
+    grid[key(cell_of(p.position[k], 0), cell_of(p.position[k], 1), cell_of(p.position[k], 2))].push_back(static_cast<uint32_t>(k));
+  // candidates in a fixed order: by first particle, then second
+  std::vector<std::pair<uint32_t, uint32_t>> found;
+  for (size_t a = 0; a < n; ++a) {
+    const int c0 = cell_of(p.position[a], 0), c1 = cell_of(p.position[a], 1), c2 = cell_of(p.position[a], 2);
+    for (int d0 = std::max(0, c0 - 1); d0 <= std::min(dims[0] - 1, c0 + 1); ++d0)
+      for (int d1 = std::max(0, c1 - 1); d1 <= std::min(dims[1] - 1, c1 + 1); ++d1)
+        for (int d2 = std::max(0, c2 - 1); d2 <= std::min(dims[2] - 1, c2 + 1); ++d2) {
+          auto it = grid.find(key(d0, d1, d2));
+          if (it == grid.end()) continue;
+          for (uint32_t b : it->second) {
+            if (b <= a) continue;
+            const double gap = (p.position[a] - p.position[b]).norm() - p.radius[a] - p.radius[b];
+            if (gap < gap_tolerance) found.emplace_back(static_cast<uint32_t>(a), b);
+          }
+        }
+  }
+  std::sort(found.begin(), found.end());
+  size_t made = 0;
+  for (const auto& [a, b] : found) {
+    if (existing.count(std::minmax(p.id[a], p.id[b]))) continue;
+    add(p, a, b, values_for(a, b));
+    ++made;
+  }
+  build_layout(n);
+  return made;
+}
+
+void BondModel::pass(const ParticleStore& p) {
+  const size_t m = size();
+  force_j.resize(m);
+  torque_i.resize(m);
+  torque_j.resize(m);
+  sigma.resize(m);
+  tau.resize(m);
+  broken.assign(m, 0);
+  const Vec3* x = p.position.data();
+  const Vec3* v = p.velocity.data();
+  const Vec3* w = p.angular_velocity.data();
+  const Quat* q = p.orientation.data();
+#pragma omp parallel for schedule(static)
+  for (size_t b = 0; b < m; ++b) {
+    const uint32_t a = i[b], c = j[b];
+    const BondReference ref{arm_i[b], arm_j[b], q_ref[b], length[b]};
+    const BondKinematics s{x[a], x[c], v[a], v[c], w[a], w[c], q[a], q[c]};
+    BondResponse out;
+    bond_response(constants[b], ref, s, out);
+    sigma[b] = out.sigma;
+    tau[b] = out.tau;
+    if (break_mode(out.sigma, out.tau, values[b].tensile_strength, values[b].shear_strength) != BreakMode::intact) {
+      broken[b] = 1;
+      force_j[b].setZero();
+      torque_i[b].setZero();
+      torque_j[b].setZero();
+    } else {
+      force_j[b] = out.force_j;
+      torque_i[b] = out.torque_i;
+      torque_j[b] = out.torque_j;
+    }
+  }
+}
+
+size_t BondModel::commit_breaks(const ParticleStore& p, double time) {
+  size_t count = 0;
+  for (size_t b = 0; b < broken.size(); ++b) {
+    if (!broken[b]) continue;
+    BondBreak r;
+    r.time = time;
+    r.midpoint = 0.5 * (p.position[i[b]] + p.orientation[i[b]] * arm_i[b] + p.position[j[b]] + p.orientation[j[b]] * arm_j[b]);
+    r.id_i = id_i[b];
+    r.id_j = id_j[b];
+    r.mode = break_mode(sigma[b], tau[b], values[b].tensile_strength, values[b].shear_strength);
+    r.sigma = sigma[b];
+    r.tau = tau[b];
+    breaks_.push_back(r);
+    ++count;
+  }
+  if (count) {
+    std::vector<uint8_t> drop = broken;
+    erase_flagged(drop);
+    build_layout(p.size());
+  }
+  return count;
+}
+
+void BondModel::erase_flagged(const std::vector<uint8_t>& drop) {
+  size_t k = 0;
+  for (size_t b = 0; b < size(); ++b) {
+    if (drop[b]) continue;
+    if (k != b) {
+      i[k] = i[b];
+      j[k] = j[b];
+      id_i[k] = id_i[b];
+      id_j[k] = id_j[b];
+      arm_i[k] = arm_i[b];
+      arm_j[k] = arm_j[b];
+      q_ref[k] = q_ref[b];
+      length[k] = length[b];
+      values[k] = values[b];
+      constants[k] = constants[b];
+    }
+    ++k;
+  }
+  for (auto* a : {&i, &j}) a->resize(k);
+  for (auto* a : {&id_i, &id_j}) a->resize(k);
+  for (auto* a : {&arm_i, &arm_j}) a->resize(k);
+  q_ref.resize(k);
+  length.resize(k);
+  values.resize(k);
+  constants.resize(k);
+  force_j.resize(k);
+  torque_i.resize(k);
+  torque_j.resize(k);
+  sigma.resize(k);
+  tau.resize(k);
+  broken.assign(k, 0);
+}
+
+void BondModel::reorder(const std::vector<uint32_t>& order) {
+  std::vector<uint32_t> new_of(order.size());
+  for (uint32_t k = 0; k < order.size(); ++k) new_of[order[k]] = k;
+  for (size_t b = 0; b < size(); ++b) {
+    i[b] = new_of[i[b]];
+    j[b] = new_of[j[b]];
+  }
+  build_layout(order.size());
+}
+
+size_t BondModel::remove_particles(const std::vector<uint8_t>& removed) {
+  std::vector<uint32_t> new_of(removed.size());
+  uint32_t k = 0;
+  for (size_t a = 0; a < removed.size(); ++a) new_of[a] = removed[a] ? UINT32_MAX : k++;
+  std::vector<uint8_t> drop(size(), 0);
+  size_t dropped = 0;
+  for (size_t b = 0; b < size(); ++b) {
+    if (removed[i[b]] || removed[j[b]]) {
+      drop[b] = 1;
+      ++dropped;
+    } else {
+      i[b] = new_of[i[b]];
+      j[b] = new_of[j[b]];
+    }
+  }
+  erase_flagged(drop);
+  build_layout(k);
+  return dropped;
+}
+
+void BondModel::reindex(const ParticleStore& p) {
+  std::unordered_map<int64_t, uint32_t> index;
+  for (size_t k = 0; k < p.size(); ++k) index[p.id[k]] = static_cast<uint32_t>(k);
+  for (size_t b = 0; b < size(); ++b) {
+    auto a = index.find(id_i[b]), c = index.find(id_j[b]);
+    if (a == index.end() || c == index.end())
+      throw Error(fmt::format("bond {} joins particle ids {} and {}, but particle {} does not exist", b, id_i[b], id_j[b],
+                              a == index.end() ? id_i[b] : id_j[b]));
+    i[b] = a->second;
+    j[b] = c->second;
+  }
+  build_layout(p.size());
+}
+
+void BondModel::build_layout(size_t n) {
+  start_.assign(n + 1, 0);
+  for (size_t b = 0; b < size(); ++b) {
+    ++start_[i[b] + 1];
+    ++start_[j[b] + 1];
+  }
+  for (size_t k = 0; k < n; ++k) start_[k + 1] += start_[k];
+  entry_.resize(start_[n]);
+  std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (size_t b = 0; b < size(); ++b) {
+    entry_[fill[i[b]]++] = static_cast<uint32_t>(b << 1);
+    entry_[fill[j[b]]++] = static_cast<uint32_t>((b << 1) | 1u);
+  }
+}
+
+double BondModel::energy(const ParticleStore& p) const {
+  double e = 0;
+  for (size_t b = 0; b < size(); ++b) {
+    const uint32_t a = i[b], c = j[b];
+    const BondReference ref{arm_i[b], arm_j[b], q_ref[b], length[b]};
+    const BondKinematics s{p.position[a], p.position[c], p.velocity[a], p.velocity[c], p.angular_velocity[a], p.angular_velocity[c],
+                           p.orientation[a], p.orientation[c]};
+    BondResponse out;
+    bond_response(constants[b], ref, s, out);
+    e += out.energy;
+  }
+  return e;
+}
+
+double bond_gershgorin_row(const BondConstants& c, double mp, double ip, double ap, double mq, double iq, double aq) {
+  const double kt = std::max(c.k_n, c.k_s), kr = std::max(c.k_t, c.k_b);
+  const double trans = kt / mp + c.k_s * ap / std::sqrt(mp * ip) + kt / std::sqrt(mp * mq) + c.k_s * aq / std::sqrt(mp * iq);
+  const double rot = (c.k_s * ap * ap + kr) / ip + c.k_s * ap / std::sqrt(ip * mp) + c.k_s * ap / std::sqrt(ip * mq) +
+                     (c.k_s * ap * aq + kr) / std::sqrt(ip * iq);
+  return std::max(trans, rot);
+}
+
+double BondModel::omega2_bound(const ParticleStore& p, std::string& what) const {
+  // rows are sums over a particle's bonds; translational and rotational rows are bounded
+  // together (their max), which over-estimates by at most a factor 2
+  std::vector<double> row(p.size(), 0.0);
+  for (size_t b = 0; b < size(); ++b) {
+    const uint32_t a = i[b], c = j[b];
+    const double ia = 1.0 / p.inv_inertia[a], ic = 1.0 / p.inv_inertia[c];
+    const double aa = arm_i[b].norm(), ac = arm_j[b].norm();
+    const double damp = values[b].damping;
+    row[a] += damped_omega2(bond_gershgorin_row(constants[b], p.mass[a], ia, aa, p.mass[c], ic, ac), damp);
+    row[c] += damped_omega2(bond_gershgorin_row(constants[b], p.mass[c], ic, ac, p.mass[a], ia, aa), damp);
+  }
+  double best = 0;
+  size_t at = 0;
+  for (size_t k = 0; k < row.size(); ++k)
+    if (row[k] > best) {
+      best = row[k];
+      at = k;
+    }
+  if (best > 0)
+    what = fmt::format("bonds of particle {} (R = {:.4g} m, {} bonds)", p.id[at], p.radius[at], start_.size() > at + 1 ? start_[at + 1] - start_[at] : 0);
+  return best;
+}
+
+long BondModel::broken_count(BreakMode m) const {
+  long c = 0;
+  for (const auto& b : breaks_) c += b.mode == m;
+  return c;
+}
+
+}  // namespace porescale

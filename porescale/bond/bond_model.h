@@ -1,0 +1,126 @@
+// Bonds of the bonded-particle model (bond_law.h for the equations, units and limits): a
+// structure-of-arrays store, the bond pass, breakage records and cementation.
+//
+// Pass (Simulation::compute_forces): every intact bond's force and torques go to per-bond arrays
+// (OpenMP over bonds, no atomics); the engine's per-particle gather then adds them through a CSR
+// list (bonds of particle p in bond order), so results do not depend on the thread count.  A bond
+// whose stress exceeds its strength in a pass carries nothing in that pass and is removed by
+// commit_breaks, which records it once (time, midpoint, particle ids, mode, stresses); its
+// particles then interact through the contact law only.  Bonds and contacts act in parallel.
+//
+// Time step: omega2_bound is a Gershgorin bound on the largest eigenfrequency^2 (rad^2/s^2) of
+// the bonded network (translational and rotational rows, axial, shear, twist and bending
+// stiffness, damping reduction as the contact laws), added to the contact law's.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bond/bond_law.h"
+#include "core/particles.h"
+
+namespace porescale {
+
+struct BondBreak {
+  double time = 0;          // s
+  Vec3 midpoint;            // m
+  int64_t id_i = 0, id_j = 0;
+  BreakMode mode = BreakMode::intact;
+  double sigma = 0, tau = 0;  // Pa, at break
+};
+
+// Per-bond material values after scatter (the property set, strengths drawn per bond).
+struct BondValues {
+  double youngs = 0, shear_modulus = 0, lambda = 0, tensile_strength = 0, shear_strength = 0, damping = 0;
+  int32_t set = 0;  // property set index (scene order), for reports and lambda schedules
+};
+
+class BondModel {
+ public:
+  // --- store (structure of arrays; index b) ---
+  std::vector<uint32_t> i, j;          // particle indices
+  std::vector<int64_t> id_i, id_j;     // stable particle ids
+  std::vector<Vec3> arm_i, arm_j;      // BondReference, body frames, m
+  std::vector<Quat> q_ref;
+  std::vector<double> length;          // L0, m
+  std::vector<BondValues> values;
+  std::vector<BondConstants> constants;  // derived from values, length, radii and masses
+  // pass outputs
+  std::vector<Vec3> force_j, torque_i, torque_j;
+  std::vector<double> sigma, tau;
+  std::vector<uint8_t> broken;
+
+  size_t size() const { return i.size(); }
+  bool empty() const { return i.empty(); }
+
+  // Bonds particles a and b of `p` in their current state.
+  void add(const ParticleStore& p, uint32_t a, uint32_t b, const BondValues& v);
+  // Bonds every pair whose surface gap is below gap_tolerance (m; overlapping pairs included)
+  // and that is not bonded yet; `values` gives each new bond's material.  Returns the number made.
+  size_t cement(const ParticleStore& p, double gap_tolerance,
+                const std::function<BondValues(uint32_t a, uint32_t b)>& values_for);
+  // Recomputes the derived constants (after values changed, e.g. a lambda schedule).
+  void update_constants(const ParticleStore& p);
+  void update_constants(const ParticleStore& p, size_t b);
+
+  // Per-bond forces of the intact bonds; marks (and zeroes) bonds over their strength.
+  void pass(const ParticleStore& p);
+  // Adds the bond forces on particle p (after pass), in bond order.
+  void gather(size_t p, Vec3& force, Vec3& torque) const {
+    for (uint32_t e = start_[p]; e < start_[p + 1]; ++e) {
+      const uint32_t k = entry_[e] >> 1;
+      if (entry_[e] & 1u) {
+        force += force_j[k];
+        torque += torque_j[k];
+      } else {
+        force -= force_j[k];
+        torque += torque_i[k];
+      }
+    }
+  }
+  // Records and removes the bonds the last pass broke; returns how many.
+  size_t commit_breaks(const ParticleStore& p, double time);
+
+  // Particles were re-sorted: new index k holds old particle order[k].
+  void reorder(const std::vector<uint32_t>& order);
+  // Particles flagged in `removed` are about to be erased (ParticleStore::remove_if): their bonds
+  // go (not recorded as breaks) and the other indices shift.  Returns the bonds deleted.
+  size_t remove_particles(const std::vector<uint8_t>& removed);
+  // Re-derives indices from the stable ids (after a restore of the particle arrays); throws
+  // Error when a bonded id is missing.
+  void reindex(const ParticleStore& p);
+  // (Re)builds the per-particle CSR for n particles.
+  void build_layout(size_t n);
+
+  double energy(const ParticleStore& p) const;
+  // Gershgorin bound, rad^2/s^2, over the present bonds; `what` names the particle that sets it.
+  double omega2_bound(const ParticleStore& p, std::string& what) const;
+
+  // Breakage record and counts.
+  const std::vector<BondBreak>& breaks() const { return breaks_; }
+  std::vector<BondBreak>& breaks() { return breaks_; }
+  long broken_count(BreakMode m) const;
+  long made() const { return made_; }  // bonds ever made
+  void set_made(long m) { made_ = m; }
+  // Bonds per particle (intact bonds x 2 / particles).
+  double bonds_per_particle(size_t particles) const { return particles ? 2.0 * static_cast<double>(size()) / static_cast<double>(particles) : 0.0; }
+
+ private:
+  void erase_flagged(const std::vector<uint8_t>& drop);
+  std::vector<uint32_t> start_, entry_;
+  std::vector<BondBreak> breaks_;
+  long made_ = 0;
+};
+
+// One bond's rows of the Gershgorin bound for particle p (mass m_p, inertia I_p, arm a_p) bonded
+// to q: returns max(translational row, rotational row), rad^2/s^2, before the damping factor.
+double bond_gershgorin_row(const BondConstants& c, double m_p, double inertia_p, double arm_p, double m_q, double inertia_q,
+                           double arm_q);
+// Damping reduction of the stable step for damping ratio D: omega2 / (sqrt(1 + D^2) - D)^2.
+inline double damped_omega2(double omega2, double damping) {
+  const double f = std::sqrt(1.0 + damping * damping) - damping;
+  return omega2 / (f * f);
+}
+
+}  // namespace porescale
