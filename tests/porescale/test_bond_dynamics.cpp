@@ -1,0 +1,280 @@
+// Bonded structures (bond/bond_model.h) in the engine.
+//
+// 1. Cantilever: a straight chain of 11 spheres (R = 1 mm, 10 bonds, L0 = 2 mm), sphere 0
+//    clamped, tip load P.  Euler-Bernoulli: tip deflection P L^3 / (3 E_b J_b), L = 10 L0
+//    (Timoshenko & Gere).  The static equilibrium K d = P is solved directly: K assembled from the
+//    engine's bond pass and per-particle gather by central differences (60 degrees of freedom).
+//    Tolerance 3% (the issue's).  The chain of rigid spheres with joints at the bond midpoints
+//    deflects P L0^3/(E J) (N^3/3 - N/12) + N P / k_s: 0.25% below the continuum beam for N = 10.
+// 2. Energy: an undamped bonded lattice (4x4x4 jittered spheres with 1% gaps, so no contact
+//    touches) vibrating from random velocities; total energy kinetic + rotational + bond.  Velocity
+//    Verlet is symplectic: bounded error, no drift.  Drift = |mean E over the last 1000 steps -
+//    mean E over the first 1000| / E0 < 1e-4 over 10^4 steps (the issue's), automatic step.
+// 3. Stiff bonds (E_b = 40 GPa, seed Table A.1) with the automatic step stay stable and bounded
+//    (energy within 5% after 4000 steps); with the contact-only step (what the engine chose before
+//    bonds counted) the same lattice blows up, which shows the bound is what keeps it stable.
+// 4. Threads: a cemented block crushed by a moving plane wall (bonds break, contacts act, spatial
+//    re-sorts renumber the particles) gives bit-identical states with 1 and 2 threads.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "bond/bond_model.h"
+#include "core/simulation.h"
+#include "wall/wall.h"
+
+using namespace porescale;
+
+namespace {
+
+BondValues bond_values(double youngs, double damping = 0.0) {
+  BondValues v;
+  v.youngs = youngs;
+  v.shear_modulus = youngs;  // bond k_T/k_N = 1 (seed Table 5.1)
+  v.lambda = 0.5;
+  v.tensile_strength = 20e6;
+  v.shear_strength = 80e6;
+  v.damping = damping;
+  return v;
+}
+
+Material sand(double youngs = 4e9) {
+  Material m;
+  m.name = "sand";
+  m.density = 2650;
+  m.youngs = youngs;
+  m.friction = 0.5;
+  m.restitution = 0.5;
+  return m;
+}
+
+Quat turn(const Vec3& phi) {
+  const double a = phi.norm();
+  return a > 0 ? Quat(Eigen::AngleAxisd(a, phi / a)) : Quat::Identity();
+}
+
+}  // namespace
+
+TEST(BondedStructures, CantileverTipDeflectionMatchesEulerBernoulli) {
+  const int n = 11;
+  const double R = 1e-3, E = 4e9, P = 1e-3;  // N
+  MaterialTable mats;
+  mats.add(sand());
+  ParticleStore p;
+  for (int k = 0; k < n; ++k) p.add(Vec3(2 * R * k, 0, 0), R, 0, mats);
+  BondModel bonds;
+  for (int k = 0; k + 1 < n; ++k) bonds.add(p, k, k + 1, bond_values(E));
+  bonds.build_layout(n);
+  // generalized forces of the free spheres 1..n-1 (6 per sphere) at displacement d
+  const int dof = 6 * (n - 1);
+  auto forces = [&](const Eigen::VectorXd& d) {
+    ParticleStore q = p;
+    for (int k = 1; k < n; ++k) {
+      q.position[k] += d.segment<3>(6 * (k - 1));
+      q.orientation[k] = turn(d.segment<3>(6 * (k - 1) + 3)) * q.orientation[k];
+    }
+    bonds.pass(q);
+    Eigen::VectorXd f(dof);
+    for (int k = 1; k < n; ++k) {
+      Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+      bonds.gather(k, F, T);
+      f.segment<3>(6 * (k - 1)) = F;
+      f.segment<3>(6 * (k - 1) + 3) = T;
+    }
+    return f;
+  };
+  Eigen::MatrixXd K(dof, dof);
+  for (int c = 0; c < dof; ++c) {
+    const double h = (c % 6) < 3 ? 1e-9 : 1e-6;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(dof);
+    d[c] = h;
+    const Eigen::VectorXd fp = forces(d);
+    d[c] = -h;
+    K.col(c) = -(fp - forces(d)) / (2 * h);
+  }
+  Eigen::VectorXd load = Eigen::VectorXd::Zero(dof);
+  load[6 * (n - 2) + 1] = P;  // tip, +y
+  // linear solution, then modified-Newton steps for the (tiny) geometric nonlinearity: the axial
+  // stiffness is ~1e4 x the cantilever's, so second-order axial mismatches of the joints matter
+  const auto lu = K.fullPivLu();
+  Eigen::VectorXd d = lu.solve(load);
+  for (int it = 0; it < 20; ++it) d += lu.solve(forces(d) + load);
+  const double tip = d[6 * (n - 2) + 1];
+  const double Rb = 0.5 * R, J = M_PI * std::pow(Rb, 4) / 4, L = 2 * R * (n - 1);
+  const double euler_bernoulli = P * L * L * L / (3 * E * J);
+  std::printf("cantilever: tip deflection %.6e m, Euler-Bernoulli %.6e m, rel. error %.3e\n", tip, euler_bernoulli,
+              tip / euler_bernoulli - 1);
+  EXPECT_LT(std::abs(tip / euler_bernoulli - 1), 0.03);
+  // and the equilibrium really is one: residual of the bond forces at d
+  const double residual = (forces(d) + load).norm();
+  std::printf("cantilever: equilibrium residual %.2e N (load %.2e N)\n", residual, P);
+  EXPECT_LT(residual, 1e-6 * P);
+}
+
+namespace {
+
+struct Lattice {
+  Simulation sim;
+  Lattice(double youngs, uint64_t seed, double speed, bool bonded = true) {
+    sim.materials().add(sand(1e9));
+    sim.set_contact_law("hertz_mindlin");
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> radius(0.97e-3, 1.0e-3), jitter(-0.003, 0.003);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        for (int c = 0; c < 4; ++c)
+          sim.particles().add(2.02e-3 * Vec3(a + jitter(rng), b + jitter(rng), c + jitter(rng)), radius(rng), 0, sim.materials(),
+                              speed * Vec3(gauss(rng), gauss(rng), gauss(rng)), (speed / 1e-3) * Vec3(gauss(rng), gauss(rng), gauss(rng)));
+    if (!bonded) return;
+    const size_t made = sim.bonds().cement(sim.particles(), 0.15e-3, [&](uint32_t, uint32_t) { return bond_values(youngs); });
+    EXPECT_GE(made, 144u);  // the 3 x 4 x 4 x 3 lattice neighbours
+  }
+  double energy() const { return sim.translational_energy() + sim.rotational_energy() + sim.elastic_energy() + sim.bond_energy(); }
+};
+
+}  // namespace
+
+TEST(BondedStructures, UndampedLatticeConservesEnergy) {
+  omp_set_num_threads(1);
+  Lattice l(4e9, 3, 0.05);
+  l.sim.initialize();
+  const double e0 = l.energy();
+  const long steps = 10000, window = 1000;
+  double first = 0, last = 0, worst = 0;
+  for (long s = 0; s < steps; ++s) {
+    l.sim.step();
+    const double e = l.energy();
+    worst = std::max(worst, std::abs(e - e0) / e0);
+    if (s < window) first += e / window;
+    if (s >= steps - window) last += e / window;
+  }
+  const double drift = std::abs(last - first) / e0;
+  std::printf("bonded lattice: %zu bonds, dt %.3g s (%s), drift %.2e, max |E - E0|/E0 %.2e, bond share of E %.2f, touching %ld\n",
+              l.sim.bond_model()->size(), l.sim.dt(), l.sim.time_scale().limit.c_str(), drift, worst, l.sim.bond_energy() / e0,
+              l.sim.touching_pairs());
+  EXPECT_LT(drift, 1e-4);
+  EXPECT_GT(l.sim.bond_energy(), 0.1 * e0) << "the bonds must be loaded";
+  EXPECT_EQ(l.sim.touching_pairs(), 0) << "contacts would add their own (conservative) energy; the scene keeps them apart";
+  EXPECT_EQ(l.sim.bond_model()->breaks().size(), 0u);
+}
+
+TEST(BondedStructures, StiffBondsStableWithAutomaticStep) {
+  omp_set_num_threads(1);
+  double contact_dt = 0;
+  {
+    Lattice l(40e9, 5, 0.05);
+    l.sim.initialize();
+    const double e0 = l.energy();
+    for (int s = 0; s < 4000; ++s) l.sim.step();
+    const double rel = std::abs(l.energy() - e0) / e0;
+    std::printf("E_b = 40 GPa: automatic dt %.3g s (%s); |E - E0|/E0 after 4000 steps %.2e\n", l.sim.dt(),
+                l.sim.time_scale().limit.c_str(), rel);
+    EXPECT_LT(rel, 0.05);
+    EXPECT_NE(l.sim.time_scale().limit.find("bonds"), std::string::npos) << "the bonds must set the step";
+  }
+  {
+    Lattice contacts_only(40e9, 5, 0.05, false);
+    contacts_only.sim.initialize();
+    contact_dt = contacts_only.sim.dt();
+  }
+  Lattice l(40e9, 5, 0.05);
+  l.sim.settings().dt = contact_dt;
+  EXPECT_THROW(l.sim.initialize(), Error) << "a scene may not exceed the automatic (bond) step";
+  // forced past the check (as the engine did before bonds counted): unstable
+  l.sim.settings().dt = 0;
+  l.sim.initialize();
+  const double e0 = l.energy();
+  l.sim.resume(0.0, 0, contact_dt);
+  bool blew_up = false;
+  try {
+    for (int s = 0; s < 4000 && !blew_up; ++s) {
+      l.sim.step();
+      blew_up = !(l.energy() < 10 * e0);
+    }
+  } catch (const InstabilityError&) {
+    blew_up = true;
+  }
+  std::printf("E_b = 40 GPa with the contact-only step %.3g s: %s\n", contact_dt, blew_up ? "blows up" : "stable");
+  EXPECT_TRUE(blew_up) << "the contact-only step should be too large for 40 GPa bonds (else this test shows nothing)";
+}
+
+namespace {
+
+std::vector<double> crushed_block_state(int threads, long& breaks, long& touching, bool& resorted) {
+  omp_set_num_threads(threads);
+  Simulation sim;
+  sim.materials().add(sand(1e9));
+  sim.set_contact_law("hertz_mindlin");
+  sim.settings().sort_interval = 2;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> radius(0.9e-3, 1.0e-3), jitter(-0.02, 0.02);
+  const int side = 7;
+  for (int a = 0; a < side; ++a)
+    for (int b = 0; b < side; ++b)
+      for (int c = 0; c < side; ++c)
+        sim.particles().add(2.0e-3 * Vec3(a + jitter(rng), b + jitter(rng), c + jitter(rng)), radius(rng), 0, sim.materials());
+  BondValues v = bond_values(1e8, 0.1);
+  v.tensile_strength = 2e5;
+  v.shear_strength = 4e5;
+  sim.bonds().cement(sim.particles(), 0.2e-3, [&](uint32_t, uint32_t) { return v; });
+  auto floor = std::make_unique<PlaneWall>(Vec3(0, 0, -1.0e-3), Vec3::UnitZ());
+  floor->material = 0;
+  floor->name = "floor";
+  sim.add_wall(std::move(floor));
+  auto lid = std::make_unique<PlaneWall>(Vec3(0, 0, 2.0e-3 * (side - 1) + 1.0e-3), -Vec3::UnitZ());
+  lid->material = 0;
+  lid->name = "lid";
+  lid->normal_velocity = 1.0;
+  lid->control = WallControl::velocity;
+  sim.add_wall(std::move(lid));
+  sim.initialize();
+  touching = 0;
+  for (int s = 0; s < 2000; ++s) {
+    sim.step();
+    touching += sim.touching_pairs();
+  }
+  breaks = static_cast<long>(sim.bond_model()->breaks().size());
+  const auto& P = sim.particles();
+  std::vector<double> out(13 * P.size());
+  resorted = false;
+  for (size_t p = 0; p < P.size(); ++p) {
+    resorted = resorted || P.id[p] != static_cast<int64_t>(p);
+    double* o = &out[13 * P.id[p]];
+    for (int c = 0; c < 3; ++c) {
+      o[c] = P.position[p][c];
+      o[3 + c] = P.velocity[p][c];
+      o[6 + c] = P.angular_velocity[p][c];
+    }
+    o[9] = P.orientation[p].w();
+    o[10] = P.orientation[p].x();
+    o[11] = P.orientation[p].y();
+    o[12] = P.orientation[p].z();
+  }
+  for (const auto& b : sim.bond_model()->breaks()) out.insert(out.end(), {b.time, b.sigma, b.tau, static_cast<double>(b.id_i)});
+  return out;
+}
+
+}  // namespace
+
+TEST(BondedStructures, OneAndTwoThreadsBitIdentical) {
+  const int before = omp_get_max_threads();
+  long breaks1, breaks2, touching1, touching2;
+  bool resorted;
+  const std::vector<double> a = crushed_block_state(1, breaks1, touching1, resorted);
+  const std::vector<double> b = crushed_block_state(2, breaks2, touching2, resorted);
+  omp_set_num_threads(before);
+  std::printf("crushed block: %ld bonds broke, mean touching pairs %.0f, re-sorted %d\n", breaks1, touching1 / 2000.0, resorted);
+  EXPECT_GT(breaks1, 10) << "the scene must break bonds";
+  EXPECT_GT(touching1, 0);
+  EXPECT_TRUE(resorted);
+  EXPECT_EQ(breaks1, breaks2);
+  ASSERT_EQ(a.size(), b.size());
+  size_t differing = 0;
+  for (size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ between 1 and 2 threads";
+}
