@@ -10,6 +10,10 @@ add_library(porescale_lib SHARED
   contact/linear.cpp
   contact/hertz_mindlin.cpp
   bond/bond_model.cpp
+  bond/bond_scene.cpp
+  bond/cement.cpp
+  bond/bond_io.cpp
+  bond/bond_report.cpp
   wall/wall.cpp
   io/h5.cpp
   io/output.cpp

@@ -38,7 +38,8 @@ void BondModel::update_constants(const ParticleStore& p) {
   for (size_t b = 0; b < size(); ++b) update_constants(p, b);
 }
 
-size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, const std::function<BondValues(uint32_t, uint32_t)>& values_for) {
+size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, double gap_fraction,
+                         const std::function<BondValues(uint32_t, uint32_t)>& values_for) {
   const size_t n = p.size();
   if (n < 2) return 0;
   std::set<std::pair<int64_t, int64_t>> existing;
@@ -50,7 +51,7 @@ size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, const std
     lo = lo.cwiseMin(p.position[k]);
     hi = hi.cwiseMax(p.position[k]);
   }
-  const double cell = 2.0 * rmax + gap_tolerance;
+  const double cell = (2.0 + gap_fraction) * rmax + gap_tolerance;
   const Vec3 ext = hi - lo;
   int dims[3];
   for (int d = 0; d < 3; ++d) dims[d] = std::max(1, std::min(1024, static_cast<int>(ext[d] / cell) + 1));
@@ -71,7 +72,7 @@ size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, const std
           for (uint32_t b : it->second) {
             if (b <= a) continue;
             const double gap = (p.position[a] - p.position[b]).norm() - p.radius[a] - p.radius[b];
-            if (gap < gap_tolerance) found.emplace_back(static_cast<uint32_t>(a), b);
+            if (gap < gap_tolerance + gap_fraction * std::min(p.radius[a], p.radius[b])) found.emplace_back(static_cast<uint32_t>(a), b);
           }
         }
   }
@@ -279,6 +280,13 @@ double BondModel::omega2_bound(const ParticleStore& p, std::string& what) const 
   if (best > 0)
     what = fmt::format("bonds of particle {} (R = {:.4g} m, {} bonds)", p.id[at], p.radius[at], start_.size() > at + 1 ? start_[at + 1] - start_[at] : 0);
   return best;
+}
+
+double BondModel::lambda_mean() const {
+  if (empty()) return NAN;
+  double s = 0;
+  for (const auto& v : values) s += v.lambda;
+  return s / static_cast<double>(size());
 }
 
 long BondModel::broken_count(BreakMode m) const {

@@ -12,6 +12,7 @@
 // the bonded network (translational and rotational rows, axial, shear, twist and bending
 // stiffness, damping reduction as the contact laws), added to the contact law's.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -56,10 +57,23 @@ class BondModel {
 
   // Bonds particles a and b of `p` in their current state.
   void add(const ParticleStore& p, uint32_t a, uint32_t b, const BondValues& v);
-  // Bonds every pair whose surface gap is below gap_tolerance (m; overlapping pairs included)
-  // and that is not bonded yet; `values` gives each new bond's material.  Returns the number made.
-  size_t cement(const ParticleStore& p, double gap_tolerance,
+  // Bonds every pair whose surface gap is below gap_tolerance + gap_fraction x the smaller radius
+  // (m; overlapping pairs included) and that is not bonded yet, in (first, second) index order;
+  // `values_for` gives each new bond's material.  Returns the number made.
+  size_t cement(const ParticleStore& p, double gap_tolerance, double gap_fraction,
                 const std::function<BondValues(uint32_t a, uint32_t b)>& values_for);
+  size_t cement(const ParticleStore& p, double gap_tolerance, const std::function<BondValues(uint32_t a, uint32_t b)>& values_for) {
+    return cement(p, gap_tolerance, 0.0, values_for);
+  }
+
+  // What the scene's cementation did (bond/bond_scene.cpp); time NaN: not yet.  Checkpointed.
+  struct CementationReport {
+    double time = NAN;           // s
+    long bonds_made = 0, particles = 0;  // at cementation
+    long removed_particles = 0, removed_bonds = 0;
+    double lambda_mean = NAN;    // mean lambda of the bonds made
+  } report;
+  double lambda_mean() const;    // of the intact bonds (NaN without bonds)
   // Recomputes the derived constants (after values changed, e.g. a lambda schedule).
   void update_constants(const ParticleStore& p);
   void update_constants(const ParticleStore& p, size_t b);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "bond/bond_io.h"
 #include "core/simulation.h"
 #include "wall/wall.h"
 
@@ -104,6 +105,11 @@ void write_group(h5::Group& c, const Simulation& sim) {
   h5::Group gn = c.create_group("neighbor");
   gn.set_attribute("builds", static_cast<int64_t>(sim.neighbor().builds()));
   gn.write("reference_positions", sim.neighbor().reference_positions());
+
+  if (const BondModel* b = sim.bond_model()) {
+    h5::Group gb = c.create_group("bonds");
+    write_bond_state(gb, *b);
+  }
 
   h5::Group gw = c.create_group("walls");
   gw.set_attribute("count", static_cast<int64_t>(sim.walls().size()));
@@ -239,6 +245,13 @@ void read_group(const h5::Group& c, Simulation& sim) {
     if (P.material[p] < 0 || P.material[p] >= sim.materials().size())
       throw Error(fmt::format("checkpoint: particle {} has material {}, the scene defines {}", P.id[p], P.material[p], sim.materials().size()));
 
+  // --- bonds (bond/bond_io.h)
+  if (c.exists("bonds") != (sim.bond_model() != nullptr))
+    throw Error(fmt::format("checkpoint: the checkpoint {} bonds, the scene {} [bonds] section", c.exists("bonds") ? "has" : "has no",
+                            sim.bond_model() ? "has a" : "has no"));
+  BondModel bonds;
+  if (c.exists("bonds")) read_bond_state(c.group("bonds"), P, bonds);
+
   // --- pairs
   const h5::Group gq = c.group("pairs");
   PairList pl;
@@ -332,6 +345,7 @@ void read_group(const h5::Group& c, Simulation& sim) {
   // --- everything read and checked: restore
   sim.settings() = s;
   sim.particles() = std::move(P);
+  if (sim.bond_model()) sim.bonds() = std::move(bonds);
   sim.pairs() = std::move(pl);
   sim.neighbor().set_reference_positions(std::move(reference));
   sim.neighbor().set_builds(builds);

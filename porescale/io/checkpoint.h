@@ -5,7 +5,8 @@
 // Written: particles (every ParticleStore array, incl. force, torque, orientation,
 // velocities, fixed, id, mass, inverse mass and inertia, next_id); pairs (i, j, tangential spring
 // history, touching; the per-pair forces are recomputed by the next pair pass); the neighbour
-// reference positions and build count; the particle bounding box of the last build; every engine
+// reference positions and build count; the particle bounding box of the last build; the bonds
+// and their break records (bond/bond_io.h), when the scene has bonds; every engine
 // setting; time, step count, dt; per wall its control and servo settings and its movable state
 // (plane point, cylinder point and radius, velocities, measured force / stress / displacement /
 // stiffness / contacts, moved_since_build, candidate list, per-particle history).

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "bond/bond_io.h"
+#include "bond/bond_report.h"
 #include "io/checkpoint.h"
 #include "io/output.h"
 
@@ -50,6 +52,8 @@ std::vector<std::string> series_columns(const Simulation& sim) {
     const std::string n = "wall_" + w->name + "_";
     for (const char* s : {"force_x_N", "force_y_N", "force_z_N", "stress_Pa", "displacement_m", "contacts_1"}) c.push_back(n + s);
   }
+  if (sim.bond_model())
+    for (auto& b : bond_series_columns()) c.push_back(b);
   return c;
 }
 
@@ -67,6 +71,8 @@ std::vector<double> series_row(const Simulation& sim) {
   for (const auto& w : sim.walls()) {
     r.insert(r.end(), {w->force.x(), w->force.y(), w->force.z(), w->stress, w->displacement, static_cast<double>(w->contacts)});
   }
+  if (sim.bond_model())
+    for (double b : bond_series_row(sim)) r.push_back(b);
   return r;
 }
 
@@ -114,6 +120,7 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
     }
     j["walls"][w->name] = jw;
   }
+  if (sim.bond_model()) j["bonds"] = bond_summary(sim);
   return j;
 }
 
@@ -171,8 +178,17 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   RunResult res;
   res.summary = options.out / "summary.json";
   auto write_checkpoint_now = [&] { write_checkpoint(writer.file(), sim); };
+  // a frame, with the intact bonds and the break record so far when the scene has bonds
+  auto write_frame = [&] {
+    h5::Group frame = writer.write_frame(sim);
+    if (const BondModel* b = sim.bond_model()) {
+      write_bond_frame(frame, *b);
+      write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
+      writer.flush();
+    }
+  };
   writer.append_series(series_row(sim));
-  if (rc.frame_every > 0 || !initial_error.empty()) writer.write_frame(sim);
+  if (rc.frame_every > 0 || !initial_error.empty()) write_frame();
 
   ParticleStore last_good = sim.particles();
   double last_good_time = sim.time();
@@ -189,7 +205,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
       ++res.steps;
       const long s = sim.steps();
       if (s % rc.series_every == 0 || s == target) writer.append_series(series_row(sim));
-      if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) writer.write_frame(sim);
+      if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) write_frame();
       if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) write_checkpoint_now();
       if (s % snapshot_every == 0) {
         last_good = sim.particles();
@@ -214,11 +230,13 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     res.status = "unstable";
     error = e.what();
     sim.particles() = last_good;
+    if (BondModel* b = sim.bond_model()) b->reindex(sim.particles());  // the snapshot may predate a re-sort
     sim.set_clock(last_good_time, last_good_step);
   }
   if (printed) fmt::print(stderr, "\n");
   res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
-  if (res.status != "completed" && initial_error.empty()) writer.write_frame(sim);  // the last (good) state
+  if (res.status != "completed" && initial_error.empty()) write_frame();  // the last (good) state
+  if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
   if (res.status != "unstable") write_checkpoint_now();
   writer.flush();
   write_json(res.summary, summary_json(scene, sim, res, error));

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "bond/bond_scene.h"
 #include "contact/contact_law.h"
 #include "scene/scene_particles.h"
 #include "scene/toml_reader.h"
@@ -212,6 +213,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   add_scene_particles(top.table("particles"), sim, scene.run.seed, base);
   size_t k = 0;
   for (const auto& w : top.tables("wall")) read_wall(w, sim, k++);
+  if (auto b = top.optional_table("bonds")) read_bonds_section(*b, sim, scene.run.seed);
   top.finish();
   if (scene.run.threads > 0) omp_set_num_threads(scene.run.threads);
   return scene;

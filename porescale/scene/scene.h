@@ -10,6 +10,7 @@
 //   [[material]] name, density, youngs, poisson, friction, restitution, stiffness_ratio
 //   [particles] source = "lattice" | "random" | "file" | "frame", ...
 //   [[wall]]    type = "plane" | "cylinder", geometry, material, motion or servo
+//   [bonds]     cementation and bond properties (bond/bond_scene.h)
 #pragma once
 #include <cstdint>
 #include <string>

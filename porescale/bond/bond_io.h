@@ -1,0 +1,24 @@
+// Bonds in HDF5 files (io/h5.h).
+//   write_bond_state / read_bond_state: the complete bond store for restart checkpoints
+//     (checkpoint/bonds/): i, j (particle indices), id_i, id_j, arm_i, arm_j (m, body frames),
+//     q_ref_wxyz, length (m), youngs, shear_modulus, tensile_strength, shear_strength (Pa),
+//     lambda, damping (-), set; the break records; bonds made; the cementation report.  Derived
+//     constants are recomputed from these (same arithmetic: bit-identical continuation).
+//   write_bond_breaks: the break records, one row per broken bond, in group `name`:
+//     time (s), midpoint (N x 3, m), id_i, id_j (int64), mode (int32: 1 tensile, 2 shear,
+//     3 both; attribute `modes`), sigma, tau (Pa, at break); every dataset has a `unit`.
+//   write_bond_frame: the intact bonds of a frame: id_i, id_j, sigma (Pa), tau (Pa).
+#pragma once
+#include "bond/bond_model.h"
+#include "io/h5.h"
+
+namespace porescale {
+
+void write_bond_state(h5::Group& g, const BondModel& bonds);
+// Reads into `bonds` (replacing it) for the particles `p` (already restored); throws Error naming
+// the dataset when sizes disagree or an index is out of range.
+void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& bonds);
+void write_bond_breaks(h5::Group& parent, const std::string& name, const std::vector<BondBreak>& breaks);
+void write_bond_frame(h5::Group& frame, const BondModel& bonds);
+
+}  // namespace porescale

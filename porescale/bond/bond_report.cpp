@@ -1,0 +1,68 @@
+#include "bond/bond_report.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "bond/bond_model.h"
+#include "bond/cement.h"
+#include "core/simulation.h"
+
+namespace porescale {
+
+std::vector<std::string> bond_series_columns() {
+  return {"bonds_1", "bonds_per_particle_1", "bonds_broken_tensile_1", "bonds_broken_shear_1", "bonds_broken_both_1", "bond_energy_J"};
+}
+
+std::vector<double> bond_series_row(const Simulation& sim) {
+  const BondModel& b = *sim.bond_model();
+  return {static_cast<double>(b.size()), b.bonds_per_particle(sim.particles().size()),
+          static_cast<double>(b.broken_count(BreakMode::tensile)), static_cast<double>(b.broken_count(BreakMode::shear)),
+          static_cast<double>(b.broken_count(BreakMode::both)), sim.bond_energy()};
+}
+
+nlohmann::json bond_summary(const Simulation& sim) {
+  const BondModel& b = *sim.bond_model();
+  const ParticleStore& P = sim.particles();
+  nlohmann::json j;
+  auto finite = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  j["made"] = b.made();
+  j["intact"] = b.size();
+  j["broken"] = b.breaks().size();
+  j["broken_tensile"] = b.broken_count(BreakMode::tensile);
+  j["broken_shear"] = b.broken_count(BreakMode::shear);
+  j["broken_both"] = b.broken_count(BreakMode::both);
+  j["bonds_per_particle"] = b.bonds_per_particle(P.size());
+  j["energy_J"] = sim.bond_energy();
+  j["cementation"] = {{"time_s", finite(b.report.time)},
+                      {"bonds_made", b.report.bonds_made},
+                      {"particles", b.report.particles},
+                      {"removed_particles", b.report.removed_particles},
+                      {"removed_bonds", b.report.removed_bonds},
+                      {"lambda_mean", finite(b.report.lambda_mean)}};
+  j["lambda_mean"] = finite(b.lambda_mean());
+  double grains = 0;
+  for (double r : P.radius) grains += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const Vec3 ext = sim.particle_box_hi() - sim.particle_box_lo();
+  const double bulk = ext.prod();
+  j["grain_volume_m3"] = grains;
+  j["bulk_volume_bounding_box_m3"] = bulk;
+  if (!b.empty() && P.size() > 0) {
+    const double ratio = static_cast<double>(b.size()) / static_cast<double>(P.size());
+    const double vc = cement_volume_fraction(b.lambda_mean(), ratio);
+    j["cement_volume_fraction_1"] = vc;
+    if (std::isfinite(b.report.lambda_mean) && b.report.particles > 0)
+      j["cement_volume_fraction_at_cementation_1"] =
+          cement_volume_fraction(b.report.lambda_mean, static_cast<double>(b.report.bonds_made) / static_cast<double>(b.report.particles));
+    if (std::isfinite(b.report.lambda_mean))
+      j["dissolved_cement_volume_m3"] = cement_volume(b.report.lambda_mean, ratio, grains) - cement_volume(b.lambda_mean(), ratio, grains);
+    if (bulk > 0) {
+      const double phi = 1.0 - grains / bulk;
+      j["porosity_without_cement_1"] = phi;
+      j["porosity_with_cement_1"] = porosity_with_cement(phi, vc);
+    }
+  }
+  return j;
+}
+
+}  // namespace porescale

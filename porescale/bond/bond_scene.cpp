@@ -1,0 +1,317 @@
+#include "bond/bond_scene.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "bond/bond_model.h"
+#include "bond/cement.h"
+
+namespace porescale {
+namespace {
+
+struct Region {
+  enum class Kind { all, box, layer } kind = Kind::all;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  int axis = 2;
+  double from = 0, to = 0;
+  bool contains(const Vec3& x) const {
+    switch (kind) {
+      case Kind::box: return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+      case Kind::layer: return x[axis] >= from && x[axis] <= to;
+      default: return true;
+    }
+  }
+};
+
+Region read_region(const TomlTable& t) {
+  Region r;
+  if (t.has("lo") || t.has("hi")) {
+    r.kind = Region::Kind::box;
+    r.lo = t.vector("lo", dim::length);
+    r.hi = t.vector("hi", dim::length);
+    t.require((r.hi.array() > r.lo.array()).all(), "hi", "must exceed lo in every component");
+  } else {
+    r.kind = Region::Kind::layer;
+    const std::string axis = t.string("axis");
+    t.require(axis == "x" || axis == "y" || axis == "z", "axis", "must be \"x\", \"y\" or \"z\" (or give lo and hi for a box)");
+    r.axis = axis[0] - 'x';
+    r.from = t.quantity("from", dim::length);
+    r.to = t.quantity("to", dim::length);
+    t.require(r.to > r.from, "to", "must exceed 'from'");
+  }
+  t.finish();
+  return r;
+}
+
+struct PropertySet {
+  std::string name;
+  int material = -1;
+  Region region;
+  BondMaterial m;
+};
+
+// Reads the bond material keys of t, defaults from `base`.
+BondMaterial read_bond_material(const TomlTable& t, const BondMaterial* base) {
+  BondMaterial m = base ? *base : BondMaterial{};
+  auto q = [&](const char* key, const Dimension& d, double& value) {
+    if (base) value = t.quantity(key, d, value);
+    else value = t.quantity(key, d);
+  };
+  q("youngs", dim::pressure, m.youngs);
+  t.require(m.youngs > 0, "youngs", "must be > 0 (bond modulus E_b)");
+  m.stiffness_ratio = t.quantity("stiffness_ratio", dim::none, m.stiffness_ratio);
+  t.require(m.stiffness_ratio > 0, "stiffness_ratio", "must be > 0 (bond k_T/k_N)");
+  m.lambda = t.quantity("lambda", dim::none, m.lambda);
+  t.require(m.lambda > 0 && m.lambda <= 1, "lambda", "must be in (0, 1] (R_b = lambda (R_i + R_j)/2)");
+  q("tensile_strength", dim::pressure, m.tensile_strength);
+  t.require(m.tensile_strength > 0, "tensile_strength", "must be > 0 (sigma_c)");
+  q("shear_strength", dim::pressure, m.shear_strength);
+  t.require(m.shear_strength > 0, "shear_strength", "must be > 0 (tau_c)");
+  m.damping = t.quantity("damping", dim::none, m.damping);
+  t.require(m.damping >= 0 && m.damping <= 1, "damping", "must be in [0, 1] (fraction of critical)");
+  return m;
+}
+
+struct LambdaSchedule {
+  std::vector<double> times, lambdas;
+  int set = -1;  // property set index, -1: none given
+  Region region;
+  double at(double t) const {
+    if (t <= times.front()) return lambdas.front();
+    if (t >= times.back()) return lambdas.back();
+    const size_t k = static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+    const double s = (t - times[k - 1]) / (times[k] - times[k - 1]);
+    return lambdas[k - 1] + s * (lambdas[k] - lambdas[k - 1]);
+  }
+};
+
+struct Plan {
+  enum class When { start, time, step } when = When::start;
+  double at_time = 0;
+  long at_step = 0;
+  double gap = 0, gap_fraction = 0;
+  PropertySet base;
+  std::vector<PropertySet> sets;
+  enum class Scatter { none, normal, weibull } scatter = Scatter::none;
+  double tensile_std = 0, shear_std = 0, weibull_modulus = 0;
+  double soft_fraction = 0, soft_factor = 0.5;
+  double remove_fraction = 0;
+  Region remove_region;
+  std::vector<LambdaSchedule> schedules;
+  uint64_t seed = 0;
+  bool done = false;
+};
+
+double draw(std::mt19937_64& rng, const Plan& p, double mean, double std) {
+  switch (p.scatter) {
+    case Plan::Scatter::normal: {
+      std::normal_distribution<double> g(mean, std);
+      for (;;) {
+        const double x = g(rng);
+        if (x > 0.01 * mean) return x;
+      }
+    }
+    case Plan::Scatter::weibull: {
+      std::weibull_distribution<double> w(p.weibull_modulus, mean / std::tgamma(1.0 + 1.0 / p.weibull_modulus));
+      return w(rng);
+    }
+    default: return mean;
+  }
+}
+
+void cement_now(const Plan& plan, Simulation& sim) {
+  ParticleStore& P = sim.particles();
+  BondModel& bonds = sim.bonds();
+  std::mt19937_64 rng(plan.seed ^ 0xB0D5EEDULL);
+  // soft grains: a seeded choice by stable id
+  const std::vector<uint8_t> soft =
+      plan.soft_fraction > 0 ? choose_removed(P.id, std::vector<uint8_t>(P.size(), 1), plan.soft_fraction, plan.seed ^ 0x50F7ULL)
+                             : std::vector<uint8_t>(P.size(), 0);
+  auto values_for = [&](uint32_t a, uint32_t b) {
+    const Vec3 mid = 0.5 * (P.position[a] + P.position[b]);
+    const PropertySet* set = &plan.base;
+    int index = 0;
+    for (size_t s = 0; s < plan.sets.size(); ++s) {
+      const PropertySet& c = plan.sets[s];
+      if (c.material >= 0 && (P.material[a] != c.material || P.material[b] != c.material)) continue;
+      if (!c.region.contains(mid)) continue;
+      set = &c;
+      index = static_cast<int>(s) + 1;
+      break;
+    }
+    const BondMaterial& m = set->m;
+    const double factor = soft[a] || soft[b] ? plan.soft_factor : 1.0;
+    BondValues v;
+    v.youngs = factor * m.youngs;
+    v.shear_modulus = m.stiffness_ratio * v.youngs;
+    v.lambda = m.lambda;
+    v.tensile_strength = factor * draw(rng, plan, m.tensile_strength, plan.tensile_std);
+    v.shear_strength = factor * draw(rng, plan, m.shear_strength, plan.shear_std);
+    v.damping = m.damping;
+    v.set = index;
+    return v;
+  };
+  const double before = static_cast<double>(bonds.size());
+  bonds.cement(P, plan.gap, plan.gap_fraction, values_for);
+  BondModel::CementationReport& rep = bonds.report;
+  rep.time = sim.time();
+  rep.bonds_made = static_cast<long>(bonds.size() - before);
+  rep.particles = static_cast<long>(P.size());
+  rep.lambda_mean = bonds.lambda_mean();
+  if (plan.remove_fraction > 0) {
+    std::vector<uint8_t> candidate(P.size(), 0);
+    for (size_t k = 0; k < P.size(); ++k) candidate[k] = plan.remove_region.contains(P.position[k]);
+    const std::vector<uint8_t> removed = choose_removed(P.id, candidate, plan.remove_fraction, plan.seed ^ 0xD155ULL);
+    const size_t bonds_before = bonds.size();
+    long count = 0;
+    for (uint8_t r : removed) count += r;
+    sim.remove_particles(removed);
+    rep.removed_particles = count;
+    rep.removed_bonds = static_cast<long>(bonds_before - bonds.size());
+  }
+}
+
+void apply_schedules(const Plan& plan, Simulation& sim) {
+  BondModel& bonds = sim.bonds();
+  const ParticleStore& P = sim.particles();
+  for (const LambdaSchedule& s : plan.schedules) {
+    const double lambda = s.at(sim.time());
+    for (size_t b = 0; b < bonds.size(); ++b) {
+      if (s.set >= 0 && bonds.values[b].set != s.set) continue;
+      if (s.region.kind != Region::Kind::all && !s.region.contains(0.5 * (P.position[bonds.i[b]] + P.position[bonds.j[b]]))) continue;
+      if (bonds.values[b].lambda == lambda) continue;
+      bonds.values[b].lambda = lambda;
+      bonds.update_constants(P, b);
+    }
+  }
+}
+
+// A-priori Gershgorin bound for bonds still to be made: 12 bonds on the smallest grain, each to
+// the largest grain, stiffest set (soft factor included), largest lambda of sets and schedules.
+double planned_omega2(const Plan& plan, const Simulation& sim) {
+  const ParticleStore& P = sim.particles();
+  if (P.size() == 0) return 0.0;
+  size_t small = 0, large = 0;
+  for (size_t k = 0; k < P.size(); ++k) {
+    if (P.radius[k] < P.radius[small]) small = k;
+    if (P.radius[k] > P.radius[large]) large = k;
+  }
+  double lambda = 0;
+  for (const auto& s : plan.schedules) lambda = std::max(lambda, *std::max_element(s.lambdas.begin(), s.lambdas.end()));
+  double worst = 0;
+  auto consider = [&](const BondMaterial& m) {
+    const double factor = plan.soft_fraction > 0 ? std::max(1.0, plan.soft_factor) : 1.0;
+    const double l = std::max(lambda, m.lambda);
+    const double rs = P.radius[small], rl = P.radius[large];
+    const double ms = P.mass[small], ml = P.mass[large], is = 1 / P.inv_inertia[small], il = 1 / P.inv_inertia[large];
+    const BondConstants c = bond_constants(factor * m.youngs, factor * m.stiffness_ratio * m.youngs, l * 0.5 * (rs + rl), rs + rl, m.damping,
+                                           ms * ml / (ms + ml), is * il / (is + il));
+    worst = std::max(worst, damped_omega2(12.0 * bond_gershgorin_row(c, ms, is, rs, ml, il, rl), m.damping));
+  };
+  consider(plan.base.m);
+  for (const auto& s : plan.sets) consider(s.m);
+  return worst;
+}
+
+}  // namespace
+
+void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
+  auto plan = std::make_shared<Plan>();
+  plan->seed = seed;
+  const int given = t.has("when") + t.has("time") + t.has("step");
+  t.require(given <= 1, "when", "give at most one of 'when' (= \"start\"), 'time' and 'step'");
+  if (t.has("when")) t.require(t.string("when") == "start", "when", "must be \"start\" (or give 'time' or 'step')");
+  if (t.has("time")) {
+    plan->when = Plan::When::time;
+    plan->at_time = t.quantity("time", dim::time);
+    t.require(plan->at_time >= 0, "time", "must be >= 0");
+  }
+  if (t.has("step")) {
+    plan->when = Plan::When::step;
+    plan->at_step = t.integer("step");
+    t.require(plan->at_step >= 0, "step", "must be >= 0");
+  }
+  plan->gap = t.quantity("gap", dim::length, 0.0);
+  t.require(plan->gap >= 0, "gap", "must be >= 0 (gap tolerance, m)");
+  plan->gap_fraction = t.quantity("gap_fraction", dim::none, 0.0);
+  t.require(plan->gap_fraction >= 0 && plan->gap_fraction < 1, "gap_fraction", "must be in [0, 1) (of the smaller radius)");
+  plan->base.name = "default";
+  plan->base.m = read_bond_material(t, nullptr);
+  const std::string scatter = t.string("strength_scatter", "none");
+  if (scatter == "normal") {
+    plan->scatter = Plan::Scatter::normal;
+    plan->tensile_std = t.quantity("tensile_strength_std", dim::pressure);
+    t.require(plan->tensile_std >= 0, "tensile_strength_std", "must be >= 0");
+    plan->shear_std = t.quantity("shear_strength_std", dim::pressure);
+    t.require(plan->shear_std >= 0, "shear_strength_std", "must be >= 0");
+  } else if (scatter == "weibull") {
+    plan->scatter = Plan::Scatter::weibull;
+    plan->weibull_modulus = t.quantity("weibull_modulus", dim::none);
+    t.require(plan->weibull_modulus > 0, "weibull_modulus", "must be > 0");
+  } else {
+    t.require(scatter == "none", "strength_scatter", "must be \"none\", \"normal\" or \"weibull\"");
+  }
+  plan->soft_fraction = t.quantity("soft_fraction", dim::none, 0.0);
+  t.require(plan->soft_fraction >= 0 && plan->soft_fraction <= 1, "soft_fraction", "must be in [0, 1]");
+  plan->soft_factor = t.quantity("soft_factor", dim::none, 0.5);
+  t.require(plan->soft_factor > 0, "soft_factor", "must be > 0 (multiplies E_b, sigma_c, tau_c of bonds of soft grains)");
+  plan->remove_fraction = t.quantity("remove_fraction", dim::none, 0.0);
+  t.require(plan->remove_fraction >= 0 && plan->remove_fraction < 1, "remove_fraction", "must be in [0, 1) (V_diss)");
+  if (auto r = t.optional_table("remove_region")) plan->remove_region = read_region(*r);
+  for (const TomlTable& s : t.tables("set")) {
+    PropertySet set;
+    set.name = s.string("name", fmt::format("set{}", plan->sets.size() + 1));
+    if (s.has("material")) {
+      set.material = sim.materials().find(s.string("material"));
+      s.require(set.material >= 0, "material", "no [[material]] of this name");
+    }
+    if (auto r = s.optional_table("region")) set.region = read_region(*r);
+    set.m = read_bond_material(s, &plan->base.m);
+    s.finish();
+    plan->sets.push_back(set);
+  }
+  for (const TomlTable& s : t.tables("lambda_schedule")) {
+    LambdaSchedule ls;
+    ls.times = s.quantities("times", dim::time);
+    ls.lambdas = s.quantities("lambdas", dim::none);
+    s.require(!ls.times.empty() && ls.times.size() == ls.lambdas.size(), "lambdas", "needs one lambda per entry of 'times' (at least one)");
+    for (size_t k = 1; k < ls.times.size(); ++k) s.require(ls.times[k] > ls.times[k - 1], "times", "must increase");
+    for (double l : ls.lambdas) s.require(l > 0 && l <= 1, "lambdas", "each must be in (0, 1]");
+    if (s.has("set")) {
+      const std::string name = s.string("set");
+      for (size_t k = 0; k < plan->sets.size(); ++k)
+        if (plan->sets[k].name == name) ls.set = static_cast<int>(k) + 1;
+      s.require(ls.set >= 0, "set", "no [[bonds.set]] of this name");
+    }
+    if (auto r = s.optional_table("region")) ls.region = read_region(*r);
+    s.finish();
+    plan->schedules.push_back(ls);
+  }
+  t.finish();
+
+  if (plan->when == Plan::When::start) {
+    cement_now(*plan, sim);
+    plan->done = true;
+  } else {
+    sim.bonds();  // present (empty) from the start: outputs and checkpoints know about bonds
+  }
+  if (plan->when != Plan::When::start || !plan->schedules.empty()) sim.set_planned_bond_omega2(planned_omega2(*plan, sim));
+  sim.add_step_hook([plan](Simulation& s) {
+    // restored from a checkpoint written after the cementation: it is done
+    if (!plan->done && !std::isnan(s.bonds().report.time)) plan->done = true;
+    if (!plan->done) {
+      const bool due = plan->when == Plan::When::time ? s.time() >= plan->at_time : s.steps() >= plan->at_step;
+      if (due) {
+        cement_now(*plan, s);
+        plan->done = true;
+      }
+    }
+    if (!plan->schedules.empty()) apply_schedules(*plan, s);
+  });
+}
+
+}  // namespace porescale
