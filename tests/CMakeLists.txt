@@ -28,6 +28,7 @@ porelab_test(test_run_writer porescale/test_run_writer.cpp LIBS porelab::poresca
 porelab_test(test_packing porescale/test_packing.cpp LIBS porelab::porescale)
 porelab_test(test_bond_law porescale/test_bond_law.cpp LIBS porelab::porescale)
 porelab_test(test_bond_dynamics porescale/test_bond_dynamics.cpp LIBS porelab::porescale)
+porelab_test(test_bond_scene porescale/test_bond_scene.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 porelab_test(test_units porescale/test_units.cpp LIBS porelab::porescale)
 porelab_test(test_scene_errors porescale/test_scene_errors.cpp LIBS porelab::porescale)
 porelab_test(test_cli porescale/test_cli.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)

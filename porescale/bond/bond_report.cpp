@@ -47,20 +47,19 @@ nlohmann::json bond_summary(const Simulation& sim) {
   const double bulk = ext.prod();
   j["grain_volume_m3"] = grains;
   j["bulk_volume_bounding_box_m3"] = bulk;
-  if (!b.empty() && P.size() > 0) {
-    const double ratio = static_cast<double>(b.size()) / static_cast<double>(P.size());
-    const double vc = cement_volume_fraction(b.lambda_mean(), ratio);
-    j["cement_volume_fraction_1"] = vc;
-    if (std::isfinite(b.report.lambda_mean) && b.report.particles > 0)
-      j["cement_volume_fraction_at_cementation_1"] =
-          cement_volume_fraction(b.report.lambda_mean, static_cast<double>(b.report.bonds_made) / static_cast<double>(b.report.particles));
-    if (std::isfinite(b.report.lambda_mean))
+  const double ratio = P.size() ? static_cast<double>(b.size()) / static_cast<double>(P.size()) : 0.0;
+  const double vc = b.empty() ? 0.0 : cement_volume_fraction(b.lambda_mean(), ratio);
+  j["cement_volume_fraction_1"] = vc;
+  if (std::isfinite(b.report.lambda_mean) && b.report.particles > 0) {
+    j["cement_volume_fraction_at_cementation_1"] =
+        cement_volume_fraction(b.report.lambda_mean, static_cast<double>(b.report.bonds_made) / static_cast<double>(b.report.particles));
+    if (!b.empty())
       j["dissolved_cement_volume_m3"] = cement_volume(b.report.lambda_mean, ratio, grains) - cement_volume(b.lambda_mean(), ratio, grains);
-    if (bulk > 0) {
-      const double phi = 1.0 - grains / bulk;
-      j["porosity_without_cement_1"] = phi;
-      j["porosity_with_cement_1"] = porosity_with_cement(phi, vc);
-    }
+  }
+  if (bulk > 0) {
+    const double phi = 1.0 - grains / bulk;
+    j["porosity_without_cement_1"] = phi;
+    j["porosity_with_cement_1"] = porosity_with_cement(phi, vc);
   }
   return j;
 }
