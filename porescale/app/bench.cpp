@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "bond/bond_model.h"
 #include "core/simulation.h"
 #include "scene/scene.h"
 
@@ -46,9 +47,53 @@ double field(const std::string& line, const std::string& key) {
   return p == std::string::npos ? NAN : std::atof(line.c_str() + p + key.size() + 1);
 }
 
+// Benchmark B: the bonded sample (data/bench/bonded8k.toml), particle-steps/s and bond-steps/s.
+int bench_bonded(const BenchOptions& o) {
+  const std::string scene_path = o.scene.empty() ? data_dir() + "/bench/bonded8k.toml" : o.scene;
+  fmt::print("porescale bench --bonded: {}\n", scene_path);
+  std::ofstream csv;
+  if (!o.csv.empty()) {
+    csv.open(o.csv);
+    csv << "code,threads,steps,seconds_s,particle_steps_per_s,bond_steps_per_s,bonds_1,broken_1,contacts_per_particle_1\n";
+  }
+  for (int t : o.threads) {
+    omp_set_num_threads(t);
+    Simulation sim;
+    load_scene(scene_path, sim);
+    omp_set_num_threads(t);
+    sim.initialize();
+    const BondModel* b = sim.bond_model();
+    const double bonds0 = b ? static_cast<double>(b->size()) : 0.0;
+    if (t == o.threads.front())
+      fmt::print("{} particles, {} bonds ({:.2f} per particle), dt = {:.4g} s ({})\n", sim.particles().size(), bonds0,
+                 b ? b->bonds_per_particle(sim.particles().size()) : 0.0, sim.dt(), sim.time_scale().limit);
+    const auto t0 = std::chrono::steady_clock::now();
+    double bond_steps = 0;
+    for (long s = 0; s < o.bonded_steps; ++s) {
+      sim.step();
+      bond_steps += b ? static_cast<double>(b->size()) : 0.0;
+    }
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double n = static_cast<double>(sim.particles().size());
+    const double rate = n * static_cast<double>(o.bonded_steps) / sec, brate = bond_steps / sec;
+    const double cpp = 2.0 * static_cast<double>(sim.touching_pairs()) / n;
+    const size_t broken = b ? b->breaks().size() : 0;
+    fmt::print("porelab bonded threads {}  {:6d} steps  {:7.2f} s  {:.3g} particle-steps/s  {:.3g} bond-steps/s  {} bonds broke  "
+               "{:.3f} contacts/particle\n",
+               t, o.bonded_steps, sec, rate, brate, broken, cpp);
+    std::fflush(stdout);
+    if (csv) csv << fmt::format("porelab,{},{},{:.6g},{:.6g},{:.6g},{},{},{:.6g}\n", t, o.bonded_steps, sec, rate, brate, bonds0, broken, cpp);
+  }
+  if (o.peers)
+    fmt::print("YADE bonded (data/bench/peers, /work/shared/peers/yade_bonded.py) is not driven from here: run it by hand in the same "
+               "session and compare ratios (README Performance)\n");
+  return 0;
+}
+
 }  // namespace
 
 int bench(const BenchOptions& o) {
+  if (o.bonded) return bench_bonded(o);
   const std::string scene_path = o.scene.empty() ? data_dir() + "/bench/packing10k.toml" : o.scene;
   std::vector<Figure> figures;
   fmt::print("porescale bench: {}\n", scene_path);

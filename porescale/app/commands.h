@@ -12,6 +12,8 @@ struct BenchOptions {
   long dense_steps = 5000;
   bool peers = false;              // also run LIGGGHTS on the same scene (data/bench/peers)
   std::string csv;                 // optional CSV of the figures
+  bool bonded = false;             // benchmark B instead: data/bench/bonded8k.toml (bonded-particle model)
+  long bonded_steps = 3000;
 };
 int bench(const BenchOptions& o);
 

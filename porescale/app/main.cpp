@@ -1,7 +1,7 @@
 // porescale: run, check and benchmark pore-scale DEM scenes.
 //   porescale run SCENE.toml --out DIR [--restart DIR/run.h5] [--steps N] [--threads N]
 //   porescale check SCENE.toml
-//   porescale bench [--threads 1,2] [--peers]
+//   porescale bench [--threads 1,2] [--peers] [--bonded]
 //   porescale accuracy [--csv FILE]
 //   porescale demo [--out DIR]
 // Exit status: 0 completed (check: the scene is valid), 2 bad input or another error, 3 the run
@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
   bench->add_option("--dense-steps", bo.dense_steps, "Steps on the settled pile")->capture_default_str();
   bench->add_flag("--peers", bo.peers, "Also run LIGGGHTS (Debian package liggghts) on the same scene, same run");
   bench->add_option("--csv", bo.csv, "Write the figures as CSV");
+  bench->add_flag("--bonded", bo.bonded, "Benchmark B: the bonded sample data/bench/bonded8k.toml (particle- and bond-steps/s)");
+  bench->add_option("--bonded-steps", bo.bonded_steps, "Steps of the bonded benchmark")->capture_default_str();
 
   app::AccuracyOptions ao;
   auto* acc = app.add_subcommand("accuracy", "Error-versus-wall-time tables for the engine's accuracy knobs");

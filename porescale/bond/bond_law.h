@@ -41,6 +41,8 @@ struct BondConstants {
   double radius = 0, area = 0, inertia = 0;       // R_b m, A_b m^2, J_b m^4
   double k_n = 0, k_s = 0, k_t = 0, k_b = 0;       // N/m, N/m, N m/rad, N m/rad
   double c_n = 0, c_s = 0, c_t = 0, c_b = 0;       // N s/m, N s/m, N m s/rad, N m s/rad
+  double inv_area = 0, bending_stress = 0, twist_stress = 0;  // 1/A_b (1/m^2), R_b/J_b, R_b/(2 J_b) (1/m^3)
+  double tensile_strength = 0, shear_strength = 0;            // sigma_c, tau_c, Pa (copied here for the pass)
 };
 
 // Bond material: the values a scene gives.
@@ -67,6 +69,9 @@ inline BondConstants bond_constants(double youngs, double shear_modulus, double 
   c.c_s = 2.0 * damping * std::sqrt(c.k_s * reduced_mass);
   c.c_t = 2.0 * damping * std::sqrt(c.k_t * reduced_inertia);
   c.c_b = 2.0 * damping * std::sqrt(c.k_b * reduced_inertia);
+  c.inv_area = 1.0 / c.area;
+  c.bending_stress = bond_radius / c.inertia;
+  c.twist_stress = bond_radius / (2.0 * c.inertia);
   return c;
 }
 
@@ -91,13 +96,21 @@ inline BondReference bond_reference(const Vec3& xi, const Vec3& xj, double ri, d
   return b;
 }
 
-// Rotation vector of a unit quaternion (shortest rotation), rad.
+// Rotation vector of a unit quaternion (shortest rotation), rad: 2 atan2(|v|, w) v / |v|.  Below
+// |v|/w = 0.02 (a relative rotation of 2.3 degrees, beyond which bonds have broken in practice)
+// atan(x)/x is its series to x^10 (truncation < 1e-18 relative), which avoids atan2 in the pass.
 inline Vec3 rotation_vector(Quat q) {
   if (q.w() < 0) q.coeffs() = -q.coeffs();
   const Vec3 v = q.vec();
-  const double s = v.norm();
-  const double factor = s < 1e-8 ? 2.0 / q.w() : 2.0 * std::atan2(s, q.w()) / s;
-  return factor * v;
+  const double s2 = v.squaredNorm(), w = q.w();
+  if (s2 < 4e-4 * w * w) {
+    const double inv_w = 1.0 / w, x2 = s2 * inv_w * inv_w;
+    constexpr double c3 = 1.0 / 3, c5 = 1.0 / 5, c7 = 1.0 / 7, c9 = 1.0 / 9, c11 = 1.0 / 11;
+    const double series = 1.0 - x2 * (c3 - x2 * (c5 - x2 * (c7 - x2 * (c9 - x2 * c11))));
+    return (2.0 * series * inv_w) * v;
+  }
+  const double s = std::sqrt(s2);
+  return (2.0 * std::atan2(s, w) / s) * v;
 }
 
 struct BondKinematics {
@@ -118,10 +131,10 @@ struct BondResponse {
 };
 
 // Force, torques, stresses and energy of one bond.
-inline void bond_response(const BondConstants& c, const BondReference& ref, const BondKinematics& s, BondResponse& out) {
+[[gnu::always_inline]] inline void bond_response(const BondConstants& c, const BondReference& ref, const BondKinematics& s, BondResponse& out) {
   const Vec3 d = s.xj - s.xi;
-  const double len = d.norm();
-  const Vec3 n = d / len;
+  const double len = d.norm(), inv_len = 1.0 / len;
+  const Vec3 n = d * inv_len;
   const Vec3 ai = s.qi * ref.arm_i, aj = s.qj * ref.arm_j;
   const Vec3 u = (d + aj) - ai;
   const double un = u.dot(n);
@@ -133,7 +146,7 @@ inline void bond_response(const BondConstants& c, const BondReference& ref, cons
   const double tn = theta.dot(n);
   const Vec3 tb = theta - tn * n;
   const Vec3 moment = c.k_t * tn * n + c.k_b * tb;
-  const Vec3 axis_force = ((c.k_n - c.k_s) * un * us + (c.k_t - c.k_b) * tn * tb) / len;
+  const Vec3 axis_force = ((c.k_n - c.k_s) * un * us + (c.k_t - c.k_b) * tn * tb) * inv_len;
   // damping on the joint-point velocity and the relative spin
   const Vec3 vrel = (s.vj + s.wj.cross(aj)) - (s.vi + s.wi.cross(ai));
   const double vn = vrel.dot(n);
@@ -150,8 +163,8 @@ inline void bond_response(const BondConstants& c, const BondReference& ref, cons
   out.shear_force = c.k_s * us.norm();
   out.twist_moment = std::abs(c.k_t * tn);
   out.bending_moment = c.k_b * tb.norm();
-  out.sigma = out.normal_force / c.area + out.bending_moment * c.radius / c.inertia;
-  out.tau = out.shear_force / c.area + out.twist_moment * c.radius / (2.0 * c.inertia);
+  out.sigma = out.normal_force * c.inv_area + out.bending_moment * c.bending_stress;
+  out.tau = out.shear_force * c.inv_area + out.twist_moment * c.twist_stress;
   out.energy = 0.5 * (c.k_n * un * un + c.k_s * us.squaredNorm() + c.k_t * tn * tn + c.k_b * tb.squaredNorm());
 }
 

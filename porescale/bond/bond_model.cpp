@@ -32,6 +32,8 @@ void BondModel::update_constants(const ParticleStore& p, size_t b) {
   const double ia = 1.0 / p.inv_inertia[a], ic = 1.0 / p.inv_inertia[c];
   constants[b] = bond_constants(v.youngs, v.shear_modulus, v.lambda * 0.5 * (p.radius[a] + p.radius[c]), length[b], v.damping, mr,
                                 ia * ic / (ia + ic));
+  constants[b].tensile_strength = v.tensile_strength;
+  constants[b].shear_strength = v.shear_strength;
 }
 
 void BondModel::update_constants(const ParticleStore& p) {
@@ -94,30 +96,38 @@ void BondModel::pass(const ParticleStore& p) {
   torque_j.resize(m);
   sigma.resize(m);
   tau.resize(m);
-  broken.assign(m, 0);
+  broken.resize(m);
   const Vec3* x = p.position.data();
   const Vec3* v = p.velocity.data();
   const Vec3* w = p.angular_velocity.data();
   const Quat* q = p.orientation.data();
+  const uint32_t* bi = i.data();
+  const uint32_t* bj = j.data();
+  const Vec3* ai = arm_i.data();
+  const Vec3* aj = arm_j.data();
+  const Quat* qr = q_ref.data();
+  const double* len = length.data();
+  const BondConstants* con = constants.data();
+  Vec3* fj = force_j.data();
+  Vec3* ti = torque_i.data();
+  Vec3* tj = torque_j.data();
+  double* sg = sigma.data();
+  double* ta = tau.data();
+  uint8_t* br = broken.data();
 #pragma omp parallel for schedule(static)
   for (size_t b = 0; b < m; ++b) {
-    const uint32_t a = i[b], c = j[b];
-    const BondReference ref{arm_i[b], arm_j[b], q_ref[b], length[b]};
+    const uint32_t a = bi[b], c = bj[b];
+    const BondReference ref{ai[b], aj[b], qr[b], len[b]};
     const BondKinematics s{x[a], x[c], v[a], v[c], w[a], w[c], q[a], q[c]};
     BondResponse out;
-    bond_response(constants[b], ref, s, out);
-    sigma[b] = out.sigma;
-    tau[b] = out.tau;
-    if (break_mode(out.sigma, out.tau, values[b].tensile_strength, values[b].shear_strength) != BreakMode::intact) {
-      broken[b] = 1;
-      force_j[b].setZero();
-      torque_i[b].setZero();
-      torque_j[b].setZero();
-    } else {
-      force_j[b] = out.force_j;
-      torque_i[b] = out.torque_i;
-      torque_j[b] = out.torque_j;
-    }
+    bond_response(con[b], ref, s, out);
+    sg[b] = out.sigma;
+    ta[b] = out.tau;
+    const bool breaks = break_mode(out.sigma, out.tau, con[b].tensile_strength, con[b].shear_strength) != BreakMode::intact;
+    br[b] = breaks;
+    fj[b] = breaks ? Vec3::Zero() : out.force_j;
+    ti[b] = breaks ? Vec3::Zero() : out.torque_i;
+    tj[b] = breaks ? Vec3::Zero() : out.torque_j;
   }
 }
 

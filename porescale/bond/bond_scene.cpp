@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <random>
 
 #include "bond/bond_model.h"
 #include "bond/cement.h"
+#include "build/packing.h"
 
 namespace porescale {
 namespace {
@@ -106,18 +108,19 @@ struct Plan {
   bool done = false;
 };
 
+// Draws from uniform01 (build/packing.h), not std::*_distribution (implementation-defined), so a
+// seed gives the same strengths on every platform: Box-Muller (normal), inverse CDF (Weibull).
 double draw(std::mt19937_64& rng, const Plan& p, double mean, double std) {
   switch (p.scatter) {
-    case Plan::Scatter::normal: {
-      std::normal_distribution<double> g(mean, std);
+    case Plan::Scatter::normal:
       for (;;) {
-        const double x = g(rng);
+        const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);
+        const double x = mean + std * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
         if (x > 0.01 * mean) return x;
       }
-    }
     case Plan::Scatter::weibull: {
-      std::weibull_distribution<double> w(p.weibull_modulus, mean / std::tgamma(1.0 + 1.0 / p.weibull_modulus));
-      return w(rng);
+      const double scale = mean / std::tgamma(1.0 + 1.0 / p.weibull_modulus);
+      return scale * std::pow(-std::log(1.0 - uniform01(rng)), 1.0 / p.weibull_modulus);
     }
     default: return mean;
   }

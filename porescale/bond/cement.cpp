@@ -1,8 +1,9 @@
 #include "bond/cement.h"
 
 #include <algorithm>
-#include <numeric>
 #include <random>
+
+#include "build/packing.h"
 
 namespace porescale {
 
@@ -15,8 +16,9 @@ std::vector<uint8_t> choose_removed(const std::vector<int64_t>& ids, const std::
   const size_t count = static_cast<size_t>(std::llround(fraction * static_cast<double>(pool.size())));
   std::mt19937_64 rng(seed);
   for (size_t k = 0; k < count; ++k) {
-    std::uniform_int_distribution<size_t> pick(k, pool.size() - 1);
-    std::swap(pool[k], pool[pick(rng)]);
+    // uniform01 (build/packing.h), not std::uniform_int_distribution: the same set on every platform
+    const size_t pick = k + std::min(pool.size() - k - 1, static_cast<size_t>(uniform01(rng) * static_cast<double>(pool.size() - k)));
+    std::swap(pool[k], pool[pick]);
   }
   std::vector<uint8_t> removed(candidate.size(), 0);
   for (size_t k = 0; k < count; ++k) removed[pool[k]] = 1;
