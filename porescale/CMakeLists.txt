@@ -14,6 +14,7 @@ add_library(porescale_lib SHARED
   bond/cement.cpp
   bond/bond_io.cpp
   bond/bond_report.cpp
+  bond/agglomerate.cpp
   wall/wall.cpp
   io/h5.cpp
   io/output.cpp

@@ -10,6 +10,13 @@
 namespace porescale {
 
 void BondModel::add(const ParticleStore& p, uint32_t a, uint32_t b, const BondValues& v) {
+  if (!(v.youngs > 0 && v.shear_modulus > 0 && v.lambda > 0 && v.lambda <= 1 && v.tensile_strength > 0 && v.shear_strength > 0 &&
+        v.damping >= 0))
+    throw Error(fmt::format("bond between particles {} and {}: E_b = {:g} Pa, G_b = {:g} Pa, lambda = {:g}, sigma_c = {:g} Pa, "
+                            "tau_c = {:g} Pa, D = {:g}: need E_b, G_b, sigma_c, tau_c > 0, lambda in (0, 1], D >= 0",
+                            p.id[a], p.id[b], v.youngs, v.shear_modulus, v.lambda, v.tensile_strength, v.shear_strength, v.damping));
+  if (a == b || (p.position[a] - p.position[b]).norm() == 0.0)
+    throw Error(fmt::format("bond between particles {} and {}: the particles must be distinct and apart", p.id[a], p.id[b]));
   const BondReference r = bond_reference(p.position[a], p.position[b], p.radius[a], p.radius[b], p.orientation[a], p.orientation[b]);
   i.push_back(a);
   j.push_back(b);

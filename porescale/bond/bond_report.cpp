@@ -1,9 +1,11 @@
 #include "bond/bond_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "bond/agglomerate.h"
 #include "bond/bond_model.h"
 #include "bond/cement.h"
 #include "core/simulation.h"
@@ -41,6 +43,12 @@ nlohmann::json bond_summary(const Simulation& sim) {
                       {"removed_bonds", b.report.removed_bonds},
                       {"lambda_mean", finite(b.report.lambda_mean)}};
   j["lambda_mean"] = finite(b.lambda_mean());
+  {
+    const FragmentAnalysis f = fragments(P.size(), b);
+    long largest = 0;
+    for (long k : f.size) largest = std::max(largest, k);
+    j["fragments"] = {{"count", f.count()}, {"largest_particles", largest}, {"harmonic_mean_diameter_m", finite(harmonic_mean(fragment_diameters(f, P)))}};
+  }
   double grains = 0;
   for (double r : P.radius) grains += 4.0 / 3.0 * std::numbers::pi * r * r * r;
   const Vec3 ext = sim.particle_box_hi() - sim.particle_box_lo();

@@ -8,7 +8,9 @@
 //           dissolved_cement_volume_m3 (for the change of mean lambda since cementation, at the
 //           present bond count and grain volume), grain_volume_m3, bulk_volume_bounding_box_m3
 //           (particle bounding box at the last neighbour build), porosity_without_cement_1,
-//           porosity_with_cement_1, energy_J.
+//           porosity_with_cement_1, energy_J, fragments (connected components over intact bonds:
+//           count, largest_particles, harmonic_mean_diameter_m = D_a of seed Eq. 6.4 over the
+//           volume-equivalent fragment diameters; bond/agglomerate.h).
 #pragma once
 #include <nlohmann/json_fwd.hpp>
 #include <string>

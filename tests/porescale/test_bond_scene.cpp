@@ -239,6 +239,7 @@ TEST(BondScene, RunWritesBreakRecords) {
   EXPECT_EQ(broken, static_cast<long>(j["bonds"]["broken_tensile"]) + static_cast<long>(j["bonds"]["broken_shear"]) +
                         static_cast<long>(j["bonds"]["broken_both"]));
   EXPECT_GT(j["bonds"]["porosity_with_cement_1"].get<double>(), 0.0);
+  EXPECT_GE(j["bonds"]["fragments"]["count"].get<long>(), 2) << "a crushed block is in pieces";
   EXPECT_LT(j["bonds"]["porosity_with_cement_1"].get<double>(), j["bonds"]["porosity_without_cement_1"].get<double>());
   const h5::File f = h5::File::open(o.out / "run.h5", h5::File::Mode::read);
   EXPECT_EQ(f.group("bond_breaks").read<double>("time").size(), static_cast<size_t>(broken));

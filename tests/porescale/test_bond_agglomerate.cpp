@@ -1,0 +1,110 @@
+// Crushable-grain agglomerates and fragment analysis (bond/agglomerate.h, seed chapter 6, App. A).
+//
+// 1. HCP agglomerate of diameter D: elementary spheres of diameter D/4, 46 of them (the seed's
+//    count, section 6.2), no two overlapping, every centre within D/2; cemented over touching
+//    pairs it has 175 bonds (the seed: 173; see agglomerate.h), 4 GPa bonds E_b per Table 6.1.
+// 2. Core-shell agglomerates r* = 1, 2, 4: no overlaps, every shell subgrain touches the core
+//    (bonded to it), outer diameter D; counts printed beside Table A.2's.
+// 3. Fragments over intact bonds of a hand-made graph of 10 particles: components {0,1,2,3},
+//    {4,5}, {6}, {7,8,9} -> sizes 4, 2, 1, 3; D_a (Eq. 6.4) = 4 / (1/4^(1/3) + 1/2^(1/3) + 1 + 1/3^(1/3)) d,
+//    tolerance 1e-12; after a bond breaks the fragment splits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bond/agglomerate.h"
+
+using namespace porescale;
+
+namespace {
+
+struct Built {
+  MaterialTable mats;
+  ParticleStore p;
+  BondModel bonds;
+  explicit Built(const PackingSpec& spec) {
+    Material m;
+    m.name = "quartz";
+    mats.add(m);
+    add_to_store(spec, p, mats);
+    BondValues v;
+    v.youngs = 4e9;
+    v.shear_modulus = 4e9;
+    v.lambda = 0.5;
+    v.tensile_strength = 100e6;
+    v.shear_strength = 150e6;
+    bonds.cement(p, 1e-3 * p.radius[p.size() - 1], [&](uint32_t, uint32_t) { return v; });
+  }
+  double worst_overlap() const {
+    double worst = 0;
+    for (size_t a = 0; a < p.size(); ++a)
+      for (size_t b = a + 1; b < p.size(); ++b)
+        worst = std::max(worst, (p.radius[a] + p.radius[b] - (p.position[a] - p.position[b]).norm()) / p.radius[b]);
+    return worst;
+  }
+};
+
+}  // namespace
+
+TEST(Agglomerate, HcpHasTheSeedsSphereCount) {
+  const double D = 200e-6;
+  Built g(hcp_agglomerate(Vec3(1e-3, 0, 0), D, 0));
+  std::printf("HCP agglomerate D = %.0f um: %zu spheres (seed 46), %zu bonds (seed 173)\n", D * 1e6, g.p.size(), g.bonds.size());
+  EXPECT_EQ(g.p.size(), 46u);
+  EXPECT_EQ(g.bonds.size(), 175u);
+  EXPECT_LT(g.worst_overlap(), 1e-9);
+  for (size_t k = 0; k < g.p.size(); ++k) {
+    EXPECT_DOUBLE_EQ(g.p.radius[k], D / 8);
+    EXPECT_LE((g.p.position[k] - Vec3(1e-3, 0, 0)).norm(), D / 2 * (1 + 1e-12));
+  }
+  EXPECT_EQ(fragments(g.p.size(), g.bonds).count(), 1u) << "one grain";
+}
+
+TEST(Agglomerate, CoreShellSubgrainsTouchTheCore) {
+  const double D = 300e-6;
+  const int table_subgrains[] = {18, 26, 60}, table_bonds[] = {30, 35, 81};
+  int row = 0;
+  for (double ratio : {1.0, 2.0, 4.0}) {
+    Built g(core_shell_agglomerate(Vec3::Zero(), D, ratio, 0));
+    long core_bonds = 0;
+    for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i[b] == 0 || g.bonds.j[b] == 0;
+    double extent = 0;
+    for (size_t k = 0; k < g.p.size(); ++k) extent = std::max(extent, g.p.position[k].norm() + g.p.radius[k]);
+    std::printf("core-shell r* = %.0f: %zu subgrains, %zu bonds (Table A.2: %d, %d)\n", ratio, g.p.size(), g.bonds.size(),
+                table_subgrains[row], table_bonds[row]);
+    EXPECT_LT(g.worst_overlap(), 1e-9);
+    EXPECT_EQ(core_bonds, static_cast<long>(g.p.size()) - 1) << "every shell subgrain is bonded to the core";
+    EXPECT_NEAR(extent, D / 2, 1e-12);
+    EXPECT_NEAR(g.p.radius[0] / g.p.radius[1], ratio, 1e-12);
+    ++row;
+  }
+}
+
+TEST(Agglomerate, FragmentsAndHarmonicMeanSize) {
+  MaterialTable mats;
+  Material m;
+  m.name = "quartz";
+  mats.add(m);
+  ParticleStore p;
+  for (int k = 0; k < 10; ++k) p.add(Vec3(2e-4 * k, 0, 0), 1e-4, 0, mats);
+  BondModel bonds;
+  BondValues v;
+  v.youngs = v.shear_modulus = 1e9;
+  v.tensile_strength = v.shear_strength = 1e6;
+  v.lambda = 0.5;
+  for (auto [a, b] : std::vector<std::pair<int, int>>{{0, 1}, {1, 2}, {2, 3}, {4, 5}, {7, 8}, {8, 9}}) bonds.add(p, a, b, v);
+  bonds.build_layout(p.size());
+  const FragmentAnalysis f = fragments(p.size(), bonds);
+  ASSERT_EQ(f.count(), 4u);
+  EXPECT_EQ(f.size, (std::vector<long>{4, 2, 1, 3}));
+  EXPECT_EQ(f.label[9], 3u);
+  const double d = 2e-4;
+  const double hand = 4.0 / (1 / std::cbrt(4.0) + 1 / std::cbrt(2.0) + 1.0 + 1 / std::cbrt(3.0)) * d;
+  EXPECT_NEAR(harmonic_mean_size(f.size, d), hand, 1e-12 * hand);
+  std::printf("fragments 4, 2, 1, 3: D_a = %.6e m (hand %.6e m)\n", harmonic_mean_size(f.size, d), hand);
+  // pull the bond 1-2 apart: it breaks and {0,1,2,3} splits into {0,1} and {2,3}
+  for (int k = 2; k < 4; ++k) p.position[k].x() += 1e-4;
+  bonds.pass(p);
+  EXPECT_EQ(bonds.commit_breaks(p, 0.0), 1u);
+  EXPECT_EQ(fragments(p.size(), bonds).count(), 5u);
+}
