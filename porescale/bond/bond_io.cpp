@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "bond/agglomerate.h"
+
 namespace porescale {
 namespace {
 
@@ -130,7 +132,7 @@ void write_bond_breaks(h5::Group& parent, const std::string& name, const std::ve
   unit(g.write("tau", tau), "Pa");
 }
 
-void write_bond_frame(h5::Group& frame, const BondModel& bonds) {
+void write_bond_frame(h5::Group& frame, const BondModel& bonds, const ParticleStore& p) {
   h5::Group g = frame.create_group("bonds");
   unit(g.write("id_i", bonds.id_i), "1");
   unit(g.write("id_j", bonds.id_j), "1");
@@ -139,6 +141,13 @@ void write_bond_frame(h5::Group& frame, const BondModel& bonds) {
   t.resize(bonds.size(), 0.0);
   unit(g.write("sigma", s), "Pa");
   unit(g.write("tau", t), "Pa");
+  const FragmentAnalysis f = fragments(p.size(), bonds);
+  const std::vector<double> diameters = fragment_diameters(f, p);
+  std::vector<int64_t> label(f.label.begin(), f.label.end());
+  std::vector<double> size(p.size());
+  for (size_t k = 0; k < p.size(); ++k) size[k] = diameters[f.label[k]];
+  unit(g.write("fragment", label), "1");
+  unit(g.write("fragment_diameter", size), "m");
 }
 
 }  // namespace porescale

@@ -7,7 +7,9 @@
 //   write_bond_breaks: the break records, one row per broken bond, in group `name`:
 //     time (s), midpoint (N x 3, m), id_i, id_j (int64), mode (int32: 1 tensile, 2 shear,
 //     3 both; attribute `modes`), sigma, tau (Pa, at break); every dataset has a `unit`.
-//   write_bond_frame: the intact bonds of a frame: id_i, id_j, sigma (Pa), tau (Pa).
+//   write_bond_frame: the intact bonds of a frame: id_i, id_j, sigma (Pa), tau (Pa), and per
+//     particle (frame order) `fragment`, its fragment over the intact bonds (bond/agglomerate.h), and
+//     `fragment_diameter` (m, volume-equivalent diameter of that fragment).
 #pragma once
 #include "bond/bond_model.h"
 #include "io/h5.h"
@@ -19,6 +21,6 @@ void write_bond_state(h5::Group& g, const BondModel& bonds);
 // the dataset when sizes disagree or an index is out of range.
 void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& bonds);
 void write_bond_breaks(h5::Group& parent, const std::string& name, const std::vector<BondBreak>& breaks);
-void write_bond_frame(h5::Group& frame, const BondModel& bonds);
+void write_bond_frame(h5::Group& frame, const BondModel& bonds, const ParticleStore& p);
 
 }  // namespace porescale

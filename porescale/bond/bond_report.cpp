@@ -13,14 +13,21 @@
 namespace porescale {
 
 std::vector<std::string> bond_series_columns() {
-  return {"bonds_1", "bonds_per_particle_1", "bonds_broken_tensile_1", "bonds_broken_shear_1", "bonds_broken_both_1", "bond_energy_J"};
+  return {"bonds_1",           "bonds_per_particle_1", "bonds_broken_tensile_1", "bonds_broken_shear_1", "bonds_broken_both_1",
+          "bond_energy_J",     "fragments_1",          "fragment_harmonic_mean_diameter_m"};
 }
 
 std::vector<double> bond_series_row(const Simulation& sim) {
   const BondModel& b = *sim.bond_model();
-  return {static_cast<double>(b.size()), b.bonds_per_particle(sim.particles().size()),
-          static_cast<double>(b.broken_count(BreakMode::tensile)), static_cast<double>(b.broken_count(BreakMode::shear)),
-          static_cast<double>(b.broken_count(BreakMode::both)), sim.bond_energy()};
+  const FragmentAnalysis f = fragments(sim.particles().size(), b);
+  return {static_cast<double>(b.size()),
+          b.bonds_per_particle(sim.particles().size()),
+          static_cast<double>(b.broken_count(BreakMode::tensile)),
+          static_cast<double>(b.broken_count(BreakMode::shear)),
+          static_cast<double>(b.broken_count(BreakMode::both)),
+          sim.bond_energy(),
+          static_cast<double>(f.count()),
+          harmonic_mean(fragment_diameters(f, sim.particles()))};
 }
 
 nlohmann::json bond_summary(const Simulation& sim) {

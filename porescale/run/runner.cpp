@@ -182,7 +182,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   auto write_frame = [&] {
     h5::Group frame = writer.write_frame(sim);
     if (const BondModel* b = sim.bond_model()) {
-      write_bond_frame(frame, *b);
+      write_bond_frame(frame, *b, sim.particles());
       write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
       writer.flush();
     }

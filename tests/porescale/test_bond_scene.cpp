@@ -249,6 +249,11 @@ TEST(BondScene, RunWritesBreakRecords) {
   const auto frames = f.group("frames").children();
   ASSERT_FALSE(frames.empty());
   EXPECT_TRUE(f.group("frames").group(frames.front()).exists("bonds"));
+  const h5::Group last = f.group("frames").group(frames.back()).group("bonds");
+  const auto label = last.read<int64_t>("fragment");
+  EXPECT_EQ(label.size(), sim.particles().size());
+  EXPECT_EQ(*std::max_element(label.begin(), label.end()) + 1, j["bonds"]["fragments"]["count"].get<long>());
+  EXPECT_EQ(static_cast<long>(f.group("series").read<double>("fragments_1").back()), j["bonds"]["fragments"]["count"].get<long>());
   std::printf("run: %ld bonds broke (%ld tensile), porosity %.3f without cement, %.3f with\n", broken,
               static_cast<long>(j["bonds"]["broken_tensile"]), j["bonds"]["porosity_without_cement_1"].get<double>(),
               j["bonds"]["porosity_with_cement_1"].get<double>());
