@@ -41,6 +41,7 @@ void write_bond_state(h5::Group& g, const BondModel& b) {
   g.set_attribute("removed_particles", static_cast<int64_t>(b.report.removed_particles));
   g.set_attribute("removed_bonds", static_cast<int64_t>(b.report.removed_bonds));
   g.set_attribute("cementation_lambda_mean", b.report.lambda_mean);
+  g.set_attribute("bulk_volume_m3", b.report.bulk_volume);
   g.write("i", b.i);
   g.write("j", b.j);
   g.write("id_i", b.id_i);
@@ -100,6 +101,7 @@ void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& out)
   b.report.removed_particles = g.int_attribute("removed_particles");
   b.report.removed_bonds = g.int_attribute("removed_bonds");
   b.report.lambda_mean = g.double_attribute("cementation_lambda_mean");
+  b.report.bulk_volume = g.double_attribute("bulk_volume_m3");
   b.build_layout(p.size());
   out = std::move(b);
 }

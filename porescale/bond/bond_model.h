@@ -72,6 +72,7 @@ class BondModel {
     long bonds_made = 0, particles = 0;  // at cementation
     long removed_particles = 0, removed_bonds = 0;
     double lambda_mean = NAN;    // mean lambda of the bonds made
+    double bulk_volume = NAN;    // m^3, the scene's sample volume for porosities (NaN: bounding box)
   } report;
   double lambda_mean() const;    // of the intact bonds (NaN without bonds)
   // Recomputes the derived constants (after values changed, e.g. a lambda schedule).

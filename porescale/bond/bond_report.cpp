@@ -59,9 +59,11 @@ nlohmann::json bond_summary(const Simulation& sim) {
   double grains = 0;
   for (double r : P.radius) grains += 4.0 / 3.0 * std::numbers::pi * r * r * r;
   const Vec3 ext = sim.particle_box_hi() - sim.particle_box_lo();
-  const double bulk = ext.prod();
+  const bool given = std::isfinite(b.report.bulk_volume);
+  const double bulk = given ? b.report.bulk_volume : ext.prod();
   j["grain_volume_m3"] = grains;
-  j["bulk_volume_bounding_box_m3"] = bulk;
+  j["bulk_volume_m3"] = bulk;
+  j["bulk_volume_source"] = given ? "scene [bonds] bulk_volume" : "particle bounding box";
   const double ratio = P.size() ? static_cast<double>(b.size()) / static_cast<double>(P.size()) : 0.0;
   const double vc = b.empty() ? 0.0 : cement_volume_fraction(b.lambda_mean(), ratio);
   j["cement_volume_fraction_1"] = vc;

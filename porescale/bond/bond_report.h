@@ -7,8 +7,9 @@
 //           lambda_mean), lambda_mean, cement volume (seed Eq. 4.3, bond/cement.h):
 //           cement_volume_fraction_1 (now), cement_volume_fraction_at_cementation_1,
 //           dissolved_cement_volume_m3 (for the change of mean lambda since cementation, at the
-//           present bond count and grain volume), grain_volume_m3, bulk_volume_bounding_box_m3
-//           (particle bounding box at the last neighbour build), porosity_without_cement_1,
+//           present bond count and grain volume), grain_volume_m3, bulk_volume_m3 and
+//           bulk_volume_source ([bonds] bulk_volume, else the particle bounding box at the last
+//           neighbour build), porosity_without_cement_1,
 //           porosity_with_cement_1, energy_J, fragments (connected components over intact bonds:
 //           count, largest_particles, harmonic_mean_diameter_m = D_a of seed Eq. 6.4 over the
 //           volume-equivalent fragment diameters; bond/agglomerate.h).

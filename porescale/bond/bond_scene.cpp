@@ -262,6 +262,8 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
   t.require(plan->soft_fraction >= 0 && plan->soft_fraction <= 1, "soft_fraction", "must be in [0, 1]");
   plan->soft_factor = t.quantity("soft_factor", dim::none, 0.5);
   t.require(plan->soft_factor > 0, "soft_factor", "must be > 0 (multiplies E_b, sigma_c, tau_c of bonds of soft grains)");
+  const double bulk_volume = t.quantity("bulk_volume", Dimension{{3, 0, 0, 0}}, 0.0);
+  t.require(bulk_volume >= 0, "bulk_volume", "must be > 0 (sample volume for porosities, m^3; absent: particle bounding box)");
   plan->remove_fraction = t.quantity("remove_fraction", dim::none, 0.0);
   t.require(plan->remove_fraction >= 0 && plan->remove_fraction < 1, "remove_fraction", "must be in [0, 1) (V_diss)");
   if (auto r = t.optional_table("remove_region")) plan->remove_region = read_region(*r);
@@ -296,6 +298,7 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
   }
   t.finish();
 
+  if (bulk_volume > 0) sim.bonds().report.bulk_volume = bulk_volume;
   if (plan->when == Plan::When::start) {
     cement_now(*plan, sim);
     plan->done = true;

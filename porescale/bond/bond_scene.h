@@ -16,6 +16,8 @@
 //                               #   scale = mean / Gamma(1 + 1/m).  Drawn per bond, seeded by [run] seed.
 //   soft_fraction = 0.0         # fraction of grains that are soft (seeded); bonds touching a soft
 //   soft_factor = 0.5           #   grain get factor x E_b, sigma_c, tau_c (seed 6.3.2: 50%)
+//   bulk_volume = "3.217 mm^3"  # sample volume for the summary's porosities (default: particle
+//                               #   bounding box, which overestimates it for a cylinder)
 //   remove_fraction = 0.0       # V_diss: right after cementation, remove round(V_diss x N) grains
 //   remove_region = {...}       #   (optionally only those whose centre is in a region) and their bonds
 //   [[bonds.set]]               # property overrides, first match wins: name, material = "shale"

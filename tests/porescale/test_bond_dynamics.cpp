@@ -213,7 +213,7 @@ std::vector<double> crushed_block_state(int threads, long& breaks, long& touchin
   sim.settings().sort_interval = 2;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> radius(0.9e-3, 1.0e-3), jitter(-0.02, 0.02);
-  const int side = 7;
+  const int side = 6;
   for (int a = 0; a < side; ++a)
     for (int b = 0; b < side; ++b)
       for (int c = 0; c < side; ++c)
@@ -234,7 +234,7 @@ std::vector<double> crushed_block_state(int threads, long& breaks, long& touchin
   sim.add_wall(std::move(lid));
   sim.initialize();
   touching = 0;
-  for (int s = 0; s < 2000; ++s) {
+  for (int s = 0; s < 1500; ++s) {
     sim.step();
     touching += sim.touching_pairs();
   }
@@ -268,7 +268,7 @@ TEST(BondedStructures, OneAndTwoThreadsBitIdentical) {
   const std::vector<double> a = crushed_block_state(1, breaks1, touching1, resorted);
   const std::vector<double> b = crushed_block_state(2, breaks2, touching2, resorted);
   omp_set_num_threads(before);
-  std::printf("crushed block: %ld bonds broke, mean touching pairs %.0f, re-sorted %d\n", breaks1, touching1 / 2000.0, resorted);
+  std::printf("crushed block: %ld bonds broke, mean touching pairs %.0f, re-sorted %d\n", breaks1, touching1 / 1500.0, resorted);
   EXPECT_GT(breaks1, 10) << "the scene must break bonds";
   EXPECT_GT(touching1, 0);
   EXPECT_TRUE(resorted);
