@@ -13,7 +13,11 @@
 // 3. Stiff bonds (E_b = 40 GPa, seed Table A.1) with the automatic step stay stable and bounded
 //    (energy within 5% after 4000 steps); with the contact-only step (what the engine chose before
 //    bonds counted) the same lattice blows up, which shows the bound is what keeps it stable.
-// 4. Threads: a cemented block crushed by a moving plane wall (bonds break, contacts act, spatial
+// 4. Damping (seed Eqs. 2.55-2.56, 2.59-2.60 as c = 2 D sqrt(k m_r), 2 D sqrt(k I_r)): two free
+//    bonded spheres (a 1% gap keeps the contact law out) oscillating axially, and in twist, are
+//    damped oscillators of ratio D: logarithmic decrement between successive peaks
+//    2 pi D / sqrt(1 - D^2) (D = 0.05), tolerance 2% (the step resolves a period in ~100 steps).
+// 5. Threads: a cemented block crushed by a moving plane wall (bonds break, contacts act, spatial
 //    re-sorts renumber the particles) gives bit-identical states with 1 and 2 threads.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -201,6 +205,53 @@ TEST(BondedStructures, StiffBondsStableWithAutomaticStep) {
   }
   std::printf("E_b = 40 GPa with the contact-only step %.3g s: %s\n", contact_dt, blew_up ? "blows up" : "stable");
   EXPECT_TRUE(blew_up) << "the contact-only step should be too large for 40 GPa bonds (else this test shows nothing)";
+}
+
+TEST(BondedStructures, DampingRatioGivesLogarithmicDecrement) {
+  omp_set_num_threads(1);
+  const double D = 0.05, expected = 2 * M_PI * D / std::sqrt(1 - D * D);
+  for (const char* mode : {"axial", "twist"}) {
+    Simulation sim;
+    sim.materials().add(sand(1e9));
+    sim.set_contact_law("hertz_mindlin");
+    sim.settings().safety = 0.05;
+    const double R = 1e-3;
+    sim.particles().add(Vec3::Zero(), R, 0, sim.materials());
+    sim.particles().add(Vec3(2.02 * R, 0, 0), R, 0, sim.materials());
+    sim.bonds().cement(sim.particles(), 0.05 * R, [&](uint32_t, uint32_t) { return bond_values(4e9, D); });
+    ASSERT_EQ(sim.bond_model()->size(), 1u);
+    if (std::string(mode) == "axial") {
+      sim.particles().velocity[0] = Vec3(-0.01, 0, 0);
+      sim.particles().velocity[1] = Vec3(0.01, 0, 0);
+    } else {
+      sim.particles().angular_velocity[0] = Vec3(-10, 0, 0);
+      sim.particles().angular_velocity[1] = Vec3(10, 0, 0);
+    }
+    sim.initialize();
+    auto deformation = [&] {
+      const ParticleStore& P = sim.particles();
+      if (std::string(mode) == "axial") return (P.position[1] - P.position[0]).norm() - 2.02 * R;
+      return rotation_vector(P.orientation[1] * P.orientation[0].conjugate()).x();
+    };
+    std::vector<double> peaks;
+    double prev2 = 0, prev = deformation();
+    for (int s = 0; s < 4000 && peaks.size() < 4; ++s) {
+      sim.step();
+      const double now = deformation();
+      if (prev > prev2 && prev >= now && prev > 0) {
+        // parabola through the three samples for the peak value
+        const double a = 0.5 * (prev2 - 2 * prev + now), b = 0.5 * (now - prev2);
+        peaks.push_back(prev - b * b / (4 * a));
+      }
+      prev2 = prev;
+      prev = now;
+    }
+    ASSERT_GE(peaks.size(), 3u) << mode;
+    const double measured = std::log(peaks[0] / peaks[2]) / 2;
+    std::printf("%s damping D = %.2f: logarithmic decrement %.5f, expected %.5f (rel. error %.2e)\n", mode, D, measured, expected,
+                measured / expected - 1);
+    EXPECT_NEAR(measured, expected, 0.02 * expected) << mode;
+  }
 }
 
 namespace {
