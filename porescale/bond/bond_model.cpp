@@ -48,7 +48,8 @@ void BondModel::update_constants(const ParticleStore& p) {
 }
 
 size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, double gap_fraction,
-                         const std::function<BondValues(uint32_t, uint32_t)>& values_for) {
+                         const std::function<BondValues(uint32_t, uint32_t)>& values_for,
+                         const std::function<bool(uint32_t, uint32_t)>& allow) {
   const size_t n = p.size();
   if (n < 2) return 0;
   std::set<std::pair<int64_t, int64_t>> existing;
@@ -89,6 +90,7 @@ size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, double ga
   size_t made = 0;
   for (const auto& [a, b] : found) {
     if (existing.count(std::minmax(p.id[a], p.id[b]))) continue;
+    if (allow && !allow(a, b)) continue;
     add(p, a, b, values_for(a, b));
     ++made;
   }

@@ -60,8 +60,10 @@ class BondModel {
   // Bonds every pair whose surface gap is below gap_tolerance + gap_fraction x the smaller radius
   // (m; overlapping pairs included) and that is not bonded yet, in (first, second) index order;
   // `values_for` gives each new bond's material.  Returns the number made.
+  // `allow` (optional) restricts which pairs may bond (e.g. only within one agglomerate).
   size_t cement(const ParticleStore& p, double gap_tolerance, double gap_fraction,
-                const std::function<BondValues(uint32_t a, uint32_t b)>& values_for);
+                const std::function<BondValues(uint32_t a, uint32_t b)>& values_for,
+                const std::function<bool(uint32_t a, uint32_t b)>& allow = {});
   size_t cement(const ParticleStore& p, double gap_tolerance, const std::function<BondValues(uint32_t a, uint32_t b)>& values_for) {
     return cement(p, gap_tolerance, 0.0, values_for);
   }

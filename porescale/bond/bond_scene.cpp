@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "bond/agglomerate.h"
 #include "bond/bond_model.h"
 #include "bond/cement.h"
 #include "build/packing.h"
@@ -78,17 +79,19 @@ BondMaterial read_bond_material(const TomlTable& t, const BondMaterial* base) {
   return m;
 }
 
+// Piecewise linear through (x, y), held constant outside.
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  if (at <= x.front()) return y.front();
+  if (at >= x.back()) return y.back();
+  const size_t k = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), at) - x.begin());
+  return y[k - 1] + (at - x[k - 1]) / (x[k] - x[k - 1]) * (y[k] - y[k - 1]);
+}
+
 struct LambdaSchedule {
   std::vector<double> times, lambdas;
   int set = -1;  // property set index, -1: none given
   Region region;
-  double at(double t) const {
-    if (t <= times.front()) return lambdas.front();
-    if (t >= times.back()) return lambdas.back();
-    const size_t k = static_cast<size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
-    const double s = (t - times[k - 1]) / (times[k] - times[k - 1]);
-    return lambdas[k - 1] + s * (lambdas[k] - lambdas[k - 1]);
-  }
+  double at(double t) const { return interpolate(times, lambdas, t); }
 };
 
 struct Plan {
@@ -104,9 +107,33 @@ struct Plan {
   double remove_fraction = 0;
   Region remove_region;
   std::vector<LambdaSchedule> schedules;
+  // crushable grains: every particle of [particles] replaced by an agglomerate of its diameter
+  enum class Agglomerate { none, hcp, core_shell } agglomerate = Agglomerate::none;
+  double size_ratio = 2;                               // r*, core_shell
+  std::vector<double> tau_diameters, tau_values;       // tau_c(D) piecewise linear (Table 6.1)
   uint64_t seed = 0;
   bool done = false;
 };
+
+// Replaces every particle by an agglomerate of its diameter (same material, velocity dropped);
+// returns the grain of each new particle and fills the grain diameters.
+std::vector<uint32_t> make_agglomerates(const Plan& plan, Simulation& sim, std::vector<double>& grain_diameter) {
+  const ParticleStore grains = sim.particles();
+  ParticleStore fresh;
+  std::vector<uint32_t> grain;
+  grain_diameter.clear();
+  for (size_t k = 0; k < grains.size(); ++k) {
+    const double d = 2.0 * grains.radius[k];
+    const PackingSpec spec = plan.agglomerate == Plan::Agglomerate::hcp
+                                 ? hcp_agglomerate(grains.position[k], d, grains.material[k])
+                                 : core_shell_agglomerate(grains.position[k], d, plan.size_ratio, grains.material[k]);
+    add_to_store(spec, fresh, sim.materials());
+    grain.insert(grain.end(), spec.size(), static_cast<uint32_t>(k));
+    grain_diameter.push_back(d);
+  }
+  sim.particles() = std::move(fresh);
+  return grain;
+}
 
 // Draws from uniform01 (build/packing.h), not std::*_distribution (implementation-defined), so a
 // seed gives the same strengths on every platform: Box-Muller (normal), inverse CDF (Weibull).
@@ -127,13 +154,26 @@ double draw(std::mt19937_64& rng, const Plan& p, double mean, double std) {
 }
 
 void cement_now(const Plan& plan, Simulation& sim) {
+  std::vector<uint32_t> grain;
+  std::vector<double> grain_diameter;
+  if (plan.agglomerate != Plan::Agglomerate::none) grain = make_agglomerates(plan, sim, grain_diameter);
   ParticleStore& P = sim.particles();
   BondModel& bonds = sim.bonds();
+  if (!grain.empty()) bonds.build_layout(P.size());
   std::mt19937_64 rng(plan.seed ^ 0xB0D5EEDULL);
-  // soft grains: a seeded choice by stable id
-  const std::vector<uint8_t> soft =
-      plan.soft_fraction > 0 ? choose_removed(P.id, std::vector<uint8_t>(P.size(), 1), plan.soft_fraction, plan.seed ^ 0x50F7ULL)
-                             : std::vector<uint8_t>(P.size(), 0);
+  // soft grains: a seeded choice by stable id (of the particles, or of the agglomerates)
+  std::vector<uint8_t> soft(P.size(), 0);
+  if (plan.soft_fraction > 0) {
+    if (grain.empty()) {
+      soft = choose_removed(P.id, std::vector<uint8_t>(P.size(), 1), plan.soft_fraction, plan.seed ^ 0x50F7ULL);
+    } else {
+      std::vector<int64_t> grain_id(grain_diameter.size());
+      for (size_t g = 0; g < grain_id.size(); ++g) grain_id[g] = static_cast<int64_t>(g);
+      const auto soft_grain =
+          choose_removed(grain_id, std::vector<uint8_t>(grain_id.size(), 1), plan.soft_fraction, plan.seed ^ 0x50F7ULL);
+      for (size_t k = 0; k < P.size(); ++k) soft[k] = soft_grain[grain[k]];
+    }
+  }
   auto values_for = [&](uint32_t a, uint32_t b) {
     const Vec3 mid = 0.5 * (P.position[a] + P.position[b]);
     const PropertySet* set = &plan.base;
@@ -153,13 +193,18 @@ void cement_now(const Plan& plan, Simulation& sim) {
     v.shear_modulus = m.stiffness_ratio * v.youngs;
     v.lambda = m.lambda;
     v.tensile_strength = factor * draw(rng, plan, m.tensile_strength, plan.tensile_std);
-    v.shear_strength = factor * draw(rng, plan, m.shear_strength, plan.shear_std);
+    const double tau_mean =
+        !grain.empty() && !plan.tau_diameters.empty() ? interpolate(plan.tau_diameters, plan.tau_values, grain_diameter[grain[a]]) : m.shear_strength;
+    v.shear_strength = factor * draw(rng, plan, tau_mean, plan.shear_std);
     v.damping = m.damping;
     v.set = index;
     return v;
   };
   const double before = static_cast<double>(bonds.size());
-  bonds.cement(P, plan.gap, plan.gap_fraction, values_for);
+  if (grain.empty())
+    bonds.cement(P, plan.gap, plan.gap_fraction, values_for);
+  else  // intra-grain bonds only
+    bonds.cement(P, plan.gap, plan.gap_fraction, values_for, [&](uint32_t a, uint32_t b) { return grain[a] == grain[b]; });
   BondModel::CementationReport& rep = bonds.report;
   rep.time = sim.time();
   rep.bonds_made = static_cast<long>(bonds.size() - before);
@@ -267,6 +312,28 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
   plan->remove_fraction = t.quantity("remove_fraction", dim::none, 0.0);
   t.require(plan->remove_fraction >= 0 && plan->remove_fraction < 1, "remove_fraction", "must be in [0, 1) (V_diss)");
   if (auto r = t.optional_table("remove_region")) plan->remove_region = read_region(*r);
+  const std::string agglomerate = t.string("agglomerate", "none");
+  if (agglomerate == "hcp") {
+    plan->agglomerate = Plan::Agglomerate::hcp;
+  } else if (agglomerate == "core_shell") {
+    plan->agglomerate = Plan::Agglomerate::core_shell;
+    plan->size_ratio = t.quantity("size_ratio", dim::none, plan->size_ratio);
+    t.require(plan->size_ratio >= 1, "size_ratio", "must be >= 1 (r*, core over shell subgrain radius)");
+  } else {
+    t.require(agglomerate == "none", "agglomerate", "must be \"none\", \"hcp\" or \"core_shell\"");
+  }
+  if (plan->agglomerate != Plan::Agglomerate::none)
+    t.require(plan->when == Plan::When::start, "agglomerate", "needs when = \"start\" (grains are replaced when the scene is built)");
+  if (t.has("shear_strength_diameters")) {
+    t.require(plan->agglomerate != Plan::Agglomerate::none, "shear_strength_diameters", "only with agglomerate = \"hcp\" or \"core_shell\"");
+    plan->tau_diameters = t.quantities("shear_strength_diameters", dim::length);
+    plan->tau_values = t.quantities("shear_strengths", dim::pressure);
+    t.require(!plan->tau_diameters.empty() && plan->tau_diameters.size() == plan->tau_values.size(), "shear_strengths",
+              "needs one strength per entry of 'shear_strength_diameters'");
+    for (size_t k = 1; k < plan->tau_diameters.size(); ++k)
+      t.require(plan->tau_diameters[k] > plan->tau_diameters[k - 1], "shear_strength_diameters", "must increase");
+    for (double v : plan->tau_values) t.require(v > 0, "shear_strengths", "each must be > 0");
+  }
   for (const TomlTable& s : t.tables("set")) {
     PropertySet set;
     set.name = s.string("name", fmt::format("set{}", plan->sets.size() + 1));

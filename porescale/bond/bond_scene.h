@@ -18,6 +18,12 @@
 //   soft_factor = 0.5           #   grain get factor x E_b, sigma_c, tau_c (seed 6.3.2: 50%)
 //   bulk_volume = "3.217 mm^3"  # sample volume for the summary's porosities (default: particle
 //                               #   bounding box, which overestimates it for a cylinder)
+//   agglomerate = "none"        # "hcp" or "core_shell" (size_ratio = r*): each particle of
+//                               #   [particles] becomes an agglomerate of its diameter (bond/
+//                               #   agglomerate.h), bonded within itself only; soft grains are then
+//                               #   agglomerates; needs when = "start"
+//   shear_strength_diameters = ["100 um", "400 um"]  # with agglomerate: tau_c linear in the grain
+//   shear_strengths = ["190 MPa", "120 MPa"]         #   diameter (seed Table 6.1: 120-190 MPa)
 //   remove_fraction = 0.0       # V_diss: right after cementation, remove round(V_diss x N) grains
 //   remove_region = {...}       #   (optionally only those whose centre is in a region) and their bonds
 //   [[bonds.set]]               # property overrides, first match wins: name, material = "shale"

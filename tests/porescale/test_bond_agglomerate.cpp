@@ -11,8 +11,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
 
 #include "bond/agglomerate.h"
+#include "scene/scene.h"
+#include "scratch.h"
 
 using namespace porescale;
 
@@ -107,4 +112,45 @@ TEST(Agglomerate, FragmentsAndHarmonicMeanSize) {
   bonds.pass(p);
   EXPECT_EQ(bonds.commit_breaks(p, 0.0), 1u);
   EXPECT_EQ(fragments(p.size(), bonds).count(), 5u);
+}
+
+// 4. A scene of three grains (D = 100, 250, 400 um) turned into HCP agglomerates: 3 x 46 spheres,
+//    3 x 175 intra-grain bonds and no bond between grains (3 fragments), tau_c linear in the grain
+//    diameter between the given points (190 MPa at 100 um, 120 MPa at 400 um -> 155 MPa at 250 um),
+//    and soft_fraction = 1/3 softens exactly one whole grain (E_b x 0.5).
+TEST(Agglomerate, SceneReplacesGrainsByAgglomerates) {
+  const auto file = porelab_test::scratch_file("three_grains.txt");
+  {
+    std::ofstream f(file);
+    f << "x y z radius\n0 0 0 50e-6\n1e-3 0 0 125e-6\n2e-3 0 0 200e-6\n";
+  }
+  const std::string text = "[run]\nsteps = 10\n\n[contact]\nlaw = \"linear\"\n\n[[material]]\nname = \"quartz\"\ndensity = \"2650 kg/m^3\"\n"
+                           "youngs = \"4 GPa\"\n\n[particles]\nsource = \"file\"\nfile = \"" + file.string() + "\"\n\n"
+                           "[bonds]\nagglomerate = \"hcp\"\ngap_fraction = 0.01\nyoungs = \"4 GPa\"\nlambda = 0.5\n"
+                           "tensile_strength = \"100 MPa\"\nshear_strength = \"150 MPa\"\n"
+                           "shear_strength_diameters = [\"100 um\", \"400 um\"]\nshear_strengths = [\"190 MPa\", \"120 MPa\"]\n"
+                           "soft_fraction = 0.3333\nsoft_factor = 0.5\n";
+  Simulation sim;
+  load_scene_text(text, "grains.toml", sim);
+  const BondModel& b = *sim.bond_model();
+  EXPECT_EQ(sim.particles().size(), 3u * 46);
+  EXPECT_EQ(b.size(), 3u * 175);
+  const FragmentAnalysis f = fragments(sim.particles().size(), b);
+  EXPECT_EQ(f.count(), 3u);
+  std::map<uint32_t, std::set<double>> tau, youngs;
+  for (size_t k = 0; k < b.size(); ++k) {
+    tau[f.label[b.i[k]]].insert(b.values[k].shear_strength / (b.values[k].youngs / 4e9));
+    youngs[f.label[b.i[k]]].insert(b.values[k].youngs);
+  }
+  const double expected[] = {190e6, 155e6, 120e6};
+  int soft = 0;
+  for (uint32_t g = 0; g < 3; ++g) {
+    ASSERT_EQ(tau[g].size(), 1u);
+    EXPECT_NEAR(*tau[g].begin(), expected[g], 1e-6);
+    ASSERT_EQ(youngs[g].size(), 1u) << "a grain is soft or not as a whole";
+    soft += *youngs[g].begin() == 2e9;
+  }
+  EXPECT_EQ(soft, 1);
+  const auto v = harmonic_mean(fragment_diameters(f, sim.particles()));
+  std::printf("three agglomerates: %zu spheres, %zu bonds, %zu fragments, D_a = %.4g m\n", sim.particles().size(), b.size(), f.count(), v);
 }
