@@ -8,6 +8,12 @@ add_library(porescale_lib SHARED
   contact/contact_law.cpp
   contact/linear.cpp
   contact/hertz_mindlin.cpp
+  bond/bond_model.cpp
+  bond/bond_scene.cpp
+  bond/cement.cpp
+  bond/bond_io.cpp
+  bond/bond_report.cpp
+  bond/agglomerate.cpp
   wall/wall.cpp
   io/output.cpp
   io/checkpoint.cpp
