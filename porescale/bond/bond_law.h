@@ -130,42 +130,131 @@ struct BondResponse {
   double bending_moment = 0;     // |M_b|, N m
 };
 
-// Force, torques, stresses and energy of one bond.
-[[gnu::always_inline]] inline void bond_response(const BondConstants& c, const BondReference& ref, const BondKinematics& s, BondResponse& out) {
-  const Vec3 d = s.xj - s.xi;
-  const double len = d.norm(), inv_len = 1.0 / len;
-  const Vec3 n = d * inv_len;
-  const Vec3 ai = s.qi * ref.arm_i, aj = s.qj * ref.arm_j;
-  const Vec3 u = (d + aj) - ai;
-  const double un = u.dot(n);
-  const Vec3 us = u - un * n;
-  // elastic force vector dE/du and the axis term dE/dn (tangential) / len
-  const Vec3 fel = c.k_n * un * n + c.k_s * us;
-  const Quat dq = s.qj * ref.q_ref * s.qi.conjugate();
-  const Vec3 theta = rotation_vector(dq);
-  const double tn = theta.dot(n);
-  const Vec3 tb = theta - tn * n;
-  const Vec3 moment = c.k_t * tn * n + c.k_b * tb;
-  const Vec3 axis_force = ((c.k_n - c.k_s) * un * us + (c.k_t - c.k_b) * tn * tb) * inv_len;
+// One bond in plain doubles and without branches, so that the bond pass runs it in SIMD lanes.
+// Inputs: x, v, w (3 each) and q (x, y, z, w) of i and j at offsets i3, j3 (i4, j4) of X, V, W
+// (Q); the body-frame arms at b3 of AI, AJ and q_ref at b4 of QR.
+// Outputs: force on j, torques on i and j, sigma, tau and the elastic energy.  The relative
+// rotation uses the series of rotation_vector; when it does not apply (|v|/w >= 0.02) the
+// function returns false, and with Exact = false (the SIMD pass) its outputs are to be recomputed
+// with Exact = true (atan2, scalar).
+struct BondOut {
+  double fj[3], ti[3], tj[3];
+  double sigma, tau, energy;
+  double normal_force, shear_force, twist_moment, bending_moment;
+};
+template <bool Exact>
+[[gnu::always_inline]] inline bool bond_kernel(const BondConstants& c, const double* X, const double* V, const double* W,
+                                               const double* Q, int32_t i3, int32_t j3, int32_t i4, int32_t j4,
+                                               const double* AI, const double* AJ, int32_t b3, const double* QR, int32_t b4,
+                                               BondOut& o) {
+  // (base pointers and 32-bit offsets, not pointers to the elements: GCC 12 vectorises only the
+  // former as gathers)
+  const double xi[3] = {X[i3], X[i3 + 1], X[i3 + 2]}, xj[3] = {X[j3], X[j3 + 1], X[j3 + 2]};
+  const double vi[3] = {V[i3], V[i3 + 1], V[i3 + 2]}, vj[3] = {V[j3], V[j3 + 1], V[j3 + 2]};
+  const double wi[3] = {W[i3], W[i3 + 1], W[i3 + 2]}, wj[3] = {W[j3], W[j3 + 1], W[j3 + 2]};
+  const double qi[4] = {Q[i4], Q[i4 + 1], Q[i4 + 2], Q[i4 + 3]}, qj[4] = {Q[j4], Q[j4 + 1], Q[j4 + 2], Q[j4 + 3]};
+  const double arm_i[3] = {AI[b3], AI[b3 + 1], AI[b3 + 2]}, arm_j[3] = {AJ[b3], AJ[b3 + 1], AJ[b3 + 2]};
+  const double qr[4] = {QR[b4], QR[b4 + 1], QR[b4 + 2], QR[b4 + 3]};
+  // a' = a + w t + q_v x t, t = 2 q_v x a (Eigen's q * a)
+  const auto rotate = [](const double* q, const double* a, double* r) {
+    const double tx = 2.0 * (q[1] * a[2] - q[2] * a[1]), ty = 2.0 * (q[2] * a[0] - q[0] * a[2]), tz = 2.0 * (q[0] * a[1] - q[1] * a[0]);
+    r[0] = a[0] + q[3] * tx + (q[1] * tz - q[2] * ty);
+    r[1] = a[1] + q[3] * ty + (q[2] * tx - q[0] * tz);
+    r[2] = a[2] + q[3] * tz + (q[0] * ty - q[1] * tx);
+  };
+  // Hamilton product r = a b, (x, y, z, w) order
+  const auto mul = [](const double* a, const double* b, double* r) {
+    r[3] = a[3] * b[3] - ((a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]);
+    r[0] = a[3] * b[0] + b[3] * a[0] + (a[1] * b[2] - a[2] * b[1]);
+    r[1] = a[3] * b[1] + b[3] * a[1] + (a[2] * b[0] - a[0] * b[2]);
+    r[2] = a[3] * b[2] + b[3] * a[2] + (a[0] * b[1] - a[1] * b[0]);
+  };
+  const double dx = xj[0] - xi[0], dy = xj[1] - xi[1], dz = xj[2] - xi[2];
+  const double len = std::sqrt((dx * dx + dy * dy) + dz * dz), inv_len = 1.0 / len;
+  const double nx = dx * inv_len, ny = dy * inv_len, nz = dz * inv_len;
+  double ai[3], aj[3];
+  rotate(qi, arm_i, ai);
+  rotate(qj, arm_j, aj);
+  const double ux = (dx + aj[0]) - ai[0], uy = (dy + aj[1]) - ai[1], uz = (dz + aj[2]) - ai[2];
+  const double un = (ux * nx + uy * ny) + uz * nz;
+  const double usx = ux - un * nx, usy = uy - un * ny, usz = uz - un * nz;
+  // relative rotation dq = q_j q_ref q_i^-1, on the w >= 0 hemisphere
+  const double qic[4] = {-qi[0], -qi[1], -qi[2], qi[3]};
+  double p[4], dq[4];
+  mul(qj, qr, p);
+  mul(p, qic, dq);
+  const double sgn = dq[3] < 0.0 ? -1.0 : 1.0;
+  const double rvx = sgn * dq[0], rvy = sgn * dq[1], rvz = sgn * dq[2], rw = sgn * dq[3];
+  const double s2 = (rvx * rvx + rvy * rvy) + rvz * rvz;
+  const bool series_ok = s2 < 4e-4 * rw * rw;
+  const double inv_w = 1.0 / rw, x2 = s2 * inv_w * inv_w;
+  constexpr double c3 = 1.0 / 3, c5 = 1.0 / 5, c7 = 1.0 / 7, c9 = 1.0 / 9, c11 = 1.0 / 11;
+  const double series = 1.0 - x2 * (c3 - x2 * (c5 - x2 * (c7 - x2 * (c9 - x2 * c11))));
+  double fac = 2.0 * series * inv_w;
+  if constexpr (Exact) {
+    if (!series_ok) {
+      const double sn = std::sqrt(s2);
+      fac = 2.0 * std::atan2(sn, rw) / sn;
+    }
+  }
+  const double thx = fac * rvx, thy = fac * rvy, thz = fac * rvz;
+  const double tn = (thx * nx + thy * ny) + thz * nz;
+  const double tbx = thx - tn * nx, tby = thy - tn * ny, tbz = thz - tn * nz;
+  const double mx = c.k_t * tn * nx + c.k_b * tbx, my = c.k_t * tn * ny + c.k_b * tby, mz = c.k_t * tn * nz + c.k_b * tbz;
+  const double an = (c.k_n - c.k_s) * un, at = (c.k_t - c.k_b) * tn;
+  const double afx = (an * usx + at * tbx) * inv_len, afy = (an * usy + at * tby) * inv_len, afz = (an * usz + at * tbz) * inv_len;
   // damping on the joint-point velocity and the relative spin
-  const Vec3 vrel = (s.vj + s.wj.cross(aj)) - (s.vi + s.wi.cross(ai));
-  const double vn = vrel.dot(n);
-  const Vec3 fd = c.c_n * vn * n + c.c_s * (vrel - vn * n);
-  const Vec3 wrel = s.wj - s.wi;
-  const double wn = wrel.dot(n);
-  const Vec3 md = c.c_t * wn * n + c.c_b * (wrel - wn * n);
-  const Vec3 f = fel + fd;
-  const Vec3 half_turn = 0.5 * theta.cross(moment);
-  out.force_j = -f - axis_force;
-  out.torque_j = -aj.cross(f) - moment - half_turn - md;
-  out.torque_i = ai.cross(f) + moment - half_turn + md;
-  out.normal_force = c.k_n * un;
-  out.shear_force = c.k_s * us.norm();
-  out.twist_moment = std::abs(c.k_t * tn);
-  out.bending_moment = c.k_b * tb.norm();
-  out.sigma = out.normal_force * c.inv_area + out.bending_moment * c.bending_stress;
-  out.tau = out.shear_force * c.inv_area + out.twist_moment * c.twist_stress;
-  out.energy = 0.5 * (c.k_n * un * un + c.k_s * us.squaredNorm() + c.k_t * tn * tn + c.k_b * tb.squaredNorm());
+  const double vrx = (vj[0] + (wj[1] * aj[2] - wj[2] * aj[1])) - (vi[0] + (wi[1] * ai[2] - wi[2] * ai[1]));
+  const double vry = (vj[1] + (wj[2] * aj[0] - wj[0] * aj[2])) - (vi[1] + (wi[2] * ai[0] - wi[0] * ai[2]));
+  const double vrz = (vj[2] + (wj[0] * aj[1] - wj[1] * aj[0])) - (vi[2] + (wi[0] * ai[1] - wi[1] * ai[0]));
+  const double vn = (vrx * nx + vry * ny) + vrz * nz;
+  const double wrx = wj[0] - wi[0], wry = wj[1] - wi[1], wrz = wj[2] - wi[2];
+  const double wn = (wrx * nx + wry * ny) + wrz * nz;
+  const double mdx = c.c_t * wn * nx + c.c_b * (wrx - wn * nx), mdy = c.c_t * wn * ny + c.c_b * (wry - wn * ny),
+               mdz = c.c_t * wn * nz + c.c_b * (wrz - wn * nz);
+  // total bond force f = elastic + damping (on the joint of j, reaction on i)
+  const double fx = (c.k_n * un * nx + c.k_s * usx) + (c.c_n * vn * nx + c.c_s * (vrx - vn * nx));
+  const double fy = (c.k_n * un * ny + c.k_s * usy) + (c.c_n * vn * ny + c.c_s * (vry - vn * ny));
+  const double fz = (c.k_n * un * nz + c.k_s * usz) + (c.c_n * vn * nz + c.c_s * (vrz - vn * nz));
+  const double htx = 0.5 * (thy * mz - thz * my), hty = 0.5 * (thz * mx - thx * mz), htz = 0.5 * (thx * my - thy * mx);
+  o.fj[0] = -fx - afx;
+  o.fj[1] = -fy - afy;
+  o.fj[2] = -fz - afz;
+  o.tj[0] = -(aj[1] * fz - aj[2] * fy) - mx - htx - mdx;
+  o.tj[1] = -(aj[2] * fx - aj[0] * fz) - my - hty - mdy;
+  o.tj[2] = -(aj[0] * fy - aj[1] * fx) - mz - htz - mdz;
+  o.ti[0] = (ai[1] * fz - ai[2] * fy) + mx - htx + mdx;
+  o.ti[1] = (ai[2] * fx - ai[0] * fz) + my - hty + mdy;
+  o.ti[2] = (ai[0] * fy - ai[1] * fx) + mz - htz + mdz;
+  const double us2 = (usx * usx + usy * usy) + usz * usz, tb2 = (tbx * tbx + tby * tby) + tbz * tbz;
+  o.normal_force = c.k_n * un;
+  o.shear_force = c.k_s * std::sqrt(us2);
+  o.twist_moment = std::abs(c.k_t * tn);
+  o.bending_moment = c.k_b * std::sqrt(tb2);
+  o.sigma = o.normal_force * c.inv_area + o.bending_moment * c.bending_stress;
+  o.tau = o.shear_force * c.inv_area + o.twist_moment * c.twist_stress;
+  o.energy = 0.5 * (((c.k_n * un * un + c.k_s * us2) + c.k_t * tn * tn) + c.k_b * tb2);
+  return series_ok;
+}
+
+// Force, torques, stresses and energy of one bond, for any relative rotation.
+inline void bond_response(const BondConstants& c, const BondReference& ref, const BondKinematics& s, BondResponse& out) {
+  BondOut o;
+  const double X[6] = {s.xi.x(), s.xi.y(), s.xi.z(), s.xj.x(), s.xj.y(), s.xj.z()};
+  const double V[6] = {s.vi.x(), s.vi.y(), s.vi.z(), s.vj.x(), s.vj.y(), s.vj.z()};
+  const double W[6] = {s.wi.x(), s.wi.y(), s.wi.z(), s.wj.x(), s.wj.y(), s.wj.z()};
+  const double Q[8] = {s.qi.x(), s.qi.y(), s.qi.z(), s.qi.w(), s.qj.x(), s.qj.y(), s.qj.z(), s.qj.w()};
+  bond_kernel<true>(c, X, V, W, Q, 0, 3, 0, 4, ref.arm_i.data(), ref.arm_j.data(), 0, ref.q_ref.coeffs().data(), 0, o);
+  out.force_j = Vec3(o.fj[0], o.fj[1], o.fj[2]);
+  out.torque_i = Vec3(o.ti[0], o.ti[1], o.ti[2]);
+  out.torque_j = Vec3(o.tj[0], o.tj[1], o.tj[2]);
+  out.sigma = o.sigma;
+  out.tau = o.tau;
+  out.energy = o.energy;
+  out.normal_force = o.normal_force;
+  out.shear_force = o.shear_force;
+  out.twist_moment = o.twist_moment;
+  out.bending_moment = o.bending_moment;
 }
 
 // Break mode of a bond at stresses sigma, tau (0: intact).
