@@ -1,6 +1,7 @@
 // porescale bench: particle-steps per second of the engine on data/bench/packing10k.toml (10,000
 // Hertz-Mindlin spheres settling in a box of five planes, then the dense pile), at each thread
-// count, optionally beside LIGGGHTS on the identical scene in the same run (--peers).
+// count, optionally beside LIGGGHTS on the identical scene in the same run (--peers); with
+// --bonded the bonded sample data/bench/bonded8k.toml, beside YADE's analogue (--peers).
 #include <fmt/format.h>
 #include <omp.h>
 
@@ -56,6 +57,7 @@ int bench_bonded(const BenchOptions& o) {
     csv.open(o.csv);
     csv << "code,threads,steps,seconds_s,particle_steps_per_s,bond_steps_per_s,bonds_1,broken_1,contacts_per_particle_1\n";
   }
+  std::map<int, double> rates;
   for (int t : o.threads) {
     omp_set_num_threads(t);
     Simulation sim;
@@ -83,10 +85,26 @@ int bench_bonded(const BenchOptions& o) {
                t, o.bonded_steps, sec, rate, brate, broken, cpp);
     std::fflush(stdout);
     if (csv) csv << fmt::format("porelab,{},{},{:.6g},{:.6g},{:.6g},{},{},{:.6g}\n", t, o.bonded_steps, sec, rate, brate, bonds0, broken, cpp);
+    rates[t] = rate;
   }
-  if (o.peers)
-    fmt::print("YADE bonded (data/bench/peers, /work/shared/peers/yade_bonded.py) is not driven from here: run it by hand in the same "
-               "session and compare ratios (README Performance)\n");
+  if (o.peers) {
+    // YADE 2023.02 on its analogue of the scene (data/bench/peers/yade_bonded.py), same run
+    const std::string script = data_dir() + "/bench/peers/run_yade_bonded.sh";
+    fmt::print("\n");
+    for (int t : o.threads) {
+      const std::string out = run_capture(fmt::format("bash '{}' {} {} 2>&1", script, t, o.bonded_steps));
+      const auto p = out.find("yade phase=bonded");
+      if (p == std::string::npos) {
+        fmt::print("yade at {} cores did not run:\n{}\n", t, out);
+        continue;
+      }
+      const std::string line = out.substr(p, out.find('\n', p) - p);
+      const double rate = field(line, "particle_steps_per_s"), bonds = field(line, "bonds");
+      fmt::print("yade    bonded threads {}  {:6.0f} steps  {:7.2f} s  {:.3g} particle-steps/s  ({:.0f} bonds)   porelab / yade: {:.2f}x\n", t,
+                 field(line, "steps"), field(line, "wall_s"), rate, bonds, rates[t] / rate);
+      if (csv) csv << fmt::format("yade,{},{:.0f},{:.6g},{:.6g},,{:.0f},,\n", t, field(line, "steps"), field(line, "wall_s"), rate, bonds);
+    }
+  }
   return 0;
 }
 
