@@ -3,8 +3,9 @@
 // 1. HCP agglomerate of diameter D: elementary spheres of diameter D/4, 46 of them (the seed's
 //    count, section 6.2), no two overlapping, every centre within D/2; cemented over touching
 //    pairs it has 175 bonds (the seed: 173; see agglomerate.h), 4 GPa bonds E_b per Table 6.1.
-// 2. Core-shell agglomerates r* = 1, 2, 4: no overlaps, every shell subgrain touches the core
-//    (bonded to it), outer diameter D; counts printed beside Table A.2's.
+// 2. Core-shell agglomerates r* = 1, 2, 4 against Table A.2 (18/30, 26/35, 60/81 subgrains/bonds):
+//    exact for r* = 2 and 4; r* = 1 gives 18/29 (see agglomerate.h); no overlaps, outer diameter D,
+//    every unbonded pair more than 0.05 r apart (so the counts hold for gap tolerances up to 5% r).
 // 3. Fragments over intact bonds of a hand-made graph of 10 particles: components {0,1,2,3},
 //    {4,5}, {6}, {7,8,9} -> sizes 4, 2, 1, 3; D_a (Eq. 6.4) = 4 / (1/4^(1/3) + 1/2^(1/3) + 1 + 1/3^(1/3)) d,
 //    tolerance 1e-12; after a bond breaks the fragment splits.
@@ -65,24 +66,48 @@ TEST(Agglomerate, HcpHasTheSeedsSphereCount) {
   EXPECT_EQ(fragments(g.p.size(), g.bonds).count(), 1u) << "one grain";
 }
 
-TEST(Agglomerate, CoreShellSubgrainsTouchTheCore) {
+TEST(Agglomerate, CoreShellReproducesTableA2) {
   const double D = 300e-6;
-  const int table_subgrains[] = {18, 26, 60}, table_bonds[] = {30, 35, 81};
-  int row = 0;
-  for (double ratio : {1.0, 2.0, 4.0}) {
+  // Table A.2 of the seed: subgrains 18 / 26 / 60, bonds 30 / 35 / 81 for r* = 1 / 2 / 4.  r* = 1
+  // cannot have 17 subgrains touching an equal core (kissing number 12): the builder's closest
+  // layout has 18 subgrains and 29 bonds (bond/agglomerate.h).
+  const double ratios[] = {1.0, 2.0, 4.0};
+  const size_t table_subgrains[] = {18, 26, 60}, table_bonds[] = {30, 35, 81}, built_bonds[] = {29, 35, 81};
+  const long built_core_bonds[] = {11, 25, 59};
+  for (int row = 0; row < 3; ++row) {
+    const double ratio = ratios[row];
     Built g(core_shell_agglomerate(Vec3::Zero(), D, ratio, 0));
     long core_bonds = 0;
     for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i[b] == 0 || g.bonds.j[b] == 0;
     double extent = 0;
     for (size_t k = 0; k < g.p.size(); ++k) extent = std::max(extent, g.p.position[k].norm() + g.p.radius[k]);
-    std::printf("core-shell r* = %.0f: %zu subgrains, %zu bonds (Table A.2: %d, %d)\n", ratio, g.p.size(), g.bonds.size(),
-                table_subgrains[row], table_bonds[row]);
+    // the smallest gap of an unbonded pair, in shell radii: cementation with any gap_fraction
+    // below it gives the same bonds
+    const double r = g.p.radius[1];
+    double unbonded_gap = INFINITY;
+    std::set<std::pair<uint32_t, uint32_t>> bonded;
+    for (size_t b = 0; b < g.bonds.size(); ++b) bonded.insert({std::min(g.bonds.i[b], g.bonds.j[b]), std::max(g.bonds.i[b], g.bonds.j[b])});
+    for (uint32_t a = 0; a < g.p.size(); ++a)
+      for (uint32_t b = a + 1; b < g.p.size(); ++b)
+        if (!bonded.count({a, b}))
+          unbonded_gap = std::min(unbonded_gap, ((g.p.position[a] - g.p.position[b]).norm() - g.p.radius[a] - g.p.radius[b]) / r);
+    std::printf("core-shell r* = %.0f: %zu subgrains, %zu bonds (%ld to the core), smallest unbonded gap %.3f r (Table A.2: %zu, %zu)\n",
+                ratio, g.p.size(), g.bonds.size(), core_bonds, unbonded_gap, table_subgrains[row], table_bonds[row]);
+    EXPECT_EQ(g.p.size(), table_subgrains[row]);
+    EXPECT_EQ(g.bonds.size(), built_bonds[row]);
+    EXPECT_EQ(core_bonds, built_core_bonds[row]);
+    EXPECT_GT(unbonded_gap, 0.05) << "counts independent of the gap tolerance up to 5% of r";
     EXPECT_LT(g.worst_overlap(), 1e-9);
-    EXPECT_EQ(core_bonds, static_cast<long>(g.p.size()) - 1) << "every shell subgrain is bonded to the core";
     EXPECT_NEAR(extent, D / 2, 1e-12);
     EXPECT_NEAR(g.p.radius[0] / g.p.radius[1], ratio, 1e-12);
-    ++row;
+    EXPECT_EQ(fragments(g.p.size(), g.bonds).count(), 1u) << "one grain";
   }
+  // any other r*: as many shell subgrains as a Fibonacci spiral keeps apart, all touching the core
+  Built g(core_shell_agglomerate(Vec3::Zero(), D, 3.0, 0));
+  long core_bonds = 0;
+  for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i[b] == 0 || g.bonds.j[b] == 0;
+  EXPECT_EQ(core_bonds, static_cast<long>(g.p.size()) - 1);
+  EXPECT_LT(g.worst_overlap(), 1e-9);
 }
 
 TEST(Agglomerate, FragmentsAndHarmonicMeanSize) {
