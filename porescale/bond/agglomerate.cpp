@@ -9,8 +9,9 @@ namespace porescale {
 
 PackingSpec hcp_agglomerate(const Vec3& centre, double diameter, int material) {
   const double d = 0.25 * diameter;
-  // lattice in units of d; the agglomerate centre at the midpoint of the pair (0,0,0)-(1,0,0)
-  const Vec3 offset(0.5, 0.0, 0.0);
+  // lattice in units of d; the agglomerate centre off the sites at (0, 5/12 sqrt(3)/2, 2/3 sqrt(2/3))
+  // (5/12 of a row spacing, 2/3 of a layer spacing): 46 sites within 2, 173 nearest-neighbour pairs
+  const Vec3 offset(0.0, 5.0 / 12.0 * std::sqrt(3.0) / 2, 2.0 / 3.0 * std::sqrt(2.0 / 3.0));
   const int n = 4;
   PackingSpec s;
   for (int k = -n; k <= n; ++k)
@@ -66,9 +67,11 @@ std::vector<Vec3> table_a2_shell(double ratio) {
                                 {13, pi / 2, 0}});
   }
   // r* = 1: at most 12 equal spheres touch a third (kissing number), so 17 cannot.  Inner layer:
-  // 11 icosahedron vertices on the orbit 2 (no two touch: edge 2.10); outer layer: 6 subgrains
-  // each seated on an icosahedron face (touching its 3 vertices), taken face by face, skipping
-  // seats that would come within 2 (1 + 0.02) of one already taken.
+  // 11 icosahedron vertices on the orbit 2 (edge 2.10, none touching), the twelfth (0, 1, phi)
+  // left out and two of its neighbours that are neighbours of each other turned towards it until
+  // they touch (1 contact); outer layer: 6 subgrains each seated on a face of the inner layer
+  // (touching its 3 vertices), faces taken in index order, a seat skipped when it would come
+  // within 2 (1 + 0.02) of one taken -> 1 + 11 + 6 = 18 subgrains, 11 + 1 + 6 x 3 = 30 bonds.
   const double phi = 0.5 * (1 + std::sqrt(5.0));
   std::vector<Vec3> ico;
   for (int a : {1, -1})
@@ -78,20 +81,33 @@ std::vector<Vec3> table_a2_shell(double ratio) {
       ico.emplace_back(b * phi, 0, a);
     }
   for (Vec3& v : ico) v *= orbit / v.norm();
-  std::vector<Vec3> shell(ico.begin() + 1, ico.end());  // the vertex (0, 1, phi) left out
-  const double face_edge = 4.0 / std::sqrt(phi * phi + 1);  // icosahedron edge at circumradius 2
+  const Vec3 hole = ico[0];
+  std::vector<Vec3> shell(ico.begin() + 1, ico.end());
+  // shell[0] = (1, phi, 0) and shell[1] = (phi, 0, 1) (normalised) neighbour the hole and each other
+  auto turned = [&](const Vec3& p, double angle) -> Vec3 {
+    const Vec3 a = p.normalized(), towards = (hole.normalized() - a.dot(hole.normalized()) * a).normalized();
+    return orbit * (std::cos(angle) * a + std::sin(angle) * towards);
+  };
+  double lo = 0, hi = 0.5;  // rad; bisection on |shell[0] - shell[1]| = 2
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    ((turned(shell[0], mid) - turned(shell[1], mid)).norm() > 2 ? lo : hi) = mid;
+  }
+  shell[0] = turned(shell[0], lo);
+  shell[1] = turned(shell[1], lo);
   std::vector<Vec3> seats;
   const size_t n = shell.size();
   for (size_t a = 0; a < n && seats.size() < 6; ++a)
     for (size_t b = a + 1; b < n && seats.size() < 6; ++b)
       for (size_t c = b + 1; c < n && seats.size() < 6; ++c) {
         const Vec3 &A = shell[a], &B = shell[b], &C = shell[c];
-        if ((A - B).norm() > face_edge * 1.001 || (A - C).norm() > face_edge * 1.001 || (B - C).norm() > face_edge * 1.001) continue;
-        // the point at distance 2 from A, B and C, outward of the face
-        const Vec3 mid = (A + B + C) / 3.0, normal = (B - A).cross(C - A).normalized();
-        const double height = std::sqrt(4.0 - (A - mid).squaredNorm());
-        const Vec3 seat = mid + (normal.dot(mid) > 0 ? 1.0 : -1.0) * height * normal;
-        bool clear = true;
+        if ((A - B).norm() > 2.4 || (A - C).norm() > 2.4 || (B - C).norm() > 2.4) continue;  // not a face
+        // the point at distance 2 from A, B and C outside the face: circumcentre + height x normal
+        const Vec3 u = A - C, v = B - C, w = u.cross(v);
+        const Vec3 circumcentre = C + (u.squaredNorm() * v - v.squaredNorm() * u).cross(w) / (2 * w.squaredNorm());
+        const double height = std::sqrt(4.0 - (A - circumcentre).squaredNorm());
+        const Vec3 normal = w.normalized() * (w.dot(circumcentre) > 0 ? 1.0 : -1.0), seat = circumcentre + height * normal;
+        bool clear = seat.norm() >= 2;
         for (const Vec3& q : seats) clear = clear && (q - seat).norm() >= 2 * 1.02;
         for (const Vec3& q : shell) clear = clear && (q - seat).norm() >= 2 * (1 - 1e-9);
         if (clear) seats.push_back(seat);
@@ -183,6 +199,35 @@ std::vector<double> fragment_diameters(const FragmentAnalysis& f, const Particle
   for (size_t k = 0; k < p.size(); ++k) cube[f.label[k]] += std::pow(2.0 * p.radius[k], 3);
   for (double& c : cube) c = std::cbrt(c);
   return cube;
+}
+
+FragmentDistribution fragment_distribution(const std::vector<double>& diameters, size_t max_classes) {
+  FragmentDistribution out;
+  out.count = diameters.size();
+  out.harmonic_mean_m = harmonic_mean(diameters);
+  if (diameters.empty()) return out;
+  std::vector<double> sorted(diameters);
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<double> classes;
+  for (double d : sorted)
+    if (classes.empty() || d > classes.back() * (1 + 1e-9)) classes.push_back(d);
+  if (classes.size() > max_classes && max_classes >= 2) {
+    const double lo = sorted.front(), hi = sorted.back();
+    classes.clear();
+    for (size_t c = 0; c < max_classes; ++c) classes.push_back(lo * std::pow(hi / lo, static_cast<double>(c) / (max_classes - 1)));
+    classes.back() = hi;
+  }
+  double total = 0;
+  for (double d : sorted) total += d * d * d;
+  double passing = 0;
+  size_t next = 0;
+  for (double c : classes) {
+    while (next < sorted.size() && sorted[next] <= c * (1 + 1e-9)) passing += std::pow(sorted[next++], 3);
+    out.size_m.push_back(c);
+    out.volume_percent_passing.push_back(100.0 * passing / total);
+  }
+  out.volume_percent_passing.back() = 100.0;
+  return out;
 }
 
 }  // namespace porescale

@@ -150,6 +150,11 @@ void write_bond_frame(h5::Group& frame, const BondModel& bonds, const ParticleSt
   for (size_t k = 0; k < p.size(); ++k) size[k] = diameters[f.label[k]];
   unit(g.write("fragment", label), "1");
   unit(g.write("fragment_diameter", size), "m");
+  const FragmentDistribution psd = fragment_distribution(diameters);
+  unit(g.write("fragment_size_classes", psd.size_m), "m");
+  unit(g.write("fragment_volume_percent_passing", psd.volume_percent_passing), "%");
+  g.set_attribute("fragments", static_cast<int64_t>(psd.count));
+  g.set_attribute("fragment_harmonic_mean_diameter_m", psd.harmonic_mean_m);
 }
 
 }  // namespace porescale

@@ -9,7 +9,10 @@
 //     3 both; attribute `modes`), sigma, tau (Pa, at break); every dataset has a `unit`.
 //   write_bond_frame: the intact bonds of a frame: id_i, id_j, sigma (Pa), tau (Pa), and per
 //     particle (frame order) `fragment`, its fragment over the intact bonds (bond/agglomerate.h), and
-//     `fragment_diameter` (m, volume-equivalent diameter of that fragment).
+//     `fragment_diameter` (m, volume-equivalent diameter of that fragment); the fragment size
+//     distribution (seed Fig. 6.6, bond/agglomerate.h fragment_distribution):
+//     `fragment_size_classes` (m) and `fragment_volume_percent_passing` (%, cumulative by volume),
+//     attributes `fragments` (count) and `fragment_harmonic_mean_diameter_m` (D_a, Eq. 6.4).
 #pragma once
 #include "bond/bond_model.h"
 #include "io/h5.h"

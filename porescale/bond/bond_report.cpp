@@ -54,7 +54,12 @@ nlohmann::json bond_summary(const Simulation& sim) {
     const FragmentAnalysis f = fragments(P.size(), b);
     long largest = 0;
     for (long k : f.size) largest = std::max(largest, k);
-    j["fragments"] = {{"count", f.count()}, {"largest_particles", largest}, {"harmonic_mean_diameter_m", finite(harmonic_mean(fragment_diameters(f, P)))}};
+    const FragmentDistribution psd = fragment_distribution(fragment_diameters(f, P));
+    j["fragments"] = {{"count", f.count()},
+                      {"largest_particles", largest},
+                      {"harmonic_mean_diameter_m", finite(psd.harmonic_mean_m)},
+                      {"size_classes_m", psd.size_m},
+                      {"volume_percent_passing", psd.volume_percent_passing}};
   }
   double grains = 0;
   for (double r : P.radius) grains += 4.0 / 3.0 * std::numbers::pi * r * r * r;

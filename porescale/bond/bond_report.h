@@ -12,7 +12,9 @@
 //           neighbour build), porosity_without_cement_1,
 //           porosity_with_cement_1, energy_J, fragments (connected components over intact bonds:
 //           count, largest_particles, harmonic_mean_diameter_m = D_a of seed Eq. 6.4 over the
-//           volume-equivalent fragment diameters; bond/agglomerate.h).
+//           volume-equivalent fragment diameters, and the size distribution of seed Fig. 6.6:
+//           size_classes_m and volume_percent_passing (%, cumulative by volume);
+//           fragment_distribution in bond/agglomerate.h).
 #pragma once
 #include <nlohmann/json_fwd.hpp>
 #include <string>

@@ -2,9 +2,9 @@
 //
 // 1. HCP agglomerate of diameter D: elementary spheres of diameter D/4, 46 of them (the seed's
 //    count, section 6.2), no two overlapping, every centre within D/2; cemented over touching
-//    pairs it has 175 bonds (the seed: 173; see agglomerate.h), 4 GPa bonds E_b per Table 6.1.
+//    pairs it has 173 bonds (the seed's count; lattice offset in agglomerate.h), 4 GPa bonds E_b per Table 6.1.
 // 2. Core-shell agglomerates r* = 1, 2, 4 against Table A.2 (18/30, 26/35, 60/81 subgrains/bonds):
-//    exact for r* = 2 and 4; r* = 1 gives 18/29 (see agglomerate.h); no overlaps, outer diameter D,
+//    exact; no overlaps, outer diameter D, core-shell bonds 11 / 25 / 59,
 //    every unbonded pair more than 0.05 r apart (so the counts hold for gap tolerances up to 5% r).
 // 3. Fragments over intact bonds of a hand-made graph of 10 particles: components {0,1,2,3},
 //    {4,5}, {6}, {7,8,9} -> sizes 4, 2, 1, 3; D_a (Eq. 6.4) = 4 / (1/4^(1/3) + 1/2^(1/3) + 1 + 1/3^(1/3)) d,
@@ -14,9 +14,11 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "bond/agglomerate.h"
+#include "bond/bond_report.h"
 #include "scene/scene.h"
 #include "scratch.h"
 
@@ -57,7 +59,7 @@ TEST(Agglomerate, HcpHasTheSeedsSphereCount) {
   Built g(hcp_agglomerate(Vec3(1e-3, 0, 0), D, 0));
   std::printf("HCP agglomerate D = %.0f um: %zu spheres (seed 46), %zu bonds (seed 173)\n", D * 1e6, g.p.size(), g.bonds.size());
   EXPECT_EQ(g.p.size(), 46u);
-  EXPECT_EQ(g.bonds.size(), 175u);
+  EXPECT_EQ(g.bonds.size(), 173u);
   EXPECT_LT(g.worst_overlap(), 1e-9);
   for (size_t k = 0; k < g.p.size(); ++k) {
     EXPECT_DOUBLE_EQ(g.p.radius[k], D / 8);
@@ -69,10 +71,10 @@ TEST(Agglomerate, HcpHasTheSeedsSphereCount) {
 TEST(Agglomerate, CoreShellReproducesTableA2) {
   const double D = 300e-6;
   // Table A.2 of the seed: subgrains 18 / 26 / 60, bonds 30 / 35 / 81 for r* = 1 / 2 / 4.  r* = 1
-  // cannot have 17 subgrains touching an equal core (kissing number 12): the builder's closest
-  // layout has 18 subgrains and 29 bonds (bond/agglomerate.h).
+  // cannot have 17 subgrains touching an equal core (kissing number 12): 11 touch it, 6 sit
+  // outside them (bond/agglomerate.h).
   const double ratios[] = {1.0, 2.0, 4.0};
-  const size_t table_subgrains[] = {18, 26, 60}, table_bonds[] = {30, 35, 81}, built_bonds[] = {29, 35, 81};
+  const size_t table_subgrains[] = {18, 26, 60}, table_bonds[] = {30, 35, 81};
   const long built_core_bonds[] = {11, 25, 59};
   for (int row = 0; row < 3; ++row) {
     const double ratio = ratios[row];
@@ -94,7 +96,7 @@ TEST(Agglomerate, CoreShellReproducesTableA2) {
     std::printf("core-shell r* = %.0f: %zu subgrains, %zu bonds (%ld to the core), smallest unbonded gap %.3f r (Table A.2: %zu, %zu)\n",
                 ratio, g.p.size(), g.bonds.size(), core_bonds, unbonded_gap, table_subgrains[row], table_bonds[row]);
     EXPECT_EQ(g.p.size(), table_subgrains[row]);
-    EXPECT_EQ(g.bonds.size(), built_bonds[row]);
+    EXPECT_EQ(g.bonds.size(), table_bonds[row]);
     EXPECT_EQ(core_bonds, built_core_bonds[row]);
     EXPECT_GT(unbonded_gap, 0.05) << "counts independent of the gap tolerance up to 5% of r";
     EXPECT_LT(g.worst_overlap(), 1e-9);
@@ -139,8 +141,56 @@ TEST(Agglomerate, FragmentsAndHarmonicMeanSize) {
   EXPECT_EQ(fragments(p.size(), bonds).count(), 5u);
 }
 
+// 5. Fragment size distribution (seed Fig. 6.6) by hand: three agglomerates of 46 spheres of
+//    diameter d, one broken into pieces of 20, 20, 5 and 1 spheres -> 6 fragments, size classes
+//    d (1, 5, 20, 46)^(1/3), cumulative volume passing 100 (1, 6, 46, 138) / 138 %, and
+//    D_a = 6 / (2 / 46^(1/3) + 2 / 20^(1/3) + 1 / 5^(1/3) + 1) d (Eq. 6.4); relative 1e-12.
+//    With 2 classes at most: bounds d and 46^(1/3) d, passing 100 / 138 % and 100 %.
+TEST(Agglomerate, FragmentSizeDistributionByHand) {
+  MaterialTable mats;
+  Material m;
+  m.name = "quartz";
+  mats.add(m);
+  const double d = 50e-6;
+  ParticleStore p;
+  for (int k = 0; k < 138; ++k) p.add(Vec3(d * k, 0, 0), 0.5 * d, 0, mats);
+  BondModel bonds;
+  BondValues v;
+  v.youngs = v.shear_modulus = 1e9;
+  v.tensile_strength = v.shear_strength = 1e6;
+  v.lambda = 0.5;
+  int first = 0;
+  for (int pieces : {46, 46, 20, 20, 5, 1}) {  // each piece a bonded chain
+    for (int k = first; k + 1 < first + pieces; ++k) bonds.add(p, k, k + 1, v);
+    first += pieces;
+  }
+  bonds.build_layout(p.size());
+  const FragmentAnalysis f = fragments(p.size(), bonds);
+  const FragmentDistribution psd = fragment_distribution(fragment_diameters(f, p));
+  ASSERT_EQ(psd.count, 6u);
+  const double counts[] = {1, 5, 20, 46}, passing[] = {1, 6, 46, 138};
+  ASSERT_EQ(psd.size_m.size(), 4u);
+  for (int c = 0; c < 4; ++c) {
+    EXPECT_NEAR(psd.size_m[c], d * std::cbrt(counts[c]), 1e-12 * d);
+    EXPECT_NEAR(psd.volume_percent_passing[c], 100.0 * passing[c] / 138, 1e-10);
+  }
+  const double da = 6.0 / (2 / std::cbrt(46.0) + 2 / std::cbrt(20.0) + 1 / std::cbrt(5.0) + 1.0) * d;
+  EXPECT_NEAR(psd.harmonic_mean_m, da, 1e-12 * da);
+  std::printf("fragments 46, 46, 20, 20, 5, 1 of d = 50 um: passing %.4f / %.4f / %.4f / %.1f %%, D_a = %.6e m (hand %.6e m)\n",
+              psd.volume_percent_passing[0], psd.volume_percent_passing[1], psd.volume_percent_passing[2], psd.volume_percent_passing[3],
+              psd.harmonic_mean_m, da);
+  const FragmentDistribution coarse = fragment_distribution(fragment_diameters(f, p), 2);
+  ASSERT_EQ(coarse.size_m.size(), 2u);
+  EXPECT_NEAR(coarse.size_m[0], d, 1e-12 * d);
+  EXPECT_NEAR(coarse.size_m[1], d * std::cbrt(46.0), 1e-12 * d);
+  EXPECT_NEAR(coarse.volume_percent_passing[0], 100.0 / 138, 1e-10);
+  EXPECT_EQ(coarse.volume_percent_passing[1], 100.0);
+  EXPECT_EQ(fragment_distribution({}).count, 0u);
+  EXPECT_TRUE(fragment_distribution({}).size_m.empty());
+}
+
 // 4. A scene of three grains (D = 100, 250, 400 um) turned into HCP agglomerates: 3 x 46 spheres,
-//    3 x 175 intra-grain bonds and no bond between grains (3 fragments), tau_c linear in the grain
+//    3 x 173 intra-grain bonds and no bond between grains (3 fragments), tau_c linear in the grain
 //    diameter between the given points (190 MPa at 100 um, 120 MPa at 400 um -> 155 MPa at 250 um),
 //    and soft_fraction = 1/3 softens exactly one whole grain (E_b x 0.5).
 TEST(Agglomerate, SceneReplacesGrainsByAgglomerates) {
@@ -159,7 +209,7 @@ TEST(Agglomerate, SceneReplacesGrainsByAgglomerates) {
   load_scene_text(text, "grains.toml", sim);
   const BondModel& b = *sim.bond_model();
   EXPECT_EQ(sim.particles().size(), 3u * 46);
-  EXPECT_EQ(b.size(), 3u * 175);
+  EXPECT_EQ(b.size(), 3u * 173);
   const FragmentAnalysis f = fragments(sim.particles().size(), b);
   EXPECT_EQ(f.count(), 3u);
   std::map<uint32_t, std::set<double>> tau, youngs;
@@ -176,6 +226,19 @@ TEST(Agglomerate, SceneReplacesGrainsByAgglomerates) {
     soft += *youngs[g].begin() == 2e9;
   }
   EXPECT_EQ(soft, 1);
+  // summary.json "fragments": one class per grain, D = 46^(1/3) D_grain / 4, passing by D^3
+  const nlohmann::json summary = bond_summary(sim)["fragments"];
+  const auto classes = summary["size_classes_m"].get<std::vector<double>>();
+  const auto passing = summary["volume_percent_passing"].get<std::vector<double>>();
+  ASSERT_EQ(classes.size(), 3u);
+  const double grain[] = {100e-6, 250e-6, 400e-6}, total = 1e6 + 250.0 * 250 * 250 + 64e6;
+  double below = 0;
+  for (int c = 0; c < 3; ++c) {
+    below += std::pow(grain[c] * 1e6, 3);
+    EXPECT_NEAR(classes[c], std::cbrt(46.0) * grain[c] / 4, 1e-9 * grain[c]);
+    EXPECT_NEAR(passing[c], 100 * below / total, 1e-9);
+  }
+  EXPECT_EQ(summary["count"].get<long>(), 3);
   const auto v = harmonic_mean(fragment_diameters(f, sim.particles()));
   std::printf("three agglomerates: %zu spheres, %zu bonds, %zu fragments, D_a = %.4g m\n", sim.particles().size(), b.size(), f.count(), v);
 }

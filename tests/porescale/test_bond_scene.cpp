@@ -21,6 +21,7 @@
 //    series' cumulative columns) and the intact bonds per frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -253,6 +254,15 @@ TEST(BondScene, RunWritesBreakRecords) {
   const auto label = last.read<int64_t>("fragment");
   EXPECT_EQ(label.size(), sim.particles().size());
   EXPECT_EQ(*std::max_element(label.begin(), label.end()) + 1, j["bonds"]["fragments"]["count"].get<long>());
+  // the frame's fragment size distribution is the summary's (same final state)
+  EXPECT_EQ(last.dataset("fragment_volume_percent_passing").string_attribute("unit"), "%");
+  EXPECT_EQ(last.dataset("fragment_size_classes").string_attribute("unit"), "m");
+  EXPECT_EQ(last.read<double>("fragment_size_classes"), j["bonds"]["fragments"]["size_classes_m"].get<std::vector<double>>());
+  const auto passing = last.read<double>("fragment_volume_percent_passing");
+  ASSERT_FALSE(passing.empty());
+  EXPECT_EQ(passing.back(), 100.0);
+  EXPECT_TRUE(std::is_sorted(passing.begin(), passing.end()));
+  EXPECT_EQ(last.int_attribute("fragments"), j["bonds"]["fragments"]["count"].get<long>());
   EXPECT_EQ(static_cast<long>(f.group("series").read<double>("fragments_1").back()), j["bonds"]["fragments"]["count"].get<long>());
   std::printf("run: %ld bonds broke (%ld tensile), porosity %.3f without cement, %.3f with\n", broken,
               static_cast<long>(j["bonds"]["broken_tensile"]), j["bonds"]["porosity_without_cement_1"].get<double>(),
