@@ -33,6 +33,7 @@ porelab_test(test_bond_agglomerate porescale/test_bond_agglomerate.cpp LIBS pore
 porelab_test(test_units porescale/test_units.cpp LIBS porelab::porescale)
 porelab_test(test_scene_errors porescale/test_scene_errors.cpp LIBS porelab::porescale)
 porelab_test(test_lab_analysis porescale/test_lab_analysis.cpp LIBS porelab::porescale)
+porelab_test(test_lab_servo porescale/test_lab_servo.cpp LIBS porelab::porescale)
 porelab_test(test_cli porescale/test_cli.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>")
 add_dependencies(test_cli porescale_app)
