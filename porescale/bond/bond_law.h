@@ -96,38 +96,36 @@ inline BondReference bond_reference(const Vec3& xi, const Vec3& xj, double ri, d
   return b;
 }
 
-// Rotation vector of a unit quaternion (shortest rotation), rad: 2 atan2(|v|, w) v / |v|.  Below
-// |v|/w = 0.02 (a relative rotation of 2.3 degrees, beyond which bonds have broken in practice)
-// atan(x)/x is its series to x^10 (truncation < 1e-18 relative), which avoids atan2 in the pass.
+// Rotation vector of a unit quaternion (w, v) on the w >= 0 hemisphere, rad: theta = f v with
+// f = 2 atan2(|v|, w) / |v|.  Below |v|/w = 0.02 (a relative rotation of 2.3 degrees, beyond which
+// bonds have broken in practice) atan(x)/x is its series to x^10 (truncation < 1e-18 relative),
+// which avoids atan2 in the SIMD pass; `series_ok` says whether it applies.  With Exact off the
+// series is returned regardless (for the caller to redo the bond when !series_ok).
+template <bool Exact>
+[[gnu::always_inline]] inline double rotation_factor(double s2, double w, bool& series_ok) {
+  series_ok = s2 < 4e-4 * w * w;
+  const double inv_w = 1.0 / w, x2 = s2 * inv_w * inv_w;
+  constexpr double c3 = 1.0 / 3, c5 = 1.0 / 5, c7 = 1.0 / 7, c9 = 1.0 / 9, c11 = 1.0 / 11;
+  const double series = 1.0 - x2 * (c3 - x2 * (c5 - x2 * (c7 - x2 * (c9 - x2 * c11))));
+  double f = 2.0 * series * inv_w;
+  if constexpr (Exact) {
+    if (!series_ok) {
+      const double s = std::sqrt(s2);
+      f = 2.0 * std::atan2(s, w) / s;
+    }
+  }
+  return f;
+}
+
 inline Vec3 rotation_vector(Quat q) {
   if (q.w() < 0) q.coeffs() = -q.coeffs();
-  const Vec3 v = q.vec();
-  const double s2 = v.squaredNorm(), w = q.w();
-  if (s2 < 4e-4 * w * w) {
-    const double inv_w = 1.0 / w, x2 = s2 * inv_w * inv_w;
-    constexpr double c3 = 1.0 / 3, c5 = 1.0 / 5, c7 = 1.0 / 7, c9 = 1.0 / 9, c11 = 1.0 / 11;
-    const double series = 1.0 - x2 * (c3 - x2 * (c5 - x2 * (c7 - x2 * (c9 - x2 * c11))));
-    return (2.0 * series * inv_w) * v;
-  }
-  const double s = std::sqrt(s2);
-  return (2.0 * std::atan2(s, w) / s) * v;
+  bool series_ok;
+  return rotation_factor<true>(q.vec().squaredNorm(), q.w(), series_ok) * q.vec();
 }
 
 struct BondKinematics {
   Vec3 xi, xj, vi, vj, wi, wj;
   Quat qi, qj;
-};
-
-struct BondResponse {
-  Vec3 force_j = Vec3::Zero();   // on j, N; on i: -force_j
-  Vec3 torque_i = Vec3::Zero();  // N m
-  Vec3 torque_j = Vec3::Zero();
-  double sigma = 0, tau = 0;     // Eqs. 2.61-2.62, Pa
-  double energy = 0;             // J
-  double normal_force = 0;       // k_n u_n, N (tension positive)
-  double shear_force = 0;        // k_s |u_s|, N
-  double twist_moment = 0;       // |M_t|, N m
-  double bending_moment = 0;     // |M_b|, N m
 };
 
 // One bond in plain doubles and without branches, so that the bond pass runs it in SIMD lanes.
@@ -137,16 +135,23 @@ struct BondResponse {
 // rotation uses the series of rotation_vector; when it does not apply (|v|/w >= 0.02) the
 // function returns false, and with Exact = false (the SIMD pass) its outputs are to be recomputed
 // with Exact = true (atan2, scalar).
-struct BondOut {
-  double fj[3], ti[3], tj[3];
-  double sigma, tau, energy;
-  double normal_force, shear_force, twist_moment, bending_moment;
+struct BondResponse {
+  double fj[3], ti[3], tj[3];    // force on j (on i: -force_j), N; torques on i and j, N m
+  double sigma, tau;             // Eqs. 2.61-2.62, Pa
+  double energy;                 // J
+  double normal_force;           // k_n u_n, N (tension positive)
+  double shear_force;            // k_s |u_s|, N
+  double twist_moment;           // |M_t|, N m
+  double bending_moment;         // |M_b|, N m
+  Vec3 force_j() const { return {fj[0], fj[1], fj[2]}; }
+  Vec3 torque_i() const { return {ti[0], ti[1], ti[2]}; }
+  Vec3 torque_j() const { return {tj[0], tj[1], tj[2]}; }
 };
 template <bool Exact>
 [[gnu::always_inline]] inline bool bond_kernel(const BondConstants& c, const double* X, const double* V, const double* W,
                                                const double* Q, int32_t i3, int32_t j3, int32_t i4, int32_t j4,
                                                const double* AI, const double* AJ, int32_t b3, const double* QR, int32_t b4,
-                                               BondOut& o) {
+                                               BondResponse& o) {
   // (base pointers and 32-bit offsets, not pointers to the elements: GCC 12 vectorises only the
   // former as gathers)
   const double xi[3] = {X[i3], X[i3 + 1], X[i3 + 2]}, xj[3] = {X[j3], X[j3 + 1], X[j3 + 2]};
@@ -186,17 +191,8 @@ template <bool Exact>
   const double sgn = dq[3] < 0.0 ? -1.0 : 1.0;
   const double rvx = sgn * dq[0], rvy = sgn * dq[1], rvz = sgn * dq[2], rw = sgn * dq[3];
   const double s2 = (rvx * rvx + rvy * rvy) + rvz * rvz;
-  const bool series_ok = s2 < 4e-4 * rw * rw;
-  const double inv_w = 1.0 / rw, x2 = s2 * inv_w * inv_w;
-  constexpr double c3 = 1.0 / 3, c5 = 1.0 / 5, c7 = 1.0 / 7, c9 = 1.0 / 9, c11 = 1.0 / 11;
-  const double series = 1.0 - x2 * (c3 - x2 * (c5 - x2 * (c7 - x2 * (c9 - x2 * c11))));
-  double fac = 2.0 * series * inv_w;
-  if constexpr (Exact) {
-    if (!series_ok) {
-      const double sn = std::sqrt(s2);
-      fac = 2.0 * std::atan2(sn, rw) / sn;
-    }
-  }
+  bool series_ok;
+  const double fac = rotation_factor<Exact>(s2, rw, series_ok);
   const double thx = fac * rvx, thy = fac * rvy, thz = fac * rvz;
   const double tn = (thx * nx + thy * ny) + thz * nz;
   const double tbx = thx - tn * nx, tby = thy - tn * ny, tbz = thz - tn * nz;
@@ -239,22 +235,11 @@ template <bool Exact>
 
 // Force, torques, stresses and energy of one bond, for any relative rotation.
 inline void bond_response(const BondConstants& c, const BondReference& ref, const BondKinematics& s, BondResponse& out) {
-  BondOut o;
   const double X[6] = {s.xi.x(), s.xi.y(), s.xi.z(), s.xj.x(), s.xj.y(), s.xj.z()};
   const double V[6] = {s.vi.x(), s.vi.y(), s.vi.z(), s.vj.x(), s.vj.y(), s.vj.z()};
   const double W[6] = {s.wi.x(), s.wi.y(), s.wi.z(), s.wj.x(), s.wj.y(), s.wj.z()};
   const double Q[8] = {s.qi.x(), s.qi.y(), s.qi.z(), s.qi.w(), s.qj.x(), s.qj.y(), s.qj.z(), s.qj.w()};
-  bond_kernel<true>(c, X, V, W, Q, 0, 3, 0, 4, ref.arm_i.data(), ref.arm_j.data(), 0, ref.q_ref.coeffs().data(), 0, o);
-  out.force_j = Vec3(o.fj[0], o.fj[1], o.fj[2]);
-  out.torque_i = Vec3(o.ti[0], o.ti[1], o.ti[2]);
-  out.torque_j = Vec3(o.tj[0], o.tj[1], o.tj[2]);
-  out.sigma = o.sigma;
-  out.tau = o.tau;
-  out.energy = o.energy;
-  out.normal_force = o.normal_force;
-  out.shear_force = o.shear_force;
-  out.twist_moment = o.twist_moment;
-  out.bending_moment = o.bending_moment;
+  bond_kernel<true>(c, X, V, W, Q, 0, 3, 0, 4, ref.arm_i.data(), ref.arm_j.data(), 0, ref.q_ref.coeffs().data(), 0, out);
 }
 
 // Break mode of a bond at stresses sigma, tau (0: intact).

@@ -100,34 +100,32 @@ size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, double ga
   return made;
 }
 
-// Bonds [b0, b1) in SIMD lanes: plain doubles and restrict pointers (gathers of the particle
-// states); returns 1 when some bond needs the exact (atan2) rotation vector.
-static double bond_lanes(size_t b0, size_t b1, const uint32_t* __restrict bi, const uint32_t* __restrict bj,
-                         const BondConstants* __restrict con, const double* __restrict X, const double* __restrict V,
-                         const double* __restrict W, const double* __restrict Q, const double* __restrict AI,
-                         const double* __restrict AJ, const double* __restrict QR, double* __restrict FJ, double* __restrict TI,
-                         double* __restrict TJ, double* __restrict sg, double* __restrict ta, uint8_t* __restrict br) {
-  double redo = 0.0;
-#pragma omp simd reduction(max : redo)
-  for (size_t b = b0; b < b1; ++b) {
-    const int32_t a3 = 3 * static_cast<int32_t>(bi[b]), c3 = 3 * static_cast<int32_t>(bj[b]);
-    const int32_t a4 = 4 * static_cast<int32_t>(bi[b]), c4 = 4 * static_cast<int32_t>(bj[b]);
-    BondOut o;
-    const int32_t b3 = 3 * static_cast<int32_t>(b), b4 = 4 * static_cast<int32_t>(b);
-    const bool ok = bond_kernel<false>(con[b], X, V, W, Q, a3, c3, a4, c4, AI, AJ, b3, QR, b4, o);
-    redo = std::max(redo, ok ? 0.0 : 1.0);
-    sg[b] = o.sigma;
-    ta[b] = o.tau;
-    const bool breaks = (o.sigma > con[b].tensile_strength) | (o.tau > con[b].shear_strength);
-    br[b] = breaks;
-    const double keep = breaks ? 0.0 : 1.0;  // a breaking bond transmits nothing from now on
-    for (int k = 0; k < 3; ++k) {
-      FJ[3 * b + k] = keep * o.fj[k];
-      TI[3 * b + k] = keep * o.ti[k];
-      TJ[3 * b + k] = keep * o.tj[k];
-    }
+// Bond b: its response written to the pass's arrays; a bond that breaks now transmits nothing.
+// Returns false (and marks broken[b] with 2) when Exact is off and the relative rotation is beyond
+// the kernel's series, so that the bond is redone with Exact on.
+template <bool Exact>
+[[gnu::always_inline]] inline bool bond_slot(size_t b, const uint32_t* __restrict bi, const uint32_t* __restrict bj,
+                                             const BondConstants* __restrict con, const double* __restrict X, const double* __restrict V,
+                                             const double* __restrict W, const double* __restrict Q, const double* __restrict AI,
+                                             const double* __restrict AJ, const double* __restrict QR, double* __restrict FJ,
+                                             double* __restrict TI, double* __restrict TJ, double* __restrict sg, double* __restrict ta,
+                                             uint8_t* __restrict br) {
+  const int32_t a3 = 3 * static_cast<int32_t>(bi[b]), c3 = 3 * static_cast<int32_t>(bj[b]);
+  const int32_t a4 = 4 * static_cast<int32_t>(bi[b]), c4 = 4 * static_cast<int32_t>(bj[b]);
+  const int32_t b3 = 3 * static_cast<int32_t>(b), b4 = 4 * static_cast<int32_t>(b);
+  BondResponse o;
+  const bool ok = bond_kernel<Exact>(con[b], X, V, W, Q, a3, c3, a4, c4, AI, AJ, b3, QR, b4, o) || Exact;
+  sg[b] = o.sigma;
+  ta[b] = o.tau;
+  const bool breaks = (o.sigma > con[b].tensile_strength) | (o.tau > con[b].shear_strength);
+  br[b] = ok ? breaks : 2;
+  const double keep = breaks ? 0.0 : 1.0;
+  for (int k = 0; k < 3; ++k) {
+    FJ[3 * b + k] = keep * o.fj[k];
+    TI[3 * b + k] = keep * o.ti[k];
+    TJ[3 * b + k] = keep * o.tj[k];
   }
-  return redo;
+  return ok;
 }
 
 void BondModel::pass(const ParticleStore& p) {
@@ -155,35 +153,19 @@ void BondModel::pass(const ParticleStore& p) {
   double* sg = sigma.data();
   double* ta = tau.data();
   uint8_t* br = broken.data();
-  // SIMD lanes over bonds (bond_lanes); the few bonds turned beyond the kernel's series are
-  // redone exactly, one by one.
+  // SIMD lanes over bonds (plain doubles, restrict pointers: the particle states are gathered);
+  // the few bonds turned beyond the kernel's series are redone exactly, one by one.
+  const double *X = x->data(), *V = v->data(), *W = w->data(), *Q = q->coeffs().data();
+  const double *AI = ai->data(), *AJ = aj->data(), *QR = qr->coeffs().data();
+  double *FJ = fj->data(), *TI = ti->data(), *TJ = tj->data();
   (void)len;
   double redo = 0.0;
-#pragma omp parallel reduction(max : redo)
-  {
-    const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
-    redo = bond_lanes(m * t / nt, m * (t + 1) / nt, bi, bj, con, x->data(), v->data(), w->data(), q->coeffs().data(), ai->data(),
-                      aj->data(), qr->coeffs().data(), fj->data(), ti->data(), tj->data(), sg, ta, br);
-  }
-  if (redo > 0.0) {
-    for (size_t b = 0; b < m; ++b) {
-      const uint32_t a = bi[b], c = bj[b];
-      const double s2 = (q[c] * qr[b] * q[a].conjugate()).vec().squaredNorm();
-      const double w0 = (q[c] * qr[b] * q[a].conjugate()).w();
-      if (s2 < 4e-4 * w0 * w0) continue;  // the kernel's series held
-      const BondReference ref{ai[b], aj[b], qr[b], len[b]};
-      const BondKinematics s{x[a], x[c], v[a], v[c], w[a], w[c], q[a], q[c]};
-      BondResponse out;
-      bond_response(con[b], ref, s, out);
-      sg[b] = out.sigma;
-      ta[b] = out.tau;
-      const bool breaks = break_mode(out.sigma, out.tau, con[b].tensile_strength, con[b].shear_strength) != BreakMode::intact;
-      br[b] = breaks;
-      fj[b] = breaks ? Vec3::Zero() : out.force_j;
-      ti[b] = breaks ? Vec3::Zero() : out.torque_i;
-      tj[b] = breaks ? Vec3::Zero() : out.torque_j;
-    }
-  }
+#pragma omp parallel for simd schedule(static) reduction(max : redo)
+  for (size_t b = 0; b < m; ++b)
+    redo = std::max(redo, bond_slot<false>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
+  if (redo > 0.0)
+    for (size_t b = 0; b < m; ++b)
+      if (br[b] == 2) bond_slot<true>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br);
 }
 
 size_t BondModel::commit_breaks(const ParticleStore& p, double time) {

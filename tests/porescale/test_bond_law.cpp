@@ -86,25 +86,25 @@ TEST(BondLaw, StiffnessMatchesBeamClosedForm) {
   {
     Pair t;
     t.p.position[1].x() += u;
-    expect_close(-t.response().force_j.x() / u, kE * kArea / kL0, 5e-3, "axial");
+    expect_close(-t.response().force_j().x() / u, kE * kArea / kL0, 5e-3, "axial");
   }
   {
     Pair t;
     t.p.position[1].y() += u;
-    expect_close(-t.response().force_j.y() / u, kRatio * kE * kArea / kL0, 5e-3, "shear");
+    expect_close(-t.response().force_j().y() / u, kRatio * kE * kArea / kL0, 5e-3, "shear");
   }
   {
     Pair t;
     t.p.orientation[1] = turn(Vec3(phi, 0, 0));
-    expect_close(-t.response().torque_j.x() / phi, 2 * kRatio * kE * kJ / kL0, 5e-3, "twist");
+    expect_close(-t.response().torque_j().x() / phi, 2 * kRatio * kE * kJ / kL0, 5e-3, "twist");
   }
   for (int axis : {1, 2}) {
     Pair t;
     t.p.orientation[0] = turn(-0.5 * phi * Vec3::Unit(axis));
     t.p.orientation[1] = turn(0.5 * phi * Vec3::Unit(axis));
     const BondResponse r = t.response();
-    expect_close(-r.torque_j[axis] / phi, kE * kJ / kL0, 5e-3, axis == 1 ? "bend y" : "bend z");
-    EXPECT_LT(r.force_j.norm(), 1e-3 * kE * kJ / kL0 * phi / kR) << "pure bending must not load the joint in shear";
+    expect_close(-r.torque_j()[axis] / phi, kE * kJ / kL0, 5e-3, axis == 1 ? "bend y" : "bend z");
+    EXPECT_LT(r.force_j().norm(), 1e-3 * kE * kJ / kL0 * phi / kR) << "pure bending must not load the joint in shear";
   }
 }
 
@@ -117,8 +117,8 @@ TEST(BondLaw, ForceAndTorqueAreMinusEnergyGradient) {
   const BondResponse r = t.response();
   auto energy = [&]() { return t.response().energy; };
   const double hx = 1e-10, hphi = 1e-8;
-  double fmax = std::max(r.force_j.cwiseAbs().maxCoeff(), 1e-30);
-  double tmax = std::max({r.torque_i.cwiseAbs().maxCoeff(), r.torque_j.cwiseAbs().maxCoeff(), 1e-30});
+  double fmax = std::max(r.force_j().cwiseAbs().maxCoeff(), 1e-30);
+  double tmax = std::max({r.torque_i().cwiseAbs().maxCoeff(), r.torque_j().cwiseAbs().maxCoeff(), 1e-30});
   double worst_f = 0, worst_t = 0;
   for (int body : {0, 1})
     for (int c = 0; c < 3; ++c) {
@@ -129,21 +129,21 @@ TEST(BondLaw, ForceAndTorqueAreMinusEnergyGradient) {
       t.p.position[body][c] = x0[c] - hx;
       const double em = energy();
       t.p.position[body] = x0;
-      const double force = body == 1 ? r.force_j[c] : -r.force_j[c];
+      const double force = body == 1 ? r.force_j()[c] : -r.force_j()[c];
       worst_f = std::max(worst_f, std::abs(-(ep - em) / (2 * hx) - force) / fmax);
       t.p.orientation[body] = turn(hphi * Vec3::Unit(c)) * q0;
       const double rp = energy();
       t.p.orientation[body] = turn(-hphi * Vec3::Unit(c)) * q0;
       const double rm = energy();
       t.p.orientation[body] = q0;
-      const double torque = body == 1 ? r.torque_j[c] : r.torque_i[c];
+      const double torque = body == 1 ? r.torque_j()[c] : r.torque_i()[c];
       worst_t = std::max(worst_t, std::abs(-(rp - rm) / (2 * hphi) - torque) / tmax);
     }
   std::printf("finite differences: force error %.2e, torque error %.2e (of the largest component)\n", worst_f, worst_t);
   EXPECT_LT(worst_f, 1e-5);
   EXPECT_LT(worst_t, 1e-5);
   // momentum balance: forces opposite, total moment about the origin zero
-  const Vec3 moment = t.p.position[1].cross(r.force_j) - t.p.position[0].cross(r.force_j) + r.torque_i + r.torque_j;
+  const Vec3 moment = t.p.position[1].cross(r.force_j()) - t.p.position[0].cross(r.force_j()) + r.torque_i() + r.torque_j();
   EXPECT_LT(moment.norm(), 1e-12 * tmax);
 }
 
