@@ -24,11 +24,13 @@ add_library(porescale_lib SHARED
   run/runner.cpp
   run/experiments.cpp
   lab/analysis.cpp
+  lab/lab_test.cpp
+  lab/cell.cpp
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(porescale_lib PUBLIC porelab::common Eigen3::Eigen OpenMP::OpenMP_CXX fmt::fmt HDF5::HDF5 toml11::toml11
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json)
 add_library(porelab::porescale ALIAS porescale_lib)
 
 add_executable(porescale_app app/main.cpp app/bench.cpp app/accuracy.cpp app/demo_scene.cpp)

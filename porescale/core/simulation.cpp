@@ -87,7 +87,7 @@ void Simulation::resume(double time, long steps, double dt) {
       Vec3 n;
       // candidates were chosen from the positions at the last build and the wall as it was then;
       // the wall has moved by moved_since_build since, so widen the test by that amount.
-      if (w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
+      if (w->selects(ref[p]) && w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
       {
         w->candidates.push_back(static_cast<uint32_t>(p));
         near_wall_[p] = 1;
@@ -145,7 +145,7 @@ void Simulation::rebuild() {
     for (size_t p = 0; p < n; ++p) {
       double dist;
       Vec3 nrm;
-      if (w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin()) {
+      if (w->selects(particles_.position[p]) && w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin()) {
         w->candidates.push_back(static_cast<uint32_t>(p));
         near_wall_[p] = 1;
       } else
@@ -246,7 +246,7 @@ void Simulation::step() {
       const bool by_force = s.target_force > 0.0;
       double gain = s.gain;
       if (gain <= 0.0) {
-        const double area = by_force ? 1.0 : W.area(box_lo_, box_hi_);
+        const double area = by_force ? 1.0 : W.stress_area(box_lo_, box_hi_);
         gain = W.stiffness > 0.0 ? s.gain_factor * area / (W.stiffness * dt) : INFINITY;
       }
       const double error = by_force ? s.target_force - W.normal_force : s.target_stress - W.stress;
@@ -385,34 +385,44 @@ void Simulation::wall_pass(double history_dt, double& worst) {
   Vec3* f = wall_force_.data();
   Vec3* t = wall_torque_.data();
   const ContactLaw& law = *law_;
+  // All walls' candidates as one flat range (wall iw owns [offset[iw], offset[iw+1])), split into
+  // one contiguous chunk per thread: one barrier for any number of walls (a triaxial membrane has
+  // 120 segments).  Results go to per-candidate scratch and are added to the particles serially in
+  // wall order below, since a particle in a corner touches several walls.
   wall_scratch_.resize(walls_.size());
+  wall_offset_.assign(walls_.size() + 1, 0);
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
     WallScratch& S = wall_scratch_[iw];
     const size_t nc = walls_[iw]->candidates.size();
     S.force.resize(nc);
+    S.particle_force.resize(nc);
+    S.particle_torque.resize(nc);
     S.normal.resize(nc);
     S.stiffness.resize(nc);
     S.touch.resize(nc);
+    wall_offset_[iw + 1] = wall_offset_[iw] + nc;
   }
+  const size_t total = wall_offset_.back();
   double worst_w = 0.0;
-  // One parallel region for all walls (a region costs more than a barrier); walls one after the
-  // other, since a particle in a corner touches several.
 #pragma omp parallel reduction(max : worst_w)
-  for (size_t iw = 0; iw < walls_.size(); ++iw) {
-    Wall& W = *walls_[iw];
-    WallScratch& S = wall_scratch_[iw];
-    const size_t nc = W.candidates.size();
-    const uint32_t* cand = W.candidates.data();
-    Vec3* hist = W.history.data();
-    const int wmat = W.material;
-#pragma omp for schedule(static)
-    for (size_t c = 0; c < nc; ++c) {
-      const uint32_t p = cand[c];
+  {
+    const size_t nt = static_cast<size_t>(omp_get_num_threads()), id = static_cast<size_t>(omp_get_thread_num());
+    const size_t begin = total * id / nt, end = total * (id + 1) / nt;
+    size_t iw = static_cast<size_t>(std::upper_bound(wall_offset_.begin(), wall_offset_.end(), begin) - wall_offset_.begin()) - 1;
+    for (size_t g = begin; g < end; ++g) {
+      while (g >= wall_offset_[iw + 1]) ++iw;
+      Wall& W = *walls_[iw];
+      WallScratch& S = wall_scratch_[iw];
+      const size_t c = g - wall_offset_[iw];
+      const uint32_t p = W.candidates[c];
+      Vec3& hist = W.history[p];
       double dist;
       Vec3 nrm;
       if (!W.distance(x[p], dist, nrm) || dist >= r[p]) {
-        hist[p].setZero();
+        hist.setZero();
         S.force[c].setZero();
+        S.particle_force[c].setZero();
+        S.particle_torque[c].setZero();
         S.normal[c] = 0.0;
         S.stiffness[c] = 0.0;
         S.touch[c] = 0;
@@ -428,15 +438,24 @@ void Simulation::wall_pass(double history_dt, double& worst) {
       const Vec3 vs = W.surface_velocity(x[p] - dist * nrm);
       ci.v_rel = v[p] - a * w[p].cross(nrm) - vs;
       ContactOutput out;
-      law.contact(mat[p], wmat, ci, hist[p], history_dt, out);
-      f[p] += out.force;
-      t[p] += -a * nrm.cross(out.tangential);
+      law.contact(mat[p], W.material, ci, hist, history_dt, out);
+      S.particle_force[c] = out.force;
+      S.particle_torque[c] = -a * nrm.cross(out.tangential);
       S.force[c] = -out.force;
       S.normal[c] = out.normal_force;
       // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
       S.stiffness[c] = out.normal_stiffness + (history_dt > 0.0 ? out.normal_damping / history_dt : 0.0);
       S.touch[c] = 1;
       worst_w = std::max(worst_w, ci.overlap / r[p]);
+    }
+  }
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    const WallScratch& S = wall_scratch_[iw];
+    const uint32_t* cand = walls_[iw]->candidates.data();
+    for (size_t c = 0; c < S.force.size(); ++c) {
+      if (!S.touch[c]) continue;
+      f[cand[c]] += S.particle_force[c];
+      t[cand[c]] += S.particle_torque[c];
     }
   }
   worst = std::max(worst, worst_w);
@@ -456,7 +475,7 @@ void Simulation::wall_pass(double history_dt, double& worst) {
     W.normal_force = fn;
     W.stiffness = k;
     W.contacts = touching;
-    W.stress = fn / W.area(box_lo_, box_hi_);
+    W.stress = fn / W.stress_area(box_lo_, box_hi_);
   }
 }
 

@@ -155,11 +155,12 @@ class Simulation {
   std::vector<uint8_t> near_wall_;
   // wall-pass results per candidate, summed in a fixed order after the pass
   struct WallScratch {
-    std::vector<Vec3> force;
+    std::vector<Vec3> force, particle_force, particle_torque;
     std::vector<double> normal, stiffness;
     std::vector<uint8_t> touch;
   };
   std::vector<WallScratch> wall_scratch_;
+  std::vector<size_t> wall_offset_;
   std::unique_ptr<BondModel> bonds_;
   double planned_bond_omega2_ = 0.0;
   std::vector<std::function<void(Simulation&)>> step_hooks_;

@@ -13,6 +13,7 @@
 #include "bond/bond_report.h"
 #include "io/checkpoint.h"
 #include "io/output.h"
+#include "lab/lab_test.h"
 
 namespace porescale {
 namespace {
@@ -44,7 +45,7 @@ struct SignalGuard {
   }
 };
 
-std::vector<std::string> series_columns(const Simulation& sim) {
+std::vector<std::string> series_columns(const Simulation& sim, const LabTest* test) {
   std::vector<std::string> c = {"time_s",          "step_1",           "kinetic_energy_J",       "rotational_energy_J",
                                 "elastic_energy_J", "contacts_per_particle_1", "max_overlap_1", "neighbour_builds_1"};
   if (sim.settings().gravity_on) c.push_back("gravitational_energy_J");
@@ -54,10 +55,12 @@ std::vector<std::string> series_columns(const Simulation& sim) {
   }
   if (sim.bond_model())
     for (auto& b : bond_series_columns()) c.push_back(b);
+  if (test)
+    for (auto& t : test->series_columns()) c.push_back(t);
   return c;
 }
 
-std::vector<double> series_row(const Simulation& sim) {
+std::vector<double> series_row(const Simulation& sim, const LabTest* test) {
   const double n = std::max<double>(1.0, static_cast<double>(sim.particles().size()));
   std::vector<double> r = {sim.time(),
                            static_cast<double>(sim.steps()),
@@ -73,7 +76,19 @@ std::vector<double> series_row(const Simulation& sim) {
   }
   if (sim.bond_model())
     for (double b : bond_series_row(sim)) r.push_back(b);
+  if (test)
+    for (double t : test->series_row(sim)) r.push_back(t);
   return r;
+}
+
+// The lab test's state rides in the checkpoint group as JSON text (exact: doubles are written
+// with 17 significant digits).
+const char* kLabState = "lab_test_state";
+
+void write_lab_state(h5::File& file, const LabTest* test) {
+  if (!test) return;
+  h5::Group c = file.group("checkpoint");
+  c.set_attribute(kLabState, test->state().dump());
 }
 
 nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const RunResult& res, const std::string& error) {
@@ -121,6 +136,7 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
     j["walls"][w->name] = jw;
   }
   if (sim.bond_model()) j["bonds"] = bond_summary(sim);
+  if (scene.test) j["test"] = scene.test->summary(sim);
   return j;
 }
 
@@ -152,7 +168,14 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     const auto copy = std::filesystem::temp_directory_path() / fmt::format("porelab-restart-{}.h5", ::getpid());
     std::filesystem::copy_file(options.restart, copy, std::filesystem::copy_options::overwrite_existing);
     try {
-      read_checkpoint(copy, sim);
+      const h5::File f = h5::File::open(copy, h5::File::Mode::read);
+      read_checkpoint(f, sim);
+      if (scene.test) {
+        const h5::Group c = f.group("checkpoint");
+        if (!c.has_attribute(kLabState))
+          throw Error(fmt::format("{}: the checkpoint has no lab test state; it is not of a [test] scene", options.restart.string()));
+        scene.test->restore(nlohmann::json::parse(c.string_attribute(kLabState)), sim);
+      }
     } catch (...) {
       std::filesystem::remove(copy);
       throw;
@@ -167,17 +190,22 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
       // inspection; summary status "unstable") before the error is rethrown
       initial_error = e.what();
     }
+    if (scene.test && initial_error.empty()) scene.test->start(sim);
   }
-  finalize_run_control(scene.run, sim);
+  LabTest* test = scene.test.get();
+  finalize_run_control(scene.run, sim, test ? test->expected_steps(sim) : 0);
   const RunControl& rc = scene.run;
   long target = rc.steps;
   if (!options.restart.empty() && options.extra_steps >= 0) target = sim.steps() + options.extra_steps;
 
   RunWriter writer(options.out, scene.text);
-  writer.set_series_columns(series_columns(sim));
+  writer.set_series_columns(series_columns(sim, test));
   RunResult res;
   res.summary = options.out / "summary.json";
-  auto write_checkpoint_now = [&] { write_checkpoint(writer.file(), sim); };
+  auto write_checkpoint_now = [&] {
+    write_checkpoint(writer.file(), sim);
+    write_lab_state(writer.file(), test);
+  };
   // a frame, with the intact bonds and the break record so far when the scene has bonds
   auto write_frame = [&] {
     h5::Group frame = writer.write_frame(sim);
@@ -187,7 +215,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
       writer.flush();
     }
   };
-  writer.append_series(series_row(sim));
+  writer.append_series(series_row(sim, test));
   if (rc.frame_every > 0 || !initial_error.empty()) write_frame();
 
   ParticleStore last_good = sim.particles();
@@ -199,12 +227,22 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   auto last_print = t0;
   bool printed = false;
   std::string error = initial_error;
+  bool test_done = false;
+  long last_row_step = sim.steps();
   try {
     while (initial_error.empty() && sim.steps() < target) {
+      if (test && !test->control(sim)) {
+        test_done = true;
+        break;
+      }
       sim.step();
+      if (test) test->observe(sim);
       ++res.steps;
       const long s = sim.steps();
-      if (s % rc.series_every == 0 || s == target) writer.append_series(series_row(sim));
+      if (s % rc.series_every == 0 || s == target || (test && test->wants_row())) {
+        writer.append_series(series_row(sim, test));
+        last_row_step = s;
+      }
       if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) write_frame();
       if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) write_checkpoint_now();
       if (s % snapshot_every == 0) {
@@ -218,8 +256,11 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
         const double el = std::chrono::duration<double>(now - t0).count();
         if (el > 3.0 && std::chrono::duration<double>(now - last_print).count() > 1.0) {
           const double rate = static_cast<double>(res.steps) / el;
-          fmt::print(stderr, "\r{:5.1f}%  t = {:.4g} s  {:.0f} steps/s  ETA {}   ", 100.0 * s / std::max(1L, target), sim.time(), rate,
-                     format_seconds(static_cast<double>(target - s) / rate));
+          if (test)
+            fmt::print(stderr, "\r{}  step {}  t = {:.4g} s  {:.0f} steps/s   ", test->progress(), s, sim.time(), rate);
+          else
+            fmt::print(stderr, "\r{:5.1f}%  t = {:.4g} s  {:.0f} steps/s  ETA {}   ", 100.0 * s / std::max(1L, target), sim.time(), rate,
+                       format_seconds(static_cast<double>(target - s) / rate));
           last_print = now;
           printed = true;
         }
@@ -235,6 +276,8 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   }
   if (printed) fmt::print(stderr, "\n");
   res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
+  if (test_done && rc.frame_every > 0 && sim.steps() % rc.frame_every != 0) write_frame();  // the test's final state
+  if (test_done && last_row_step != sim.steps()) writer.append_series(series_row(sim, test));
   if (res.status != "completed" && initial_error.empty()) write_frame();  // the last (good) state
   if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
   if (res.status != "unstable") write_checkpoint_now();

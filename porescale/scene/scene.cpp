@@ -6,25 +6,30 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "bond/bond_scene.h"
 #include "contact/contact_law.h"
+#include "lab/lab_test.h"
 #include "scene/scene_particles.h"
 #include "scene/toml_reader.h"
 
 namespace porescale {
 namespace {
 
-void read_run(const TomlTable& t, Scene& scene, Simulation& sim) {
+void read_run(const TomlTable& t, Scene& scene, Simulation& sim, bool has_test) {
   RunControl& r = scene.run;
   r.name = t.string("name", r.name);
   const long seed = t.integer("seed", 0);
   t.require(seed >= 0, "seed", "must be a non-negative integer");
   r.seed = static_cast<uint64_t>(seed);
   const bool has_steps = t.has("steps"), has_duration = t.has("duration");
-  if (has_steps == has_duration) t.fail(has_steps ? "duration" : "steps", "give exactly one of 'steps' and 'duration'");
-  if (has_steps) {
+  if (has_steps && has_duration) t.fail("duration", "give exactly one of 'steps' and 'duration'");
+  if (!has_steps && !has_duration && !has_test) t.fail("steps", "give exactly one of 'steps' and 'duration' (optional only with a [test])");
+  if (!has_steps && !has_duration) {
+    r.steps = -1;  // the lab test ends the run
+  } else if (has_steps) {
     r.steps = t.integer("steps");
     t.require(r.steps >= 0, "steps", "must be >= 0");
   } else {
@@ -178,7 +183,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   scene.text = text;
   const toml::value root = porelab::parse_toml(text, path);
   const TomlTable top(root, path, "");
-  read_run(top.table("run"), scene, sim);
+  read_run(top.table("run"), scene, sim, top.has("test"));
   if (auto out = top.optional_table("output")) read_output(*out, scene.run);
   if (auto g = top.optional_table("gravity")) {
     sim.settings().gravity = g->vector("acceleration", dim::acceleration);
@@ -208,6 +213,15 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   size_t k = 0;
   for (const auto& w : top.tables("wall")) read_wall(w, sim, k++);
   if (auto b = top.optional_table("bonds")) read_bonds_section(*b, sim, scene.run.seed);
+  if (auto t = top.optional_table("test")) {
+    const std::string kind = t->string("kind");
+    try {
+      scene.test = LabTestRegistry::instance().create(kind);
+    } catch (const Error& e) {
+      t->fail("kind", e.what());
+    }
+    scene.test->configure(*t, sim, scene.run.seed);
+  }
   top.finish();
   if (scene.run.threads > 0) omp_set_num_threads(scene.run.threads);
   return scene;
@@ -226,11 +240,13 @@ void initialize_scene(const Scene& scene, Simulation& sim) {
   }
 }
 
-void finalize_run_control(RunControl& r, const Simulation& sim) {
+void finalize_run_control(RunControl& r, const Simulation& sim, long expected_steps) {
   if (r.duration > 0) r.steps = static_cast<long>(std::ceil(r.duration / sim.dt() - 1e-9));
-  if (r.series_every <= 0) r.series_every = std::max(1L, r.steps / 1000);
-  if (r.frame_every <= 0) r.frame_every = r.frames > 0 ? std::max(1L, r.steps / r.frames) : 0;
-  if (r.checkpoint_every <= 0) r.checkpoint_every = r.frame_every > 0 ? r.frame_every : r.steps;
+  const long length = r.steps >= 0 ? (expected_steps > 0 ? std::min(r.steps, expected_steps) : r.steps) : std::max(1L, expected_steps);
+  if (r.steps < 0) r.steps = std::numeric_limits<long>::max();
+  if (r.series_every <= 0) r.series_every = std::max(1L, length / 1000);
+  if (r.frame_every <= 0) r.frame_every = r.frames > 0 ? std::max(1L, length / r.frames) : 0;
+  if (r.checkpoint_every <= 0) r.checkpoint_every = r.frame_every > 0 ? r.frame_every : length;
 }
 
 }  // namespace porescale

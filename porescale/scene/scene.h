@@ -11,8 +11,11 @@
 //   [particles] source = "lattice" | "random" | "file" | "frame", ...
 //   [[wall]]    type = "plane" | "cylinder", geometry, material, motion or servo
 //   [bonds]     cementation and bond properties (bond/bond_scene.h)
+//   [test]      a registered virtual lab test, kind = "triaxial" | ... (lab/lab_test.h); with a
+//               test, [run] steps / duration are optional and cap the run's length
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "core/simulation.h"
@@ -31,10 +34,13 @@ struct RunControl {
   long checkpoint_every = 0;  // steps between checkpoints (0: every frame)
 };
 
+class LabTest;  // lab/lab_test.h
+
 struct Scene {
   std::string path;  // file it came from ("<embedded demo>" for the demo)
   std::string text;  // the scene's TOML text, stored in run.h5
   RunControl run;
+  std::shared_ptr<LabTest> test;  // the [test] section's lab test; null without one
 };
 
 // Parses the scene at `path` (or the given text, with `path` only used in messages and to resolve
@@ -50,6 +56,8 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
 void initialize_scene(const Scene& scene, Simulation& sim);
 
 // Settles the run length once the time step is known (duration -> steps; default intervals).
-void finalize_run_control(RunControl& run, const Simulation& sim);
+// `expected_steps` (a lab test's estimate, 0 without a test) sets the default intervals when the
+// scene gives no length; the cap is then unlimited.
+void finalize_run_control(RunControl& run, const Simulation& sim, long expected_steps = 0);
 
 }  // namespace porescale

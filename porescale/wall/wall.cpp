@@ -80,7 +80,31 @@ Vec3 CylinderWall::surface_velocity(const Vec3& x) const {
   return velocity + dr_dt * radial / rho;
 }
 
+void CylinderWall::set_segment(const Vec3& reference, double theta_lo, double theta_hi, double span_lo, double span_hi, bool open_lo,
+                               bool open_hi) {
+  open_lo_ = open_lo;
+  open_hi_ = open_hi;
+  e1_ = (reference - reference.dot(axis_) * axis_).normalized();
+  e2_ = axis_.cross(e1_);
+  theta_lo_ = theta_lo;
+  theta_hi_ = theta_hi;
+  span_lo_ = span_lo;
+  span_hi_ = span_hi;
+  segment_ = true;
+}
+
+bool CylinderWall::selects(const Vec3& x) const {
+  if (!segment_) return true;
+  const Vec3 rel = x - point_;
+  const double along = rel.dot(axis_);
+  if ((along < span_lo_ && !open_lo_) || (along >= span_hi_ && !open_hi_)) return false;
+  double theta = std::atan2(rel.dot(e2_), rel.dot(e1_));
+  if (theta < theta_lo_) theta += 2.0 * M_PI;
+  return theta >= theta_lo_ && theta < theta_hi_;
+}
+
 double CylinderWall::area(const Vec3& lo, const Vec3& hi) const {
+  if (segment_) return radius_ * (theta_hi_ - theta_lo_) * (span_hi_ - span_lo_);
   double length = 2.0 * half_length_;
   if (length <= 0.0) {
     const Vec3 e = (hi - lo).cwiseMax(0.0);

@@ -43,10 +43,18 @@ class Wall {
   // towards the particle).  Returns false when the particle is out of the wall's reach (behind it,
   // or beyond the edges of a finite wall).
   virtual bool distance(const Vec3& x, double& dist, Vec3& normal) const = 0;
+  // Whether the wall takes the particle at x as a contact candidate at a neighbour build (true for
+  // whole walls).  A wall segment owns the particles whose centre lies in its patch at the build
+  // and keeps them until the next build, so that the segments of a membrane share their particles
+  // out exactly, with no gaps or double contacts while the patches move.
+  virtual bool selects(const Vec3& x) const { return true; }
   // Velocity of the wall surface at point x, m/s.
   virtual Vec3 surface_velocity(const Vec3& x) const { return velocity; }
   // Area that carries the stress, m^2; infinite walls use the extent [lo, hi] of the particles.
   virtual double area(const Vec3& lo, const Vec3& hi) const = 0;
+  // The area its stress is taken over: carried_area when set (a lab cell sets the sample's current
+  // cross-section on its platens), else area().
+  double stress_area(const Vec3& lo, const Vec3& hi) const { return carried_area > 0.0 ? carried_area : area(lo, hi); }
   // Moves the surface towards the particles by s (m) and translates it by d (m).
   virtual void advance(double s, const Vec3& d) = 0;
   // Unit direction of the wall's "towards the particles" motion, for plane walls; zero otherwise.
@@ -59,6 +67,7 @@ class Wall {
   Vec3 velocity = Vec3::Zero();   // prescribed translation, m/s
   double normal_velocity = 0.0;   // prescribed (or servo) speed towards the particles, m/s
   ServoSettings servo;
+  double carried_area = 0.0;      // m^2; > 0 replaces area() for the stress (set each step by a lab test)
 
   // Measured each step
   Vec3 force = Vec3::Zero();      // on the wall, N
@@ -104,6 +113,12 @@ class PlaneWall final : public Wall {
 // particles inside (a triaxial membrane or a die); false keeps them outside (a pile or pin).
 // Finite when half_length > 0 (measured from `point` along the axis).  Its servo and
 // normal_velocity change the radius.
+// A segment (set_segment) is the patch theta in [theta_lo, theta_hi) (rad, about the axis, from
+// `reference`, a unit vector normal to it) and along-axis coordinate in [span_lo, span_hi) (m,
+// from `point`): it selects the particles whose centres lie in the patch at a neighbour build
+// (Wall::selects) and carries the stress on its own area R (theta_hi - theta_lo)(span_hi - span_lo).
+// A segmented servo membrane (the seed's 10 x 12 servo walls, section 5.3.2) is a set of such
+// segments, each with its own radius and servo; the lab test moves the spans with the platens.
 class CylinderWall final : public Wall {
  public:
   CylinderWall(const Vec3& point, const Vec3& axis, double radius, bool inside, double half_length = 0.0);
@@ -112,10 +127,23 @@ class CylinderWall final : public Wall {
   bool distance(const Vec3& x, double& dist, Vec3& normal) const override;
   Vec3 surface_velocity(const Vec3& x) const override;
   double area(const Vec3& lo, const Vec3& hi) const override;
+  bool selects(const Vec3& x) const override;
   void advance(double s, const Vec3& d) override {
     radius_ += inside_ ? -s : s;
     point_ += d;
   }
+  // open_lo / open_hi: the segment also selects particles below span_lo / above span_hi (the
+  // end rows of a membrane, so that no particle pushed past a platen edge is left unconfined);
+  // the area is always that of [span_lo, span_hi).
+  void set_segment(const Vec3& reference, double theta_lo, double theta_hi, double span_lo, double span_hi, bool open_lo = false,
+                   bool open_hi = false);
+  void set_span(double span_lo, double span_hi) {
+    span_lo_ = span_lo;
+    span_hi_ = span_hi;
+  }
+  bool segment() const { return segment_; }
+  double span_lo() const { return span_lo_; }
+  double span_hi() const { return span_hi_; }
   double radius() const { return radius_; }
   const Vec3& point() const { return point_; }
   void set_point(const Vec3& p) { point_ = p; }  // restart: the moved surface
@@ -128,6 +156,10 @@ class CylinderWall final : public Wall {
   double radius_;
   bool inside_;
   double half_length_;
+  bool segment_ = false;
+  Vec3 e1_ = Vec3::Zero(), e2_ = Vec3::Zero();  // theta = atan2(rel . e2, rel . e1)
+  double theta_lo_ = 0, theta_hi_ = 0, span_lo_ = 0, span_hi_ = 0;
+  bool open_lo_ = false, open_hi_ = false;
 };
 
 }  // namespace porescale

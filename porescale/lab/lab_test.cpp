@@ -1,0 +1,56 @@
+#include "lab/lab_test.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cmath>
+
+namespace porescale {
+
+LabTestRegistry& LabTestRegistry::instance() {
+  static LabTestRegistry registry;
+  return registry;
+}
+
+std::unique_ptr<LabTest> LabTestRegistry::create(const std::string& kind) const {
+  auto it = factories_.find(kind);
+  if (it == factories_.end()) throw Error(fmt::format("unknown lab test '{}' (known: {})", kind, fmt::join(kinds(), ", ")));
+  return it->second();
+}
+
+std::vector<std::string> LabTestRegistry::kinds() const {
+  std::vector<std::string> k;
+  for (const auto& [name, f] : factories_) k.push_back(name);
+  return k;
+}
+
+namespace lab {
+
+double kinetic_ratio(const Simulation& sim) {
+  const double kinetic = sim.translational_energy() + sim.rotational_energy();
+  const double stored = sim.elastic_energy() + sim.bond_energy();
+  return stored > 0.0 ? kinetic / stored : (kinetic > 0.0 ? INFINITY : 0.0);
+}
+
+nlohmann::json to_json(const StageStats& s) {
+  nlohmann::json j;
+  j["name"] = s.name;
+  j["first_step"] = s.first_step;
+  j["steps"] = s.steps;
+  j["max_kinetic_ratio"] = s.max_kinetic_ratio;
+  j["end"] = s.end;
+  return j;
+}
+
+StageStats stage_from_json(const nlohmann::json& j) {
+  StageStats s;
+  s.name = j.at("name").get<std::string>();
+  s.first_step = j.at("first_step").get<long>();
+  s.steps = j.at("steps").get<long>();
+  s.max_kinetic_ratio = j.at("max_kinetic_ratio").get<double>();
+  s.end = j.at("end");
+  return s;
+}
+
+}  // namespace lab
+}  // namespace porescale

@@ -1,0 +1,94 @@
+// Virtual lab tests as registered models: `[test] kind = "triaxial"` (triaxial.cpp),
+// "uniaxial_strain" and "stressed_dissolution" (oedometer.cpp).  A LabTest builds the sample's
+// boundary (its own walls), drives the loading stages (wall servo targets and velocities, bond
+// changes), measures what a rock-mechanics lab reports and writes its own series columns and
+// summary keys.  Adding a test means one .cpp with a registrar (LabTestRegistry::add).
+//
+// The runner (run/runner.cpp) drives it, with the scene's [run] steps/duration as a cap:
+//   configure  at scene load, after [particles], [[wall]] and [bonds] (reads [test], adds walls)
+//   start      after Simulation::initialize (records the reference geometry)
+//   each step: control(sim) (false ends the run: the test is complete), sim.step(), observe(sim)
+//   series_row whenever a series row is written (every [output] series_every steps, and when
+//              wants_row() says a stage or load step has just ended), summary at the end.
+// A test's state (stage, counters, reference geometry, curve so far) goes into the checkpoint as
+// JSON (state/restore), so a restarted test continues bit-identically.
+//
+// Conventions of every test: stresses in Pa and strains dimensionless, compression positive (an
+// axial shortening is a positive strain, a bulging sample has a negative radial strain); the
+// quasi-static indicator is the ratio of the particles' kinetic energy to the stored elastic
+// energy (contacts and bonds), reported with its maximum over each stage.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/simulation.h"
+#include "scene/toml_reader.h"
+
+namespace porescale {
+
+class LabTest {
+ public:
+  virtual ~LabTest() = default;
+  virtual const char* kind() const = 0;
+
+  // Reads the [test] table (and finishes it: unknown keys are errors), adds the test's walls.
+  virtual void configure(const TomlTable& t, Simulation& sim, uint64_t seed) = 0;
+  // After Simulation::initialize (a fresh run; a restart calls restore instead).
+  virtual void start(Simulation& sim) = 0;
+  // Before each step: sets the controls of the current stage.  Returns false when the test has
+  // finished (the run then ends with status "completed").
+  virtual bool control(Simulation& sim) = 0;
+  // After each step: measurements and stage transitions.
+  virtual void observe(const Simulation& sim) = 0;
+
+  virtual std::vector<std::string> series_columns() const = 0;  // each names its unit
+  virtual std::vector<double> series_row(const Simulation& sim) const = 0;
+  // True right after a stage (or a load step) has ended, so that the series holds that state.
+  virtual bool wants_row() const { return false; }
+  // The test's summary keys (under "test" in summary.json).
+  virtual nlohmann::json summary(const Simulation& sim) const = 0;
+  // Short text for the progress line ("axial loading, eps_a 0.42%").
+  virtual std::string progress() const = 0;
+  // Estimate of the run's length in steps once started (for the default frame/series intervals).
+  virtual long expected_steps(const Simulation& sim) const = 0;
+
+  virtual nlohmann::json state() const = 0;
+  virtual void restore(const nlohmann::json& state, Simulation& sim) = 0;
+};
+
+class LabTestRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<LabTest>()>;
+  static LabTestRegistry& instance();
+  void add(const std::string& kind, Factory f) { factories_[kind] = std::move(f); }
+  // Throws Error naming the known kinds when `kind` is not registered.
+  std::unique_ptr<LabTest> create(const std::string& kind) const;
+  std::vector<std::string> kinds() const;
+
+ private:
+  std::map<std::string, Factory> factories_;
+};
+
+namespace lab {
+
+// Kinetic energy (translational + rotational) over the stored elastic energy of contacts and
+// bonds, -; infinite when nothing is stored yet.
+double kinetic_ratio(const Simulation& sim);
+
+// A running maximum per stage, reported in the summary.
+struct StageStats {
+  std::string name;
+  long first_step = 0, steps = 0;
+  double max_kinetic_ratio = 0.0;
+  nlohmann::json end;  // what ended the stage (criterion and values)
+};
+nlohmann::json to_json(const StageStats& s);
+StageStats stage_from_json(const nlohmann::json& j);
+
+}  // namespace lab
+}  // namespace porescale
