@@ -52,5 +52,23 @@ StageStats stage_from_json(const nlohmann::json& j) {
   return s;
 }
 
+EquilibriumCriterion read_equilibrium(const TomlTable& t) {
+  EquilibriumCriterion c;
+  c.stress_tolerance = t.quantity("equilibrium_stress_tolerance", dim::none, c.stress_tolerance);
+  t.require(c.stress_tolerance > 0 && c.stress_tolerance < 1, "equilibrium_stress_tolerance", "must be in (0, 1) (relative)");
+  c.kinetic_tolerance = t.quantity("equilibrium_kinetic_ratio", dim::none, c.kinetic_tolerance);
+  t.require(c.kinetic_tolerance > 0, "equilibrium_kinetic_ratio", "must be > 0 (kinetic / stored elastic energy)");
+  c.max_steps = t.integer("equilibrium_max_steps", c.max_steps);
+  t.require(c.max_steps > 0, "equilibrium_max_steps", "must be > 0");
+  return c;
+}
+
+nlohmann::json Equilibrium::end() const {
+  return {{"criterion", fmt::format("stress within {:g} of target and kinetic/elastic energy below {:g} for {} checks {} steps apart",
+                                    criterion.stress_tolerance, criterion.kinetic_tolerance, criterion.hold, criterion.check_every)},
+          {"stress_deviation", last_deviation},
+          {"kinetic_ratio", last_kinetic}};
+}
+
 }  // namespace lab
 }  // namespace porescale

@@ -90,5 +90,41 @@ struct StageStats {
 nlohmann::json to_json(const StageStats& s);
 StageStats stage_from_json(const nlohmann::json& j);
 
+// End criterion of an equilibration (consolidation, hold) stage, checked every `check_every`
+// steps: the stage has equilibrated once, for `hold` consecutive checks, the largest relative
+// deviation of the servo-controlled stresses from their targets is below `stress_tolerance` and
+// the kinetic ratio is below `kinetic_tolerance`; it fails (Error naming the stage) after
+// `max_steps`.  [test] keys: equilibrium_stress_tolerance, equilibrium_kinetic_ratio,
+// equilibrium_max_steps.
+struct EquilibriumCriterion {
+  double stress_tolerance = 0.01;
+  double kinetic_tolerance = 1e-3;
+  long check_every = 200;
+  int hold = 5;
+  long max_steps = 2000000;
+};
+EquilibriumCriterion read_equilibrium(const TomlTable& t);
+
+class Equilibrium {
+ public:
+  // Call every step with the stage's step count; `deviation` is evaluated only on check steps.
+  // Returns true once equilibrated; `end()` then says what ended it.
+  template <class Deviation>
+  bool check(const Simulation& sim, long stage_steps, Deviation&& deviation) {
+    if (stage_steps % criterion.check_every != 0) return false;
+    const double dev = deviation();
+    const double kr = kinetic_ratio(sim);
+    last_deviation = dev;
+    last_kinetic = kr;
+    streak = (dev < criterion.stress_tolerance && kr < criterion.kinetic_tolerance) ? streak + 1 : 0;
+    return streak >= criterion.hold;
+  }
+  nlohmann::json end() const;
+  void reset() { streak = 0; }
+  EquilibriumCriterion criterion;
+  int streak = 0;
+  double last_deviation = 0.0, last_kinetic = 0.0;
+};
+
 }  // namespace lab
 }  // namespace porescale
