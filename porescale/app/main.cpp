@@ -14,11 +14,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "app/demo_scene.h"
 #include "core/simulation.h"
+#include "lab/lab_test.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 
@@ -40,9 +43,38 @@ void print_summary(const std::filesystem::path& summary) {
              j["particle_steps_per_s"].get<double>(), j["threads"].get<int>());
   if (j.contains("walls"))
     for (const auto& [name, w] : j["walls"].items())
+      if (name.rfind("membrane_", 0) != 0)  // a lab membrane's segments are summarised by the test
       fmt::print("wall {:12s} stress {:.4g} Pa, displacement {:.4g} m, {} contacts\n", name, w["stress_Pa"].get<double>(),
                  w["displacement_m"].get<double>(), w["contacts"].get<int>());
+  if (j.contains("test")) {
+    const auto& t = j["test"];
+    for (const char* k : {"youngs_Pa", "poisson", "peak_Pa", "strain_at_peak", "residual_Pa", "BI_p"})
+      if (t.contains(k)) fmt::print("test {:22s} {:.4g}\n", k, t[k].get<double>());
+    if (t.contains("sigma3_deviation"))
+      fmt::print("test sigma3 deviation   mean {:.3g}, p95 {:.3g}, max {:.3g}\n", t["sigma3_deviation"]["mean"].get<double>(),
+                 t["sigma3_deviation"]["p95"].get<double>(), t["sigma3_deviation"]["max"].get<double>());
+    if (t.contains("end")) fmt::print("test end               {}\n", t["end"].get<std::string>());
+  }
   fmt::print("summary           {}\n", summary.string());
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(fmt::format("cannot open scene file '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The scene's text with the --set overrides applied.
+std::string scene_text_with(const std::string& path, const std::vector<std::string>& sets) {
+  std::string text = read_text(path);
+  for (const auto& s : sets) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos) throw Error(fmt::format("--set '{}': expected section.key=value", s));
+    text = override_scene_text(text, s.substr(0, eq), s.substr(eq + 1));
+  }
+  return text;
 }
 
 int run_command(const std::string& scene_path, const std::string& scene_text, const RunOptions& o, int threads) {
@@ -72,9 +104,13 @@ int main(int argc, char** argv) {
   run->add_option("--steps", steps, "With --restart: number of steps to run (default: to the scene's end)")->needs(restart_option)->check(CLI::NonNegativeNumber);
   run->add_option("--threads,-j", threads, "OpenMP threads (default: the scene's, else all cores)");
   run->add_flag("--quiet,-q", quiet, "No progress line");
+  std::vector<std::string> sets;
+  run->add_option("--set", sets, "Override a scene key: section.key=value (TOML value, e.g. test.confining_stress='\"6.9 MPa\"'); repeatable");
 
   auto* check = app.add_subcommand("check", "Validate a scene and build it (time step, particles, walls) without running");
   check->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  std::vector<std::string> check_sets;
+  check->add_option("--set", check_sets, "Override a scene key: section.key=value; repeatable");
 
   app::BenchOptions bo;
   auto* bench = app.add_subcommand("bench", "Throughput benchmark (particle-steps/s) on data/bench scenes");
@@ -104,17 +140,20 @@ int main(int argc, char** argv) {
       o.restart = restart;
       o.extra_steps = steps;
       o.progress = !quiet;
-      return run_command(scene_path, "", o, threads);
+      return run_command(scene_path, sets.empty() ? "" : scene_text_with(scene_path, sets), o, threads);
     }
     if (*check) {
       Simulation sim;
-      Scene scene = load_scene(scene_path, sim);
+      Scene scene = load_scene_text(scene_text_with(scene_path, check_sets), scene_path, sim);
       initialize_scene(scene, sim);
       finalize_run_control(scene.run, sim);
-      fmt::print("{}: OK\n  particles {}, walls {}, modules {}\n  time step {:.4g} s ({} x {:.4g} s: {})\n  steps {} (t_end = {:.6g} s)\n",
-                 scene_path, sim.particles().size(), sim.walls().size(), fmt::join(sim.modules(), ", "), sim.dt(),
-                 sim.settings().safety, sim.time_scale().time, sim.time_scale().limit, scene.run.steps,
-                 static_cast<double>(scene.run.steps) * sim.dt());
+      fmt::print("{}: OK\n  particles {}, walls {}, modules {}\n  time step {:.4g} s ({} x {:.4g} s: {})\n", scene_path,
+                 sim.particles().size(), sim.walls().size(), fmt::join(sim.modules(), ", "), sim.dt(), sim.settings().safety,
+                 sim.time_scale().time, sim.time_scale().limit);
+      if (scene.test && scene.run.steps == std::numeric_limits<long>::max())
+        fmt::print("  lab test '{}': runs until the test ends\n", scene.test->kind());
+      else
+        fmt::print("  steps {} (t_end = {:.6g} s)\n", scene.run.steps, static_cast<double>(scene.run.steps) * sim.dt());
       return 0;
     }
     if (*bench) return app::bench(bo);

@@ -250,7 +250,12 @@ void Simulation::step() {
         gain = W.stiffness > 0.0 ? s.gain_factor * area / (W.stiffness * dt) : INFINITY;
       }
       const double error = by_force ? s.target_force - W.normal_force : s.target_stress - W.stress;
-      W.normal_velocity = std::isinf(gain) ? s.max_velocity : std::clamp(gain * error, -s.max_velocity, s.max_velocity);
+      double v = std::isinf(gain) ? s.max_velocity : gain * error;
+      if (s.integral_factor > 0.0 && !std::isinf(gain)) {
+        W.servo_integral = std::clamp(W.servo_integral + s.integral_factor * gain * error, -s.max_velocity, s.max_velocity);
+        v += W.servo_integral;
+      }
+      W.normal_velocity = std::clamp(v, -s.max_velocity, s.max_velocity);
     }
     const double ds = W.normal_velocity * dt;
     const Vec3 dx = W.velocity * dt;

@@ -137,6 +137,8 @@ void write_group(h5::Group& c, const Simulation& sim) {
     g.set_attribute("servo_max_velocity_m_per_s", w.servo.max_velocity);
     g.set_attribute("servo_gain_factor", w.servo.gain_factor);
     g.set_attribute("servo_gain_m_per_s_Pa", w.servo.gain);
+    g.set_attribute("servo_integral_factor", w.servo.integral_factor);
+    g.set_attribute("servo_integral_m_per_s", w.servo_integral);
     g.set_attribute("force_N", to_vector(w.force));
     g.set_attribute("normal_force_N", w.normal_force);
     g.set_attribute("stiffness_N_per_m", w.stiffness);
@@ -156,7 +158,7 @@ struct WallState {
   Vec3 point, direction;  // plane normal or cylinder axis
   double radius = 0.0;
   Vec3 velocity, force;
-  double normal_velocity, normal_force, stiffness, stress, displacement, moved_since_build;
+  double normal_velocity, normal_force, stiffness, stress, displacement, moved_since_build, servo_integral = 0.0;
   ServoSettings servo;
   int contacts;
   std::vector<uint32_t> candidates;
@@ -322,6 +324,10 @@ void read_group(const h5::Group& c, Simulation& sim) {
     ws.servo.max_velocity = g.double_attribute("servo_max_velocity_m_per_s");
     ws.servo.gain_factor = g.double_attribute("servo_gain_factor");
     ws.servo.gain = g.double_attribute("servo_gain_m_per_s_Pa");
+    if (g.has_attribute("servo_integral_factor")) {  // absent in checkpoints written before the PI servo
+      ws.servo.integral_factor = g.double_attribute("servo_integral_factor");
+      ws.servo_integral = g.double_attribute("servo_integral_m_per_s");
+    }
     ws.force = vec3_attribute(g, "force_N");
     ws.normal_force = g.double_attribute("normal_force_N");
     ws.stiffness = g.double_attribute("stiffness_N_per_m");
@@ -369,6 +375,7 @@ void read_group(const h5::Group& c, Simulation& sim) {
     w.stress = ws.stress;
     w.displacement = ws.displacement;
     w.moved_since_build = ws.moved_since_build;
+    w.servo_integral = ws.servo_integral;
     w.contacts = ws.contacts;
     w.history = std::move(ws.history);
   }

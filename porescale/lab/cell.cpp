@@ -14,7 +14,12 @@ PlaneWall* find_plane(Simulation& sim, const std::string& name) {
   throw Error(fmt::format("lab cell: the scene has no plane wall '{}'", name));
 }
 
+// PI servo (wall/wall.h): the integral removes the lag behind a sample that keeps deforming.
+constexpr double kIntegralFactor = 0.02;
+
 void set_servo(Wall& w, double stress, double max_velocity) {
+  if (w.control != WallControl::servo) w.servo_integral = 0.0;
+  w.servo.integral_factor = kIntegralFactor;
   w.control = WallControl::servo;
   w.normal_velocity = 0.0;
   w.servo.target_stress = stress;
@@ -135,6 +140,7 @@ void CylinderCell::update() {
 }
 
 double CylinderCell::lateral_size() const {
+  if (segments_.empty()) return radius_;  // no membrane: the nominal radius
   double sum = 0.0;
   for (const CylinderWall* s : segments_) sum += s->radius();
   return sum / static_cast<double>(segments_.size());

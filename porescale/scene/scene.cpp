@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "bond/bond_scene.h"
 #include "contact/contact_law.h"
@@ -155,6 +156,8 @@ void read_wall(const TomlTable& t, Simulation& sim, size_t index) {
     s.max_velocity = servo->quantity("max_velocity", dim::velocity);
     servo->require(s.max_velocity > 0, "max_velocity", "must be > 0");
     s.gain_factor = servo->quantity("gain_factor", dim::none, s.gain_factor);
+    s.integral_factor = servo->quantity("integral_factor", dim::none, s.integral_factor);
+    servo->require(s.integral_factor >= 0 && s.integral_factor < 0.5, "integral_factor", "must be in [0, 0.5) (0: proportional servo)");
     servo->require(s.gain_factor > 0 && s.gain_factor <= 1, "gain_factor", "must be in (0, 1]");
     s.gain = servo->quantity("gain", s.target_force > 0 ? Dimension{{0, -1, 1, 0}} : Dimension{{2, -1, 1, 0}}, 0.0);
     servo->require(s.gain >= 0, "gain", "must be > 0 (m/(s Pa), or m/(s N) with 'force') or absent for the automatic gain");
@@ -225,6 +228,42 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   top.finish();
   if (scene.run.threads > 0) omp_set_num_threads(scene.run.threads);
   return scene;
+}
+
+std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value) {
+  const size_t dot = dotted_key.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == dotted_key.size() || dotted_key.find('.', dot + 1) != std::string::npos)
+    throw Error(fmt::format("--set '{}': expected section.key", dotted_key));
+  const std::string section = dotted_key.substr(0, dot), key = dotted_key.substr(dot + 1);
+  auto trim = [](std::string s) {
+    const size_t a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
+    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+  };
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  long header = -1, found = -1;
+  bool inside = false;
+  for (size_t k = 0; k < lines.size(); ++k) {
+    const std::string l = trim(lines[k]);
+    if (!l.empty() && l[0] == '[') {
+      inside = l == "[" + section + "]";
+      if (inside) header = static_cast<long>(k);
+      continue;
+    }
+    if (!inside) continue;
+    const size_t eq = l.find('=');
+    if (eq != std::string::npos && trim(l.substr(0, eq)) == key) found = static_cast<long>(k);
+  }
+  if (header < 0) throw Error(fmt::format("--set '{}': the scene has no [{}] section", dotted_key, section));
+  const std::string line = key + " = " + value + "  # set on the command line";
+  if (found >= 0) lines[static_cast<size_t>(found)] = line;
+  else lines.insert(lines.begin() + header + 1, line);
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
 }
 
 void initialize_scene(const Scene& scene, Simulation& sim) {

@@ -49,6 +49,13 @@ struct Scene {
 Scene load_scene(const std::string& path, Simulation& sim);
 Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim);
 
+// Sets one key of a scene's TOML text, `section.key` (a top-level table; `key` alone for the top
+// level is not supported), to `value` (TOML syntax: 0.5, "6.9 MPa", [10, 12]): replaces the key's
+// line in that section or adds it right after the section header, so every other line keeps its
+// number for error messages.  Throws Error when the section does not exist or the key is
+// malformed.  (`porescale run --set test.confining_stress='"6.9 MPa"'`.)
+std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value);
+
 // Initialises `sim` (time step, neighbour list, initial forces; Simulation::initialize) for a
 // scene loaded with load_scene.  Its errors are rethrown naming the scene file, and the key for a
 // `dt` above the automatic step; an InstabilityError (spheres overlapping beyond max_overlap at

@@ -11,6 +11,10 @@
 // if the packing responds elastically).  An explicit `gain` (m/(s Pa)) replaces G.  Without
 // contacts the wall approaches at v_max.  Force control (target_force > 0) is the same law on
 // the total normal force: v = clamp(G (F_target - F_N)), G = alpha / (sum_c (k_N,c + d_N,c/dt) dt).
+// Integral action (integral_factor beta > 0, PI control): v = clamp(G e + I), I += beta G e each
+// step, I clamped to [-v_max, v_max].  A proportional servo following a sample that keeps moving
+// (a membrane on a bulging sample) lags by e = v k dt / (alpha A); the integral removes that lag.
+// beta << alpha keeps the loop stable (lab membranes use 0.02).
 //
 // Every wall reports, each step: force exerted on it by the particles (N), normal stress
 // (compressive > 0, Pa), displacement of its surface towards the particles (m), contact count.
@@ -31,6 +35,7 @@ struct ServoSettings {
   double max_velocity = 0.0;   // m/s
   double gain_factor = 0.5;    // alpha, -
   double gain = 0.0;           // m/(s Pa); > 0 replaces the automatic G
+  double integral_factor = 0.0;  // beta, -; 0: proportional only
 };
 
 class Wall {
@@ -67,6 +72,7 @@ class Wall {
   Vec3 velocity = Vec3::Zero();   // prescribed translation, m/s
   double normal_velocity = 0.0;   // prescribed (or servo) speed towards the particles, m/s
   ServoSettings servo;
+  double servo_integral = 0.0;    // I, m/s (PI servo state)
   double carried_area = 0.0;      // m^2; > 0 replaces area() for the stress (set each step by a lab test)
 
   // Measured each step

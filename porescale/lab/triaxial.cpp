@@ -1,0 +1,480 @@
+#include "lab/triaxial.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+#include "bond/bond_model.h"
+#include "lab/analysis.h"
+
+namespace porescale::lab {
+namespace {
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// A frictionless copy of the first material, for the platens and the membrane.
+int lab_wall_material(const TomlTable& t, Simulation& sim) {
+  if (t.has("wall_material")) {
+    const int m = sim.materials().find(t.string("wall_material"));
+    if (m < 0) t.fail("wall_material", "no [[material]] of this name");
+    return m;
+  }
+  const int existing = sim.materials().find("lab_wall");
+  if (existing >= 0) return existing;
+  Material m = sim.materials().all().front();
+  m.name = "lab_wall";
+  m.friction = 0.0;
+  return sim.materials().add(m);
+}
+
+struct Extent {
+  Vec3 lo, hi, centre;
+  double radius;  // largest horizontal distance of a sphere surface from the centre axis
+};
+
+Extent particle_extent(const ParticleStore& P) {
+  Extent e{Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY), Vec3::Zero(), 0.0};
+  for (size_t p = 0; p < P.size(); ++p) {
+    e.lo = e.lo.cwiseMin(P.position[p] - Vec3::Constant(P.radius[p]));
+    e.hi = e.hi.cwiseMax(P.position[p] + Vec3::Constant(P.radius[p]));
+  }
+  e.centre = Vec3(0.5 * (e.lo.x() + e.hi.x()), 0.5 * (e.lo.y() + e.hi.y()), e.lo.z());
+  for (size_t p = 0; p < P.size(); ++p) {
+    const Vec3 d = P.position[p] - e.centre;
+    e.radius = std::max(e.radius, std::hypot(d.x(), d.y()) + P.radius[p]);
+  }
+  return e;
+}
+
+nlohmann::json point_json(const TriaxialPoint& q) {
+  return {q.axial_strain, q.radial_strain, q.radial_strain_particles, q.volumetric_strain, q.sigma1, q.sigma3, q.deviatoric,
+          q.segment_deviation, q.kinetic_ratio, q.tensile, q.shear, q.mixed, q.time, q.step, q.wall_s};
+}
+
+TriaxialPoint point_from(const nlohmann::json& j) {
+  TriaxialPoint q;
+  q.axial_strain = j[0];
+  q.radial_strain = j[1];
+  q.radial_strain_particles = j[2];
+  q.volumetric_strain = j[3];
+  q.sigma1 = j[4];
+  q.sigma3 = j[5];
+  q.deviatoric = j[6];
+  q.segment_deviation = j[7];
+  q.kinetic_ratio = j[8];
+  q.tensile = j[9];
+  q.shear = j[10];
+  q.mixed = j[11];
+  q.time = j[12];
+  q.step = j[13];
+  q.wall_s = j[14];
+  return q;
+}
+
+}  // namespace
+
+void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
+  s_.shape = t.string("shape", s_.shape);
+  t.require(s_.shape == "cylinder" || s_.shape == "cuboid", "shape", "must be \"cylinder\" or \"cuboid\"");
+  s_.confining_stress = t.quantity("confining_stress", dim::pressure);
+  t.require(s_.confining_stress >= 0, "confining_stress", "must be >= 0 (sigma_3; 0 for a UCS test)");
+  s_.seating_stress = t.quantity("seating_stress", dim::pressure, s_.seating_stress);
+  t.require(s_.seating_stress > 0, "seating_stress", "must be > 0");
+  s_.axial_strain_rate = t.quantity("axial_strain_rate", dim::rate, s_.axial_strain_rate);
+  t.require(s_.axial_strain_rate > 0, "axial_strain_rate", "must be > 0 (1/s)");
+  s_.max_axial_strain = t.quantity("max_axial_strain", dim::none, s_.max_axial_strain);
+  t.require(s_.max_axial_strain > 0 && s_.max_axial_strain < 0.5, "max_axial_strain", "must be in (0, 0.5)");
+  s_.end_strain_ratio = t.quantity("end_strain_ratio", dim::none, s_.end_strain_ratio);
+  t.require(s_.end_strain_ratio > 1, "end_strain_ratio", "must be > 1 (multiple of the strain at peak)");
+  s_.end_drop = t.quantity("end_drop", dim::none, s_.end_drop);
+  t.require(s_.end_drop >= 0 && s_.end_drop < 1, "end_drop", "must be in [0, 1) (0: run to max_axial_strain)");
+  s_.servo_max_velocity = t.quantity("servo_max_velocity", dim::velocity, s_.servo_max_velocity);
+  t.require(s_.servo_max_velocity > 0, "servo_max_velocity", "must be > 0");
+  s_.mid_band = t.quantity("mid_band", dim::none, s_.mid_band);
+  t.require(s_.mid_band > 0 && s_.mid_band <= 0.5, "mid_band", "must be in (0, 0.5] (fraction of the height each side of mid-height)");
+  s_.record_every = t.integer("record_every", s_.record_every);
+  t.require(s_.record_every > 0, "record_every", "must be > 0 (steps)");
+  s_.equilibrium = read_equilibrium(t);
+  equilibrium_.criterion = s_.equilibrium;
+  if (sim.particles().size() == 0) t.fail("kind", "the triaxial test needs particles");
+  const int material = lab_wall_material(t, sim);
+  const Extent e = particle_extent(sim.particles());
+  has_membrane_ = s_.confining_stress > 0.0;
+  if (s_.shape == "cylinder") {
+    const double radius = t.quantity("radius", dim::length, e.radius);
+    t.require(radius > 0, "radius", "must be > 0");
+    const double height = t.quantity("height", dim::length, e.hi.z() - e.lo.z());
+    t.require(height > 0, "height", "must be > 0");
+    const Vec3 centre = t.vector("centre", dim::length, e.centre);
+    if (t.has("membrane_segments")) {
+      const std::vector<double> n = t.quantities("membrane_segments", dim::none);
+      t.require(n.size() == 2 && n[0] >= 3 && n[1] >= 1 && n[0] == std::floor(n[0]) && n[1] == std::floor(n[1]), "membrane_segments",
+                "expected [around, along] integers, around >= 3, along >= 1");
+      s_.segments_theta = static_cast<int>(n[0]);
+      s_.segments_z = static_cast<int>(n[1]);
+    }
+    // a UCS has platens only (no membrane rows)
+    cell_ = std::make_unique<CylinderCell>(centre, radius, height, s_.segments_theta, has_membrane_ ? s_.segments_z : 0);
+  } else {
+    t.require(has_membrane_, "confining_stress", "must be > 0 for a cuboid sample (its side walls cannot stand back for a UCS)");
+    Vec3 lo = e.lo, hi = e.hi;
+    if (auto b = t.optional_table("box")) {
+      lo = b->vector("lo", dim::length);
+      hi = b->vector("hi", dim::length);
+      b->require((hi - lo).minCoeff() > 0, "hi", "must exceed lo in every component");
+      b->finish();
+    }
+    cell_ = std::make_unique<BoxCell>(lo, hi);
+  }
+  cell_->build(sim, material);
+  t.finish();
+  // quasi-static indicator inputs
+  double d = 0.0, rho = 0.0;
+  for (size_t p = 0; p < sim.particles().size(); ++p) {
+    d += 2.0 * sim.particles().radius[p];
+    rho += sim.particles().mass[p] / (4.0 / 3.0 * M_PI * std::pow(sim.particles().radius[p], 3));
+  }
+  mean_diameter_ = d / static_cast<double>(sim.particles().size());
+  density_ = rho / static_cast<double>(sim.particles().size());
+}
+
+void TriaxialTest::start(Simulation& sim) {
+  stage_ = Stage::consolidate;
+  stage_steps_ = 0;
+  stages_.push_back({"consolidate", sim.steps(), 0, 0.0, {}});
+  equilibrium_.reset();
+  breaks_seen_ = sim.bond_model() ? sim.bond_model()->breaks().size() : 0;
+}
+
+bool TriaxialTest::control(Simulation& sim) {
+  row_now_ = false;
+  if (stage_ == Stage::done) return false;
+  if (stage_ == Stage::consolidate) {
+    cell_->axial_servo(has_membrane_ ? s_.confining_stress : s_.seating_stress, s_.servo_max_velocity);
+    if (has_membrane_) cell_->lateral_servo(s_.confining_stress, s_.servo_max_velocity);
+  }
+  cell_->update();
+  return true;
+}
+
+double TriaxialTest::ring_radial_strain(const Simulation& sim) const {
+  if (ring_ids_.empty()) return 0.0;
+  std::unordered_map<int64_t, size_t> slot;
+  slot.reserve(ring_ids_.size() * 2);
+  for (size_t k = 0; k < ring_ids_.size(); ++k) slot[ring_ids_[k]] = k;
+  const ParticleStore& P = sim.particles();
+  double now = 0.0, before = 0.0;
+  for (size_t p = 0; p < P.size(); ++p) {
+    auto it = slot.find(P.id[p]);
+    if (it == slot.end()) continue;
+    const Vec3 d = P.position[p] - ring_centre_;
+    now += std::hypot(d.x(), d.y());
+    before += ring_rho0_[it->second];
+  }
+  return before > 0.0 ? -(now - before) / before : 0.0;
+}
+
+void TriaxialTest::begin_shear(const Simulation& sim) {
+  stages_.back().steps = stage_steps_;
+  stages_.back().end = equilibrium_.end();
+  stages_.push_back({"shear", sim.steps(), 0, 0.0, {}});
+  stage_ = Stage::shear;
+  stage_steps_ = 0;
+  height0_ = cell_->height();
+  size0_ = cell_->lateral_size();
+  // the particle ring at mid-height
+  const ParticleStore& P = sim.particles();
+  const Extent e = particle_extent(P);
+  ring_centre_ = e.centre;
+  double dmax = 0.0;
+  for (double r : P.radius) dmax = std::max(dmax, 2.0 * r);
+  const double zmid = 0.5 * (cell_->bottom->point().z() + cell_->top->point().z());
+  ring_ids_.clear();
+  ring_rho0_.clear();
+  for (size_t p = 0; p < P.size(); ++p) {
+    const Vec3 d = P.position[p] - e.centre;
+    const double rho = std::hypot(d.x(), d.y());
+    if (std::abs(P.position[p].z() - zmid) <= s_.mid_band * height0_ && rho + P.radius[p] >= e.radius - dmax) {
+      ring_ids_.push_back(P.id[p]);
+      ring_rho0_.push_back(rho);
+    }
+  }
+  tensile_ = shear_ = mixed_ = 0;
+  breaks_seen_ = sim.bond_model() ? sim.bond_model()->breaks().size() : 0;
+  cell_->axial_velocity(0.5 * s_.axial_strain_rate * height0_);
+  shear_wall_start_ = now_s();
+  wall_before_restart_ = 0.0;
+  curve_.clear();
+  curve_.push_back(measure(sim));
+  row_now_ = true;
+}
+
+void TriaxialTest::count_breaks(const Simulation& sim) {
+  const BondModel* b = sim.bond_model();
+  if (!b) return;
+  const auto& br = b->breaks();
+  for (; breaks_seen_ < br.size(); ++breaks_seen_) switch (br[breaks_seen_].mode) {
+      case BreakMode::tensile: ++tensile_; break;
+      case BreakMode::shear: ++shear_; break;
+      case BreakMode::both: ++mixed_; break;
+      default: break;
+    }
+}
+
+TriaxialPoint TriaxialTest::measure(const Simulation& sim) const {
+  TriaxialPoint q;
+  q.axial_strain = height0_ > 0 ? (height0_ - cell_->height()) / height0_ : 0.0;
+  q.radial_strain = has_membrane_ && size0_ > 0 ? (size0_ - cell_->lateral_size()) / size0_ : 0.0;
+  q.radial_strain_particles = ring_radial_strain(sim);
+  const double er = has_membrane_ ? q.radial_strain : q.radial_strain_particles;
+  q.volumetric_strain = q.axial_strain + 2.0 * er;
+  // without a membrane (UCS) the cross-section is the nominal one
+  q.sigma1 = cell_->axial_stress();
+  q.sigma3 = has_membrane_ ? cell_->lateral_stress() : 0.0;
+  q.deviatoric = q.sigma1 - (has_membrane_ ? s_.confining_stress : 0.0);
+  q.segment_deviation = segment_dev_count_ > 0 ? segment_dev_sum_ / static_cast<double>(segment_dev_count_) : 0.0;
+  q.kinetic_ratio = kinetic_ratio(sim);
+  q.tensile = tensile_;
+  q.shear = shear_;
+  q.mixed = mixed_;
+  q.time = sim.time();
+  q.step = sim.steps();
+  q.wall_s = wall_before_restart_ + (now_s() - shear_wall_start_);
+  return q;
+}
+
+void TriaxialTest::observe(const Simulation& sim) {
+  ++stage_steps_;
+  if (stage_ == Stage::consolidate) {
+    const bool done = equilibrium_.check(sim, stage_steps_, [&] {
+      const double target = has_membrane_ ? s_.confining_stress : s_.seating_stress;
+      double dev = std::max(std::abs(cell_->top->stress - target), std::abs(cell_->bottom->stress - target)) / target;
+      if (has_membrane_) dev = std::max(dev, cell_->lateral_deviation(s_.confining_stress));
+      return dev;
+    });
+    if (stage_steps_ % equilibrium_.criterion.check_every == 0)
+      stages_.back().max_kinetic_ratio = std::max(stages_.back().max_kinetic_ratio, equilibrium_.last_kinetic);
+    if (done) begin_shear(sim);
+    else if (stage_steps_ >= equilibrium_.criterion.max_steps)
+      throw Error(fmt::format("triaxial test: the consolidation to {:g} Pa did not equilibrate in {} steps (stress deviation {:.3g}, "
+                              "kinetic ratio {:.3g}); raise equilibrium_max_steps or check the servo settings",
+                              has_membrane_ ? s_.confining_stress : s_.seating_stress, stage_steps_, equilibrium_.last_deviation,
+                              equilibrium_.last_kinetic));
+    return;
+  }
+  if (stage_ != Stage::shear) return;
+  count_breaks(sim);
+  if (has_membrane_) {
+    segment_dev_sum_ += cell_->lateral_deviation(s_.confining_stress);
+    ++segment_dev_count_;
+  }
+  if (stage_steps_ % s_.record_every != 0) return;
+  TriaxialPoint q = measure(sim);
+  segment_dev_sum_ = 0.0;
+  segment_dev_count_ = 0;
+  stages_.back().max_kinetic_ratio = std::max(stages_.back().max_kinetic_ratio, q.kinetic_ratio);
+  curve_.push_back(q);
+  if (q.deviatoric > peak_) {
+    peak_ = q.deviatoric;
+    strain_at_peak_ = q.axial_strain;
+  }
+  std::string reason;
+  if (q.axial_strain >= s_.max_axial_strain) reason = fmt::format("axial strain reached max_axial_strain = {:g}", s_.max_axial_strain);
+  else if (s_.end_drop > 0 && peak_ > 0 && q.axial_strain >= s_.end_strain_ratio * strain_at_peak_ && q.deviatoric <= (1 - s_.end_drop) * peak_)
+    reason = fmt::format("axial strain {:.4g} >= {:g} x strain at peak and q {:.4g} Pa <= {:g} x peak", q.axial_strain, s_.end_strain_ratio,
+                         q.deviatoric, 1 - s_.end_drop);
+  if (!reason.empty()) {
+    end_reason_ = reason;
+    stages_.back().steps = stage_steps_;
+    stages_.back().end = {{"criterion", reason}};
+    stage_ = Stage::done;
+    cell_->axial_fixed();
+  }
+  row_now_ = true;
+}
+
+std::vector<std::string> TriaxialTest::series_columns() const {
+  return {"test_stage_1",        "axial_strain_1",      "radial_strain_1",  "radial_strain_particles_1", "volumetric_strain_1",
+          "sigma1_Pa",           "sigma3_Pa",           "deviatoric_stress_Pa", "segment_deviation_1",   "kinetic_ratio_1",
+          "broken_tensile_1",    "broken_shear_1",      "broken_mixed_1"};
+}
+
+std::vector<double> TriaxialTest::series_row(const Simulation& sim) const {
+  const TriaxialPoint q = stage_ == Stage::consolidate ? TriaxialPoint{} : curve_.empty() ? TriaxialPoint{} : curve_.back();
+  TriaxialPoint now = q;
+  if (stage_ == Stage::consolidate) {
+    now.sigma1 = cell_->axial_stress();
+    now.sigma3 = has_membrane_ ? cell_->lateral_stress() : 0.0;
+  }
+  return {static_cast<double>(stage_),      now.axial_strain, now.radial_strain, now.radial_strain_particles, now.volumetric_strain,
+          now.sigma1,                       now.sigma3,       now.deviatoric,    now.segment_deviation,       now.kinetic_ratio,
+          static_cast<double>(now.tensile), static_cast<double>(now.shear), static_cast<double>(now.mixed)};
+}
+
+nlohmann::json TriaxialTest::summary(const Simulation& sim) const {
+  nlohmann::json j;
+  j["kind"] = kind();
+  j["cell"] = cell_->describe();
+  j["confining_stress_Pa"] = s_.confining_stress;
+  j["axial_strain_rate_per_s"] = s_.axial_strain_rate;
+  j["complete"] = stage_ == Stage::done;
+  j["end"] = end_reason_;
+  nlohmann::json st = nlohmann::json::array();
+  for (const auto& x : stages_) st.push_back(to_json(x));
+  j["stages"] = st;
+  j["curve_points"] = curve_.size();
+  if (curve_.size() < 4) return j;
+  TriaxialCurve c;
+  TriaxialCurve cp;
+  for (const auto& q : curve_) {
+    c.axial_strain.push_back(q.axial_strain);
+    c.radial_strain.push_back(has_membrane_ ? q.radial_strain : q.radial_strain_particles);
+    c.deviatoric_stress.push_back(q.deviatoric);
+    cp.axial_strain.push_back(q.axial_strain);
+    cp.radial_strain.push_back(q.radial_strain_particles);
+    cp.deviatoric_stress.push_back(q.deviatoric);
+  }
+  try {
+    const TriaxialResult r = analyse_triaxial(c);
+    j["youngs_Pa"] = r.youngs_Pa;
+    j["poisson"] = r.poisson;
+    j["peak_Pa"] = r.peak_Pa;
+    j["peak_sigma1_Pa"] = r.peak_Pa + (has_membrane_ ? s_.confining_stress : 0.0);
+    j["strain_at_peak"] = r.strain_at_peak;
+    j["residual_Pa"] = r.residual_Pa;
+    j["strain_at_residual"] = r.strain_at_residual;
+    j["k_ac_Pa"] = r.k_ac_Pa;
+    j["BI_p1"] = r.bi_p1;
+    j["BI_p2"] = r.bi_p2;
+    j["BI_p"] = r.bi_p;
+    j["post_peak"] = r.post_peak;
+    const TriaxialResult rp = analyse_triaxial(cp);
+    j["poisson_particles"] = rp.poisson;
+    // crack counts at peak and at the end
+    for (const auto& q : curve_)
+      if (q.axial_strain >= r.strain_at_peak) {
+        j["cracks_at_peak"] = {{"tensile", q.tensile}, {"shear", q.shear}, {"mixed", q.mixed}};
+        break;
+      }
+    for (const auto& q : curve_)
+      if (q.axial_strain >= 1.5 * r.strain_at_peak) {
+        j["wall_s_to_1.5x_strain_at_peak"] = q.wall_s;
+        break;
+      }
+  } catch (const Error& e) {
+    j["analysis_error"] = e.what();
+  }
+  const TriaxialPoint& last = curve_.back();
+  j["cracks_at_end"] = {{"tensile", last.tensile}, {"shear", last.shear}, {"mixed", last.mixed}};
+  double worst_kinetic = 0.0;
+  std::vector<double> dev, seg;
+  for (size_t k = 1; k < curve_.size(); ++k) {
+    if (has_membrane_) {
+      dev.push_back(std::abs(curve_[k].sigma3 / s_.confining_stress - 1.0));
+      seg.push_back(curve_[k].segment_deviation);
+    }
+    worst_kinetic = std::max(worst_kinetic, curve_[k].kinetic_ratio);
+  }
+  if (has_membrane_ && !dev.empty()) {
+    // crack bursts are dynamic events the membrane follows within a few hundred steps: the
+    // hold is judged by its mean and 95th percentile over the curve points, the max reported too
+    auto stats = [](std::vector<double> v) {
+      double mean = 0.0;
+      for (double x : v) mean += x;
+      mean /= static_cast<double>(v.size());
+      std::sort(v.begin(), v.end());
+      return nlohmann::json{{"mean", mean}, {"p95", v[static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1))]}, {"max", v.back()}};
+    };
+    j["sigma3_deviation"] = stats(dev);
+    j["sigma3_segment_deviation"] = stats(seg);
+  }
+  const double p = has_membrane_ ? s_.confining_stress : std::max(s_.seating_stress, peak_);
+  j["quasi_static"] = {{"max_kinetic_ratio", worst_kinetic},
+                       {"inertial_number", s_.axial_strain_rate * mean_diameter_ * std::sqrt(density_ / p)}};
+  (void)sim;
+  return j;
+}
+
+std::string TriaxialTest::progress() const {
+  switch (stage_) {
+    case Stage::consolidate:
+      return fmt::format("consolidating (stress deviation {:.2g}, kinetic ratio {:.2g})", equilibrium_.last_deviation,
+                         equilibrium_.last_kinetic);
+    case Stage::shear: {
+      const TriaxialPoint q = curve_.empty() ? TriaxialPoint{} : curve_.back();
+      return fmt::format("shear eps_a {:.3f}%  q {:.4g} MPa (peak {:.4g})", 100 * q.axial_strain, 1e-6 * q.deviatoric, 1e-6 * peak_);
+    }
+    default: return "done";
+  }
+}
+
+long TriaxialTest::expected_steps(const Simulation& sim) const {
+  const double strain = std::min(s_.max_axial_strain, 0.02);
+  return 20000 + static_cast<long>(strain / s_.axial_strain_rate / sim.dt());
+}
+
+nlohmann::json TriaxialTest::state() const {
+  nlohmann::json j;
+  j["stage"] = static_cast<int>(stage_);
+  j["stage_steps"] = stage_steps_;
+  j["streak"] = equilibrium_.streak;
+  j["last_deviation"] = equilibrium_.last_deviation;
+  j["last_kinetic"] = equilibrium_.last_kinetic;
+  nlohmann::json st = nlohmann::json::array();
+  for (const auto& x : stages_) st.push_back(to_json(x));
+  j["stages"] = st;
+  j["height0"] = height0_;
+  j["size0"] = size0_;
+  j["ring_centre"] = {ring_centre_.x(), ring_centre_.y(), ring_centre_.z()};
+  j["ring_ids"] = ring_ids_;
+  j["ring_rho0"] = ring_rho0_;
+  j["breaks_seen"] = breaks_seen_;
+  j["cracks"] = {tensile_, shear_, mixed_};
+  j["segment_dev"] = {segment_dev_sum_, segment_dev_count_};
+  nlohmann::json cv = nlohmann::json::array();
+  for (const auto& q : curve_) cv.push_back(point_json(q));
+  j["curve"] = cv;
+  j["peak"] = {peak_, strain_at_peak_};
+  j["end"] = end_reason_;
+  j["wall_s"] = curve_.empty() ? 0.0 : curve_.back().wall_s;
+  return j;
+}
+
+void TriaxialTest::restore(const nlohmann::json& j, Simulation& sim) {
+  cell_->attach(sim);
+  stage_ = static_cast<Stage>(j.at("stage").get<int>());
+  stage_steps_ = j.at("stage_steps");
+  equilibrium_.streak = j.at("streak");
+  equilibrium_.last_deviation = j.at("last_deviation");
+  equilibrium_.last_kinetic = j.at("last_kinetic");
+  stages_.clear();
+  for (const auto& x : j.at("stages")) stages_.push_back(stage_from_json(x));
+  height0_ = j.at("height0");
+  size0_ = j.at("size0");
+  ring_centre_ = Vec3(j.at("ring_centre")[0], j.at("ring_centre")[1], j.at("ring_centre")[2]);
+  ring_ids_ = j.at("ring_ids").get<std::vector<int64_t>>();
+  ring_rho0_ = j.at("ring_rho0").get<std::vector<double>>();
+  breaks_seen_ = j.at("breaks_seen");
+  tensile_ = j.at("cracks")[0];
+  shear_ = j.at("cracks")[1];
+  mixed_ = j.at("cracks")[2];
+  segment_dev_sum_ = j.at("segment_dev")[0];
+  segment_dev_count_ = j.at("segment_dev")[1];
+  curve_.clear();
+  for (const auto& q : j.at("curve")) curve_.push_back(point_from(q));
+  peak_ = j.at("peak")[0];
+  strain_at_peak_ = j.at("peak")[1];
+  end_reason_ = j.at("end");
+  wall_before_restart_ = j.at("wall_s");
+  shear_wall_start_ = now_s();
+}
+
+static const bool registered = [] {
+  LabTestRegistry::instance().add("triaxial", [] { return std::make_unique<TriaxialTest>(); });
+  return true;
+}();
+
+}  // namespace porescale::lab
