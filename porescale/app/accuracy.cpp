@@ -4,22 +4,163 @@
 //      gas in a wall box; with wall time and steps.
 //   2. Verlet skin -> neighbour rebuilds and wall time of the same gas (results do not depend on
 //      the skin: the list is exact for any skin).
+//   3. (--lab) the virtual lab's knobs on the triaxial test at sigma_3 = 0.69 MPa (Table 5.1
+//      parameters, random packings of diameters 50-100 um, aspect H = 2 D as the seed's sample):
+//      loading rate, Cundall local damping, time-step safety and sample size against peak
+//      strength and tangent E at 40% of peak, each relative to the reference run of its table
+//      (the slowest rate, the lightest damping, the smallest step, the largest sample), with
+//      the wall time.  No mass scaling is offered: the rate table shows what a faster test costs
+//      in accuracy directly.
 // Printed as tables and written as one CSV (knob, value, metric, error, wall_s, steps, ...).
 #include <fmt/format.h>
 
 #include <cmath>
 #include <fstream>
+#include <unistd.h>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
 
 #include "app/commands.h"
 #include "contact/contact.h"
 #include "contact/hertz_mindlin.h"
 #include "run/experiments.h"
+#include "run/runner.h"
+#include "scene/scene.h"
 
 namespace porescale::app {
+
+namespace {
+
+// The reduced triaxial sample of the lab tables; {radius}, {height}, {rate}, {damping}, {safety}
+// are filled in.
+const char* kLabScene = R"([run]
+name = "accuracy triaxial"
+seed = 5
+safety = {safety}
+
+[output]
+frames = 0
+
+[damping]
+local = {damping}
+
+[contact]
+law = "linear"
+
+[[material]]
+name = "entrada"
+density = "2650 kg/m^3"
+youngs = "4 GPa"
+friction = 0.5
+stiffness_ratio = 1.0
+
+[particles]
+source = "random"
+region = "cylinder"
+base = [0, 0, 0]
+radius = "{radius} mm"
+height = "{height} mm"
+diameter_min = "50 um"
+diameter_max = "100 um"
+porosity = 0.44
+
+[bonds]
+when = "start"
+gap_fraction = 0.05
+youngs = "4 GPa"
+stiffness_ratio = 1.0
+lambda = 0.8
+tensile_strength = "20 MPa"
+shear_strength = "80 MPa"
+
+[test]
+kind = "triaxial"
+confining_stress = "0.69 MPa"
+membrane_segments = [{around}, {along}]
+axial_strain_rate = "{rate} 1/s"
+max_axial_strain = 0.03
+)";
+
+struct LabRun {
+  double peak = NAN, youngs = NAN, wall_s = 0.0, kinetic = NAN;
+  long steps = 0, particles = 0;
+};
+
+LabRun lab_run(double radius_mm, double rate, double damping, double safety) {
+  const int around = std::max(4, static_cast<int>(std::lround(10 * radius_mm / 0.635)));
+  const int along = std::max(3, static_cast<int>(std::lround(12 * radius_mm / 0.635)));
+  const std::string text = fmt::format(fmt::runtime(kLabScene), fmt::arg("radius", radius_mm), fmt::arg("height", 4 * radius_mm),
+                                       fmt::arg("rate", rate), fmt::arg("damping", damping), fmt::arg("safety", safety),
+                                       fmt::arg("around", around), fmt::arg("along", along));
+  Simulation sim;
+  Scene scene = load_scene_text(text, "<accuracy triaxial>", sim);
+  RunOptions ro;
+  ro.out = std::filesystem::temp_directory_path() / fmt::format("porelab-accuracy-{}", ::getpid());
+  ro.progress = false;
+  ro.install_signal_handlers = false;
+  const RunResult rr = run_scene(scene, sim, ro);
+  std::ifstream in(ro.out / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::filesystem::remove_all(ro.out);
+  LabRun r;
+  const auto& t = j["test"];
+  if (t.contains("peak_Pa")) r.peak = t["peak_Pa"];
+  if (t.contains("youngs_Pa")) r.youngs = t["youngs_Pa"];
+  r.kinetic = t["quasi_static"]["max_kinetic_ratio"];
+  r.wall_s = rr.wall_s;
+  r.steps = sim.steps();
+  r.particles = static_cast<long>(sim.particles().size());
+  return r;
+}
+
+void lab_tables(const AccuracyOptions& o, std::ofstream& csv) {
+  struct Knob {
+    const char* name;
+    const char* unit;
+    std::vector<double> values;  // reference last
+  };
+  const double base_radius = 0.25, base_rate = 100, base_damping = 0.7, base_safety = 0.2;
+  const std::vector<Knob> knobs = {
+      {"axial_strain_rate", "1/s", o.quick ? std::vector<double>{400, 100} : std::vector<double>{800, 400, 200, 100, 50, 25}},
+      {"local_damping", "-", o.quick ? std::vector<double>{0.7, 0.3} : std::vector<double>{0.9, 0.7, 0.5, 0.3}},
+      {"safety", "-", o.quick ? std::vector<double>{0.4, 0.2} : std::vector<double>{0.45, 0.4, 0.3, 0.2, 0.1}},
+      {"sample_radius", "mm", o.quick ? std::vector<double>{0.2, 0.25} : std::vector<double>{0.2, 0.25, 0.35, 0.45}},
+  };
+  fmt::print("\nVirtual lab: triaxial at sigma_3 = 0.69 MPa (Table 5.1 parameters, H = 4 R), peak and tangent E at 40% of peak\n"
+             "relative to the last (reference) row of each table; base: R = {} mm, rate {} 1/s, damping {}, safety {}\n",
+             base_radius, base_rate, base_damping, base_safety);
+  for (const Knob& k : knobs) {
+    std::vector<LabRun> runs;
+    for (double v : k.values) {
+      const std::string n = k.name;
+      runs.push_back(lab_run(n == "sample_radius" ? v : base_radius, n == "axial_strain_rate" ? v : base_rate,
+                             n == "local_damping" ? v : base_damping, n == "safety" ? v : base_safety));
+    }
+    const LabRun& ref = runs.back();
+    fmt::print("{:>18} {:>4} | {:>9} {:>10} {:>9} {:>10} | {:>10} {:>8} {:>8} {:>9}\n", k.name, k.unit, "peak MPa", "peak err", "E GPa",
+               "E err", "max KE/E", "spheres", "steps", "wall s");
+    for (size_t q = 0; q < runs.size(); ++q) {
+      const LabRun& r = runs[q];
+      const double ep = r.peak / ref.peak - 1, ee = r.youngs / ref.youngs - 1;
+      fmt::print("{:>23g} | {:9.4g} {:+9.2f}% {:9.4g} {:+9.2f}% | {:10.2e} {:8d} {:8d} {:9.2f}{}\n", k.values[q], 1e-6 * r.peak, 100 * ep,
+                 1e-9 * r.youngs, 100 * ee, r.kinetic, r.particles, r.steps, r.wall_s, q + 1 == runs.size() ? "  (reference)" : "");
+      csv << fmt::format("{},{},triaxial_peak,{:.6e},{:.6g},{},,\n", k.name, k.values[q], ep, r.wall_s, r.steps);
+      csv << fmt::format("{},{},triaxial_youngs,{:.6e},{:.6g},{},,\n", k.name, k.values[q], ee, r.wall_s, r.steps);
+    }
+  }
+}
+
+}  // namespace
 
 int accuracy(const AccuracyOptions& o) {
   std::ofstream csv(o.csv);
   csv << "knob,value,metric,relative_error_1,wall_s,steps_1,dt_s,neighbour_builds_1\n";
+  if (!o.engine) {
+    lab_tables(o, csv);
+    fmt::print("\nwrote {}\n", o.csv);
+    return 0;
+  }
   Material glass;
   glass.name = "glass";
   glass.density = 2500;
@@ -75,6 +216,7 @@ int accuracy(const AccuracyOptions& o) {
     csv << fmt::format("skin,{},neighbour_rebuilds,{:.6e},{:.6g},{},{:.6g},{}\n", k * 1e-3, gas.max_relative_drift, gas.wall_s, gas.steps,
                        gas.dt, gas.neighbour_builds);
   }
+  if (o.lab) lab_tables(o, csv);
   fmt::print("\nwrote {}\n", o.csv);
   return 0;
 }

@@ -20,6 +20,8 @@ int bench(const BenchOptions& o);
 struct AccuracyOptions {
   std::string csv = "accuracy.csv";
   bool quick = false;  // fewer points (used by the tests)
+  bool lab = false;    // the virtual lab's knobs (triaxial at 0.69 MPa): minutes, not seconds
+  bool engine = true;  // the engine's knobs (time step, skin)
 };
 int accuracy(const AccuracyOptions& o);
 

@@ -127,6 +127,10 @@ int main(int argc, char** argv) {
   auto* acc = app.add_subcommand("accuracy", "Error-versus-wall-time tables for the engine's accuracy knobs");
   acc->add_option("--csv", ao.csv, "CSV output")->capture_default_str();
   acc->add_flag("--quick", ao.quick, "Fewer points");
+  acc->add_flag("--lab", ao.lab, "Also the virtual lab's knobs: triaxial peak and E at 0.69 MPa vs loading rate, local damping, time-step "
+                "safety and sample size (several minutes)");
+  bool lab_only = false;
+  acc->add_flag("--lab-only", lab_only, "Only the virtual lab's knobs");
 
   std::string demo_out = "out/demo";
   auto* demo = app.add_subcommand("demo", "Run the embedded demo scene and print its summary");
@@ -157,7 +161,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*bench) return app::bench(bo);
-    if (*acc) return app::accuracy(ao);
+    if (*acc) {
+      if (lab_only) {
+        ao.lab = true;
+        ao.engine = false;
+      }
+      return app::accuracy(ao);
+    }
     if (*demo) {
       RunOptions o;
       o.out = demo_out;
