@@ -26,6 +26,7 @@ add_library(porescale_lib SHARED
   lab/analysis.cpp
   lab/lab_test.cpp
   lab/cell.cpp
+  lab/oedometer.cpp
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
