@@ -25,6 +25,7 @@ namespace {
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr Dimension kStressRate{{-1, 1, -3, 0}};  // Pa/s
+const double kHcpFraction = std::numbers::pi / (3.0 * std::sqrt(2.0));  // solid fraction of HCP, -
 
 // NaN is not JSON: null instead.
 json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
@@ -61,6 +62,11 @@ double grain_size(const Simulation& sim, bool fragments_of_bonds) {
   std::vector<double> d(P.size());
   for (size_t k = 0; k < P.size(); ++k) d[k] = 2.0 * P.radius[k];
   return harmonic_mean(d);
+}
+
+// Eq. 6.3, or NaN where Eq. 6.2 has left (0, 1) (a crushed sample compacted past phi_0).
+double permeability(double grain_size, double porosity) {
+  return porosity > 0.0 && porosity < 1.0 ? kozeny_carman(grain_size, porosity) : kNaN;
 }
 
 // What both tests share: the box cell, its wall material, servo speed limit and equilibrium
@@ -168,6 +174,16 @@ class BoxTest : public LabTest {
 
  public:
   bool wants_row() const override { return row_wanted_; }
+  void start(Simulation& sim) override { begin_stage("consolidate", sim); }
+
+ protected:
+  // Start of control(): false once finished; the cell's areas follow the walls.
+  bool begin_step() {
+    row_wanted_ = false;
+    if (finished_) return false;
+    cell_->update();
+    return true;
+  }
 
  protected:
   std::unique_ptr<BoxCell> cell_;
@@ -217,19 +233,16 @@ class UniaxialStrainTest final : public BoxTest {
     const std::string gs = t.string("grain_size", "particles");
     t.require(gs == "particles" || gs == "fragments", "grain_size", "must be \"particles\" or \"fragments\" (agglomerates)");
     fragments_ = gs == "fragments";
+    if (t.has("initial_porosity")) {
+      initial_porosity_ = t.quantity("initial_porosity", dim::none);
+      t.require(initial_porosity_ > 0 && initial_porosity_ < 1, "initial_porosity", "must be in (0, 1)");
+    }
     configure_cell(t, sim);
-    packing_volume_ = cell_->volume();
-    packing_porosity_ = t.quantity("packing_porosity", dim::none, 1.0 - solid_volume(sim.particles()) / packing_volume_);
-    t.require(packing_porosity_ > 0 && packing_porosity_ < 1, "packing_porosity", "must be in (0, 1)");
     t.finish();
   }
 
-  void start(Simulation& sim) override { begin_stage("consolidate", sim); }
-
   bool control(Simulation& sim) override {
-    row_wanted_ = false;
-    if (finished_) return false;
-    cell_->update();
+    if (!begin_step()) return false;
     const std::string& name = stage().name;
     if (name == "consolidate") {
       target_ = seating_;
@@ -254,9 +267,11 @@ class UniaxialStrainTest final : public BoxTest {
       if (!equilibrated(sim, seating_, true)) return;
       height0_ = cell_->height();
       volume0_ = cell_->volume();
-      porosity0_ = 1.0 - (1.0 - packing_porosity_) * packing_volume_ / volume0_;
+      // grains of bonded spheres own their HCP cells (the seed's cement-filled intra-agglomerate voids)
+      const double grain_volume = solid_volume(sim.particles()) / (fragments_ ? kHcpFraction : 1.0);
+      porosity0_ = std::isfinite(initial_porosity_) ? initial_porosity_ : 1.0 - grain_volume / volume0_;
       grain_size0_ = grain_size(sim, fragments_);
-      permeability0_ = kozeny_carman(grain_size0_, porosity0_);
+      permeability0_ = permeability(grain_size0_, porosity0_);
       breaks0_ = break_record_size(sim);
       sigma_v0_ = cell_->axial_stress();
       sigma_h0_ = 0.5 * (cell_->stress_x() + cell_->stress_y());
@@ -335,7 +350,9 @@ class UniaxialStrainTest final : public BoxTest {
     j["loading"] = rate_ > 0 ? json{{"stress_rate_Pa_per_s", rate_}} : json{{"stresses_Pa", steps_}};
     if (unload_to_ > 0) j["unload_to_Pa"] = unload_to_;
     j["grain_size"] = fragments_ ? "fragments" : "particles";
-    j["packing_porosity_1"] = packing_porosity_;
+    j["initial_porosity_source"] = std::isfinite(initial_porosity_) ? "[test] initial_porosity"
+                                   : fragments_ ? "measured: 1 - sum(sphere volumes) / (pi / (3 sqrt 2)) / box volume"
+                                                : "measured: 1 - sum(sphere volumes) / box volume";
     j["porosity0_1"] = number(porosity0_);
     j["height0_m"] = number(height0_);
     j["D_a0_m"] = number(grain_size0_);
@@ -383,7 +400,6 @@ class UniaxialStrainTest final : public BoxTest {
     j["sigma_v0"] = number(sigma_v0_);
     j["sigma_h0"] = number(sigma_h0_);
     j["breaks0"] = breaks0_;
-    j["packing_volume"] = packing_volume_;
     j["load_points"] = load_points_;
     j["unload_points"] = unload_points_;
     j["end_of_loading"] = end_of_loading_;
@@ -403,7 +419,6 @@ class UniaxialStrainTest final : public BoxTest {
     sigma_v0_ = from_number(j.at("sigma_v0"));
     sigma_h0_ = from_number(j.at("sigma_h0"));
     breaks0_ = j.at("breaks0").get<size_t>();
-    packing_volume_ = j.at("packing_volume").get<double>();
     load_points_ = j.at("load_points");
     unload_points_ = j.at("unload_points");
     end_of_loading_ = j.at("end_of_loading");
@@ -425,7 +440,7 @@ class UniaxialStrainTest final : public BoxTest {
     m.porosity_measured = 1.0 - solid_volume(sim.particles()) / cell_->volume();
     m.k0 = m.sigma_v > 0 ? m.sigma_h / m.sigma_v : kNaN;
     m.grain_size = grain_size(sim, fragments_);
-    m.permeability = std::isfinite(m.porosity_eq62) ? kozeny_carman(m.grain_size, m.porosity_eq62) : kNaN;
+    m.permeability = permeability(m.grain_size, m.porosity_eq62);
     m.breaks = break_counts(sim, breaks0_);
     return m;
   }
@@ -454,7 +469,7 @@ class UniaxialStrainTest final : public BoxTest {
   double seating_ = 0, max_stress_ = 0, rate_ = 0, unload_to_ = 0;
   std::vector<double> steps_, report_;
   bool fragments_ = false;
-  double packing_porosity_ = 0, packing_volume_ = 0;
+  double initial_porosity_ = kNaN;
   // state
   double target_ = 0;
   long load_index_ = 0;
@@ -505,12 +520,8 @@ class StressedDissolutionTest final : public BoxTest {
     t.finish();
   }
 
-  void start(Simulation& sim) override { begin_stage("consolidate", sim); }
-
   bool control(Simulation& sim) override {
-    row_wanted_ = false;
-    if (finished_) return false;
-    cell_->update();
+    if (!begin_step()) return false;
     const std::string& name = stage().name;
     cell_->axial_servo(stress_, max_velocity_);
     if (name == "consolidate") {
