@@ -23,7 +23,9 @@
 //  3. Grain dissolution (remove_fractions): the removed counts are round(V_diss N_0) and eps_zz
 //     rises; a restart from a checkpoint taken mid-dissolution ends with the same summary numbers
 //     as the uninterrupted run (bit-identical), and the same scene twice gives identical summaries.
-//  4. Scene key errors name the key.
+//  4. A ramp with unloading (the same block): points at the 9 report stresses, unloading back along
+//     the loading line (elastic, within 1%), and a restart split on the ramp ends bit-identically.
+//  5. Scene key errors name the key.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,6 +55,30 @@ json run_test(const std::string& text, long max_steps = 2000000) {
     scene.test->observe(sim);
   }
   return scene.test->summary(sim);
+}
+
+// Through the runner (outputs; a checkpoint at the end), optionally restarted from `restart`.
+json run(const std::string& text, const std::filesystem::path& out, const std::filesystem::path& restart = {}) {
+  Simulation sim;
+  Scene scene = load_scene_text(text, "test.toml", sim);
+  RunOptions o;
+  o.out = out;
+  o.progress = false;
+  o.install_signal_handlers = false;
+  o.restart = restart;
+  if (!restart.empty()) o.extra_steps = 10000000;
+  run_scene(scene, sim, o);
+  return scene.test->summary(sim);
+}
+
+// The scene stopped at step `split` ([run] steps) and restarted from its checkpoint ends as `full`.
+void expect_restart_identical(const std::string& base, long split, const json& full, const std::string& name) {
+  std::string capped = base;
+  capped.replace(capped.find("[run]\n"), 6, "[run]\nsteps = " + std::to_string(split) + "\n");
+  const auto first = porelab_test::scratch_dir(name + "_first");
+  run(capped, first);
+  const json resumed = run(base, porelab_test::scratch_dir(name + "_resumed"), first / "run.h5");
+  EXPECT_EQ(resumed.dump(), full.dump());
 }
 
 const std::string kMaterial = R"(
@@ -179,19 +205,6 @@ TEST(StressedDissolution, CementDissolutionCompactsAndRelaxesTheHorizontalStress
 
 TEST(StressedDissolution, GrainRemovalRestartsBitIdenticallyAndRepeats) {
   const std::string base = packing(0.5, 5) + kRemovalTest;
-  // uninterrupted, through the runner (outputs, checkpoint at the end)
-  auto run = [](const std::string& text, const std::filesystem::path& out, const std::filesystem::path& restart = {}) {
-    Simulation sim;
-    Scene scene = load_scene_text(text, "test.toml", sim);
-    RunOptions o;
-    o.out = out;
-    o.progress = false;
-    o.install_signal_handlers = false;
-    o.restart = restart;
-    if (!restart.empty()) o.extra_steps = 10000000;
-    run_scene(scene, sim, o);
-    return scene.test->summary(sim);
-  };
   const json full = run(base, porelab_test::scratch_dir("removal_full"));
   ASSERT_TRUE(full["completed"].get<bool>());
   const auto& p = full["points"];
@@ -207,15 +220,22 @@ TEST(StressedDissolution, GrainRemovalRestartsBitIdenticallyAndRepeats) {
   const json again = run(base, porelab_test::scratch_dir("removal_again"));
   EXPECT_EQ(again.dump(), full.dump());
   // stopped mid-way (after the first removal) and restarted from its checkpoint
-  const long split = p[1]["step"].get<long>() - 300;
-  std::string capped = base;
-  capped.replace(capped.find("[run]\n"), 6, "[run]\nsteps = " + std::to_string(split) + "\n");
-  const auto first = porelab_test::scratch_dir("removal_first");
-  run(capped, first);
-  const json resumed = run(base, porelab_test::scratch_dir("removal_resumed"), first / "run.h5");
-  EXPECT_EQ(resumed["points"].dump(), full["points"].dump());
-  EXPECT_EQ(resumed["now"].dump(), full["now"].dump());
-  EXPECT_EQ(resumed["stages"].dump(), full["stages"].dump());
+  expect_restart_identical(base, p[1]["step"].get<long>() - 300, full, "removal");
+}
+
+TEST(UniaxialStrain, RampRestartsBitIdentically) {
+  std::string ramp = kCubic;
+  ramp.replace(ramp.find("stresses = "), std::string("stresses = [\"0.6 MPa\", \"1.1 MPa\"]").size(),
+               "stress_rate = \"5e9 Pa/s\"\nunload_to = \"0.5 MPa\"");
+  const json full = run(ramp, porelab_test::scratch_dir("ramp_full"));
+  ASSERT_TRUE(full["completed"].get<bool>());
+  ASSERT_EQ(full["load_points"].size(), 11u);  // seated, 9 on the ramp, the end of loading
+  ASSERT_EQ(full["unload_points"].size(), 1u);
+  // unloading is elastic here: back to the strain of 0.5 MPa on the loading line
+  const double slope = full["end_of_loading"]["eps_zz_1"].get<double>() / (1.1e6 - 0.1e6);
+  EXPECT_NEAR(full["unload_points"][0]["eps_zz_1"].get<double>() / (slope * 0.4e6), 1.0, 0.01);
+  // split on the ramp
+  expect_restart_identical(ramp, full["load_points"][5]["step"].get<long>(), full, "ramp");
 }
 
 TEST(LabOedometerScene, BadKeysAreNamed) {
