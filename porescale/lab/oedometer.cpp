@@ -55,6 +55,20 @@ BreakCounts break_counts(const Simulation& sim, size_t first) {
 }
 size_t break_record_size(const Simulation& sim) { return sim.bond_model() ? sim.bond_model()->breaks().size() : 0; }
 
+// A test's state fields, listed once (fields(self, f)) and written or read by name.
+struct StateWriter {
+  json& j;
+  void operator()(const char* key, const double& v) const { j[key] = number(v); }
+  template <class T>
+  void operator()(const char* key, const T& v) const { j[key] = v; }
+};
+struct StateReader {
+  const json& j;
+  void operator()(const char* key, double& v) const { v = from_number(j.at(key)); }
+  template <class T>
+  void operator()(const char* key, T& v) const { v = j.at(key).get<T>(); }
+};
+
 // D_a of seed Eq. 6.4, m: sphere diameters (every sphere a grain) or fragments over intact bonds.
 double grain_size(const Simulation& sim, bool fragments_of_bonds) {
   const ParticleStore& P = sim.particles();
@@ -142,6 +156,10 @@ class BoxTest : public LabTest {
     return false;
   }
 
+  // The test's own state fields (besides the stages and the equilibrium streak).
+  virtual void write_fields(json& j) const = 0;
+  virtual void read_fields(const json& j) = 0;
+
   json common_state() const {
     json j;
     json st = json::array();
@@ -174,6 +192,15 @@ class BoxTest : public LabTest {
 
  public:
   bool wants_row() const override { return row_wanted_; }
+  json state() const override {
+    json j = common_state();
+    write_fields(j);
+    return j;
+  }
+  void restore(const json& j, Simulation& sim) override {
+    restore_common(j, sim);
+    read_fields(j);
+  }
   void start(Simulation& sim) override { begin_stage("consolidate", sim); }
 
  protected:
@@ -284,6 +311,8 @@ class UniaxialStrainTest final : public BoxTest {
       if (rate_ > 0) {
         while (next_report_ < report_.size() && target_ >= report_[next_report_]) {
           load_points_.push_back(point(sim, "ramp"));
+          const double kr = kinetic_ratio(sim);  // a ramp's quasi-static check: at its points and final hold
+          if (std::isfinite(kr)) stage().max_kinetic_ratio = std::max(stage().max_kinetic_ratio, kr);
           ++next_report_;
           row_wanted_ = true;
         }
@@ -387,44 +416,28 @@ class UniaxialStrainTest final : public BoxTest {
     return n;
   }
 
-  json state() const override {
-    json j = common_state();
-    j["target"] = target_;
-    j["load_index"] = load_index_;
-    j["next_report"] = next_report_;
-    j["height0"] = number(height0_);
-    j["volume0"] = number(volume0_);
-    j["porosity0"] = number(porosity0_);
-    j["grain_size0"] = number(grain_size0_);
-    j["permeability0"] = number(permeability0_);
-    j["sigma_v0"] = number(sigma_v0_);
-    j["sigma_h0"] = number(sigma_h0_);
-    j["breaks0"] = breaks0_;
-    j["load_points"] = load_points_;
-    j["unload_points"] = unload_points_;
-    j["end_of_loading"] = end_of_loading_;
-    return j;
-  }
-
-  void restore(const json& j, Simulation& sim) override {
-    restore_common(j, sim);
-    target_ = j.at("target").get<double>();
-    load_index_ = j.at("load_index").get<long>();
-    next_report_ = j.at("next_report").get<size_t>();
-    height0_ = from_number(j.at("height0"));
-    volume0_ = from_number(j.at("volume0"));
-    porosity0_ = from_number(j.at("porosity0"));
-    grain_size0_ = from_number(j.at("grain_size0"));
-    permeability0_ = from_number(j.at("permeability0"));
-    sigma_v0_ = from_number(j.at("sigma_v0"));
-    sigma_h0_ = from_number(j.at("sigma_h0"));
-    breaks0_ = j.at("breaks0").get<size_t>();
-    load_points_ = j.at("load_points");
-    unload_points_ = j.at("unload_points");
-    end_of_loading_ = j.at("end_of_loading");
-  }
+  void write_fields(json& j) const override { fields(*this, StateWriter{j}); }
+  void read_fields(const json& j) override { fields(*this, StateReader{j}); }
 
  private:
+  template <class Self, class F>
+  static void fields(Self& s, F&& f) {
+    f("target", s.target_);
+    f("load_index", s.load_index_);
+    f("next_report", s.next_report_);
+    f("height0", s.height0_);
+    f("volume0", s.volume0_);
+    f("porosity0", s.porosity0_);
+    f("grain_size0", s.grain_size0_);
+    f("permeability0", s.permeability0_);
+    f("sigma_v0", s.sigma_v0_);
+    f("sigma_h0", s.sigma_h0_);
+    f("breaks0", s.breaks0_);
+    f("load_points", s.load_points_);
+    f("unload_points", s.unload_points_);
+    f("end_of_loading", s.end_of_loading_);
+  }
+
   struct Measure {
     double sigma_v, sigma_xx, sigma_yy, sigma_h, eps_zz, porosity_eq62, porosity_measured, k0, grain_size, permeability;
     BreakCounts breaks;
@@ -462,7 +475,8 @@ class UniaxialStrainTest final : public BoxTest {
             {"broken_shear_1", m.breaks.shear},
             {"D_a_m", number(m.grain_size)},
             {"permeability_m2", number(m.permeability)},
-            {"k_over_k0_1", number(m.permeability / permeability0_)}};
+            {"k_over_k0_1", number(m.permeability / permeability0_)},
+            {"kinetic_ratio_1", number(kinetic_ratio(sim))}};
   }
 
   // configuration
@@ -659,52 +673,32 @@ class StressedDissolutionTest final : public BoxTest {
     return (2 + points) * equilibration_estimate() + (lambda_mode_ ? dissolution_steps_ : 0);
   }
 
-  json state() const override {
-    json j = common_state();
-    j["height0"] = number(height0_);
-    j["sigma_xx0"] = number(sigma_xx0_);
-    j["sigma_yy0"] = number(sigma_yy0_);
-    j["breaks0"] = breaks0_;
-    j["particles0"] = particles0_;
-    j["solid0"] = number(solid0_);
-    j["lambda_start"] = number(lambda_start_);
-    j["applied_fraction"] = applied_fraction_;
-    j["dissolved_steps"] = dissolved_steps_;
-    j["point_steps"] = point_steps_;
-    j["next_point"] = next_point_;
-    j["removed"] = removed_;
-    j["removal_order"] = removal_order_;
-    j["window_sum"] = window_sum_;
-    j["window_steps"] = window_steps_;
-    j["worst_dissolving"] = worst_dissolving_;
-    j["worst_equilibrating"] = worst_equilibrating_;
-    j["points"] = points_;
-    return j;
-  }
-
-  void restore(const json& j, Simulation& sim) override {
-    restore_common(j, sim);
-    height0_ = from_number(j.at("height0"));
-    sigma_xx0_ = from_number(j.at("sigma_xx0"));
-    sigma_yy0_ = from_number(j.at("sigma_yy0"));
-    breaks0_ = j.at("breaks0").get<size_t>();
-    particles0_ = j.at("particles0").get<long>();
-    solid0_ = from_number(j.at("solid0"));
-    lambda_start_ = from_number(j.at("lambda_start"));
-    applied_fraction_ = j.at("applied_fraction").get<double>();
-    dissolved_steps_ = j.at("dissolved_steps").get<long>();
-    point_steps_ = j.at("point_steps").get<std::vector<long long>>();
-    next_point_ = j.at("next_point").get<size_t>();
-    removed_ = j.at("removed").get<long>();
-    removal_order_ = j.at("removal_order").get<std::vector<int64_t>>();
-    window_sum_ = j.at("window_sum").get<double>();
-    window_steps_ = j.at("window_steps").get<long>();
-    worst_dissolving_ = j.at("worst_dissolving").get<double>();
-    worst_equilibrating_ = j.at("worst_equilibrating").get<double>();
-    points_ = j.at("points");
-  }
+  void write_fields(json& j) const override { fields(*this, StateWriter{j}); }
+  void read_fields(const json& j) override { fields(*this, StateReader{j}); }
 
  private:
+  template <class Self, class F>
+  static void fields(Self& s, F&& f) {
+    f("height0", s.height0_);
+    f("sigma_xx0", s.sigma_xx0_);
+    f("sigma_yy0", s.sigma_yy0_);
+    f("breaks0", s.breaks0_);
+    f("particles0", s.particles0_);
+    f("solid0", s.solid0_);
+    f("lambda_start", s.lambda_start_);
+    f("applied_fraction", s.applied_fraction_);
+    f("dissolved_steps", s.dissolved_steps_);
+    f("point_steps", s.point_steps_);
+    f("next_point", s.next_point_);
+    f("removed", s.removed_);
+    f("removal_order", s.removal_order_);
+    f("window_sum", s.window_sum_);
+    f("window_steps", s.window_steps_);
+    f("worst_dissolving", s.worst_dissolving_);
+    f("worst_equilibrating", s.worst_equilibrating_);
+    f("points", s.points_);
+  }
+
   double schedule_lambda() const {
     return std::isfinite(lambda_start_) ? lambda_start_ + applied_fraction_ * (lambda_to_ - lambda_start_) : kNaN;
   }
@@ -745,7 +739,8 @@ class StressedDissolutionTest final : public BoxTest {
               {"sigma_yy_Pa", cell_->stress_y()},
               {"sigma_zz_Pa", cell_->axial_stress()},
               {"broken_tensile_1", b.tensile},
-              {"broken_shear_1", b.shear}};
+              {"broken_shear_1", b.shear},
+              {"kinetic_ratio_1", number(kinetic_ratio(sim))}};
     if (lambda_mode_) {
       p["lambda_1"] = number(schedule_lambda());
       p["lambda_mean_intact_1"] = number(sim.bond_model() ? sim.bond_model()->lambda_mean() : kNaN);

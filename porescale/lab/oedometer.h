@@ -57,7 +57,8 @@
 //   stressed_dissolution:  stress, and lambda_to + dissolution_steps (+ lambda_points, default
 //     [lambda_to]; lambda_every, default 50) or remove_fractions = [..] (increasing, in (0, 1)).
 // Series columns and summary keys: see series_columns() / summary() in oedometer.cpp; every
-// column names its unit.  Bond breaks are counted since the start of loading (dissolution):
+// column names its unit.  Each stage reports its largest kinetic ratio (lab_test.h) over the
+// equilibrium checks, and on a stress ramp also over the recorded points.  Bond breaks are counted since the start of loading (dissolution):
 // *_tensile counts breaks with the tensile criterion exceeded, *_shear those with the shear
 // criterion exceeded (a break exceeding both counts in both).
 // Limits: the platens and lateral walls are frictionless unless wall_material says otherwise; the
