@@ -28,6 +28,7 @@ add_library(porescale_lib SHARED
   lab/cell.cpp
   lab/triaxial.cpp
   lab/lattice_elastic.cpp
+  lab/oedometer.cpp
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
