@@ -51,3 +51,5 @@ porelab_test(test_rock_table reservoir/test_rock_table.cpp LIBS porelab::reservo
 porelab_test(test_stress_transfer reservoir/test_stress_transfer.cpp LIBS porelab::reservoir)
 porelab_test(test_field reservoir/test_field.cpp LIBS porelab::reservoir)
 target_compile_definitions(test_field PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+porelab_test(validate_lab_seed porescale/validate_lab_seed.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json LABEL validate)
+target_compile_definitions(validate_lab_seed PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data" PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")

@@ -124,7 +124,7 @@ void lab_tables(const AccuracyOptions& o, std::ofstream& csv) {
   const std::vector<Knob> knobs = {
       {"axial_strain_rate", "1/s", o.quick ? std::vector<double>{400, 100} : std::vector<double>{800, 400, 200, 100, 50, 25}},
       {"local_damping", "-", o.quick ? std::vector<double>{0.7, 0.3} : std::vector<double>{0.9, 0.7, 0.5, 0.3}},
-      {"safety", "-", o.quick ? std::vector<double>{0.4, 0.2} : std::vector<double>{0.45, 0.4, 0.3, 0.2, 0.1}},
+      {"safety", "-", o.quick ? std::vector<double>{0.4, 0.2} : std::vector<double>{0.35, 0.3, 0.25, 0.2, 0.1}},
       {"sample_radius", "mm", o.quick ? std::vector<double>{0.2, 0.25} : std::vector<double>{0.2, 0.25, 0.35, 0.45}},
   };
   fmt::print("\nVirtual lab: triaxial at sigma_3 = 0.69 MPa (Table 5.1 parameters, H = 4 R), peak and tangent E at 40% of peak\n"

@@ -252,7 +252,12 @@ void TriaxialTest::observe(const Simulation& sim) {
     const bool done = equilibrium_.check(sim, stage_steps_, [&] {
       const double target = has_membrane_ ? s_.confining_stress : s_.seating_stress;
       double dev = std::max(std::abs(cell_->top->stress - target), std::abs(cell_->bottom->stress - target)) / target;
-      if (has_membrane_) dev = std::max(dev, cell_->lateral_deviation(s_.confining_stress));
+      // the membrane by its mean stress; a single segment (a dozen contacts) only within 5x the
+      // tolerance, so one patch's granularity cannot hold up the stage
+      if (has_membrane_) {
+        dev = std::max(dev, std::abs(cell_->lateral_stress() / s_.confining_stress - 1.0));
+        dev = std::max(dev, cell_->lateral_deviation(s_.confining_stress) / 5.0);
+      }
       return dev;
     });
     if (stage_steps_ % equilibrium_.criterion.check_every == 0)

@@ -20,7 +20,8 @@
 //   equilibrium_* keys            # consolidation end criterion (lab_test.h)
 //
 // Stages: "consolidate" (platens and membrane servo to sigma_3, or the platens to the seating
-// stress for a UCS, until lab::Equilibrium), then "shear" (platens at constant speed, membrane
+// stress for a UCS, until lab::Equilibrium on the platens' and the membrane's mean stress, each
+// segment within 5x the tolerance), then "shear" (platens at constant speed, membrane
 // holding sigma_3, the rows following the platens) until the end criterion.
 //
 // Measured at each curve point (compression positive; strains from the start of shear):

@@ -273,6 +273,11 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     sim.particles() = last_good;
     if (BondModel* b = sim.bond_model()) b->reindex(sim.particles());  // the snapshot may predate a re-sort
     sim.set_clock(last_good_time, last_good_step);
+  } catch (const Error& e) {
+    // a lab test that cannot go on (a stage that does not equilibrate): the state is good, the
+    // outputs are written with status "failed" and the error, then it is rethrown
+    res.status = "failed";
+    error = e.what();
   }
   if (printed) fmt::print(stderr, "\n");
   res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
@@ -280,11 +285,12 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   if (test_done && last_row_step != sim.steps()) writer.append_series(series_row(sim, test));
   if (res.status != "completed" && initial_error.empty()) write_frame();  // the last (good) state
   if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
-  if (res.status != "unstable") write_checkpoint_now();
+  if (res.status != "unstable") write_checkpoint_now();  // also "failed": a good state to inspect or continue
   writer.flush();
   write_json(res.summary, summary_json(scene, sim, res, error));
   if (!initial_error.empty())
     throw InstabilityError(error + fmt::format(" (at the start, no step taken; the initial state is written to {})", (options.out / "run.h5").string()));
+  if (res.status == "failed") throw Error(error + fmt::format(" (state at t = {:.6g} s written to {})", sim.time(), (options.out / "run.h5").string()));
   if (res.status == "unstable") throw InstabilityError(error + fmt::format(" (last good state, t = {:.6g} s, written to {})", last_good_time, (options.out / "run.h5").string()));
   return res;
 }

@@ -25,7 +25,7 @@ struct RunOptions {
 };
 
 struct RunResult {
-  std::string status;  // "completed", "interrupted", "unstable"
+  std::string status;  // "completed", "interrupted", "unstable", "failed" (a lab test could not go on)
   long steps = 0;      // steps taken in this invocation
   double wall_s = 0.0;
   std::filesystem::path summary;

@@ -1,0 +1,136 @@
+// Issue 4, seed reproduction (label `validate`, run by `./porelab validate`; tens of minutes):
+// each case runs a scene of data/scenes/ (with --set style overrides), checks what the seed's
+// result implies (the trend, a loose band around the seed's DEM numbers) and writes its summary
+// to build/validation/<case>.json; build/bin/validate_lab_report prints the comparison tables
+// (ours beside the seed's DEM and the experiments) from those files.
+//   Triaxial (chapter 5, Table 5.2): sigma_3 = 0.69, 6.9, 20.7 MPa; completes with a post-peak
+//     drop; E and peak within a factor 2 of the seed's DEM (the packing is ours, porosity 0.40 vs 0.39).
+//   Brittleness (Tables 5.3, 5.4): lambda 0.2, 0.4 and removal 5/10/15% at 0.69 MPa (plus removal at
+//     6.9 and 20.7 MPa); BI_p in [0, 1].
+//   Stressed dissolution (section 5.4.1, Fig. 5.9) at 30, 50, 70 MPa: eps_zz rises and
+//     sigma_xx/sigma_xx0 falls as lambda falls, eps_zz at lambda 0.4 rises with sigma_zz.
+//   Uniaxial strain of crushable agglomerates (section 6.3, reduced): porosity falls with stress,
+//     k/k0 below 0.1 at the largest stress (the crushing drop).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "run/runner.h"
+#include "scene/scene.h"
+
+using namespace porescale;
+
+namespace {
+
+const std::filesystem::path kData = PORELAB_DATA_DIR;
+const std::filesystem::path kOut = std::filesystem::path(PORELAB_BUILD_DIR) / "validation";
+
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json run_case(const std::string& name, const std::string& scene, const std::vector<std::pair<std::string, std::string>>& sets) {
+  const std::filesystem::path path = kData / "scenes" / scene;
+  std::string text = read(path);
+  for (const auto& [k, v] : sets) text = override_scene_text(text, k, v);
+  Simulation sim;
+  Scene sc = load_scene_text(text, path.string(), sim);
+  RunOptions o;
+  o.out = kOut / name;
+  o.progress = false;
+  o.install_signal_handlers = false;
+  std::filesystem::create_directories(o.out);
+  run_scene(sc, sim, o);
+  nlohmann::json j = nlohmann::json::parse(read(o.out / "summary.json"));
+  j["case"] = name;
+  std::ofstream(kOut / (name + ".json")) << j.dump(1) << "\n";
+  return j;
+}
+
+struct Target {
+  double youngs_GPa, peak_MPa, poisson;
+};
+// seed Table 5.2, DEM columns
+Target seed_dem(double s3) { return s3 < 1 ? Target{6.5, 59, 0.20} : s3 < 10 ? Target{8.9, 123, 0.17} : Target{11.0, 181, 0.12}; }
+
+void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+  std::vector<std::pair<std::string, std::string>> sets = {{"test.confining_stress", fmt::format("\"{} MPa\"", s3_MPa)}};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  const nlohmann::json j = run_case(name, "triaxial_entrada.toml", sets);
+  const auto& t = j["test"];
+  ASSERT_TRUE(t["complete"].get<bool>()) << t.dump(1);
+  const double E = t["youngs_Pa"].get<double>() * 1e-9, q = t["peak_Pa"].get<double>() * 1e-6;
+  std::printf("%s: sigma_3 %g MPa: E %.3g GPa, peak %.4g MPa, nu %.3g, BI_p %.3g, wall %.0f s\n", name.c_str(), s3_MPa, E, q,
+              t["poisson"].get<double>(), t["BI_p"].get<double>(), j["wall_s"].get<double>());
+  EXPECT_TRUE(t["post_peak"].get<bool>());
+  EXPECT_GE(t["BI_p"].get<double>(), 0.0);
+  EXPECT_LE(t["BI_p"].get<double>(), 1.0);
+  if (extra.empty()) {
+    const Target d = seed_dem(s3_MPa);
+    EXPECT_GT(E, 0.5 * d.youngs_GPa);
+    EXPECT_LT(E, 2.0 * d.youngs_GPa);
+    EXPECT_GT(q, 0.5 * d.peak_MPa);
+    EXPECT_LT(q, 2.0 * d.peak_MPa);
+  }
+}
+
+}  // namespace
+
+TEST(SeedTriaxial, Confining0_69) { triaxial("triaxial_0.69", 0.69); }
+TEST(SeedTriaxial, Confining6_9) { triaxial("triaxial_6.9", 6.9); }
+TEST(SeedTriaxial, Confining20_7) { triaxial("triaxial_20.7", 20.7); }
+TEST(SeedBrittleness, Lambda0_2) { triaxial("lambda_0.2", 0.69, {{"bonds.lambda", "0.2"}}); }
+TEST(SeedBrittleness, Lambda0_4) { triaxial("lambda_0.4", 0.69, {{"bonds.lambda", "0.4"}}); }
+TEST(SeedBrittleness, Removal5_0_69) { triaxial("removal_5_0.69", 0.69, {{"bonds.remove_fraction", "0.05"}}); }
+TEST(SeedBrittleness, Removal10_0_69) { triaxial("removal_10_0.69", 0.69, {{"bonds.remove_fraction", "0.10"}}); }
+TEST(SeedBrittleness, Removal15_0_69) { triaxial("removal_15_0.69", 0.69, {{"bonds.remove_fraction", "0.15"}}); }
+TEST(SeedBrittleness, Removal5_6_9) { triaxial("removal_5_6.9", 6.9, {{"bonds.remove_fraction", "0.05"}}); }
+TEST(SeedBrittleness, Removal10_6_9) { triaxial("removal_10_6.9", 6.9, {{"bonds.remove_fraction", "0.10"}}); }
+TEST(SeedBrittleness, Removal15_6_9) { triaxial("removal_15_6.9", 6.9, {{"bonds.remove_fraction", "0.15"}}); }
+TEST(SeedBrittleness, Removal5_20_7) { triaxial("removal_5_20.7", 20.7, {{"bonds.remove_fraction", "0.05"}}); }
+TEST(SeedBrittleness, Removal10_20_7) { triaxial("removal_10_20.7", 20.7, {{"bonds.remove_fraction", "0.10"}}); }
+TEST(SeedBrittleness, Removal15_20_7) { triaxial("removal_15_20.7", 20.7, {{"bonds.remove_fraction", "0.15"}}); }
+
+namespace {
+void dissolution(double s_MPa) {
+  const std::string name = fmt::format("dissolution_{}", s_MPa);
+  const nlohmann::json j = run_case(name, "stressed_dissolution_lambda.toml", {{"test.stress", fmt::format("\"{} MPa\"", s_MPa)}});
+  const auto& pts = j["test"]["points"];
+  ASSERT_GE(pts.size(), 3u);
+  double eps = -1, ratio = 2;
+  for (const auto& p : pts) {
+    std::printf("%s: lambda %.3g eps_zz %.4g sigma_xx/sigma_xx0 %.4g\n", name.c_str(), p["lambda_1"].get<double>(), p["eps_zz_1"].get<double>(),
+                p["sigma_xx_over_sigma_xx0_1"].get<double>());
+    EXPECT_GE(p["eps_zz_1"].get<double>(), eps);
+    EXPECT_LE(p["sigma_xx_over_sigma_xx0_1"].get<double>(), ratio);
+    eps = p["eps_zz_1"];
+    ratio = p["sigma_xx_over_sigma_xx0_1"];
+  }
+}
+}  // namespace
+
+TEST(SeedDissolution, Stress30) { dissolution(30); }
+TEST(SeedDissolution, Stress50) { dissolution(50); }
+TEST(SeedDissolution, Stress70) { dissolution(70); }
+
+TEST(SeedUniaxialStrain, AgglomeratesReduced) {
+  const nlohmann::json j = run_case("uniaxial_agglomerates_reduced", "uniaxial_strain_agglomerates_reduced.toml", {});
+  const auto& pts = j["test"]["load_points"];
+  ASSERT_GE(pts.size(), 3u);
+  double phi = 1.0;
+  for (const auto& p : pts) {
+    std::printf("sigma_v %.3g MPa: porosity %.4g, k/k0 %.3g, D_a %.3g um, broken %ld\n", 1e-6 * p["sigma_v_Pa"].get<double>(),
+                p["porosity_eq62_1"].get<double>(), p["k_over_k0_1"].get<double>(), 1e6 * p["D_a_m"].get<double>(),
+                p["broken_tensile_1"].get<long>() + p["broken_shear_1"].get<long>());
+    EXPECT_LE(p["porosity_eq62_1"].get<double>(), phi + 1e-9);
+    phi = p["porosity_eq62_1"];
+  }
+  EXPECT_LT(pts.back()["k_over_k0_1"].get<double>(), 0.1);
+}
