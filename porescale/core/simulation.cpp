@@ -87,7 +87,7 @@ void Simulation::resume(double time, long steps, double dt) {
       Vec3 n;
       // candidates were chosen from the positions at the last build and the wall as it was then;
       // the wall has moved by moved_since_build since, so widen the test by that amount.
-      if (w->selects(ref[p]) && w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
+      if (w->selects(ref[p], particles_.radius[p]) && w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
       {
         w->candidates.push_back(static_cast<uint32_t>(p));
         near_wall_[p] = 1;
@@ -145,7 +145,7 @@ void Simulation::rebuild() {
     for (size_t p = 0; p < n; ++p) {
       double dist;
       Vec3 nrm;
-      if (w->selects(particles_.position[p]) && w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin()) {
+      if (w->selects(particles_.position[p], particles_.radius[p]) && w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin()) {
         w->candidates.push_back(static_cast<uint32_t>(p));
         near_wall_[p] = 1;
       } else

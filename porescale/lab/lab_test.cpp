@@ -52,6 +52,20 @@ StageStats stage_from_json(const nlohmann::json& j) {
   return s;
 }
 
+int wall_material(const TomlTable& t, Simulation& sim) {
+  if (t.has("wall_material")) {
+    const int m = sim.materials().find(t.string("wall_material"));
+    if (m < 0) t.fail("wall_material", "no [[material]] of this name");
+    return m;
+  }
+  const int existing = sim.materials().find("lab_wall");
+  if (existing >= 0) return existing;
+  Material m = sim.materials().all().front();
+  m.name = "lab_wall";
+  m.friction = 0.0;
+  return sim.materials().add(m);
+}
+
 EquilibriumCriterion read_equilibrium(const TomlTable& t) {
   EquilibriumCriterion c;
   c.stress_tolerance = t.quantity("equilibrium_stress_tolerance", dim::none, c.stress_tolerance);

@@ -90,6 +90,10 @@ struct StageStats {
 nlohmann::json to_json(const StageStats& s);
 StageStats stage_from_json(const nlohmann::json& j);
 
+// The walls' material of a lab cell: [test] wall_material (a [[material]] name), else a
+// frictionless copy of the first material, added once as "lab_wall".
+int wall_material(const TomlTable& t, Simulation& sim);
+
 // End criterion of an equilibration (consolidation, hold) stage, checked every `check_every`
 // steps: the stage has equilibrated once, for `hold` consecutive checks, the largest relative
 // deviation of the servo-controlled stresses from their targets is below `stress_tolerance` and

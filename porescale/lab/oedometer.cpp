@@ -104,15 +104,7 @@ class BoxTest : public LabTest {
         hi = hi.cwiseMax(P.position[k] + Vec3::Constant(P.radius[k]));
       }
     }
-    if (t.has("wall_material")) {
-      wall_material_ = sim.materials().find(t.string("wall_material"));
-      t.require(wall_material_ >= 0, "wall_material", "no [[material]] of this name");
-    } else {
-      Material m = sim.materials()[0];
-      m.name = "lab_wall";
-      m.friction = 0.0;
-      wall_material_ = sim.materials().add(m);
-    }
+    wall_material_ = wall_material(t, sim);
     max_velocity_ = t.quantity("max_velocity", dim::velocity, 0.1);
     t.require(max_velocity_ > 0, "max_velocity", "must be > 0 (servo speed limit, m/s)");
     eq_.criterion = read_equilibrium(t);

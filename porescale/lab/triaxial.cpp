@@ -15,21 +15,6 @@ namespace {
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// A frictionless copy of the first material, for the platens and the membrane.
-int lab_wall_material(const TomlTable& t, Simulation& sim) {
-  if (t.has("wall_material")) {
-    const int m = sim.materials().find(t.string("wall_material"));
-    if (m < 0) t.fail("wall_material", "no [[material]] of this name");
-    return m;
-  }
-  const int existing = sim.materials().find("lab_wall");
-  if (existing >= 0) return existing;
-  Material m = sim.materials().all().front();
-  m.name = "lab_wall";
-  m.friction = 0.0;
-  return sim.materials().add(m);
-}
-
 struct Extent {
   Vec3 lo, hi, centre;
   double radius;  // largest horizontal distance of a sphere surface from the centre axis
@@ -90,6 +75,9 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
   s_.end_strain_ratio = t.quantity("end_strain_ratio", dim::none, s_.end_strain_ratio);
   t.require(s_.end_strain_ratio > 1, "end_strain_ratio", "must be > 1 (multiple of the strain at peak)");
   s_.end_drop = t.quantity("end_drop", dim::none, s_.end_drop);
+  s_.min_axial_strain = t.quantity("min_axial_strain", dim::none, s_.min_axial_strain);
+  t.require(s_.min_axial_strain >= 0 && s_.min_axial_strain < s_.max_axial_strain, "min_axial_strain",
+            "must be in [0, max_axial_strain) (the post-peak end criterion applies only beyond it)");
   t.require(s_.end_drop >= 0 && s_.end_drop < 1, "end_drop", "must be in [0, 1) (0: run to max_axial_strain)");
   s_.servo_max_velocity = t.quantity("servo_max_velocity", dim::velocity, s_.servo_max_velocity);
   t.require(s_.servo_max_velocity > 0, "servo_max_velocity", "must be > 0");
@@ -100,7 +88,7 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
   s_.equilibrium = read_equilibrium(t);
   equilibrium_.criterion = s_.equilibrium;
   if (sim.particles().size() == 0) t.fail("kind", "the triaxial test needs particles");
-  const int material = lab_wall_material(t, sim);
+  const int material = wall_material(t, sim);
   const Extent e = particle_extent(sim.particles());
   has_membrane_ = s_.confining_stress > 0.0;
   if (s_.shape == "cylinder") {
@@ -288,7 +276,8 @@ void TriaxialTest::observe(const Simulation& sim) {
   }
   std::string reason;
   if (q.axial_strain >= s_.max_axial_strain) reason = fmt::format("axial strain reached max_axial_strain = {:g}", s_.max_axial_strain);
-  else if (s_.end_drop > 0 && peak_ > 0 && q.axial_strain >= s_.end_strain_ratio * strain_at_peak_ && q.deviatoric <= (1 - s_.end_drop) * peak_)
+  else if (s_.end_drop > 0 && peak_ > 0 && q.axial_strain >= s_.min_axial_strain && q.axial_strain >= s_.end_strain_ratio * strain_at_peak_ &&
+           q.deviatoric <= (1 - s_.end_drop) * peak_)
     reason = fmt::format("axial strain {:.4g} >= {:g} x strain at peak and q {:.4g} Pa <= {:g} x peak", q.axial_strain, s_.end_strain_ratio,
                          q.deviatoric, 1 - s_.end_drop);
   if (!reason.empty()) {

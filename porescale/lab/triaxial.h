@@ -14,6 +14,7 @@
 //   max_axial_strain = 0.05       # end of the test at the latest
 //   end_strain_ratio = 2.0        # end once eps_a >= ratio x strain at peak and q has dropped
 //   end_drop = 0.2                #   below (1 - end_drop) x peak (0: run to max_axial_strain)
+//   min_axial_strain = 0.002      #   and eps_a >= this (start-of-shear transients are no peak)
 //   servo_max_velocity = "0.5 m/s"
 //   wall_material = "name"        # default: a frictionless copy of the first material
 //   record_every = 100            # steps between curve points
@@ -58,6 +59,7 @@ struct TriaxialSettings {
   double max_axial_strain = 0.05;
   double end_strain_ratio = 2.0;
   double end_drop = 0.2;
+  double min_axial_strain = 0.002;    // the post-peak end criterion applies only beyond it
   double servo_max_velocity = 0.5;    // m/s
   double mid_band = 0.1;              // fraction of H0 each side of mid-height
   long record_every = 100;

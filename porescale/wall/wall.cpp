@@ -93,14 +93,17 @@ void CylinderWall::set_segment(const Vec3& reference, double theta_lo, double th
   segment_ = true;
 }
 
-bool CylinderWall::selects(const Vec3& x) const {
+bool CylinderWall::selects(const Vec3& x, double radius) const {
   if (!segment_) return true;
   const Vec3 rel = x - point_;
   const double along = rel.dot(axis_);
-  if ((along < span_lo_ && !open_lo_) || (along >= span_hi_ && !open_hi_)) return false;
-  double theta = std::atan2(rel.dot(e2_), rel.dot(e1_));
-  if (theta < theta_lo_) theta += 2.0 * M_PI;
-  return theta >= theta_lo_ && theta < theta_hi_;
+  if ((along < span_lo_ - radius && !open_lo_) || (along >= span_hi_ + radius && !open_hi_)) return false;
+  const double u = rel.dot(e1_), v = rel.dot(e2_), rho = std::hypot(u, v);
+  const double margin = rho > radius ? std::asin(radius / rho) : M_PI;  // the sphere's angular half-width
+  double theta = std::atan2(v, u);
+  if (theta < theta_lo_ - margin) theta += 2.0 * M_PI;
+  if (theta > theta_hi_ + margin) theta -= 2.0 * M_PI;
+  return theta >= theta_lo_ - margin && theta < theta_hi_ + margin;
 }
 
 double CylinderWall::area(const Vec3& lo, const Vec3& hi) const {

@@ -48,11 +48,10 @@ class Wall {
   // towards the particle).  Returns false when the particle is out of the wall's reach (behind it,
   // or beyond the edges of a finite wall).
   virtual bool distance(const Vec3& x, double& dist, Vec3& normal) const = 0;
-  // Whether the wall takes the particle at x as a contact candidate at a neighbour build (true for
-  // whole walls).  A wall segment owns the particles whose centre lies in its patch at the build
-  // and keeps them until the next build, so that the segments of a membrane share their particles
-  // out exactly, with no gaps or double contacts while the patches move.
-  virtual bool selects(const Vec3& x) const { return true; }
+  // Whether the wall takes the particle (centre x, radius r) as a contact candidate at a neighbour
+  // build (true for whole walls).  A wall segment takes the particles that reach into its patch
+  // at the build (centre within r of it) and keeps them until the next build.
+  virtual bool selects(const Vec3& x, double radius) const { return true; }
   // Velocity of the wall surface at point x, m/s.
   virtual Vec3 surface_velocity(const Vec3& x) const { return velocity; }
   // Area that carries the stress, m^2; infinite walls use the extent [lo, hi] of the particles.
@@ -133,7 +132,7 @@ class CylinderWall final : public Wall {
   bool distance(const Vec3& x, double& dist, Vec3& normal) const override;
   Vec3 surface_velocity(const Vec3& x) const override;
   double area(const Vec3& lo, const Vec3& hi) const override;
-  bool selects(const Vec3& x) const override;
+  bool selects(const Vec3& x, double radius) const override;
   void advance(double s, const Vec3& d) override {
     radius_ += inside_ ? -s : s;
     point_ += d;

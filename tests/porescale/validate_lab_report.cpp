@@ -1,0 +1,99 @@
+// The comparison tables of the seed reproduction (issue 4), from the summaries the validation
+// cases (validate_lab_seed.cpp) wrote to build/validation/: Markdown on stdout and in
+// build/validation/report.md.  Cases not run are left out.  Targets: data/reference/*.csv (seed
+// Tables 5.2-5.4).
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "lab/analysis.h"
+
+namespace {
+
+const std::filesystem::path kOut = std::filesystem::path(PORELAB_BUILD_DIR) / "validation";
+
+std::optional<nlohmann::json> load(const std::string& name) {
+  std::ifstream in(kOut / (name + ".json"));
+  if (!in) return std::nullopt;
+  return nlohmann::json::parse(in);
+}
+
+double rel(double ours, double ref) { return 100.0 * (ours / ref - 1.0); }
+
+}  // namespace
+
+int main() {
+  std::ostringstream md;
+  struct Row {
+    double s3, e_exp, e_dem, q_exp, q_dem, nu_exp, nu_dem, bi_dem;
+  };
+  const std::vector<Row> rows = {{0.69, 5.5, 6.5, 60, 59, 0.16, 0.20, 0.32}, {6.9, 12.4, 8.9, 115, 123, 0.19, 0.17, 0.22},
+                                 {20.7, 14.4, 11.0, 179, 181, 0.20, 0.12, 0.08}};
+  md << "### Triaxial, seed Table 5.2 (tangent values at 40% of peak; seed DEM and experiment)\n\n";
+  md << "| sigma_3 MPa | E GPa ours | seed DEM | exp. | vs DEM | vs exp. | peak MPa ours | seed DEM | exp. | vs DEM | vs exp. | nu ours | "
+        "nu (particles) | seed DEM | exp. | BI_p ours | seed (Table 5.4) | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<double> s3, s1;
+  for (const Row& r : rows) {
+    const auto j = load(fmt::format("triaxial_{}", r.s3));
+    if (!j) continue;
+    const auto& t = (*j)["test"];
+    const double E = 1e-9 * t["youngs_Pa"].get<double>(), q = 1e-6 * t["peak_Pa"].get<double>(), nu = t["poisson"];
+    md << fmt::format("| {} | {:.2f} | {} | {} | {:+.0f}% | {:+.0f}% | {:.1f} | {} | {} | {:+.0f}% | {:+.0f}% | {:.3f} | {:.3f} | {} | {} | {:.3f} | {} | {:.0f} |\n",
+                      r.s3, E, r.e_dem, r.e_exp, rel(E, r.e_dem), rel(E, r.e_exp), q, r.q_dem, r.q_exp, rel(q, r.q_dem), rel(q, r.q_exp), nu,
+                      t["poisson_particles"].get<double>(), r.nu_dem, r.nu_exp, t["BI_p"].get<double>(), r.bi_dem, (*j)["wall_s"].get<double>());
+    s3.push_back(r.s3 * 1e6);
+    s1.push_back(t["peak_sigma1_Pa"].get<double>());
+  }
+  if (s3.size() >= 2) {
+    const auto mc = porescale::lab::fit_mohr_coulomb(s3, s1);
+    std::vector<double> d3, d1, e3, e1;
+    for (const Row& r : rows) {
+      d3.push_back(r.s3 * 1e6), d1.push_back((r.q_dem + r.s3) * 1e6);
+      e3.push_back(r.s3 * 1e6), e1.push_back((r.q_exp + r.s3) * 1e6);
+    }
+    const auto md_dem = porescale::lab::fit_mohr_coulomb(d3, d1), md_exp = porescale::lab::fit_mohr_coulomb(e3, e1);
+    md << "\n| Mohr-Coulomb (Eq. 2.37) | friction angle deg | cohesion MPa | UCS MPa | r^2 |\n|---|---|---|---|---|\n";
+    for (auto [name, m] : {std::pair{"ours", mc}, std::pair{"seed DEM", md_dem}, std::pair{"experiment", md_exp}})
+      md << fmt::format("| {} | {:.1f} | {:.1f} | {:.1f} | {:.3f} |\n", name, m.friction_angle_rad * 180 / M_PI, 1e-6 * m.cohesion_Pa,
+                        1e-6 * m.ucs_Pa, m.r2);
+  }
+  md << "\n### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
+  const std::vector<std::tuple<std::string, std::string, double, double>> bi = {
+      {"lambda_0.2", "lambda 0.2", 0.69, 0.12},          {"lambda_0.4", "lambda 0.4", 0.69, 0.21},
+      {"triaxial_0.69", "lambda 0.8 (base)", 0.69, 0.32}, {"removal_5_0.69", "removal 5%", 0.69, 0.31},
+      {"removal_10_0.69", "removal 10%", 0.69, 0.27},    {"removal_15_0.69", "removal 15%", 0.69, 0.30},
+      {"triaxial_6.9", "removal 0%", 6.9, 0.22},         {"removal_5_6.9", "removal 5%", 6.9, 0.17},
+      {"removal_10_6.9", "removal 10%", 6.9, 0.18},      {"removal_15_6.9", "removal 15%", 6.9, 0.17},
+      {"triaxial_20.7", "removal 0%", 20.7, 0.08},       {"removal_5_20.7", "removal 5%", 20.7, 0.03},
+      {"removal_10_20.7", "removal 10%", 20.7, 0.02},    {"removal_15_20.7", "removal 15%", 20.7, 0.03}};
+  for (const auto& [file, label, s, seed] : bi) {
+    const auto j = load(file);
+    if (!j) continue;
+    const auto& t = (*j)["test"];
+    md << fmt::format("| {} | {} | {:.3f} | {} | {:.1f} | {:.4f} | {:.0f} |\n", label, s, t["BI_p"].get<double>(), seed,
+                      1e-6 * t["peak_Pa"].get<double>(), t["strain_at_peak"].get<double>(), (*j)["wall_s"].get<double>());
+  }
+  md << "\n### Stressed cement dissolution, seed section 5.4.1 / Fig. 5.9 (reduced 1 mm cube)\n\n| sigma_zz MPa | lambda | eps_zz | sigma_xx/sigma_xx0 |\n|---|---|---|---|\n";
+  for (int s : {30, 50, 70}) {
+    const auto j = load(fmt::format("dissolution_{}", s));
+    if (!j) continue;
+    for (const auto& p : (*j)["test"]["points"])
+      md << fmt::format("| {} | {:.2f} | {:.3e} | {:.3f} |\n", s, p["lambda_1"].get<double>(), p["eps_zz_1"].get<double>(),
+                        p["sigma_xx_over_sigma_xx0_1"].get<double>());
+  }
+  if (const auto j = load("uniaxial_agglomerates_reduced")) {
+    md << "\n### Uniaxial strain of crushable agglomerates, seed section 6.3 (reduced: 61 HCP agglomerates)\n\n"
+          "| sigma_v MPa | porosity (Eq. 6.2) | K0 | D_a um | k/k0 (Eq. 6.3) | broken bonds |\n|---|---|---|---|---|---|\n";
+    for (const auto& p : (*j)["test"]["load_points"])
+      md << fmt::format("| {:.1f} | {:.4f} | {:.3f} | {:.1f} | {:.3g} | {} |\n", 1e-6 * p["sigma_v_Pa"].get<double>(), p["porosity_eq62_1"].get<double>(),
+                        p["K0_1"].get<double>(), 1e6 * p["D_a_m"].get<double>(), p["k_over_k0_1"].get<double>(),
+                        p["broken_tensile_1"].get<long>() + p["broken_shear_1"].get<long>());
+  }
+  fmt::print("{}", md.str());
+  std::ofstream(kOut / "report.md") << md.str();
+  return 0;
+}
