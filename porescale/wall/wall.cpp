@@ -1,5 +1,6 @@
 #include "wall/wall.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace porescale {
@@ -51,6 +52,26 @@ bool CylinderWall::distance(const Vec3& x, double& dist, Vec3& normal) const {
   const Vec3 rel = x - point_;
   const double along = rel.dot(axis_);
   if (half_length_ > 0.0 && std::abs(along) > half_length_) return false;
+  if (segment_) {
+    // the nearest point of the patch: on its face (radial contact) or on its edge, so that a
+    // sphere beside a segment standing further in touches that segment's edge gradually
+    const double u = rel.dot(e1_), v = rel.dot(e2_);
+    const double mid = 0.5 * (theta_lo_ + theta_hi_), half = 0.5 * (theta_hi_ - theta_lo_);
+    const double offset = std::remainder(std::atan2(v, u) - mid, 2.0 * M_PI);
+    const double clamped = std::clamp(offset, -half, half);
+    double z = along;
+    if (along < span_lo_ && !open_lo_) z = span_lo_;
+    if (along > span_hi_ && !open_hi_) z = span_hi_;
+    if (clamped != offset || z != along) {
+      const double th = mid + clamped;
+      const Vec3 p = point_ + z * axis_ + radius_ * (std::cos(th) * e1_ + std::sin(th) * e2_);
+      const Vec3 d = x - p;
+      dist = d.norm();
+      if (dist == 0.0) return false;
+      normal = d / dist;
+      return true;
+    }
+  }
   const Vec3 radial = rel - along * axis_;
   const double rho = radial.norm();
   if (rho == 0.0) {
@@ -97,9 +118,12 @@ bool CylinderWall::selects(const Vec3& x, double radius) const {
   if (!segment_) return true;
   const Vec3 rel = x - point_;
   const double along = rel.dot(axis_);
-  if ((along < span_lo_ - radius && !open_lo_) || (along >= span_hi_ + radius && !open_hi_)) return false;
+  if ((along < span_lo_ - 1.5 * radius && !open_lo_) || (along >= span_hi_ + 1.5 * radius && !open_hi_)) return false;
   const double u = rel.dot(e1_), v = rel.dot(e2_), rho = std::hypot(u, v);
-  const double margin = rho > radius ? std::asin(radius / rho) : M_PI;  // the sphere's angular half-width
+  // the sphere's angular half-width, with room for the patch's and the sphere's motion until the
+  // next build (edge contacts: distance())
+  const double reach = 1.5 * radius;
+  const double margin = rho > reach ? std::asin(reach / rho) : M_PI;
   double theta = std::atan2(v, u);
   if (theta < theta_lo_ - margin) theta += 2.0 * M_PI;
   if (theta > theta_hi_ + margin) theta -= 2.0 * M_PI;
