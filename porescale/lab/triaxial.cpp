@@ -364,11 +364,12 @@ nlohmann::json TriaxialTest::summary(const Simulation& sim) const {
   const TriaxialPoint& last = curve_.back();
   j["cracks_at_end"] = {{"tensile", last.tensile}, {"shear", last.shear}, {"mixed", last.mixed}};
   double worst_kinetic = 0.0;
-  std::vector<double> dev, seg;
+  std::vector<double> dev, seg, dev_pre;
   for (size_t k = 1; k < curve_.size(); ++k) {
     if (has_membrane_) {
       dev.push_back(std::abs(curve_[k].sigma3 / s_.confining_stress - 1.0));
       seg.push_back(curve_[k].segment_deviation);
+      if (curve_[k].axial_strain <= strain_at_peak_) dev_pre.push_back(dev.back());
     }
     worst_kinetic = std::max(worst_kinetic, curve_[k].kinetic_ratio);
   }
@@ -383,6 +384,7 @@ nlohmann::json TriaxialTest::summary(const Simulation& sim) const {
       return nlohmann::json{{"mean", mean}, {"p95", v[static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1))]}, {"max", v.back()}};
     };
     j["sigma3_deviation"] = stats(dev);
+    if (!dev_pre.empty()) j["sigma3_deviation_pre_peak"] = stats(dev_pre);
     j["sigma3_segment_deviation"] = stats(seg);
   }
   const double p = has_membrane_ ? s_.confining_stress : std::max(s_.seating_stress, peak_);

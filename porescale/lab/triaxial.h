@@ -36,8 +36,8 @@
 // Summary (lab/analysis.h): tangent E and nu at 40% of peak (nu from the membrane, and from the
 // particles), peak and residual q, strain at peak, BI_p (Eq. 5.1), crack counts at peak and at the
 // end, how well sigma_3 was held (mean, 95th percentile and max over the curve points of the
-// relative deviation of the membrane's stress, and of the largest segment deviation averaged over
-// each `record_every` window), the quasi-static indicators (largest
+// relative deviation of the membrane's stress, over the whole curve and up to the peak, and of the
+// largest segment deviation averaged over each `record_every` window), the quasi-static indicators (largest
 // kinetic ratio during shear, inertial number I = rate d_mean sqrt(rho / sigma_3)), and the wall time
 // to 1.5 x the strain at peak (benchmark).
 // Limits: strains are engineering strains from the start of shear; sigma_1 uses the mean

@@ -146,6 +146,9 @@ TEST(LabTriaxial, HoldsConfinementBulgesAndAnalyses) {
               1e-9 * s["youngs_Pa"].get<double>(), s["poisson"].get<double>(), s["BI_p"].get<double>(), r.curve.size());
   EXPECT_LT(mean, 0.005);
   EXPECT_LT(p95, 0.01);
+  // the summary reports the same pre-peak statistics
+  EXPECT_NEAR(s["sigma3_deviation_pre_peak"]["p95"].get<double>(), p95, 1e-12);
+  EXPECT_NEAR(s["sigma3_deviation_pre_peak"]["mean"].get<double>(), mean, 1e-12);
   EXPECT_LT(seg95, 0.15);  // a segment carries ~15 contacts: one contact more or less is ~7%
   // analysis
   EXPECT_GT(s["peak_Pa"].get<double>(), 1e6);
