@@ -135,15 +135,14 @@ void TriaxialTest::start(Simulation& sim) {
   stages_.push_back({"consolidate", sim.steps(), 0, 0.0, {}});
   equilibrium_.reset();
   breaks_seen_ = sim.bond_model() ? sim.bond_model()->breaks().size() : 0;
+  // the consolidation's controls, set once: wall controls persist (and a restart restores them)
+  cell_->axial_servo(has_membrane_ ? s_.confining_stress : s_.seating_stress, s_.servo_max_velocity);
+  if (has_membrane_) cell_->lateral_servo(s_.confining_stress, s_.servo_max_velocity);
 }
 
 bool TriaxialTest::control(Simulation& sim) {
   row_now_ = false;
   if (stage_ == Stage::done) return false;
-  if (stage_ == Stage::consolidate) {
-    cell_->axial_servo(has_membrane_ ? s_.confining_stress : s_.seating_stress, s_.servo_max_velocity);
-    if (has_membrane_) cell_->lateral_servo(s_.confining_stress, s_.servo_max_velocity);
-  }
   cell_->update();
   return true;
 }
