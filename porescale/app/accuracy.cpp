@@ -6,11 +6,10 @@
 //      the skin: the list is exact for any skin).
 //   3. (--lab) the virtual lab's knobs on the triaxial test at sigma_3 = 0.69 MPa (Table 5.1
 //      parameters, random packings of diameters 50-100 um, aspect H = 2 D as the seed's sample):
-//      loading rate, Cundall local damping, time-step safety and sample size against peak
-//      strength and tangent E at 40% of peak, each relative to the reference run of its table
-//      (the slowest rate, the lightest damping, the smallest step, the largest sample), with
-//      the wall time.  No mass scaling is offered: the rate table shows what a faster test costs
-//      in accuracy directly.
+//      loading rate, density (mass) scaling, Cundall local damping, time-step safety and sample
+//      size against peak strength and tangent E at 40% of peak, each relative to the reference
+//      run of its table (the slowest rate, no scaling, the lightest damping, the smallest step,
+//      the largest sample), with the wall time.
 // Printed as tables and written as one CSV (knob, value, metric, error, wall_s, steps, ...).
 #include <fmt/format.h>
 
@@ -38,6 +37,7 @@ const char* kLabScene = R"([run]
 name = "accuracy triaxial"
 seed = 5
 safety = {safety}
+density_scale = {scale}
 
 [output]
 frames = 0
@@ -87,12 +87,12 @@ struct LabRun {
   long steps = 0, particles = 0;
 };
 
-LabRun lab_run(double radius_mm, double rate, double damping, double safety) {
+LabRun lab_run(double radius_mm, double rate, double damping, double safety, double scale) {
   const int around = std::max(4, static_cast<int>(std::lround(10 * radius_mm / 0.635)));
   const int along = std::max(3, static_cast<int>(std::lround(12 * radius_mm / 0.635)));
   const std::string text = fmt::format(fmt::runtime(kLabScene), fmt::arg("radius", radius_mm), fmt::arg("height", 4 * radius_mm),
                                        fmt::arg("rate", rate), fmt::arg("damping", damping), fmt::arg("safety", safety),
-                                       fmt::arg("around", around), fmt::arg("along", along));
+                                       fmt::arg("scale", scale), fmt::arg("around", around), fmt::arg("along", along));
   Simulation sim;
   Scene scene = load_scene_text(text, "<accuracy triaxial>", sim);
   RunOptions ro;
@@ -123,6 +123,7 @@ void lab_tables(const AccuracyOptions& o, std::ofstream& csv) {
   const double base_radius = 0.25, base_rate = 100, base_damping = 0.7, base_safety = 0.2;
   const std::vector<Knob> knobs = {
       {"axial_strain_rate", "1/s", o.quick ? std::vector<double>{400, 100} : std::vector<double>{800, 400, 200, 100, 50, 25}},
+      {"density_scale", "-", o.quick ? std::vector<double>{100, 1} : std::vector<double>{400, 100, 25, 4, 1}},
       {"local_damping", "-", o.quick ? std::vector<double>{0.7, 0.3} : std::vector<double>{0.9, 0.7, 0.5, 0.3}},
       {"safety", "-", o.quick ? std::vector<double>{0.4, 0.2} : std::vector<double>{0.35, 0.3, 0.25, 0.2, 0.1}},
       {"sample_radius", "mm", o.quick ? std::vector<double>{0.2, 0.25} : std::vector<double>{0.2, 0.25, 0.35, 0.45}},
@@ -135,7 +136,8 @@ void lab_tables(const AccuracyOptions& o, std::ofstream& csv) {
     for (double v : k.values) {
       const std::string n = k.name;
       runs.push_back(lab_run(n == "sample_radius" ? v : base_radius, n == "axial_strain_rate" ? v : base_rate,
-                             n == "local_damping" ? v : base_damping, n == "safety" ? v : base_safety));
+                             n == "local_damping" ? v : base_damping, n == "safety" ? v : base_safety,
+                             n == "density_scale" ? v : 1.0));
     }
     const LabRun& ref = runs.back();
     fmt::print("{:>18} {:>4} | {:>9} {:>10} {:>9} {:>10} | {:>10} {:>8} {:>8} {:>9}\n", k.name, k.unit, "peak MPa", "peak err", "E GPa",

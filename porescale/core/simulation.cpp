@@ -239,17 +239,28 @@ void Simulation::step() {
   }
   forces_zeroed_ = true;
   double wall_moved = 0.0;
-  for (auto& wp : walls_) {
-    Wall& W = *wp;
+  for (size_t wi = 0; wi < walls_.size(); ++wi) {
+    Wall& W = *walls_[wi];
     if (W.control == WallControl::servo) {
       const ServoSettings& s = W.servo;
       const bool by_force = s.target_force > 0.0;
-      double gain = s.gain;
-      if (gain <= 0.0) {
-        const double area = by_force ? 1.0 : W.stress_area(box_lo_, box_hi_);
-        gain = W.stiffness > 0.0 ? s.gain_factor * area / (W.stiffness * dt) : INFINITY;
+      // a pair acts on its summed force, area and stiffness, in index order (both walls get the
+      // same numbers, bit for bit)
+      const Wall* other = s.partner >= 0 ? walls_[static_cast<size_t>(s.partner)].get() : nullptr;
+      if (other && other->control != WallControl::servo) other = nullptr;  // pairs act only as two servos
+      const Wall& a = other && static_cast<size_t>(s.partner) < wi ? *other : W;
+      const Wall* b = other ? (&a == other ? &W : other) : nullptr;
+      double area = by_force ? 1.0 : a.stress_area(box_lo_, box_hi_);
+      double force = a.normal_force, stiffness = a.stiffness;
+      if (b) {
+        area += by_force ? 1.0 : b->stress_area(box_lo_, box_hi_);  // force control: the pair's mean force
+        force += b->normal_force;
+        stiffness += b->stiffness;
       }
-      const double error = by_force ? s.target_force - W.normal_force : s.target_stress - W.stress;
+      double gain = s.gain;
+      if (gain <= 0.0) gain = stiffness > 0.0 ? s.gain_factor * area / (stiffness * dt) : INFINITY;
+      const double measured = b ? force / area : (by_force ? W.normal_force : W.stress);
+      const double error = (by_force ? s.target_force : s.target_stress) - measured;
       double v = std::isinf(gain) ? s.max_velocity : gain * error;
       if (s.integral_factor > 0.0 && !std::isinf(gain)) {
         W.servo_integral = std::clamp(W.servo_integral + s.integral_factor * gain * error, -s.max_velocity, s.max_velocity);

@@ -139,6 +139,7 @@ void write_group(h5::Group& c, const Simulation& sim) {
     g.set_attribute("servo_gain_m_per_s_Pa", w.servo.gain);
     g.set_attribute("servo_integral_factor", w.servo.integral_factor);
     g.set_attribute("servo_integral_m_per_s", w.servo_integral);
+    g.set_attribute("servo_partner_index", w.servo.partner);
     g.set_attribute("force_N", to_vector(w.force));
     g.set_attribute("normal_force_N", w.normal_force);
     g.set_attribute("stiffness_N_per_m", w.stiffness);
@@ -328,6 +329,8 @@ void read_group(const h5::Group& c, Simulation& sim) {
       ws.servo.integral_factor = g.double_attribute("servo_integral_factor");
       ws.servo_integral = g.double_attribute("servo_integral_m_per_s");
     }
+    if (g.has_attribute("servo_partner_index"))  // absent before paired servos
+      ws.servo.partner = static_cast<int>(g.int_attribute("servo_partner_index"));
     ws.force = vec3_attribute(g, "force_N");
     ws.normal_force = g.double_attribute("normal_force_N");
     ws.stiffness = g.double_attribute("stiffness_N_per_m");

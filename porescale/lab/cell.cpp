@@ -14,6 +14,18 @@ PlaneWall* find_plane(Simulation& sim, const std::string& name) {
   throw Error(fmt::format("lab cell: the scene has no plane wall '{}'", name));
 }
 
+// Makes walls a and b a paired servo (wall/wall.h): one controller on their mean stress, moving
+// both at the same speed, so the sample cannot drift between them.
+void pair(Simulation& sim, Wall* a, Wall* b) {
+  const auto index = [&](const Wall* w) {
+    for (size_t k = 0; k < sim.walls().size(); ++k)
+      if (sim.walls()[k].get() == w) return static_cast<int>(k);
+    throw Error(fmt::format("lab cell: wall '{}' is not in the simulation", w->name));
+  };
+  a->servo.partner = index(b);
+  b->servo.partner = index(a);
+}
+
 // PI servo (wall/wall.h): the integral removes the lag behind a sample that keeps deforming.
 constexpr double kIntegralFactor = 0.02;
 
@@ -67,6 +79,7 @@ void Cell::build_platens(Simulation& sim, int material, double z_bottom, double 
 void Cell::attach_platens(Simulation& sim) {
   bottom = find_plane(sim, "platen_bottom");
   top = find_plane(sim, "platen_top");
+  pair(sim, bottom, top);
 }
 
 void Cell::axial_servo(double stress, double max_velocity) {
@@ -94,14 +107,14 @@ double Cell::axial_stress() const { return axial_force() / cross_section(); }
 CylinderCell::CylinderCell(const Vec3& centre, double radius, double height, int segments_theta, int segments_z)
     : centre_(centre), radius_(radius), height_(height), n_theta_(segments_theta), n_z_(segments_z) {}
 
-void CylinderCell::build(Simulation& sim, int material) {
-  build_platens(sim, material, centre_.z(), centre_.z() + height_);
+void CylinderCell::build(Simulation& sim, const CellMaterials& m) {
+  build_platens(sim, m.platen, centre_.z(), centre_.z() + height_);
   const double dtheta = 2.0 * M_PI / n_theta_, dz = height_ / n_z_;
   for (int k = 0; k < n_z_; ++k)
     for (int a = 0; a < n_theta_; ++a) {
       auto w = std::make_unique<CylinderWall>(centre_, Vec3(0, 0, 1), radius_, true);
       w->name = fmt::format("membrane_{:02d}_{:02d}", k, a);
-      w->material = material;
+      w->material = m.lateral;
       w->set_segment(Vec3(1, 0, 0), -M_PI + a * dtheta, -M_PI + (a + 1) * dtheta, k * dz, (k + 1) * dz, k == 0, k == n_z_ - 1);
       sim.add_wall(std::move(w));
     }
@@ -167,13 +180,13 @@ nlohmann::json CylinderCell::describe() const {
 // ---------------------------------------------------------------------------------------------
 BoxCell::BoxCell(const Vec3& lo, const Vec3& hi) : lo_(lo), hi_(hi) {}
 
-void BoxCell::build(Simulation& sim, int material) {
-  build_platens(sim, material, lo_.z(), hi_.z());
+void BoxCell::build(Simulation& sim, const CellMaterials& m) {
+  build_platens(sim, m.platen, lo_.z(), hi_.z());
   const Vec3 mid = 0.5 * (lo_ + hi_);
   auto add = [&](const char* name, const Vec3& point, const Vec3& normal) {
     auto w = std::make_unique<PlaneWall>(point, normal);
     w->name = name;
-    w->material = material;
+    w->material = m.lateral;
     sim.add_wall(std::move(w));
   };
   add("side_x_lo", Vec3(lo_.x(), mid.y(), mid.z()), Vec3(1, 0, 0));
@@ -189,6 +202,8 @@ void BoxCell::attach(Simulation& sim) {
   x_hi = find_plane(sim, "side_x_hi");
   y_lo = find_plane(sim, "side_y_lo");
   y_hi = find_plane(sim, "side_y_hi");
+  pair(sim, x_lo, x_hi);
+  pair(sim, y_lo, y_hi);
 }
 
 void BoxCell::lateral_servo(double stress, double max_velocity) {

@@ -14,8 +14,11 @@
 //   V = A H                                     sample volume between the walls, m^3
 // The platens' and lateral walls' stresses use these areas (Wall::carried_area), so their servos
 // hold the true stress on the sample.  update() must run before every step (lab tests call it
-// from control()).
-// Limits: the platens are frictionless unless the wall material says otherwise; a segment's
+// from control()).  Opposite walls (the platens; the box's x and y side pairs) are paired servos
+// (wall/wall.h): one controller per axis on the pair's mean stress, both walls moving at the same
+// speed, so the sample cannot drift between them (two independent servos let a membrane's net
+// axial push carry sample and platens along at the servo speed).
+// Limits: the platens are frictionless unless their material says otherwise; a segment's
 // stress is its own normal force over its own patch, so a membrane holds sigma_3 segment by
 // segment, not just on average.
 #pragma once
@@ -25,6 +28,7 @@
 #include <vector>
 
 #include "core/simulation.h"
+#include "lab/lab_test.h"
 #include "wall/wall.h"
 
 namespace porescale::lab {
@@ -33,8 +37,9 @@ class Cell {
  public:
   virtual ~Cell() = default;
   virtual const char* shape() const = 0;
-  // Adds the walls to sim (names prefixed "platen_", "membrane_", "side_"), all of `material`.
-  virtual void build(Simulation& sim, int material) = 0;
+  // Adds the walls to sim (names prefixed "platen_", "membrane_", "side_"): the platens of
+  // m.platen, the membrane segments or side walls of m.lateral.
+  virtual void build(Simulation& sim, const CellMaterials& m) = 0;
   // Finds its walls again in sim by name (after a restart rebuilt the scene).
   virtual void attach(Simulation& sim) = 0;
 
@@ -72,7 +77,7 @@ class CylinderCell final : public Cell {
   // Sample axis along z through (centre.x, centre.y); base at centre.z; radius, height in m.
   CylinderCell(const Vec3& centre, double radius, double height, int segments_theta, int segments_z);
   const char* shape() const override { return "cylinder"; }
-  void build(Simulation& sim, int material) override;
+  void build(Simulation& sim, const CellMaterials& m) override;
   void attach(Simulation& sim) override;
   void lateral_servo(double stress, double max_velocity) override;
   void lateral_fixed() override;
@@ -99,7 +104,7 @@ class BoxCell final : public Cell {
  public:
   BoxCell(const Vec3& lo, const Vec3& hi);
   const char* shape() const override { return "cuboid"; }
-  void build(Simulation& sim, int material) override;
+  void build(Simulation& sim, const CellMaterials& m) override;
   void attach(Simulation& sim) override;
   void lateral_servo(double stress, double max_velocity) override;
   void lateral_fixed() override;

@@ -52,18 +52,28 @@ StageStats stage_from_json(const nlohmann::json& j) {
   return s;
 }
 
-int wall_material(const TomlTable& t, Simulation& sim) {
-  if (t.has("wall_material")) {
-    const int m = sim.materials().find(t.string("wall_material"));
-    if (m < 0) t.fail("wall_material", "no [[material]] of this name");
+CellMaterials cell_materials(const TomlTable& t, Simulation& sim) {
+  const auto named = [&](const char* key) {
+    const int m = sim.materials().find(t.string(key));
+    if (m < 0) t.fail(key, "no [[material]] of this name");
     return m;
+  };
+  int base = -1;
+  if (t.has("wall_material")) {
+    base = named("wall_material");
+  } else if (!t.has("platen_material") || !t.has("lateral_material")) {
+    base = sim.materials().find("lab_wall");
+    if (base < 0) {
+      Material m = sim.materials().all().front();
+      m.name = "lab_wall";
+      m.friction = 0.0;
+      base = sim.materials().add(m);
+    }
   }
-  const int existing = sim.materials().find("lab_wall");
-  if (existing >= 0) return existing;
-  Material m = sim.materials().all().front();
-  m.name = "lab_wall";
-  m.friction = 0.0;
-  return sim.materials().add(m);
+  CellMaterials c;
+  c.platen = t.has("platen_material") ? named("platen_material") : base;
+  c.lateral = t.has("lateral_material") ? named("lateral_material") : base;
+  return c;
 }
 
 EquilibriumCriterion read_equilibrium(const TomlTable& t) {

@@ -90,9 +90,14 @@ struct StageStats {
 nlohmann::json to_json(const StageStats& s);
 StageStats stage_from_json(const nlohmann::json& j);
 
-// The walls' material of a lab cell: [test] wall_material (a [[material]] name), else a
-// frictionless copy of the first material, added once as "lab_wall".
-int wall_material(const TomlTable& t, Simulation& sim);
+// The walls' materials of a lab cell (indices into sim.materials()): [test] platen_material and
+// lateral_material (the membrane or the side walls), each defaulting to wall_material (a
+// [[material]] name), else to a frictionless copy of the first material, added once as
+// "lab_wall" (lubricated platens; a rough cell names a material with friction).
+struct CellMaterials {
+  int platen = 0, lateral = 0;
+};
+CellMaterials cell_materials(const TomlTable& t, Simulation& sim);
 
 // End criterion of an equilibration (consolidation, hold) stage, checked every `check_every`
 // steps: the stage has equilibrated once, for `hold` consecutive checks, the largest relative

@@ -104,12 +104,12 @@ class BoxTest : public LabTest {
         hi = hi.cwiseMax(P.position[k] + Vec3::Constant(P.radius[k]));
       }
     }
-    wall_material_ = wall_material(t, sim);
+    materials_ = cell_materials(t, sim);
     max_velocity_ = t.quantity("max_velocity", dim::velocity, 0.1);
     t.require(max_velocity_ > 0, "max_velocity", "must be > 0 (servo speed limit, m/s)");
     eq_.criterion = read_equilibrium(t);
     cell_ = std::make_unique<BoxCell>(lo, hi);
-    cell_->build(sim, wall_material_);
+    cell_->build(sim, materials_);
   }
 
   // Relative deviation of the platens (and, with `lateral`, the side walls) from `target`.
@@ -206,7 +206,7 @@ class BoxTest : public LabTest {
 
  protected:
   std::unique_ptr<BoxCell> cell_;
-  int wall_material_ = 0;
+  CellMaterials materials_;
   double max_velocity_ = 0.1;
   Equilibrium eq_;
   long eq_steps_ = 0;

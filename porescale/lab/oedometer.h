@@ -48,7 +48,7 @@
 //
 // [test] keys (units as strings):  box = {lo = [..], hi = [..]} (default: the particles' bounding
 // box), wall_material (a [[material]] name; default: a frictionless copy of the first material,
-// added as "lab_wall"), max_velocity (servo speed limit, default "0.1 m/s"),
+// added as "lab_wall"), platen_material and lateral_material (default wall_material), max_velocity (servo speed limit, default "0.1 m/s"),
 // equilibrium_stress_tolerance, equilibrium_kinetic_ratio, equilibrium_max_steps (lab_test.h).
 //   uniaxial_strain:  seating_stress (default "0.1 MPa"), max_stress, and stress_rate (Pa/s) or
 //     stresses = [..] (increasing, up to max_stress, the last = max_stress), report_stresses
@@ -61,7 +61,7 @@
 // equilibrium checks, and on a stress ramp also over the recorded points.  Bond breaks are counted since the start of loading (dissolution):
 // *_tensile counts breaks with the tensile criterion exceeded, *_shear those with the shear
 // criterion exceeded (a break exceeding both counts in both).
-// Limits: the platens and lateral walls are frictionless unless wall_material says otherwise; the
+// Limits: the platens and lateral walls are frictionless unless their materials say otherwise; the
 // lateral walls are infinite planes (the sample cannot pass them, the platens' corners are not
 // modelled); sigma_h is the mean over each wall pair.
 #pragma once

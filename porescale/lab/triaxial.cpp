@@ -88,7 +88,7 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
   s_.equilibrium = read_equilibrium(t);
   equilibrium_.criterion = s_.equilibrium;
   if (sim.particles().size() == 0) t.fail("kind", "the triaxial test needs particles");
-  const int material = wall_material(t, sim);
+  const CellMaterials materials = cell_materials(t, sim);
   const Extent e = particle_extent(sim.particles());
   has_membrane_ = s_.confining_stress > 0.0;
   if (s_.shape == "cylinder") {
@@ -117,7 +117,7 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
     }
     cell_ = std::make_unique<BoxCell>(lo, hi);
   }
-  cell_->build(sim, material);
+  cell_->build(sim, materials);
   t.finish();
   // quasi-static indicator inputs
   double d = 0.0, rho = 0.0;

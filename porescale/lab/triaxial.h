@@ -16,7 +16,9 @@
 //   end_drop = 0.2                #   below (1 - end_drop) x peak (0: run to max_axial_strain)
 //   min_axial_strain = 0.002      #   and eps_a >= this (start-of-shear transients are no peak)
 //   servo_max_velocity = "0.5 m/s"
-//   wall_material = "name"        # default: a frictionless copy of the first material
+//   wall_material = "name"        # default: a frictionless copy of the first material (lubricated)
+//   platen_material = "name"      # the platens' own (default wall_material), e.g. rough platens
+//   lateral_material = "name"     # the membrane's own (default wall_material)
 //   record_every = 100            # steps between curve points
 //   equilibrium_* keys            # consolidation end criterion (lab_test.h)
 //

@@ -121,6 +121,7 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
   j["rotational_energy_J"] = sim.rotational_energy();
   j["elastic_energy_J"] = sim.elastic_energy();
   if (sim.settings().local_damping > 0) j["local_damping"] = sim.settings().local_damping;
+  if (scene.run.density_scale != 1.0) j["density_scale"] = scene.run.density_scale;
   if (sim.settings().gravity_on) j["gravity_m_per_s2"] = {sim.settings().gravity.x(), sim.settings().gravity.y(), sim.settings().gravity.z()};
   for (const auto& w : sim.walls()) {
     nlohmann::json jw;

@@ -48,6 +48,11 @@ void read_run(const TomlTable& t, Scene& scene, Simulation& sim, bool has_test) 
   t.require(s.max_overlap_fraction > 0 && s.max_overlap_fraction < 1, "max_overlap", "must be in (0, 1) (fraction of the radius)");
   r.threads = static_cast<int>(t.integer("threads", 0));
   t.require(r.threads >= 0, "threads", "must be >= 0 (0: all cores)");
+  // Density (mass) scaling, as PFC's: masses and inertias x S, so the time step grows by sqrt(S);
+  // only for quasi-static tests (the inertial number grows by sqrt(S) at the same loading rate;
+  // `porescale accuracy --lab` shows what it costs).  Weight scales too.
+  r.density_scale = t.quantity("density_scale", dim::none, 1.0);
+  t.require(r.density_scale >= 1, "density_scale", "must be >= 1 (multiplies every material's density; 1: none)");
   s.sort_interval = static_cast<int>(t.integer("sort_interval", s.sort_interval));
   t.require(s.sort_interval >= 0, "sort_interval", "must be >= 0 (neighbour builds between re-sorts; 0: never)");
   t.finish();
@@ -65,12 +70,13 @@ void read_output(const TomlTable& t, RunControl& r) {
   t.finish();
 }
 
-void read_material(const TomlTable& t, Simulation& sim) {
+void read_material(const TomlTable& t, Simulation& sim, double density_scale) {
   Material m;
   m.name = t.string("name");
   t.require(sim.materials().find(m.name) < 0, "name", "a material of this name already exists");
   m.density = t.quantity("density", dim::density);
   t.require(m.density > 0, "density", "must be > 0");
+  m.density *= density_scale;
   m.youngs = t.quantity("youngs", dim::pressure);
   t.require(m.youngs > 0, "youngs", "must be > 0 (Young's modulus; the contact modulus E_c for the linear law)");
   m.poisson = t.quantity("poisson", dim::none, 0.25);
@@ -210,7 +216,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   }
   const auto materials = top.tables("material");
   if (materials.empty()) throw Error(fmt::format("{}: at least one [[material]] is required", path));
-  for (const auto& m : materials) read_material(m, sim);
+  for (const auto& m : materials) read_material(m, sim, scene.run.density_scale);
   const std::string base = std::filesystem::path(path).parent_path().string();
   add_scene_particles(top.table("particles"), sim, scene.run.seed, base);
   size_t k = 0;

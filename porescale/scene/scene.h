@@ -2,7 +2,8 @@
 // and validates every key (unknown, missing, wrong unit, out of range: an Error naming file, line,
 // key and constraint) and builds the Simulation; only what the scene names is built.
 //
-//   [run]       steps | duration, seed, safety, dt, skin, max_overlap, threads, sort_interval
+//   [run]       steps | duration, seed, safety, dt, skin, max_overlap, threads, sort_interval,
+//               density_scale
 //   [output]    frames (count) | frame_every (steps), series_every (steps), checkpoint_every
 //   [gravity]   acceleration = [0, 0, "-9.81 m/s^2"]
 //   [damping]   local = 0.7                      (Cundall local damping)
@@ -32,6 +33,7 @@ struct RunControl {
   long frame_every = 0;     // steps between frames (0: from `frames`)
   long frames = 10;         // number of frames when frame_every is not given
   long checkpoint_every = 0;  // steps between checkpoints (0: every frame)
+  double density_scale = 1.0;  // density (mass) scaling for quasi-static runs: every material's density x this
 };
 
 class LabTest;  // lab/lab_test.h

@@ -15,6 +15,12 @@
 // step, I clamped to [-v_max, v_max].  A proportional servo following a sample that keeps moving
 // (a membrane on a bulging sample) lags by e = v k dt / (alpha A); the integral removes that lag.
 // beta << alpha keeps the loop stable (lab membranes use 0.02).
+// Paired servo (`partner` = index of the opposing wall, both pointing at each other with the same
+// settings): the two walls of an axis act as one controller on their mean stress,
+//   sigma_m = (F_a + F_b) / (A_a + A_b),  G = alpha (A_a + A_b) / ((K_a + K_b) dt),
+// and both move towards the particles at the same speed, so the pair's midpoint stays put.  Two
+// independent servos on opposite sides leave the sample's rigid translation between them
+// undetermined: any net push from a third boundary (a membrane) makes sample and walls drift.
 //
 // Every wall reports, each step: force exerted on it by the particles (N), normal stress
 // (compressive > 0, Pa), displacement of its surface towards the particles (m), contact count.
@@ -36,6 +42,7 @@ struct ServoSettings {
   double gain_factor = 0.5;    // alpha, -
   double gain = 0.0;           // m/(s Pa); > 0 replaces the automatic G
   double integral_factor = 0.0;  // beta, -; 0: proportional only
+  int partner = -1;              // index of the paired wall in the simulation (-1: none)
 };
 
 class Wall {

@@ -200,3 +200,38 @@ TEST(LabTriaxial, UnconfinedAndErrors) {
     EXPECT_NE(std::string(e.what()).find("membrane_segment"), std::string::npos) << e.what();
   }
 }
+
+// Lubricated cell by default; platen_material / lateral_material make the platens or the membrane
+// rough (their own [[material]]), and a name that is no material is an error naming the key.
+TEST(LabTriaxial, CellMaterials) {
+  const auto friction_of = [](const Simulation& sim, const std::string& prefix) {
+    double f = -1;
+    for (const auto& w : sim.walls())
+      if (w->name.rfind(prefix, 0) == 0) f = sim.materials()[w->material].friction;
+    return f;
+  };
+  const std::string rough = "[[material]]\nname = \"rough\"\ndensity = \"2650 kg/m^3\"\nyoungs = \"4 GPa\"\nfriction = 0.5\n\n";
+  std::string text = kScene;
+  text.insert(text.find("[particles]"), rough);
+  text = override_scene_text(text, "particles.material", "\"entrada\"");
+  Simulation lubricated;
+  load_scene_text(text, "cell.toml", lubricated);
+  EXPECT_EQ(friction_of(lubricated, "platen_"), 0.0);
+  EXPECT_EQ(friction_of(lubricated, "membrane_"), 0.0);
+  Simulation platens;
+  load_scene_text(override_scene_text(text, "test.platen_material", "\"rough\""), "cell.toml", platens);
+  EXPECT_EQ(friction_of(platens, "platen_"), 0.5);
+  EXPECT_EQ(friction_of(platens, "membrane_"), 0.0);
+  Simulation membrane;
+  load_scene_text(override_scene_text(text, "test.lateral_material", "\"rough\""), "cell.toml", membrane);
+  EXPECT_EQ(friction_of(membrane, "platen_"), 0.0);
+  EXPECT_EQ(friction_of(membrane, "membrane_"), 0.5);
+  Simulation bad;
+  try {
+    load_scene_text(override_scene_text(text, "test.platen_material", "\"steel\""), "cell.toml", bad);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("platen_material"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no [[material]] of this name"), std::string::npos) << e.what();
+  }
+}

@@ -161,6 +161,7 @@ TEST(SceneErrors, OutOfRangeValues) {
       {"seed = 3", "seed = 3\nsafety = 0.7", "safety", "must be in (0, 0.5]"},
       {"density = \"2500 kg/m^3\"", "density = 0", "density", "must be > 0"},
       {"steps = 100", "steps = -1", "steps", "must be >= 0"},
+      {"seed = 3", "seed = 3\ndensity_scale = 0.5", "density_scale", "must be >= 1"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.to);
@@ -223,6 +224,24 @@ TEST(SceneErrors, TimeStepLargerThanAutomaticAtInitialize) {
   initialize_scene(scene3, sim3);
   EXPECT_EQ(sim3.dt(), 1e-6);
   EXPECT_GT(sim3.dt_automatic(), 1e-6);
+}
+
+// Density scaling multiplies every mass and rotational inertia by S, so the automatic step (a
+// sqrt(m/k) time scale) grows by sqrt(S); the summary names the factor.
+TEST(SceneBuild, DensityScaleMultipliesMassesAndStretchesTheStep) {
+  Simulation plain, scaled;
+  const Scene a = load_scene_text(kBase, kFile, plain);
+  const Scene b = load_scene_text(edit("seed = 3", "seed = 3\ndensity_scale = 100"), kFile, scaled);
+  initialize_scene(a, plain);
+  initialize_scene(b, scaled);
+  EXPECT_EQ(a.run.density_scale, 1.0);
+  EXPECT_EQ(b.run.density_scale, 100.0);
+  ASSERT_EQ(plain.particles().size(), scaled.particles().size());
+  for (size_t i = 0; i < plain.particles().size(); ++i) {
+    EXPECT_NEAR(scaled.particles().mass[i] / plain.particles().mass[i], 100.0, 1e-12);
+    EXPECT_NEAR(plain.particles().inv_inertia[i] / scaled.particles().inv_inertia[i], 100.0, 1e-12);
+  }
+  EXPECT_NEAR(scaled.dt() / plain.dt(), 10.0, 1e-9);
 }
 
 TEST(SceneErrors, UnknownMaterialOnWall) {
