@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "core/simulation.h"
@@ -109,4 +110,67 @@ TEST(Servo, CylinderMembraneHoldsRadialStress) {
   EXPECT_NEAR(mean / 20e3, 1.0, 0.01) << "mean radial stress " << mean << " Pa";
   EXPECT_GT(w.contacts, 10);
   EXPECT_GT(w.displacement, 0.0);  // the membrane moved in to load the sample
+}
+
+// Two opposite servos (floor and lid) at the same target, with a body force on the sample (gravity
+// x 10 here; in a triaxial cell, a membrane's net axial push): as independent servos they cannot
+// both hold the target, so sample and walls fall together at a steady speed; as a paired servo
+// (ServoSettings::partner) they move at the same speed towards the sample, the pair's midpoint
+// stays put exactly, the mean stress holds the target within 1% and the two stresses differ by the
+// weight over the area (within 5%).
+TEST(Servo, PairedPlatensDoNotDrift) {
+  struct Outcome {
+    double drift, mean_stress, difference, weight_stress;
+  };
+  const auto run = [](bool paired) {
+    Simulation sim;
+    const int mat = add_material(sim);
+    const int n = 6;
+    const double L = n * 1.1e-3, H = 6 * 1.1e-3;
+    add_grid(sim, mat, n, 6, false, 0);
+    Material smooth = sim.materials()[mat];  // frictionless side walls: nothing else carries the weight
+    smooth.name = "smooth";
+    smooth.friction = 0.0;
+    const int side = sim.materials().add(smooth);
+    sim.settings().gravity = Vec3(0, 0, -98.1);
+    sim.settings().gravity_on = true;
+    sim.add_wall(plane("x0", Vec3::Zero(), Vec3(1, 0, 0), side));
+    sim.add_wall(plane("x1", Vec3(L, 0, 0), Vec3(-1, 0, 0), side));
+    sim.add_wall(plane("y0", Vec3::Zero(), Vec3(0, 1, 0), side));
+    sim.add_wall(plane("y1", Vec3(0, L, 0), Vec3(0, -1, 0), side));
+    const double target = 20e3, area = L * L;
+    Wall* walls[2];
+    int index = 4;
+    for (int k = 0; k < 2; ++k) {
+      auto w = plane(k == 0 ? "floor" : "lid", Vec3(0.5 * L, 0.5 * L, k == 0 ? -0.05e-3 : H + 0.05e-3), Vec3(0, 0, k == 0 ? 1 : -1), mat);
+      w->set_rectangle(Vec3(1, 0, 0), 0.5 * L, 0.5 * L);
+      w->control = WallControl::servo;
+      w->servo.target_stress = target;
+      w->servo.max_velocity = 0.2;
+      w->servo.integral_factor = 0.02;
+      if (paired) w->servo.partner = k == 0 ? index + 1 : index;
+      walls[k] = &sim.add_wall(std::move(w));
+    }
+    sim.initialize();
+    double mass = 0.0;
+    for (double m : sim.particles().mass) mass += m;
+    for (int s = 0; s < 10000; ++s) sim.step();
+    const double mid0 = 0.5 * (walls[0]->displacement - walls[1]->displacement);
+    double sum = 0.0, diff = 0.0;
+    const int window = 3000;
+    for (int s = 0; s < window; ++s) {
+      sim.step();
+      sum += 0.5 * (walls[0]->normal_force + walls[1]->normal_force) / area;
+      diff += (walls[0]->normal_force - walls[1]->normal_force) / area;
+    }
+    const double mid1 = 0.5 * (walls[0]->displacement - walls[1]->displacement);
+    return Outcome{mid1 - mid0, sum / window, diff / window, mass * 98.1 / area};
+  };
+  const Outcome independent = run(false), paired = run(true);
+  std::printf("independent: drift %.3e m, mean %.1f Pa; paired: drift %.3e m, mean %.1f Pa, difference %.1f Pa (weight %.1f Pa)\n",
+              independent.drift, independent.mean_stress, paired.drift, paired.mean_stress, paired.difference, paired.weight_stress);
+  EXPECT_LT(independent.drift, -1e-5) << "independent servos: the sample should fall (midpoint moved " << independent.drift << " m)";
+  EXPECT_EQ(paired.drift, 0.0);
+  EXPECT_NEAR(paired.mean_stress / 20e3, 1.0, 0.01);
+  EXPECT_NEAR(paired.difference / paired.weight_stress, 1.0, 0.05) << paired.difference << " vs " << paired.weight_stress;
 }
