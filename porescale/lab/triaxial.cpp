@@ -167,6 +167,8 @@ double TriaxialTest::ring_radial_strain(const Simulation& sim) const {
 void TriaxialTest::begin_shear(const Simulation& sim) {
   stages_.back().steps = stage_steps_;
   stages_.back().end = equilibrium_.end();
+  // bottom minus top platen stress: the membrane's net axial push on the sample, Pa
+  stages_.back().end["platen_stress_difference_Pa"] = cell_->bottom->stress - cell_->top->stress;
   stages_.push_back({"shear", sim.steps(), 0, 0.0, {}});
   stage_ = Stage::shear;
   stage_steps_ = 0;
@@ -238,9 +240,11 @@ void TriaxialTest::observe(const Simulation& sim) {
   if (stage_ == Stage::consolidate) {
     const bool done = equilibrium_.check(sim, stage_steps_, [&] {
       const double target = has_membrane_ ? s_.confining_stress : s_.seating_stress;
-      double dev = std::max(std::abs(cell_->top->stress - target), std::abs(cell_->bottom->stress - target)) / target;
-      // the membrane by its mean stress; a single segment (a dozen contacts) only within 5x the
-      // tolerance, so one patch's granularity cannot hold up the stage
+      // the platens by their mean (a paired servo: the two differ by the membrane's net axial
+      // push, which the servo cannot and should not remove), the membrane by its mean stress; a
+      // single segment (a dozen contacts) only within 5x the tolerance, so one patch's
+      // granularity cannot hold up the stage
+      double dev = std::abs(cell_->axial_stress() - target) / target;
       if (has_membrane_) {
         dev = std::max(dev, std::abs(cell_->lateral_stress() / s_.confining_stress - 1.0));
         dev = std::max(dev, cell_->lateral_deviation(s_.confining_stress) / 5.0);
