@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   auto* acc = app.add_subcommand("accuracy", "Error-versus-wall-time tables for the engine's accuracy knobs");
   acc->add_option("--csv", ao.csv, "CSV output")->capture_default_str();
   acc->add_flag("--quick", ao.quick, "Fewer points");
-  acc->add_flag("--lab", ao.lab, "Also the virtual lab's knobs: triaxial peak and E at 0.69 MPa vs loading rate, local damping, time-step "
+  acc->add_flag("--lab", ao.lab, "Also the virtual lab's knobs: triaxial peak and E at 0.69 MPa vs loading rate, density scaling, local damping, time-step "
                 "safety and sample size (several minutes)");
   bool lab_only = false;
   acc->add_flag("--lab-only", lab_only, "Only the virtual lab's knobs");
