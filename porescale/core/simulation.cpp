@@ -248,8 +248,9 @@ void Simulation::step() {
       // same numbers, bit for bit)
       const Wall* other = s.partner >= 0 ? walls_[static_cast<size_t>(s.partner)].get() : nullptr;
       if (other && other->control != WallControl::servo) other = nullptr;  // pairs act only as two servos
-      const Wall& a = other && static_cast<size_t>(s.partner) < wi ? *other : W;
-      const Wall* b = other ? (&a == other ? &W : other) : nullptr;
+      const bool other_first = other && static_cast<size_t>(s.partner) < wi;
+      const Wall& a = other_first ? *other : W;
+      const Wall* b = other_first ? &W : other;
       double area = by_force ? 1.0 : a.stress_area(box_lo_, box_hi_);
       double force = a.normal_force, stiffness = a.stiffness;
       if (b) {

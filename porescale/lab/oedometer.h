@@ -48,7 +48,8 @@
 //
 // [test] keys (units as strings):  box = {lo = [..], hi = [..]} (default: the particles' bounding
 // box), wall_material (a [[material]] name; default: a frictionless copy of the first material,
-// added as "lab_wall"), platen_material and lateral_material (default wall_material), max_velocity (servo speed limit, default "0.1 m/s"),
+// added as "lab_wall"), platen_material and lateral_material (default wall_material),
+// max_velocity (servo speed limit, default "0.1 m/s"),
 // equilibrium_stress_tolerance, equilibrium_kinetic_ratio, equilibrium_max_steps (lab_test.h).
 //   uniaxial_strain:  seating_stress (default "0.1 MPa"), max_stress, and stress_rate (Pa/s) or
 //     stresses = [..] (increasing, up to max_stress, the last = max_stress), report_stresses

@@ -179,26 +179,25 @@ TEST(LabTriaxial, ReproducibleThreadIndependentAndRestartable) {
   EXPECT_TRUE(same_curve(a.curve, d.curve)) << "restart differs";
 }
 
+// Loading `text` fails with an Error whose message holds every one of `words`.
+static void expect_scene_error(const std::string& text, std::initializer_list<std::string> words) {
+  Simulation sim;
+  try {
+    load_scene_text(text, "bad.toml", sim);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    for (const auto& w : words) EXPECT_NE(std::string(e.what()).find(w), std::string::npos) << e.what();
+  }
+}
+
 TEST(LabTriaxial, UnconfinedAndErrors) {
   std::string text = override_scene_text(kScene, "test.confining_stress", "0");
   text = override_scene_text(text, "test.max_axial_strain", "0.003");
   const Outcome u = run(text, "ucs");
   EXPECT_TRUE(u.radii.empty()) << "a UCS has no membrane";
   EXPECT_GT(u.curve.back().deviatoric, 1e6);
-  Simulation sim;
-  try {
-    load_scene_text(override_scene_text(kScene, "test.axial_strain_rate", "-1"), "bad.toml", sim);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("axial_strain_rate"), std::string::npos) << e.what();
-  }
-  Simulation sim2;
-  try {
-    load_scene_text(override_scene_text(kScene, "test.membrane_segment", "[3, 3]"), "bad.toml", sim2);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("membrane_segment"), std::string::npos) << e.what();
-  }
+  expect_scene_error(override_scene_text(kScene, "test.axial_strain_rate", "-1"), {"axial_strain_rate"});
+  expect_scene_error(override_scene_text(kScene, "test.membrane_segment", "[3, 3]"), {"membrane_segment"});
 }
 
 // Lubricated cell by default; platen_material / lateral_material make the platens or the membrane
@@ -226,12 +225,5 @@ TEST(LabTriaxial, CellMaterials) {
   load_scene_text(override_scene_text(text, "test.lateral_material", "\"rough\""), "cell.toml", membrane);
   EXPECT_EQ(friction_of(membrane, "platen_"), 0.0);
   EXPECT_EQ(friction_of(membrane, "membrane_"), 0.5);
-  Simulation bad;
-  try {
-    load_scene_text(override_scene_text(text, "test.platen_material", "\"steel\""), "cell.toml", bad);
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("platen_material"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("no [[material]] of this name"), std::string::npos) << e.what();
-  }
+  expect_scene_error(override_scene_text(text, "test.platen_material", "\"steel\""), {"platen_material", "no [[material]] of this name"});
 }
