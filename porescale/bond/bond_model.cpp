@@ -160,9 +160,20 @@ void BondModel::pass(const ParticleStore& p) {
   double *FJ = fj->data(), *TI = ti->data(), *TJ = tj->data();
   (void)len;
   double redo = 0.0;
-#pragma omp parallel for simd schedule(static) reduction(max : redo)
-  for (size_t b = 0; b < m; ++b)
-    redo = std::max(redo, bond_slot<false>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
+  // contiguous ranges of bonds per thread, split by the measured time (per-bond results: the split
+  // does not change them)
+  const int nthreads = omp_get_max_threads();
+  load_.fit(nthreads);
+#pragma omp parallel reduction(max : redo) num_threads(nthreads)
+  {
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    const BusyTimer timer(load_, t);
+    const size_t b0 = load_.first(t, m), b1 = load_.first(t + 1, m);
+#pragma omp simd reduction(max : redo)
+    for (size_t b = b0; b < b1; ++b)
+      redo = std::max(redo, bond_slot<false>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
+  }
+  if (nthreads > 1) load_.adjust();
   if (redo > 0.0)
     for (size_t b = 0; b < m; ++b)
       if (br[b] == 2) bond_slot<true>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br);

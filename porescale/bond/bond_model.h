@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bond/bond_law.h"
+#include "core/load_balance.h"
 #include "core/particles.h"
 
 namespace porescale {
@@ -125,6 +126,7 @@ class BondModel {
 
  private:
   void erase_flagged(const std::vector<uint8_t>& drop);
+  LoadBalance load_;  // threads' ranges of the pass (performance only)
   std::vector<uint32_t> start_, entry_;
   std::vector<BondBreak> breaks_;
   long made_ = 0;

@@ -36,11 +36,12 @@ class ContactLaw {
   virtual double energy(int mat_i, int mat_j, double overlap, double r_eff, double r_sum,
                         const Vec3& history) const = 0;
 
-  // Particle-particle pass.  With force == nullptr (threaded): every listed pair's force and
-  // torques are written to the pair arrays and gathered per particle afterwards, so threads never
-  // write the same particle.  Otherwise (one thread) they are added straight to force/torque
-  // (zeroed by the caller) as +F on i and -F on j, in pair order: for each particle that is the
-  // same sequence of additions as the gather's, so both paths give bit-identical sums.
+  // Particle-particle pass; force/torque are zeroed by the caller.  Each touching pair adds +F to
+  // i and -F to j (and its torques) in pair order.  One thread: straight into force/torque.
+  // Threaded: each thread scatters the pairs of the particles it owns (pairs.owner_start) into its
+  // own particles, and every pair's results also go to the pair arrays, from which the caller
+  // gathers the boundary particles (pairs.boundary) in the same order.  For each particle that is
+  // the same sequence of additions on every path, so the sums are bit-identical.
   // Returns the largest overlap / smaller radius.
   virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque) const = 0;
 

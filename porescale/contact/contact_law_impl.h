@@ -42,7 +42,7 @@ class ContactLawImpl final : public ContactLaw {
   }
 
   double pair_pass(const ParticleStore& p, PairList& pl, double dt, Vec3* force, Vec3* torque) const override {
-    return force ? pair_loop<true>(p, pl, dt, force, torque) : pair_loop<false>(p, pl, dt, nullptr, nullptr);
+    return omp_get_max_threads() == 1 ? pair_loop<true>(p, pl, dt, force, torque) : pair_loop<false>(p, pl, dt, force, torque);
   }
 
   // A cheap compaction of the touching pairs, then their forces in SIMD lanes (touching_forces),
@@ -80,34 +80,41 @@ class ContactLawImpl final : public ContactLaw {
         st[j] += Vec3(o[6 * m], o[7 * m], o[8 * m]);
       }
     } else {
-      // Compaction over equal shares of the list, then the touching pairs re-split evenly: in a
-      // settling pile the contacts crowd at the bottom, i.e. into one thread's share of the list.
+      // Each thread takes the pairs of the particles it owns (pl.owner_start, balanced by work):
+      // compaction, forces, then the scatter into its own particles in pair order; pairs reaching
+      // a higher thread's particles (boundary particles) are summed by the gather from the
+      // per-pair copies, in the same order.
       const int nthreads = omp_get_max_threads();
-      std::vector<size_t> counts(static_cast<size_t>(nthreads) + 1, 0);
-      pl.active_all.resize(m);
-      uint32_t* all = pl.active_all.data();
+      // (re-partitioned only here, before the scatter: the gather reads the split this pass used)
+      if (!pl.partitioned(p.size(), nthreads)) pl.partition(x, r, p.size(), nthreads);
+      else pl.rebalance(x, r, p.size());
+      const uint32_t* own = pl.owner_start.data();
+      const uint32_t* first = pl.start.data();
 #pragma omp parallel reduction(max : worst) num_threads(nthreads)
       {
-        const size_t nt = static_cast<size_t>(omp_get_num_threads()), t = static_cast<size_t>(omp_get_thread_num());
-        const size_t k0 = m * t / nt, k1 = m * (t + 1) / nt;
+        const size_t t = static_cast<size_t>(omp_get_thread_num());
+        const BusyTimer timer(pl.load, t);
+        const uint32_t pend = own[t + 1];
+        const size_t k0 = first[own[t]], k1 = first[pend];
         uint32_t* mine = active + k0 + 8 * t;  // each share has its own slack
         const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, f, ti, tj);
-        counts[t + 1] = count;
-#pragma omp barrier
-#pragma omp single
-        for (size_t q = 0; q < nt; ++q) counts[q + 1] += counts[q];
-        std::copy(mine, mine + count, all + counts[t]);
-#pragma omp barrier
-        const size_t total = counts[nt];
-        const size_t a0 = total * t / nt, a1 = total * (t + 1) / nt;
-        worst = touching_forces(all + a0, a1 - a0, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
-                                p.mass.data(), p.material.data(), hist->data(), out + a0, m, dt);
-        for (size_t a = a0; a < a1; ++a) {
-          const uint32_t k = all[a];
-          const double* o = out + a;
-          f[k] = Vec3(o[0], o[m], o[2 * m]);
-          ti[k] = Vec3(o[3 * m], o[4 * m], o[5 * m]);
-          tj[k] = Vec3(o[6 * m], o[7 * m], o[8 * m]);
+        double* o0 = out + k0;
+        worst = touching_forces(mine, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
+                                p.mass.data(), p.material.data(), hist->data(), o0, m, dt);
+        for (size_t a = 0; a < count; ++a) {
+          const uint32_t k = mine[a];
+          const double* o = o0 + a;
+          const uint32_t i = pi[k], j = pj[k];
+          const Vec3 fo(o[0], o[m], o[2 * m]), tqi(o[3 * m], o[4 * m], o[5 * m]), tqj(o[6 * m], o[7 * m], o[8 * m]);
+          f[k] = fo;
+          ti[k] = tqi;
+          tj[k] = tqj;
+          sf[i] += fo;
+          st[i] += tqi;
+          if (j < pend) {
+            sf[j] -= fo;
+            st[j] += tqj;
+          }
         }
       }
     }

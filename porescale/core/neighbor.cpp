@@ -89,6 +89,38 @@ void remap_pairs(PairList& pl, const std::vector<uint32_t>& inverse, size_t n) {
 }
 }  // namespace
 
+void PairList::partition(const Vec3* x, const double* r, size_t n, int nthreads) {
+  // work of particle p: its drift and kick (1/2), its listed pairs (1 each) and touching pairs (4
+  // more each: their force), measured shares of a settling pile's step
+  std::vector<double> cum(n + 1, 0.0);
+  for (size_t p = 0; p < n; ++p) {
+    double w = 0.5 + static_cast<double>(start[p + 1] - start[p]);
+    for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
+      const double rs = r[p] + r[j[k]];
+      w += 4.0 * ((x[p] - x[j[k]]).squaredNorm() < rs * rs);
+    }
+    cum[p + 1] = cum[p] + w;
+  }
+  const size_t nt = static_cast<size_t>(std::max(nthreads, 1));
+  load.fit(nthreads);
+  load.restart();
+  owner_start.assign(nt + 1, 0);
+  for (size_t t = 1; t < nt; ++t) {
+    const double target = cum[n] * load.below(t);
+    owner_start[t] = static_cast<uint32_t>(std::lower_bound(cum.begin(), cum.end(), target) - cum.begin());
+    owner_start[t] = std::clamp(owner_start[t], owner_start[t - 1], static_cast<uint32_t>(n));
+  }
+  owner_start[nt] = static_cast<uint32_t>(n);
+  boundary.assign(n, 0);
+  for (size_t t = 1; t < nt; ++t)
+    for (size_t p = owner_start[t]; p < owner_start[t + 1]; ++p)
+      for (uint32_t s = as_j_start[p]; s < as_j_start[p + 1]; ++s)
+        if (i[as_j[s]] < owner_start[t]) {
+          boundary[p] = 1;
+          break;
+        }
+}
+
 bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order) {
   const size_t n = p.size();
   bin(p);
@@ -177,6 +209,8 @@ bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32
     for (size_t k = 0; k < total; ++k) out.as_j[fill[out.j[k]]++] = static_cast<uint32_t>(k);
   }
   out.resize_outputs();
+  out.load = pairs.load;  // the balance learnt so far
+  if (nthreads > 1) out.partition(p.position.data(), p.radius.data(), n, nthreads);
   pairs = std::move(out);
   reference_ = p.position;
   ++builds_;

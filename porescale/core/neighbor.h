@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/load_balance.h"
 #include "core/particles.h"
 #include "core/types.h"
 
@@ -24,9 +25,29 @@ struct PairList {
   std::vector<uint32_t> active;         // scratch of the pair pass: touching pairs of this step
   std::vector<uint32_t> active_all;     // (threaded: all threads' touching pairs, in pair order)
   std::vector<double> active_out;       // and their force, torque_i, torque_j
+  // Threaded passes: thread t owns the particles [owner_start[t], owner_start[t+1]) and the pairs
+  // whose first particle it owns, ranges balanced by the pair pass's work.  A particle is on a
+  // boundary when a lower thread's pair reaches it (`boundary`); every other particle gets all its
+  // pair forces from its owner's scatter, in pair order, as with one thread.
+  std::vector<uint32_t> owner_start;
+  std::vector<uint8_t> boundary;
+  // Feedback on the split (performance only: results do not depend on it): each thread's share of
+  // the estimated work and its time in the pair pass.
+  LoadBalance load;
 
   size_t size() const { return i.size(); }
+  // Splits the particles among `nthreads` threads (see owner_start); positions x and radii r give
+  // the pairs touching now, which cost more than listed ones.
+  void partition(const Vec3* x, const double* r, size_t n, int nthreads);
+  // Called before each threaded pair pass: re-partitions when `load` moved the shares.
+  void rebalance(const Vec3* x, const double* r, size_t n) {
+    if (load.adjust()) partition(x, r, n, static_cast<int>(load.share.size()));
+  }
+  bool partitioned(size_t n, int nthreads) const {
+    return owner_start.size() == static_cast<size_t>(nthreads) + 1 && boundary.size() == n && start.size() == n + 1;
+  }
   void resize_outputs() {
+    load.restart();
     force.assign(size(), Vec3::Zero());
     torque_i.assign(size(), Vec3::Zero());
     torque_j.assign(size(), Vec3::Zero());

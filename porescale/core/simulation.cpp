@@ -289,15 +289,15 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const size_t n = P.size();
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
-  // One thread: the pair pass adds straight into force/torque (zeroed here unless the drift
-  // already did it); several: per-pair results and a gather.  Same sums either way.
+  // The pair pass adds straight into force/torque (zeroed here unless the drift already did it);
+  // with threads, boundary particles are gathered from the per-pair results.  Same sums either way.
   const bool scatter = omp_get_max_threads() == 1;
-  if (scatter && !forces_zeroed_) {
+  if (!forces_zeroed_) {
     std::fill(P.force.begin(), P.force.end(), Vec3::Zero());
     std::fill(P.torque.begin(), P.torque.end(), Vec3::Zero());
   }
   forces_zeroed_ = false;
-  double worst = law_->pair_pass(P, pairs_, history_dt, scatter ? f : nullptr, scatter ? t : nullptr);
+  double worst = law_->pair_pass(P, pairs_, history_dt, f, t);
   if (!walls_.empty()) wall_pass(history_dt, worst);
   last_overlap_ = worst;
   if (worst > settings_.max_overlap_fraction) check_overlap(worst);
@@ -322,55 +322,67 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const Vec3* pf = pairs_.force.data();
   const Vec3* pti = pairs_.torque_i.data();
   const Vec3* ptj = pairs_.torque_j.data();
+  const uint8_t* boundary = pairs_.boundary.data();
   Vec3* wf = wall_force_.data();
   Vec3* wt = wall_torque_.data();
   const uint8_t* near_wall = near_wall_.data();
   // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
   const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
   bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad)
-  for (size_t p = 0; p < n; ++p) {
-    Vec3 F, T;
-    if (scatter) {
-      F = f[p];
-      T = t[p];
-    } else {
-      // the order of the one-thread scatter: pairs where p is second (lower k) first
-      F = Vec3::Zero();
-      T = Vec3::Zero();
-      for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
-        const uint32_t k = jl[s];
-        F -= pf[k];
-        T += ptj[k];
+  // per-particle sums: any split of the particles among the threads gives the same result, so
+  // the split follows the threads' measured times
+  const int nthreads = omp_get_max_threads();
+  gather_load_.fit(nthreads);
+#pragma omp parallel reduction(|| : bad) num_threads(nthreads)
+  {
+    const size_t tid = static_cast<size_t>(omp_get_thread_num());
+    const BusyTimer timer(gather_load_, tid);
+    const size_t p0 = gather_load_.first(tid, n), p1 = gather_load_.first(tid + 1, n);
+    for (size_t p = p0; p < p1; ++p) {
+      Vec3 F, T;
+      if (scatter || !boundary[p]) {
+        F = f[p];
+        T = t[p];
+      } else {
+        // a boundary particle (threads): the order of the one-thread scatter, pairs where p is
+        // second (lower k) first
+        F = Vec3::Zero();
+        T = Vec3::Zero();
+        for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
+          const uint32_t k = jl[s];
+          F -= pf[k];
+          T += ptj[k];
+        }
+        for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
+          F += pf[k];
+          T += pti[k];
+        }
       }
-      for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
-        F += pf[k];
-        T += pti[k];
+      if (bonds) bonds->gather(p, F, T);
+      if (have_walls && near_wall[p]) {
+        F += wf[p];
+        T += wt[p];
+        wf[p].setZero();
+        wt[p].setZero();
       }
-    }
-    if (bonds) bonds->gather(p, F, T);
-    if (have_walls && near_wall[p]) {
-      F += wf[p];
-      T += wt[p];
-      wf[p].setZero();
-      wt[p].setZero();
-    }
-    if (gravity) F += m[p] * g;
-    if (alpha > 0.0) {
-      for (int c = 0; c < 3; ++c) {
-        F[c] -= alpha * std::abs(F[c]) * ((v[p][c] > 0.0) - (v[p][c] < 0.0));
-        T[c] -= alpha * std::abs(T[c]) * ((w[p][c] > 0.0) - (w[p][c] < 0.0));
+      if (gravity) F += m[p] * g;
+      if (alpha > 0.0) {
+        for (int c = 0; c < 3; ++c) {
+          F[c] -= alpha * std::abs(F[c]) * ((v[p][c] > 0.0) - (v[p][c] < 0.0));
+          T[c] -= alpha * std::abs(T[c]) * ((w[p][c] > 0.0) - (w[p][c] < 0.0));
+        }
       }
-    }
-    f[p] = F;
-    t[p] = T;
-    if (kick && !fixed[p]) {
-      v[p] += h * im[p] * F;
-      w[p] += h * ii[p] * T;
-      // one comparison catches both a runaway speed and NaN (NaN <= x is false)
-      bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
+      f[p] = F;
+      t[p] = T;
+      if (kick && !fixed[p]) {
+        v[p] += h * im[p] * F;
+        w[p] += h * ii[p] * T;
+        // one comparison catches both a runaway speed and NaN (NaN <= x is false)
+        bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
+      }
     }
   }
+  if (nthreads > 1) gather_load_.adjust();
   if (bonds) bonds->commit_breaks(P, time_);
   if (bad) diagnose_particles();
 }

@@ -1,13 +1,15 @@
 // Serial vs OpenMP regression (LAMMPS unittest/force-styles style): the same scene run with one
 // and with two threads must give bit-identical particle states.  The engine is written for this
-// (simulation.h): the pair pass writes one result per pair, the gather sums per particle in a
-// fixed order, the wall sums are serial and the neighbour list is assembled in thread order, so
-// no floating-point sum depends on the thread count.  Any race or thread-order-dependent sum shows
+// (simulation.h): each thread scatters the pairs of the particles it owns in pair order, particles
+// reached from a lower thread's range are gathered from per-pair results in that same order, the
+// wall sums are serial and the neighbour list is assembled in thread order, so no floating-point
+// sum depends on the thread count or on where the threads' ranges are split.  Any race or thread-order-dependent sum shows
 // up as a difference in the last bit, amplified by the chaotic dynamics of a granular packing.
 // Scenes: ~3,000 frictional spheres thrown down (0.5 m/s plus random velocities and spins) and
 // settling under gravity onto walls, for 2,000 steps with neighbour rebuilds and spatial
 // re-sorts (sort_interval 3): Hertz-Mindlin in a box of plane walls; linear law with Cundall local
-// damping in a cylinder with a floor.  Compared by stable id (particles().id); tolerance: exact.
+// damping in a cylinder with a floor; and the Hertz box again with the load balancer fed random
+// thread times every 7 steps, so that the threads' ranges move at random.  Compared by stable id (particles().id); tolerance: exact.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -38,7 +40,7 @@ void add_wall(Simulation& sim, std::unique_ptr<Wall> w, const std::string& name)
   sim.add_wall(std::move(w));
 }
 
-State run(const std::string& law, bool cylinder, int threads) {
+State run(const std::string& law, bool cylinder, int threads, bool resplit = false) {
   omp_set_num_threads(threads);
   int used = 0;
 #pragma omp parallel
@@ -92,8 +94,19 @@ State run(const std::string& law, bool cylinder, int threads) {
   sim.initialize();
   const auto t0 = std::chrono::steady_clock::now();
   State s;
+  std::mt19937_64 split_rng(7);
+  std::uniform_real_distribution<double> share(0.05, 1.0);
+  long resplits = 0;
   for (int step = 0; step < 2000; ++step) {
+    PairList& pl = sim.pairs();
+    const std::vector<uint32_t> split_before = pl.owner_start;
+    if (resplit && step % 7 == 3 && pl.partitioned(sim.particles().size(), threads)) {
+      // as if the threads had been busy for random times: the next pair pass re-balances
+      pl.load.busy = {share(split_rng), share(split_rng)};
+      pl.load.calls = pl.load.every - 1;
+    }
     sim.step();
+    resplits += resplit && step % 7 == 3 && sim.pairs().owner_start != split_before;
     s.touching += sim.touching_pairs();
     for (const auto& w : sim.walls()) s.wall_contacts += w->contacts;
   }
@@ -113,6 +126,7 @@ State run(const std::string& law, bool cylinder, int threads) {
     out[12] = P.orientation[p].z();
   }
   s.builds = sim.neighbor_builds();
+  if (resplit) EXPECT_GT(resplits, 50);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s%s, %d thread(s), %.2f s: %zu particles, %ld neighbour builds, mean touching pairs %.0f, mean wall contacts %.0f\n",
               law.c_str(), cylinder ? " (cylinder, local damping)" : " (box)", threads, seconds, P.size(), s.builds, s.touching / 2000.0,
@@ -120,10 +134,10 @@ State run(const std::string& law, bool cylinder, int threads) {
   return s;
 }
 
-void compare(const std::string& law, bool cylinder) {
+void compare(const std::string& law, bool cylinder, bool resplit = false) {
   const int before = omp_get_max_threads();
   const State serial = run(law, cylinder, 1);
-  const State threaded = run(law, cylinder, 2);
+  const State threaded = run(law, cylinder, 2, resplit);
   omp_set_num_threads(before);
   // the scene must exercise what can break: rebuilds, re-sorts, contacts with walls and pairs
   EXPECT_GT(serial.builds, 10) << law;
@@ -143,3 +157,4 @@ void compare(const std::string& law, bool cylinder) {
 
 TEST(Threads, HertzBoxBitIdentical) { compare("hertz_mindlin", false); }
 TEST(Threads, LinearCylinderBitIdentical) { compare("linear", true); }
+TEST(Threads, HertzBoxRandomSplitsBitIdentical) { compare("hertz_mindlin", false, true); }
