@@ -3,8 +3,10 @@
 // count, optionally beside LIGGGHTS on the identical scene in the same run (--peers); with
 // --bonded the bonded sample data/bench/bonded8k.toml, beside YADE's analogue (--peers).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -32,6 +34,7 @@ struct Figure {
   int threads;
   long steps;
   double seconds, rate, contacts;
+  int round = 0;
 };
 
 std::string run_capture(const std::string& cmd) {
@@ -122,13 +125,16 @@ int bench(const BenchOptions& o) {
 #else
   fmt::print("build: generic x86-64 (no -march=native)\n");
 #endif
-  for (int t : o.threads) {
+  // Rounds of (porelab at t threads, then LIGGGHTS at t cores) for each t: the two codes of a
+  // comparison run minutes apart at most, so that the VM's slow and fast stretches (±30% here)
+  // fall on both; the ratio reported is the median over the rounds of each round's ratio.
+  auto run_porelab = [&](int t, int round) {
     omp_set_num_threads(t);
     Simulation sim;
     Scene scene = load_scene(scene_path, sim);
     omp_set_num_threads(t);  // the scene's own `threads` key must not override the benchmark's
     sim.initialize();
-    if (t == o.threads.front())
+    if (t == o.threads.front() && round == 0)
       fmt::print("{} particles, dt = {:.4g} s = {} x {:.4g} s ({}), skin {:.3g} m\n", sim.particles().size(), sim.dt(), sim.settings().safety,
                  sim.time_scale().time, sim.time_scale().limit, sim.skin());
     const double n = static_cast<double>(sim.particles().size());
@@ -138,47 +144,63 @@ int bench(const BenchOptions& o) {
       sim.run(steps);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double cpp = 2.0 * static_cast<double>(sim.touching_pairs()) / n;
-      figures.push_back({"porelab", name, t, steps, s, n * static_cast<double>(steps) / s, cpp});
+      figures.push_back({"porelab", name, t, steps, s, n * static_cast<double>(steps) / s, cpp, round});
       fmt::print("porelab  {:6s} threads {}  {:6d} steps  {:7.2f} s  {:.3g} particle-steps/s  {:.3f} contacts/particle  {} rebuilds\n", name,
                  t, steps, s, n * static_cast<double>(steps) / s, cpp, sim.neighbor_builds() - b0);
       std::fflush(stdout);
     };
     phase("settle", o.settle_steps);
     phase("dense", o.dense_steps);
+  };
+  auto run_liggghts = [&](int t, int round) {
+    const std::string script = data_dir() + "/bench/peers/run_liggghts.sh";
+    const std::string cmd = fmt::format("DENSE_STEPS={} bash '{}' '' {} {} 2>&1", o.dense_steps, script, t, o.settle_steps);
+    const std::string out = run_capture(cmd);
+    std::istringstream in(out);
+    std::string line;
+    bool any = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("liggghts ", 0) != 0) continue;
+      any = true;
+      Figure f{"liggghts", line.find("phase=settle") != std::string::npos ? "settle" : "dense", t,
+               static_cast<long>(field(line, "steps")), field(line, "loop_s"), field(line, "particle_steps_per_s"),
+               field(line, "contacts_per_particle"), round};
+      figures.push_back(f);
+      fmt::print("liggghts {:6s} threads {}  {:6d} steps  {:7.2f} s  {:.3g} particle-steps/s  {:.3f} contacts/particle\n", f.phase, t,
+                 f.steps, f.seconds, f.rate, f.contacts);
+    }
+    if (!any) fmt::print("liggghts at {} cores did not run:\n{}\n", t, out);
+  };
+  for (int round = 0; round < o.rounds; ++round) {
+    if (o.rounds > 1) fmt::print("round {} of {}\n", round + 1, o.rounds);
+    for (int t : o.threads) {
+      run_porelab(t, round);
+      if (o.peers) run_liggghts(t, round);
+    }
   }
   if (o.peers) {
-    const std::string script = data_dir() + "/bench/peers/run_liggghts.sh";
-    for (int t : o.threads) {
-      const std::string cmd = fmt::format("DENSE_STEPS={} bash '{}' '' {} {} 2>&1", o.dense_steps, script, t, o.settle_steps);
-      const std::string out = run_capture(cmd);
-      std::istringstream in(out);
-      std::string line;
-      bool any = false;
-      while (std::getline(in, line)) {
-        if (line.rfind("liggghts ", 0) != 0) continue;
-        any = true;
-        Figure f{"liggghts", line.find("phase=settle") != std::string::npos ? "settle" : "dense", t,
-                 static_cast<long>(field(line, "steps")), field(line, "loop_s"), field(line, "particle_steps_per_s"),
-                 field(line, "contacts_per_particle")};
-        figures.push_back(f);
-        fmt::print("liggghts {:6s} threads {}  {:6d} steps  {:7.2f} s  {:.3g} particle-steps/s  {:.3f} contacts/particle\n", f.phase, t,
-                   f.steps, f.seconds, f.rate, f.contacts);
+    fmt::print("\nratio porelab / liggghts (each round's codes run back to back; median over {} round(s)):\n", o.rounds);
+    for (int t : o.threads)
+      for (const char* ph : {"settle", "dense"}) {
+        std::vector<double> ratios;
+        for (const auto& a : figures)
+          for (const auto& b : figures)
+            if (a.code == "porelab" && b.code == "liggghts" && a.phase == ph && b.phase == ph && a.threads == t && b.threads == t &&
+                a.round == b.round)
+              ratios.push_back(a.rate / b.rate);
+        if (ratios.empty()) continue;
+        std::sort(ratios.begin(), ratios.end());
+        const size_t k = ratios.size();
+        const double median = k % 2 ? ratios[k / 2] : 0.5 * (ratios[k / 2 - 1] + ratios[k / 2]);
+        fmt::print("  {:6s} threads {}: {:.2f}x  (rounds: {:.2f})\n", ph, t, median, fmt::join(ratios, ", "));
       }
-      if (!any) fmt::print("liggghts at {} cores did not run:\n{}\n", t, out);
-    }
-    fmt::print("\nratio porelab / liggghts (same run):\n");
-    for (const auto& a : figures) {
-      if (a.code != "porelab") continue;
-      for (const auto& b : figures)
-        if (b.code == "liggghts" && b.phase == a.phase && b.threads == a.threads)
-          fmt::print("  {:6s} threads {}: {:.2f}x\n", a.phase, a.threads, a.rate / b.rate);
-    }
   }
   if (!o.csv.empty()) {
     std::ofstream c(o.csv);
-    c << "code,phase,threads,steps,seconds_s,particle_steps_per_s,contacts_per_particle_1\n";
+    c << "code,phase,threads,round,steps,seconds_s,particle_steps_per_s,contacts_per_particle_1\n";
     for (const auto& f : figures)
-      c << fmt::format("{},{},{},{},{:.6g},{:.6g},{:.6g}\n", f.code, f.phase, f.threads, f.steps, f.seconds, f.rate, f.contacts);
+      c << fmt::format("{},{},{},{},{},{:.6g},{:.6g},{:.6g}\n", f.code, f.phase, f.threads, f.round + 1, f.steps, f.seconds, f.rate,
+                       f.contacts);
     fmt::print("wrote {}\n", o.csv);
   }
   return 0;

@@ -11,6 +11,7 @@ struct BenchOptions {
   long settle_steps = 20000;
   long dense_steps = 5000;
   bool peers = false;              // also run LIGGGHTS on the same scene (data/bench/peers)
+  int rounds = 1;                  // repetitions, each code back to back per thread count
   std::string csv;                 // optional CSV of the figures
   bool bonded = false;             // benchmark B instead: data/bench/bonded8k.toml (bonded-particle model)
   long bonded_steps = 3000;

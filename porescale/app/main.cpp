@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
   bench->add_option("--settle-steps", bo.settle_steps, "Steps of the settling phase")->capture_default_str();
   bench->add_option("--dense-steps", bo.dense_steps, "Steps on the settled pile")->capture_default_str();
   bench->add_flag("--peers", bo.peers, "Also run the peer code on the same scene, same run: LIGGGHTS (Debian liggghts); with --bonded YADE (Debian yade)");
+  bench->add_option("--rounds", bo.rounds, "Repetitions (with --peers: porelab and LIGGGHTS back to back per thread count in each; median ratio)")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
   bench->add_option("--csv", bo.csv, "Write the figures as CSV");
   bench->add_flag("--bonded", bo.bonded, "Benchmark B: the bonded sample data/bench/bonded8k.toml (particle- and bond-steps/s)");
   bench->add_option("--bonded-steps", bo.bonded_steps, "Steps of the bonded benchmark")->capture_default_str();

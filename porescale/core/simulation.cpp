@@ -184,50 +184,60 @@ void Simulation::step() {
   const double* R = ref->data();
   double moved2 = 0.0;
   double turn2 = 0.0;  // largest (half turn)^2 of a moving particle
-#pragma omp parallel for simd schedule(static) reduction(max : moved2, turn2)
-  for (size_t p = 0; p < n; ++p) {
-    // a fixed particle gets zero coefficients, which leave it exactly as it is (selects on the
-    // stored values would keep GCC from vectorising the interleaved x/y/z and quaternion arrays)
-    const bool move = !fixed[p];
-    const double a = move ? h * im[p] : 0.0, b = move ? h * ii[p] : 0.0, d = move ? dt : 0.0;
-    const double vx = V[3 * p] + a * F[3 * p], vy = V[3 * p + 1] + a * F[3 * p + 1], vz = V[3 * p + 2] + a * F[3 * p + 2];
-    const double wx = W[3 * p] + b * T[3 * p], wy = W[3 * p + 1] + b * T[3 * p + 1], wz = W[3 * p + 2] + b * T[3 * p + 2];
-    V[3 * p] = vx;
-    V[3 * p + 1] = vy;
-    V[3 * p + 2] = vz;
-    W[3 * p] = wx;
-    W[3 * p + 1] = wy;
-    W[3 * p + 2] = wz;
-    const double px = X[3 * p] + d * vx, py = X[3 * p + 1] + d * vy, pz = X[3 * p + 2] + d * vz;
-    X[3 * p] = px;
-    X[3 * p + 1] = py;
-    X[3 * p + 2] = pz;
-    const double ex = px - R[3 * p], ey = py - R[3 * p + 1], ez = pz - R[3 * p + 2];
-    moved2 = std::max(moved2, (ex * ex + ey * ey) + ez * ez);
-    const double hx = 0.5 * d * wx, hy = 0.5 * d * wy, hz = 0.5 * d * wz;
-    const double a2 = (hx * hx + hy * hy) + hz * hz;
-    const bool turn = (a2 > 0.0) & (a2 < 1e-6);
-    // q <- (c, s h) q, normalised; c = 1, s = 0 (no turn) leaves q exactly as it is
-    const double c = turn ? 1.0 - a2 * (0.5 - a2 / 24.0) : 1.0, s = turn ? 1.0 - a2 * (1.0 / 6.0 - a2 / 120.0) : 0.0;
-    const double ux = s * hx, uy = s * hy, uz = s * hz;
-    const double qx = Q[4 * p], qy = Q[4 * p + 1], qz = Q[4 * p + 2], qw = Q[4 * p + 3];
-    const double nw = c * qw - ((ux * qx + uy * qy) + uz * qz);
-    const double nx = c * qx + qw * ux + (uy * qz - uz * qy);
-    const double ny = c * qy + qw * uy + (uz * qx - ux * qz);
-    const double nz = c * qz + qw * uz + (ux * qy - uy * qx);
-    const double inv = turn ? 1.0 / std::sqrt((nw * nw + nx * nx) + (ny * ny + nz * nz)) : 1.0;
-    Q[4 * p] = nx * inv;
-    Q[4 * p + 1] = ny * inv;
-    Q[4 * p + 2] = nz * inv;
-    Q[4 * p + 3] = nw * inv;
-    turn2 = std::max(turn2, a2);
-    F[3 * p] = 0.0;  // ready for the one-thread scatter
-    F[3 * p + 1] = 0.0;
-    F[3 * p + 2] = 0.0;
-    T[3 * p] = 0.0;
-    T[3 * p + 1] = 0.0;
-    T[3 * p + 2] = 0.0;
+  // (threads' ranges by measured time, as the gather's: per-particle updates, any split is exact)
+  const int nthreads = omp_get_max_threads();
+  drift_load_.fit(nthreads);
+#pragma omp parallel reduction(max : moved2, turn2) num_threads(nthreads)
+  {
+    const size_t tid = static_cast<size_t>(omp_get_thread_num());
+    const BusyTimer timer(drift_load_, tid);
+    const size_t p0 = drift_load_.first(tid, n), p1 = drift_load_.first(tid + 1, n);
+#pragma omp simd reduction(max : moved2, turn2)
+    for (size_t p = p0; p < p1; ++p) {
+      // a fixed particle gets zero coefficients, which leave it exactly as it is (selects on the
+      // stored values would keep GCC from vectorising the interleaved x/y/z and quaternion arrays)
+      const bool move = !fixed[p];
+      const double a = move ? h * im[p] : 0.0, b = move ? h * ii[p] : 0.0, d = move ? dt : 0.0;
+      const double vx = V[3 * p] + a * F[3 * p], vy = V[3 * p + 1] + a * F[3 * p + 1], vz = V[3 * p + 2] + a * F[3 * p + 2];
+      const double wx = W[3 * p] + b * T[3 * p], wy = W[3 * p + 1] + b * T[3 * p + 1], wz = W[3 * p + 2] + b * T[3 * p + 2];
+      V[3 * p] = vx;
+      V[3 * p + 1] = vy;
+      V[3 * p + 2] = vz;
+      W[3 * p] = wx;
+      W[3 * p + 1] = wy;
+      W[3 * p + 2] = wz;
+      const double px = X[3 * p] + d * vx, py = X[3 * p + 1] + d * vy, pz = X[3 * p + 2] + d * vz;
+      X[3 * p] = px;
+      X[3 * p + 1] = py;
+      X[3 * p + 2] = pz;
+      const double ex = px - R[3 * p], ey = py - R[3 * p + 1], ez = pz - R[3 * p + 2];
+      moved2 = std::max(moved2, (ex * ex + ey * ey) + ez * ez);
+      const double hx = 0.5 * d * wx, hy = 0.5 * d * wy, hz = 0.5 * d * wz;
+      const double a2 = (hx * hx + hy * hy) + hz * hz;
+      const bool turn = (a2 > 0.0) & (a2 < 1e-6);
+      // q <- (c, s h) q, normalised; c = 1, s = 0 (no turn) leaves q exactly as it is
+      const double c = turn ? 1.0 - a2 * (0.5 - a2 / 24.0) : 1.0, s = turn ? 1.0 - a2 * (1.0 / 6.0 - a2 / 120.0) : 0.0;
+      const double ux = s * hx, uy = s * hy, uz = s * hz;
+      const double qx = Q[4 * p], qy = Q[4 * p + 1], qz = Q[4 * p + 2], qw = Q[4 * p + 3];
+      const double nw = c * qw - ((ux * qx + uy * qy) + uz * qz);
+      const double nx = c * qx + qw * ux + (uy * qz - uz * qy);
+      const double ny = c * qy + qw * uy + (uz * qx - ux * qz);
+      const double nz = c * qz + qw * uz + (ux * qy - uy * qx);
+      const double inv = turn ? 1.0 / std::sqrt((nw * nw + nx * nx) + (ny * ny + nz * nz)) : 1.0;
+      Q[4 * p] = nx * inv;
+      Q[4 * p + 1] = ny * inv;
+      Q[4 * p + 2] = nz * inv;
+      Q[4 * p + 3] = nw * inv;
+      turn2 = std::max(turn2, a2);
+      F[3 * p] = 0.0;  // ready for the one-thread scatter
+      F[3 * p + 1] = 0.0;
+      F[3 * p + 2] = 0.0;
+      T[3 * p] = 0.0;
+      T[3 * p + 1] = 0.0;
+      T[3 * p + 2] = 0.0;
+    }
   }
+  if (nthreads > 1) drift_load_.adjust();
   if (turn2 >= 1e-6) {
     for (size_t p = 0; p < n; ++p) {
       const Vec3 half = 0.5 * dt * w[p];

@@ -154,6 +154,7 @@ class Simulation {
   std::vector<Vec3> wall_force_, wall_torque_;
   std::vector<uint8_t> near_wall_;
   LoadBalance gather_load_;  // threads' particle ranges of the gather and kick (performance only)
+  LoadBalance drift_load_;   // and of the drift
   // wall-pass results per candidate, summed in a fixed order after the pass
   struct WallScratch {
     std::vector<Vec3> force, particle_force, particle_torque;
