@@ -46,8 +46,8 @@ class ContactLawImpl final : public ContactLaw {
   }
 
   // A cheap compaction of the touching pairs, then their forces in SIMD lanes (touching_forces),
-  // then (one thread) the scatter in pair order or (threaded) the copy into the per-pair arrays
-  // for the gather.  Each pair's arithmetic is the same on every path and thread.
+  // block by block, each block scattered in pair order (forces_and_scatter).  Each pair's
+  // arithmetic is the same on every path and thread.
   template <bool Scatter>
   double pair_loop(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st) const {
     const size_t m = pl.size();
@@ -60,61 +60,79 @@ class ContactLawImpl final : public ContactLaw {
     Vec3* ti = pl.torque_i.data();
     Vec3* tj = pl.torque_j.data();
     uint8_t* touch = pl.touching.data();
-    pl.active.resize(m + 8 * (static_cast<size_t>(omp_get_max_threads()) + 1));  // + slack of the SIMD compaction
-    pl.active_out.resize(9 * m);
+    const int nthreads = omp_get_max_threads();
+    pl.active.resize(m + 8 * (static_cast<size_t>(nthreads) + 1));  // + slack of the SIMD compaction
+    pl.active_out.resize(9 * kBlock * static_cast<size_t>(nthreads));
     uint32_t* active = pl.active.data();
-    double* out = pl.active_out.data();
     double worst = 0.0;
+    const PassArrays arrays{pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r, p.mass.data(),
+                            p.material.data(), hist->data(), sf, st, f, ti, tj};
     if constexpr (Scatter) {
       const size_t count = compact_range(0, m, pi, pj, x, r, active, touch, hist, f, ti, tj);
-      worst = touching_forces(active, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
-                              p.mass.data(), p.material.data(), hist->data(), out, m, dt);
-      for (size_t a = 0; a < count; ++a) {
-        const uint32_t k = active[a];
-        const double* o = out + a;
-        const uint32_t i = pi[k], j = pj[k];
-        const Vec3 fo(o[0], o[m], o[2 * m]);
-        sf[i] += fo;
-        sf[j] -= fo;
-        st[i] += Vec3(o[3 * m], o[4 * m], o[5 * m]);
-        st[j] += Vec3(o[6 * m], o[7 * m], o[8 * m]);
-      }
+      worst = forces_and_scatter<false>(arrays, active, count, pl.active_out.data(), dt, 0, nullptr);
     } else {
-      // Each thread takes the pairs of the particles it owns (pl.owner_start, balanced by work):
-      // compaction, forces, then the scatter into its own particles in pair order; pairs reaching
-      // a higher thread's particles (boundary particles) are summed by the gather from the
-      // per-pair copies, in the same order.
-      const int nthreads = omp_get_max_threads();
+      // Each thread takes the pairs of the particles it owns (pl.owner_start, balanced by time):
+      // compaction, forces, then the scatter into its own particles in pair order; pairs touching
+      // a boundary particle (one that a lower thread's pairs reach) also keep their results in the
+      // per-pair arrays, from which the gather sums those particles in the same order.
       // (re-partitioned only here, before the scatter: the gather reads the split this pass used)
       if (!pl.partitioned(p.size(), nthreads)) pl.partition(x, r, p.size(), nthreads);
       else pl.rebalance(x, r, p.size());
       const uint32_t* own = pl.owner_start.data();
       const uint32_t* first = pl.start.data();
+      const uint8_t* boundary = pl.boundary.data();
 #pragma omp parallel reduction(max : worst) num_threads(nthreads)
       {
         const size_t t = static_cast<size_t>(omp_get_thread_num());
         const BusyTimer timer(pl.load, t);
-        const uint32_t pend = own[t + 1];
-        const size_t k0 = first[own[t]], k1 = first[pend];
+        const size_t k0 = first[own[t]], k1 = first[own[t + 1]];
         uint32_t* mine = active + k0 + 8 * t;  // each share has its own slack
         const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, f, ti, tj);
-        double* o0 = out + k0;
-        worst = touching_forces(mine, count, pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r,
-                                p.mass.data(), p.material.data(), hist->data(), o0, m, dt);
-        for (size_t a = 0; a < count; ++a) {
-          const uint32_t k = mine[a];
-          const double* o = o0 + a;
-          const uint32_t i = pi[k], j = pj[k];
-          const Vec3 fo(o[0], o[m], o[2 * m]), tqi(o[3 * m], o[4 * m], o[5 * m]), tqj(o[6 * m], o[7 * m], o[8 * m]);
-          f[k] = fo;
-          ti[k] = tqi;
-          tj[k] = tqj;
-          sf[i] += fo;
-          st[i] += tqi;
-          if (j < pend) {
-            sf[j] -= fo;
-            st[j] += tqj;
-          }
+        worst = forces_and_scatter<true>(arrays, mine, count, pl.active_out.data() + 9 * kBlock * t, dt, own[t + 1], boundary);
+      }
+    }
+    return worst;
+  }
+
+  // Touching pairs are computed in blocks whose 9 output planes (force on i, torques on i and j)
+  // stay in L1 and are scattered right away.
+  static constexpr size_t kBlock = 256;
+  struct PassArrays {
+    const uint32_t* pi;
+    const uint32_t* pj;
+    const double *X, *V, *W, *r, *mass;
+    const int32_t* mat;
+    double* H;
+    Vec3 *sf, *st;          // particle force and torque
+    Vec3 *f, *ti, *tj;      // per-pair results (threaded: pairs of boundary particles)
+  };
+
+  // Forces of the touching pairs active[0, count), added to the particles in pair order: to i, and
+  // to j when j < pend (Threaded; j beyond belongs to a higher thread and is gathered); pairs with a
+  // boundary particle also go to the per-pair arrays.  Returns the largest overlap / smaller radius.
+  template <bool Threaded>
+  double forces_and_scatter(const PassArrays& A, const uint32_t* active, size_t count, double* buf, double dt, uint32_t pend,
+                            const uint8_t* boundary) const {
+    double worst = 0.0;
+    for (size_t a0 = 0; a0 < count; a0 += kBlock) {
+      const size_t nb = std::min(kBlock, count - a0);
+      worst = std::max(worst, touching_forces(active + a0, nb, A.pi, A.pj, A.X, A.V, A.W, A.r, A.mass, A.mat, A.H, buf, kBlock, dt));
+      for (size_t a = 0; a < nb; ++a) {
+        const uint32_t k = active[a0 + a];
+        const double* o = buf + a;
+        const uint32_t i = A.pi[k], j = A.pj[k];
+        const Vec3 fo(o[0], o[kBlock], o[2 * kBlock]), tqi(o[3 * kBlock], o[4 * kBlock], o[5 * kBlock]),
+            tqj(o[6 * kBlock], o[7 * kBlock], o[8 * kBlock]);
+        A.sf[i] += fo;
+        A.st[i] += tqi;
+        if (!Threaded || j < pend) {
+          A.sf[j] -= fo;
+          A.st[j] += tqj;
+        }
+        if (Threaded && (boundary[i] | boundary[j])) {
+          A.f[k] = fo;
+          A.ti[k] = tqi;
+          A.tj[k] = tqj;
         }
       }
     }

@@ -19,12 +19,12 @@ struct PairList {
   std::vector<uint32_t> as_j_start;    // CSR of the pairs in which p is the second particle
   std::vector<uint32_t> as_j;
   std::vector<Vec3> history;           // tangential spring xi of i relative to j, m
-  // Written by the pair pass, read by the gather: force on i (on j: -force), torques on i and j.
+  // Written by the threaded pair pass for the pairs of boundary particles, read by the gather:
+  // force on i (on j: -force), torques on i and j; zero for pairs not touching.
   std::vector<Vec3> force, torque_i, torque_j;
   std::vector<uint8_t> touching;
   std::vector<uint32_t> active;         // scratch of the pair pass: touching pairs of this step
-  std::vector<uint32_t> active_all;     // (threaded: all threads' touching pairs, in pair order)
-  std::vector<double> active_out;       // and their force, torque_i, torque_j
+  std::vector<double> active_out;       // and, per thread, one block of their results
   // Threaded passes: thread t owns the particles [owner_start[t], owner_start[t+1]) and the pairs
   // whose first particle it owns, ranges balanced by the pair pass's work.  A particle is on a
   // boundary when a lower thread's pair reaches it (`boundary`); every other particle gets all its
