@@ -5,10 +5,30 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "bond/bond_model.h"
 
 namespace porescale {
+
+namespace {
+// Every neighbour rebuild allocates the new pair list (a few MB) and frees the old one.  glibc
+// serves blocks above 128 kB-32 MB with mmap and returns them with munmap, so each rebuild
+// re-faults its pages and, with two threads, every munmap interrupts the other CPU to flush its
+// TLB (in a VM, an exit per flush): measured on the 10k-sphere settling benchmark, the serial part
+// of the 91 rebuilds took 1.0 s with two threads and 0.29 s with one, against 0.08 / 0.07 s with
+// the blocks kept in the heap.  So blocks up to 32 MB come from the heap, and the heap is not
+// trimmed below 1 GB of free top.
+[[maybe_unused]] const bool allocator_tuned = [] {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+  return true;
+}();
+}  // namespace
 
 Simulation::Simulation() = default;
 Simulation::~Simulation() = default;
