@@ -173,7 +173,7 @@ void BondModel::pass(const ParticleStore& p) {
     for (size_t b = b0; b < b1; ++b)
       redo = std::max(redo, bond_slot<false>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
   }
-  if (nthreads > 1) load_.adjust();
+  load_.adjust();
   if (redo > 0.0)
     for (size_t b = 0; b < m; ++b)
       if (br[b] == 2) bond_slot<true>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br);

@@ -39,8 +39,8 @@ class ContactLaw {
   // Particle-particle pass; force/torque are zeroed by the caller.  Each touching pair adds +F to
   // i and -F to j (and its torques) in pair order.  One thread: straight into force/torque.
   // Threaded: each thread scatters the pairs of the particles it owns (pairs.owner_start) into its
-  // own particles, and every pair's results also go to the pair arrays, from which the caller
-  // gathers the boundary particles (pairs.boundary) in the same order.  For each particle that is
+  // own particles; the results of pairs that touch a boundary particle (pairs.boundary) also go to
+  // the pair arrays, from which the caller gathers those particles in the same order.  For each particle that is
   // the same sequence of additions on every path, so the sums are bit-identical.
   // Returns the largest overlap / smaller radius.
   virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque) const = 0;

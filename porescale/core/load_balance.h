@@ -38,15 +38,15 @@ struct LoadBalance {
     for (size_t u = 0; u < t && u < share.size(); ++u) s += share[u];
     return t >= share.size() ? 1.0 : s;
   }
-  // [first, last) of thread t when n equal items are split.
+  // First item of thread t when n equal items are split; its range is [first(t), first(t + 1)).
   size_t first(size_t t, size_t n) const { return static_cast<size_t>(std::llround(below(t) * static_cast<double>(n))); }
   void restart() {
     busy.assign(busy.size(), 0.0);
     calls = 0;
   }
-  // Called once after each threaded call; true when the shares changed.
+  // Called once after each call (a no-op with one thread); true when the shares changed.
   bool adjust() {
-    if (++calls < every || busy.empty()) return false;
+    if (busy.size() < 2 || ++calls < every) return false;
     double mean = 0.0, lo = INFINITY, hi = 0.0;
     for (double b : busy) {
       mean += b / static_cast<double>(busy.size());

@@ -249,7 +249,7 @@ void Simulation::step() {
       Q[4 * p + 2] = nz * inv;
       Q[4 * p + 3] = nw * inv;
       turn2 = std::max(turn2, a2);
-      F[3 * p] = 0.0;  // ready for the one-thread scatter
+      F[3 * p] = 0.0;  // ready for the pair pass's scatter
       F[3 * p + 1] = 0.0;
       F[3 * p + 2] = 0.0;
       T[3 * p] = 0.0;
@@ -257,7 +257,7 @@ void Simulation::step() {
       T[3 * p + 2] = 0.0;
     }
   }
-  if (nthreads > 1) drift_load_.adjust();
+  drift_load_.adjust();
   if (turn2 >= 1e-6) {
     for (size_t p = 0; p < n; ++p) {
       const Vec3 half = 0.5 * dt * w[p];
@@ -412,7 +412,7 @@ void Simulation::compute_forces(double history_dt, bool kick) {
       }
     }
   }
-  if (nthreads > 1) gather_load_.adjust();
+  gather_load_.adjust();
   if (bonds) bonds->commit_breaks(P, time_);
   if (bad) diagnose_particles();
 }
