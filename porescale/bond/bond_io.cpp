@@ -57,6 +57,8 @@ void write_bond_state(h5::Group& g, const BondModel& b) {
   g.write("shear_strength", column<double>(b.values, [](const BondValues& v) { return v.shear_strength; }));
   g.write("damping", column<double>(b.values, [](const BondValues& v) { return v.damping; }));
   g.write("set", column<int32_t>(b.values, [](const BondValues& v) { return v.set; }));
+  g.write("bending_contribution", column<double>(b.values, [](const BondValues& v) { return v.bending_contribution; }));
+  g.write("twist_contribution", column<double>(b.values, [](const BondValues& v) { return v.twist_contribution; }));
   write_bond_breaks(g, "breaks", b.breaks());
 }
 
@@ -81,8 +83,9 @@ void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& out)
   const auto E = rows<double>(g, "youngs", n), G = rows<double>(g, "shear_modulus", n), L = rows<double>(g, "lambda", n),
              S = rows<double>(g, "tensile_strength", n), T = rows<double>(g, "shear_strength", n), D = rows<double>(g, "damping", n);
   const auto set = rows<int32_t>(g, "set", n);
+  const auto beta_b = rows<double>(g, "bending_contribution", n), beta_t = rows<double>(g, "twist_contribution", n);
   b.values.resize(n);
-  for (size_t k = 0; k < n; ++k) b.values[k] = BondValues{E[k], G[k], L[k], S[k], T[k], D[k], set[k]};
+  for (size_t k = 0; k < n; ++k) b.values[k] = BondValues{E[k], G[k], L[k], S[k], T[k], D[k], set[k], beta_b[k], beta_t[k]};
   b.constants.resize(n);
   b.update_constants(p);
   // break records

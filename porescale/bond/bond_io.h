@@ -2,7 +2,7 @@
 //   write_bond_state / read_bond_state: the complete bond store for restart checkpoints
 //     (checkpoint/bonds/): i, j (particle indices), id_i, id_j, arm_i, arm_j (m, body frames),
 //     q_ref_wxyz, length (m), youngs, shear_modulus, tensile_strength, shear_strength (Pa),
-//     lambda, damping (-), set; the break records; bonds made; the cementation report.  Derived
+//     lambda, damping, bending_contribution, twist_contribution (-), set; the break records; bonds made; the cementation report.  Derived
 //     constants are recomputed from these (same arithmetic: bit-identical continuation).
 //   write_bond_breaks: the break records, one row per broken bond, in group `name`:
 //     time (s), midpoint (N x 3, m), id_i, id_j (int64), mode (int32: 1 tensile, 2 shear,

@@ -25,8 +25,11 @@
 // system without damping conserves energy (to O(theta^3) per step: the rotation-vector Jacobian is
 // taken to first order) and, exactly, linear and angular momentum.
 // Stresses for breakage (Eqs. 2.61-2.62, elastic parts only; tension positive):
-//   sigma = k_n u_n / A_b + |M_b| R_b / J_b,   tau = k_s |u_s| / A_b + |M_t| R_b / (2 J_b)
+//   sigma = k_n u_n / A_b + beta_b |M_b| R_b / J_b,   tau = k_s |u_s| / A_b + beta_t |M_t| R_b / (2 J_b)
 //   with M_b = k_b theta_b, M_t = k_t theta_t.  Breaks when sigma > sigma_c or tau > tau_c.
+//   beta_b, beta_t in [0, 1]: the moment-contribution factor of PFC's parallel bond (pb_mcf, one
+//   value for both); 1 gives Eqs. 2.61-2.62 as printed.  They scale only the strength check,
+//   never the forces or torques.
 // Limits: small strains (linear elastic beam); the bending/twist split about the current axis.
 #pragma once
 #include <cmath>
@@ -41,7 +44,7 @@ struct BondConstants {
   double radius = 0, area = 0, inertia = 0;       // R_b m, A_b m^2, J_b m^4
   double k_n = 0, k_s = 0, k_t = 0, k_b = 0;       // N/m, N/m, N m/rad, N m/rad
   double c_n = 0, c_s = 0, c_t = 0, c_b = 0;       // N s/m, N s/m, N m s/rad, N m s/rad
-  double inv_area = 0, bending_stress = 0, twist_stress = 0;  // 1/A_b (1/m^2), R_b/J_b, R_b/(2 J_b) (1/m^3)
+  double inv_area = 0, bending_stress = 0, twist_stress = 0;  // 1/A_b (1/m^2), beta_b R_b/J_b, beta_t R_b/(2 J_b) (1/m^3)
   double tensile_strength = 0, shear_strength = 0;            // sigma_c, tau_c, Pa (copied here for the pass)
 };
 
@@ -53,10 +56,13 @@ struct BondMaterial {
   double tensile_strength = 0;  // sigma_c, Pa
   double shear_strength = 0;    // tau_c, Pa
   double damping = 0;           // D, fraction of critical, per mode
+  double bending_contribution = 1;  // beta_b: weight of the bending term in sigma (Eq. 2.61), [0, 1]
+  double twist_contribution = 1;    // beta_t: weight of the twisting term in tau (Eq. 2.62), [0, 1]
 };
 
 inline BondConstants bond_constants(double youngs, double shear_modulus, double bond_radius, double length, double damping,
-                                    double reduced_mass, double reduced_inertia) {
+                                    double reduced_mass, double reduced_inertia, double bending_contribution = 1.0,
+                                    double twist_contribution = 1.0) {
   BondConstants c;
   c.radius = bond_radius;
   c.area = std::numbers::pi * bond_radius * bond_radius;
@@ -70,8 +76,8 @@ inline BondConstants bond_constants(double youngs, double shear_modulus, double 
   c.c_t = 2.0 * damping * std::sqrt(c.k_t * reduced_inertia);
   c.c_b = 2.0 * damping * std::sqrt(c.k_b * reduced_inertia);
   c.inv_area = 1.0 / c.area;
-  c.bending_stress = bond_radius / c.inertia;
-  c.twist_stress = bond_radius / (2.0 * c.inertia);
+  c.bending_stress = bending_contribution * bond_radius / c.inertia;
+  c.twist_stress = twist_contribution * bond_radius / (2.0 * c.inertia);
   return c;
 }
 

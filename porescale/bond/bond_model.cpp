@@ -13,10 +13,13 @@ namespace porescale {
 
 void BondModel::add(const ParticleStore& p, uint32_t a, uint32_t b, const BondValues& v) {
   if (!(v.youngs > 0 && v.shear_modulus > 0 && v.lambda > 0 && v.lambda <= 1 && v.tensile_strength > 0 && v.shear_strength > 0 &&
-        v.damping >= 0))
+        v.damping >= 0 && v.bending_contribution >= 0 && v.bending_contribution <= 1 && v.twist_contribution >= 0 &&
+        v.twist_contribution <= 1))
     throw Error(fmt::format("bond between particles {} and {}: E_b = {:g} Pa, G_b = {:g} Pa, lambda = {:g}, sigma_c = {:g} Pa, "
-                            "tau_c = {:g} Pa, D = {:g}: need E_b, G_b, sigma_c, tau_c > 0, lambda in (0, 1], D >= 0",
-                            p.id[a], p.id[b], v.youngs, v.shear_modulus, v.lambda, v.tensile_strength, v.shear_strength, v.damping));
+                            "tau_c = {:g} Pa, D = {:g}, beta_b = {:g}, beta_t = {:g}: need E_b, G_b, sigma_c, tau_c > 0, "
+                            "lambda in (0, 1], D >= 0, beta_b and beta_t in [0, 1]",
+                            p.id[a], p.id[b], v.youngs, v.shear_modulus, v.lambda, v.tensile_strength, v.shear_strength, v.damping,
+                            v.bending_contribution, v.twist_contribution));
   if (a == b || (p.position[a] - p.position[b]).norm() == 0.0)
     throw Error(fmt::format("bond between particles {} and {}: the particles must be distinct and apart", p.id[a], p.id[b]));
   const BondReference r = bond_reference(p.position[a], p.position[b], p.radius[a], p.radius[b], p.orientation[a], p.orientation[b]);
@@ -40,7 +43,7 @@ void BondModel::update_constants(const ParticleStore& p, size_t b) {
   const double mr = p.mass[a] * p.mass[c] / (p.mass[a] + p.mass[c]);
   const double ia = 1.0 / p.inv_inertia[a], ic = 1.0 / p.inv_inertia[c];
   constants[b] = bond_constants(v.youngs, v.shear_modulus, v.lambda * 0.5 * (p.radius[a] + p.radius[c]), length[b], v.damping, mr,
-                                ia * ic / (ia + ic));
+                                ia * ic / (ia + ic), v.bending_contribution, v.twist_contribution);
   constants[b].tensile_strength = v.tensile_strength;
   constants[b].shear_strength = v.shear_strength;
 }

@@ -35,7 +35,8 @@ struct BondBreak {
 // Per-bond material values after scatter (the property set, strengths drawn per bond).
 struct BondValues {
   double youngs = 0, shear_modulus = 0, lambda = 0, tensile_strength = 0, shear_strength = 0, damping = 0;
-  int32_t set = 0;  // property set index (scene order), for reports and lambda schedules
+  int32_t set = 0;                 // property set index (scene order), for reports and lambda schedules
+  double bending_contribution = 1, twist_contribution = 1;  // beta_b, beta_t of the strength check (bond/bond_law.h)
 };
 
 class BondModel {

@@ -51,6 +51,17 @@ nlohmann::json bond_summary(const Simulation& sim) {
                       {"lambda_mean", finite(b.report.lambda_mean)}};
   j["lambda_mean"] = finite(b.lambda_mean());
   {
+    // the strength check's moment contributions (bond/bond_law.h), means over the intact bonds
+    double sb = 0, st = 0;
+    for (const auto& v : b.values) {
+      sb += v.bending_contribution;
+      st += v.twist_contribution;
+    }
+    const double n = static_cast<double>(b.size());
+    j["bending_contribution_mean"] = finite(b.empty() ? NAN : sb / n);
+    j["twist_contribution_mean"] = finite(b.empty() ? NAN : st / n);
+  }
+  {
     const FragmentAnalysis f = fragments(P.size(), b);
     long largest = 0;
     for (long k : f.size) largest = std::max(largest, k);

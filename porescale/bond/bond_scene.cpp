@@ -76,6 +76,17 @@ BondMaterial read_bond_material(const TomlTable& t, const BondMaterial* base) {
   t.require(m.shear_strength > 0, "shear_strength", "must be > 0 (tau_c)");
   m.damping = t.quantity("damping", dim::none, m.damping);
   t.require(m.damping >= 0 && m.damping <= 1, "damping", "must be in [0, 1] (fraction of critical)");
+  if (t.has("moment_contribution")) {
+    m.bending_contribution = m.twist_contribution = t.quantity("moment_contribution", dim::none);
+    t.require(m.bending_contribution >= 0 && m.bending_contribution <= 1, "moment_contribution",
+              "must be in [0, 1] (beta: weight of the bending and twisting terms in the strength check, Eqs. 2.61-2.62)");
+  }
+  m.bending_contribution = t.quantity("bending_contribution", dim::none, m.bending_contribution);
+  t.require(m.bending_contribution >= 0 && m.bending_contribution <= 1, "bending_contribution",
+            "must be in [0, 1] (beta_b: weight of the bending term in sigma, Eq. 2.61)");
+  m.twist_contribution = t.quantity("twist_contribution", dim::none, m.twist_contribution);
+  t.require(m.twist_contribution >= 0 && m.twist_contribution <= 1, "twist_contribution",
+            "must be in [0, 1] (beta_t: weight of the twisting term in tau, Eq. 2.62)");
   return m;
 }
 
@@ -197,6 +208,8 @@ void cement_now(const Plan& plan, Simulation& sim) {
         !grain.empty() && !plan.tau_diameters.empty() ? interpolate(plan.tau_diameters, plan.tau_values, grain_diameter[grain[a]]) : m.shear_strength;
     v.shear_strength = factor * draw(rng, plan, tau_mean, plan.shear_std);
     v.damping = m.damping;
+    v.bending_contribution = m.bending_contribution;
+    v.twist_contribution = m.twist_contribution;
     v.set = index;
     return v;
   };

@@ -11,6 +11,10 @@
 //   tensile_strength = "20 MPa" # sigma_c (required)
 //   shear_strength = "80 MPa"   # tau_c (required)
 //   damping = 0.0               # D, fraction of critical (Eqs. 2.56, 2.60), in [0, 1]
+//   moment_contribution = 1.0   # beta in [0, 1] (PFC's pb_mcf): sets both of the next two
+//   bending_contribution = 1.0  # beta_b: the bending term of sigma (Eq. 2.61) x beta_b
+//   twist_contribution = 1.0    # beta_t: the twisting term of tau (Eq. 2.62) x beta_t; 1 and 1 are
+//                               #   the seed's printed equations; the forces are never affected
 //   strength_scatter = "none"   # "normal": tensile_strength_std, shear_strength_std (Pa; draws
 //                               #   below 1% of the mean are redrawn); "weibull": weibull_modulus m,
 //                               #   scale = mean / Gamma(1 + 1/m).  Drawn per bond, seeded by [run] seed.
@@ -30,7 +34,8 @@
 //                               # (both grains), region = {lo = [x, y, z], hi = [x, y, z]} (box) or
 //                               # {axis = "z", from = "0 m", to = "1 mm"} (layer; bond midpoint), any
 //                               # of youngs, stiffness_ratio, lambda, tensile_strength,
-//                               # shear_strength, damping
+//                               # shear_strength, damping, moment_contribution,
+//                               # bending_contribution, twist_contribution
 //   [[bonds.lambda_schedule]]   # cement dissolution: lambda(t) piecewise linear through
 //                               # points = [["0 s", 0.8], ["1 ms", 0.4]] (held after the last),
 //                               # for set = "name" or region = {...} (bond midpoint), else all bonds

@@ -15,6 +15,10 @@
 //    in the increment where the closed-form stress E_b u/L0 (tension), G_b u/L0 (shear) or
 //    G_b phi R_b / L0 (torsion) first exceeds sigma_c or tau_c: the stress at break lies within
 //    one load increment above the strength, and the record (mode, ids, stresses) is written once.
+//    The moment-contribution factors beta_b, beta_t scale the moment terms of the check only: pure bending
+//    (E_b phi R_b / L0) and torsion break at beta x stress = strength, i.e. at 1/beta times the
+//    beta = 1 rotation; tension is unchanged; with beta_b = 0 (beta_t = 1) a bond bent to 5x its
+//    beta = 1 break angle holds; the bond torque is the same for every beta.
 // 4. Rigid rotation of a bonded, deformed-free cluster of 27 jittered spheres (cemented with a gap
 //    tolerance) by 90, 180 and 360 degrees about random axes: every bond force below 1e-9 of the
 //    breaking force sigma_c A_b and every torque below 1e-9 of the breaking moment sigma_c J_b/R_b.
@@ -37,14 +41,14 @@ struct Pair {
   MaterialTable mats;
   ParticleStore p;
   BondModel bonds;
-  Pair() {
+  explicit Pair(const BondValues& v = values()) {
     Material m;
     m.name = "sand";
     m.density = 2650;
     mats.add(m);
     p.add(Vec3::Zero(), kR, 0, mats);
     p.add(Vec3(2 * kR, 0, 0), kR, 0, mats);
-    bonds.add(p, 0, 1, values());
+    bonds.add(p, 0, 1, v);
     bonds.build_layout(2);
   }
   static BondValues values() {
@@ -198,6 +202,67 @@ TEST(BondLaw, BreaksAtStrengthInTensionShearAndTorsion) {
     EXPECT_EQ(t.bonds.commit_breaks(t.p, 1.0), 0u);
     EXPECT_EQ(t.bonds.breaks().size(), 1u);
   }
+}
+
+TEST(BondLaw, MomentContributionScalesOnlyTheMomentTermsOfTheStrengthCheck) {
+  const int steps = 1000;
+  // bending: equal and opposite rotations +-phi/2 about z; torsion: phi about the bond axis x
+  const auto bend = [](Pair& t, double phi) {
+    t.p.orientation[0] = turn(Vec3(0, 0, -0.5 * phi));
+    t.p.orientation[1] = turn(Vec3(0, 0, 0.5 * phi));
+  };
+  const auto twist = [](Pair& t, double phi) { t.p.orientation[1] = turn(Vec3(phi, 0, 0)); };
+  const auto stretch = [](Pair& t, double u) { t.p.position[1].x() = kL0 + u; };
+  const double bend_stress = kE * kRb / kL0, twist_stress = kRatio * kE * kRb / kL0;  // Pa per rad at beta = 1
+  double torque_beta1 = NAN;
+  for (double beta : {1.0, 0.5, 0.2}) {
+    BondValues v = Pair::values();
+    v.bending_contribution = v.twist_contribution = beta;
+    {
+      Pair t(v);
+      const double full = 1.2 * kSigma / (beta * bend_stress);
+      const double phi = break_load(t, full, steps, bend);
+      ASSERT_TRUE(std::isfinite(phi)) << "bending, beta " << beta;
+      // the turned arms also open the joint by u_n = 2 R (1 - cos(phi/2)) (centres fixed)
+      const auto sigma = [&](double a) { return kE * 2 * kR * (1 - std::cos(0.5 * a)) / kL0 + beta * bend_stress * a; };
+      EXPECT_GT(sigma(phi), kSigma) << "bending, beta " << beta;
+      EXPECT_LE(sigma(phi - full / steps), kSigma) << "bending, beta " << beta;
+      EXPECT_NEAR(t.bonds.breaks()[0].sigma, sigma(phi), 1e-6 * kSigma) << "bending, beta " << beta;
+      EXPECT_EQ(t.bonds.breaks()[0].mode, BreakMode::tensile);
+      std::printf("beta %.1f bending broke at phi = %.6g rad (sigma %.6g Pa, of which beta E_b phi R_b/L0 %.6g Pa)\n", beta, phi,
+                  sigma(phi), beta * bend_stress * phi);
+    }
+    {
+      Pair t(v);
+      const double full = 1.2 * kTau / (beta * twist_stress);
+      const double phi = break_load(t, full, steps, twist);
+      ASSERT_TRUE(std::isfinite(phi)) << "torsion, beta " << beta;
+      EXPECT_GT(beta * twist_stress * phi, kTau * (1 - 1e-9)) << "torsion, beta " << beta;
+      EXPECT_LE(beta * twist_stress * phi - kTau, 1.0001 * beta * twist_stress * full / steps) << "torsion, beta " << beta;
+      EXPECT_EQ(t.bonds.breaks()[0].mode, BreakMode::shear);
+    }
+    {
+      Pair t(v);
+      const double full = 1.2 * kSigma * kL0 / kE;
+      const double u = break_load(t, full, steps, stretch);
+      ASSERT_TRUE(std::isfinite(u)) << "tension, beta " << beta;
+      EXPECT_GT(kE * u / kL0, kSigma * (1 - 1e-9)) << "tension, beta " << beta;
+      EXPECT_LE(kE * u / kL0 - kSigma, 1.0001 * kE * full / steps / kL0) << "tension, beta " << beta;
+    }
+    {
+      Pair t(v);  // the load itself does not depend on beta
+      bend(t, 1e-4);
+      const double torque = t.response().torque_j().norm();
+      if (beta == 1.0) torque_beta1 = torque;
+      EXPECT_EQ(torque, torque_beta1) << "beta " << beta;
+    }
+  }
+  BondValues v = Pair::values();
+  v.bending_contribution = 0.0;  // twist left at 1: each factor acts on its own term only
+  Pair t(v);
+  const double phi = break_load(t, 5.0 * kSigma / bend_stress, steps, bend);
+  EXPECT_TRUE(std::isnan(phi)) << "beta = 0: bending alone must not break the bond (broke at " << phi << " rad)";
+  EXPECT_TRUE(t.bonds.breaks().empty());
 }
 
 TEST(BondLaw, RigidRotationOfClusterCarriesNoLoad) {

@@ -85,6 +85,28 @@ TEST(BondScene, CementsNearestNeighboursAtStart) {
               b.bonds_per_particle(sim.particles().size()), top);
 }
 
+TEST(BondScene, MomentContributionReachesEveryBondAndItsSet) {
+  // moment_contribution sets both factors; a set overrides one of them
+  Simulation sim;
+  load_scene_text(lattice_scene("moment_contribution = 0.2\n[[bonds.set]]\nname = \"top\"\nbending_contribution = 0.0\n"
+                                "region = {axis = \"z\", from = \"0.9 mm\", to = \"2 mm\"}\n"),
+                  "cement.toml", sim);
+  const BondModel& b = *sim.bond_model();
+  size_t top = 0;
+  for (size_t k = 0; k < b.size(); ++k) {
+    const double z = 0.5 * (sim.particles().position[b.i[k]].z() + sim.particles().position[b.j[k]].z());
+    const double beta_b = z >= 0.9e-3 ? 0.0 : 0.2, beta_t = 0.2;
+    top += z >= 0.9e-3;
+    const BondConstants& c = b.constants[k];
+    EXPECT_EQ(b.values[k].bending_contribution, beta_b);
+    EXPECT_EQ(b.values[k].twist_contribution, beta_t);
+    EXPECT_NEAR(c.bending_stress, beta_b * c.radius / c.inertia, 1e-12 * c.radius / c.inertia);
+    EXPECT_NEAR(c.twist_stress, beta_t * c.radius / (2 * c.inertia), 1e-12 * c.radius / c.inertia);
+    EXPECT_EQ(c.k_b, 4e9 * c.inertia / b.length[k]);  // stiffness unaffected
+  }
+  EXPECT_GT(top, 0u);
+}
+
 TEST(BondScene, BadInputNamesFileLineKey) {
   const std::string lambda = error_of(lattice_scene("").replace(lattice_scene("").find("lambda = 0.8"), 12, "lambda = 1.5"));
   EXPECT_NE(lambda.find("cement.toml"), std::string::npos) << lambda;
@@ -95,6 +117,11 @@ TEST(BondScene, BadInputNamesFileLineKey) {
   EXPECT_NE(unknown.find("youngs_modulus"), std::string::npos) << unknown;
   const std::string unit = error_of(lattice_scene("damping = \"3 m\"\n"));
   EXPECT_NE(unit.find("damping"), std::string::npos) << unit;
+  const std::string beta = error_of(lattice_scene("moment_contribution = 1.5\n"));
+  EXPECT_NE(beta.find("moment_contribution"), std::string::npos) << beta;
+  EXPECT_NE(beta.find("[0, 1]"), std::string::npos) << beta;
+  const std::string beta_t = error_of(lattice_scene("twist_contribution = -0.1\n"));
+  EXPECT_NE(beta_t.find("twist_contribution"), std::string::npos) << beta_t;
   const std::string missing = error_of(lattice_scene("").replace(lattice_scene("").find("tensile_strength"), 28, ""));
   EXPECT_NE(missing.find("tensile_strength"), std::string::npos) << missing;
   std::printf("lambda: %s\nunknown: %s\n", lambda.c_str(), unknown.c_str());

@@ -4,7 +4,8 @@
 // to build/validation/<case>.json; build/bin/validate_lab_report prints the comparison tables
 // (ours beside the seed's DEM and the experiments) from those files.
 //   Triaxial (chapter 5, Table 5.2): sigma_3 = 0.69, 6.9, 20.7 MPa; completes with a post-peak
-//     drop; E and peak within a factor 2 of the seed's DEM (the packing is ours, porosity 0.40 vs 0.39).
+//     drop; E and peak within a factor 2 of the seed's DEM (the packing is ours, porosity 0.40 vs 0.39);
+//     at 0.69 MPa, where the scene's moment_contribution was calibrated, the peak within 15%.
 //   Brittleness (Tables 5.3, 5.4): lambda 0.2, 0.4 and removal 5/10/15% at 0.69 MPa (plus removal at
 //     6.9 and 20.7 MPa); BI_p in [0, 1].
 //   Stressed dissolution (section 5.4.1, Fig. 5.9) at 30, 50, 70 MPa: eps_zz rises and
@@ -14,6 +15,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -84,6 +86,9 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
     EXPECT_LT(E, 2.0 * d.youngs_GPa);
     EXPECT_GT(q, 0.5 * d.peak_MPa);
     EXPECT_LT(q, 2.0 * d.peak_MPa);
+    // the scene's moment_contribution was calibrated on this case's peak (as the seed calibrated
+    // its parameters at 0.69 MPa): it must stay within 15% of the seed's DEM there
+    if (s3_MPa < 1) EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
   }
 }
 
