@@ -209,8 +209,11 @@ TEST(Cement, RemovesExactlyRoundedFractionSeeded) {
   EXPECT_EQ(count(a), std::lround(0.137 * 666));
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
-  for (size_t k = 0; k < 1000; ++k)
-    if (a[k]) EXPECT_TRUE(candidates[k]);
+  for (size_t k = 0; k < 1000; ++k) {
+    if (a[k]) {
+      EXPECT_TRUE(candidates[k]) << k;
+    }
+  }
 }
 
 TEST(Cement, SceneRemovalDeletesGrainsAndTheirBonds) {
