@@ -76,17 +76,17 @@ BondMaterial read_bond_material(const TomlTable& t, const BondMaterial* base) {
   t.require(m.shear_strength > 0, "shear_strength", "must be > 0 (tau_c)");
   m.damping = t.quantity("damping", dim::none, m.damping);
   t.require(m.damping >= 0 && m.damping <= 1, "damping", "must be in [0, 1] (fraction of critical)");
+  // moment contributions of the strength check: moment_contribution sets both, each key its own
+  const auto fraction = [&](const char* key, double& value, const char* what) {
+    value = t.quantity(key, dim::none, value);
+    t.require(value >= 0 && value <= 1, key, fmt::format("must be in [0, 1] ({})", what));
+  };
   if (t.has("moment_contribution")) {
-    m.bending_contribution = m.twist_contribution = t.quantity("moment_contribution", dim::none);
-    t.require(m.bending_contribution >= 0 && m.bending_contribution <= 1, "moment_contribution",
-              "must be in [0, 1] (beta: weight of the bending and twisting terms in the strength check, Eqs. 2.61-2.62)");
+    fraction("moment_contribution", m.bending_contribution, "beta: weight of the bending and twisting terms, Eqs. 2.61-2.62");
+    m.twist_contribution = m.bending_contribution;
   }
-  m.bending_contribution = t.quantity("bending_contribution", dim::none, m.bending_contribution);
-  t.require(m.bending_contribution >= 0 && m.bending_contribution <= 1, "bending_contribution",
-            "must be in [0, 1] (beta_b: weight of the bending term in sigma, Eq. 2.61)");
-  m.twist_contribution = t.quantity("twist_contribution", dim::none, m.twist_contribution);
-  t.require(m.twist_contribution >= 0 && m.twist_contribution <= 1, "twist_contribution",
-            "must be in [0, 1] (beta_t: weight of the twisting term in tau, Eq. 2.62)");
+  fraction("bending_contribution", m.bending_contribution, "beta_b: weight of the bending term in sigma, Eq. 2.61");
+  fraction("twist_contribution", m.twist_contribution, "beta_t: weight of the twisting term in tau, Eq. 2.62");
   return m;
 }
 
