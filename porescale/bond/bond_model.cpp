@@ -206,30 +206,39 @@ size_t BondModel::commit_breaks(const ParticleStore& p, double time) {
 }
 
 void BondModel::erase_flagged(const std::vector<uint8_t>& drop) {
-  size_t k = 0;
-  for (size_t b = 0; b < size(); ++b) {
-    if (drop[b]) continue;
-    if (k != b) {
-      i[k] = i[b];
-      j[k] = j[b];
-      id_i[k] = id_i[b];
-      id_j[k] = id_j[b];
-      arm_i[k] = arm_i[b];
-      arm_j[k] = arm_j[b];
-      q_ref[k] = q_ref[b];
-      length[k] = length[b];
-      values[k] = values[b];
-      constants[k] = constants[b];
+  std::vector<uint32_t> kept;
+  kept.reserve(size());
+  for (size_t b = 0; b < size(); ++b)
+    if (!drop[b]) kept.push_back(static_cast<uint32_t>(b));
+  select(kept);
+}
+
+void BondModel::select(const std::vector<uint32_t>& from) {
+  // a compaction (from[k] >= k, increasing) moves in place; any other order goes through a copy
+  bool compaction = true;
+  for (size_t k = 0; k < from.size() && compaction; ++k) compaction = from[k] >= k && (k == 0 || from[k] > from[k - 1]);
+  const auto pick = [&](auto& a) {
+    if (compaction) {
+      for (size_t k = 0; k < from.size(); ++k)
+        if (from[k] != k) a[k] = a[from[k]];
+      a.resize(from.size());
+      return;
     }
-    ++k;
-  }
-  for (auto* a : {&i, &j}) a->resize(k);
-  for (auto* a : {&id_i, &id_j}) a->resize(k);
-  for (auto* a : {&arm_i, &arm_j}) a->resize(k);
-  q_ref.resize(k);
-  length.resize(k);
-  values.resize(k);
-  constants.resize(k);
+    std::remove_reference_t<decltype(a)> out(from.size());
+    for (size_t k = 0; k < from.size(); ++k) out[k] = a[from[k]];
+    a.swap(out);
+  };
+  pick(i);
+  pick(j);
+  pick(id_i);
+  pick(id_j);
+  pick(arm_i);
+  pick(arm_j);
+  pick(q_ref);
+  pick(length);
+  pick(values);
+  pick(constants);
+  const size_t k = from.size();
   force_j.resize(k);
   torque_i.resize(k);
   torque_j.resize(k);
@@ -245,6 +254,14 @@ void BondModel::reorder(const std::vector<uint32_t>& order) {
     i[b] = new_of[i[b]];
     j[b] = new_of[j[b]];
   }
+  // bonds follow their particles' new order (by lower, then higher index), so that the pass
+  // reads the particle arrays nearly in sequence and each thread's range of bonds touches mostly
+  // its own particles; the order is a function of the state alone (reproducible, restartable)
+  std::vector<uint32_t> by(size());
+  for (uint32_t b = 0; b < by.size(); ++b) by[b] = b;
+  const auto key = [&](uint32_t b) { return std::minmax(i[b], j[b]); };
+  std::sort(by.begin(), by.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
+  select(by);
   build_layout(order.size());
 }
 

@@ -101,7 +101,8 @@ class BondModel {
   // Records and removes the bonds the last pass broke; returns how many.
   size_t commit_breaks(const ParticleStore& p, double time);
 
-  // Particles were re-sorted: new index k holds old particle order[k].
+  // Particles were re-sorted: new index k holds old particle order[k]; the bonds are re-sorted
+  // by their particles' new indices.
   void reorder(const std::vector<uint32_t>& order);
   // Particles flagged in `removed` are about to be erased (ParticleStore::remove_if): their bonds
   // go (not recorded as breaks) and the other indices shift.  Returns the bonds deleted.
@@ -127,6 +128,8 @@ class BondModel {
 
  private:
   void erase_flagged(const std::vector<uint8_t>& drop);
+  // Keeps bonds from[0], from[1], ... in that order (every per-bond array; pass outputs cleared).
+  void select(const std::vector<uint32_t>& from);
   LoadBalance load_;  // threads' ranges of the pass (performance only)
   std::vector<uint32_t> start_, entry_;
   std::vector<BondBreak> breaks_;

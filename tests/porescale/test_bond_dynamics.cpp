@@ -19,6 +19,7 @@
 //    2 pi D / sqrt(1 - D^2) (D = 0.05), tolerance 2% (the step resolves a period in ~100 steps).
 // 5. Threads: a cemented block crushed by a moving plane wall (bonds break, contacts act, spatial
 //    re-sorts renumber the particles) gives bit-identical states with 1 and 2 threads.
+// 6. Re-sort: the bonds follow the renumbered particles in index order, same forces (below).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -328,4 +329,62 @@ TEST(BondedStructures, OneAndTwoThreadsBitIdentical) {
   size_t differing = 0;
   for (size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
   EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ between 1 and 2 threads";
+}
+
+// 6. Re-sort: when the particles are renumbered (the neighbour search's spatial re-sort) the
+//    bonds follow them in (lower, higher) index order, each still joins the same two ids, and every
+//    particle receives the same bond force and torque as before (per-particle sums in another
+//    order: equal to rounding, 1e-12 of the largest force).
+TEST(BondedStructures, BondsFollowTheParticlesReSortAndKeepTheirForces) {
+  MaterialTable mats;
+  mats.add(sand());
+  ParticleStore p;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.05e-3, 0.05e-3), spin(-0.01, 0.01);
+  const int side = 5;
+  for (int a = 0; a < side; ++a)
+    for (int b = 0; b < side; ++b)
+      for (int c = 0; c < side; ++c) p.add(Vec3(2e-3 * a + jitter(rng), 2e-3 * b + jitter(rng), 2e-3 * c + jitter(rng)), 1e-3, 0, mats);
+  BondModel bonds;
+  bonds.cement(p, 0.2e-3, [&](uint32_t, uint32_t) { return bond_values(4e9); });
+  ASSERT_GT(bonds.size(), 200u);
+  // deform: small random turns and shifts, so that every bond carries force and torque
+  for (size_t k = 0; k < p.size(); ++k) {
+    p.orientation[k] = turn(Vec3(spin(rng), spin(rng), spin(rng)));
+    p.position[k] += Vec3(jitter(rng), jitter(rng), jitter(rng)) * 0.1;
+  }
+  const auto per_id = [&](const ParticleStore& q, BondModel& m) {
+    m.pass(q);
+    std::vector<Vec3> out(2 * q.size());
+    for (size_t k = 0; k < q.size(); ++k) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      m.gather(k, f, t);
+      out[2 * q.id[k]] = f;
+      out[2 * q.id[k] + 1] = t;
+    }
+    return out;
+  };
+  const std::vector<Vec3> before = per_id(p, bonds);
+  // a renumbering that scatters the bonds' creation order
+  std::vector<uint32_t> order(p.size());
+  for (uint32_t k = 0; k < order.size(); ++k) order[k] = static_cast<uint32_t>((k * 37) % order.size());
+  ParticleStore q = p;
+  q.permute(order);
+  bonds.reorder(order);
+  for (size_t b = 0; b < bonds.size(); ++b) {
+    EXPECT_EQ(q.id[bonds.i[b]], bonds.id_i[b]);
+    EXPECT_EQ(q.id[bonds.j[b]], bonds.id_j[b]);
+    if (b > 0) {
+      EXPECT_LT(std::minmax(bonds.i[b - 1], bonds.j[b - 1]), std::minmax(bonds.i[b], bonds.j[b])) << "bond " << b;
+    }
+  }
+  const std::vector<Vec3> after = per_id(q, bonds);
+  double scale = 0, worst = 0;
+  for (size_t k = 0; k < before.size(); ++k) {
+    scale = std::max(scale, before[k].norm());
+    worst = std::max(worst, (after[k] - before[k]).norm());
+  }
+  std::printf("re-sorted %zu bonds: largest per-particle change %.3e of %.3e\n", bonds.size(), worst, scale);
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LE(worst, 1e-12 * scale);
 }
