@@ -95,10 +95,6 @@ void Simulation::resume(double time, long steps, double dt) {
   neighbor_.set_skin(settings_.skin);
   neighbor_.set_sort_interval(settings_.sort_interval);
   // wall candidate lists are rebuilt exactly as at the last neighbour build
-  const size_t n = particles_.size();
-  wall_force_.assign(n, Vec3::Zero());
-  wall_torque_.assign(n, Vec3::Zero());
-  near_wall_.assign(n, 0);
   for (auto& w : walls_) {
     w->candidates.clear();
     const auto& ref = neighbor_.reference_positions();
@@ -108,12 +104,10 @@ void Simulation::resume(double time, long steps, double dt) {
       // candidates were chosen from the positions at the last build and the wall as it was then;
       // the wall has moved by moved_since_build since, so widen the test by that amount.
       if (w->selects(ref[p], particles_.radius[p]) && w->distance(ref[p], dist, n) && dist - particles_.radius[p] < neighbor_.skin() + w->moved_since_build)
-      {
         w->candidates.push_back(static_cast<uint32_t>(p));
-        near_wall_[p] = 1;
-      }
     }
   }
+  build_wall_slots();
   initialized_ = true;
 }
 
@@ -151,9 +145,6 @@ void Simulation::rebuild() {
     box_lo_ = box_lo_.cwiseMin(particles_.position[p] - Vec3::Constant(particles_.radius[p]));
     box_hi_ = box_hi_.cwiseMax(particles_.position[p] + Vec3::Constant(particles_.radius[p]));
   }
-  wall_force_.assign(n, Vec3::Zero());
-  wall_torque_.assign(n, Vec3::Zero());
-  near_wall_.assign(n, 0);
   for (auto& w : walls_) {
     if (w->history.size() != n) w->history.assign(n, Vec3::Zero());
     if (sorted) {
@@ -165,13 +156,40 @@ void Simulation::rebuild() {
     for (size_t p = 0; p < n; ++p) {
       double dist;
       Vec3 nrm;
-      if (w->selects(particles_.position[p], particles_.radius[p]) && w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin()) {
+      if (w->selects(particles_.position[p], particles_.radius[p]) && w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin())
         w->candidates.push_back(static_cast<uint32_t>(p));
-        near_wall_[p] = 1;
-      } else
+      else
         w->history[p].setZero();
     }
     w->moved_since_build = 0.0;
+  }
+  build_wall_slots();
+}
+
+void Simulation::build_wall_slots() {
+  const size_t n = particles_.size();
+  wall_slot_start_.assign(n + 1, 0);
+  wall_scratch_.resize(walls_.size());
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    const size_t nc = walls_[iw]->candidates.size();
+    WallScratch& S = wall_scratch_[iw];
+    S.force.assign(nc, Vec3::Zero());
+    S.normal.assign(nc, 0.0);
+    S.stiffness.assign(nc, 0.0);
+    S.touch.assign(nc, 0);
+    for (uint32_t p : walls_[iw]->candidates) ++wall_slot_start_[p + 1];
+  }
+  for (size_t p = 0; p < n; ++p) wall_slot_start_[p + 1] += wall_slot_start_[p];
+  wall_slot_wall_.resize(wall_slot_start_[n]);
+  wall_slot_candidate_.resize(wall_slot_start_[n]);
+  std::vector<uint32_t> fill(wall_slot_start_.begin(), wall_slot_start_.end() - 1);
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    const auto& cand = walls_[iw]->candidates;
+    for (size_t c = 0; c < cand.size(); ++c) {
+      const uint32_t s = fill[cand[c]]++;
+      wall_slot_wall_[s] = static_cast<uint32_t>(iw);
+      wall_slot_candidate_[s] = static_cast<uint32_t>(c);
+    }
   }
 }
 
@@ -328,9 +346,6 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   }
   forces_zeroed_ = false;
   double worst = law_->pair_pass(P, pairs_, history_dt, f, t);
-  if (!walls_.empty()) wall_pass(history_dt, worst);
-  last_overlap_ = worst;
-  if (worst > settings_.max_overlap_fraction) check_overlap(worst);
   BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
   if (bonds) bonds->pass(P);
 
@@ -353,9 +368,15 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const Vec3* pti = pairs_.torque_i.data();
   const Vec3* ptj = pairs_.torque_j.data();
   const uint8_t* boundary = pairs_.boundary.data();
-  Vec3* wf = wall_force_.data();
-  Vec3* wt = wall_torque_.data();
-  const uint8_t* near_wall = near_wall_.data();
+  if (have_walls) {
+    // a wall added, or its candidates replaced, since the last build
+    bool stale = wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1;
+    for (size_t iw = 0; iw < walls_.size() && !stale; ++iw) stale = wall_scratch_[iw].force.size() != walls_[iw]->candidates.size();
+    if (stale) build_wall_slots();
+  }
+  const uint32_t* slot_start = wall_slot_start_.data();
+  const uint32_t* slot_wall = wall_slot_wall_.data();
+  const uint32_t* slot_candidate = wall_slot_candidate_.data();
   // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
   const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
   bool bad = false;
@@ -363,7 +384,8 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   // the split follows the threads' measured times
   const int nthreads = omp_get_max_threads();
   gather_load_.fit(nthreads);
-#pragma omp parallel reduction(|| : bad) num_threads(nthreads)
+  double worst_wall = 0.0;
+#pragma omp parallel reduction(|| : bad) reduction(max : worst_wall) num_threads(nthreads)
   {
     const size_t tid = static_cast<size_t>(omp_get_thread_num());
     const BusyTimer timer(gather_load_, tid);
@@ -389,11 +411,13 @@ void Simulation::compute_forces(double history_dt, bool kick) {
         }
       }
       if (bonds) bonds->gather(p, F, T);
-      if (have_walls && near_wall[p]) {
-        F += wf[p];
-        T += wt[p];
-        wf[p].setZero();
-        wt[p].setZero();
+      if (have_walls && slot_start[p] != slot_start[p + 1]) {
+        // this particle's wall contacts, in wall order (the sum the serial pass made)
+        Vec3 Fw = Vec3::Zero(), Tw = Vec3::Zero();
+        for (uint32_t k = slot_start[p]; k < slot_start[p + 1]; ++k)
+          worst_wall = std::max(worst_wall, wall_contact(slot_wall[k], slot_candidate[k], static_cast<uint32_t>(p), history_dt, Fw, Tw));
+        F += Fw;
+        T += Tw;
       }
       if (gravity) F += m[p] * g;
       if (alpha > 0.0) {
@@ -413,6 +437,10 @@ void Simulation::compute_forces(double history_dt, bool kick) {
     }
   }
   gather_load_.adjust();
+  if (have_walls) sum_walls();
+  worst = std::max(worst, worst_wall);
+  last_overlap_ = worst;
+  if (worst > settings_.max_overlap_fraction) check_overlap(worst);
   if (bonds) bonds->commit_breaks(P, time_);
   if (bad) diagnose_particles();
 }
@@ -432,92 +460,44 @@ void Simulation::diagnose_particles() const {
   }
 }
 
-void Simulation::wall_pass(double history_dt, double& worst) {
-  ParticleStore& P = particles_;
-  const Vec3* x = P.position.data();
-  const Vec3* v = P.velocity.data();
-  const Vec3* w = P.angular_velocity.data();
+double Simulation::wall_contact(size_t iw, size_t c, uint32_t p, double history_dt, Vec3& f, Vec3& t) {
+  const ParticleStore& P = particles_;
+  Wall& W = *walls_[iw];
+  WallScratch& S = wall_scratch_[iw];
+  Vec3& hist = W.history[p];
+  const double r = P.radius[p];
+  double dist;
+  Vec3 nrm;
+  if (!W.distance(P.position[p], dist, nrm) || dist >= r) {
+    hist.setZero();
+    S.force[c].setZero();
+    S.normal[c] = 0.0;
+    S.stiffness[c] = 0.0;
+    S.touch[c] = 0;
+    return 0.0;
+  }
+  ContactInput ci;
+  ci.overlap = r - dist;
+  ci.r_eff = r;
+  ci.r_sum = 2.0 * r;
+  ci.m_eff = P.mass[p];
+  ci.normal = nrm;
+  const double a = r - 0.5 * ci.overlap;
+  const Vec3 vs = W.surface_velocity(P.position[p] - dist * nrm);
+  ci.v_rel = P.velocity[p] - a * P.angular_velocity[p].cross(nrm) - vs;
+  ContactOutput out;
+  law_->contact(P.material[p], W.material, ci, hist, history_dt, out);
+  f += out.force;
+  t += -a * nrm.cross(out.tangential);
+  S.force[c] = -out.force;
+  S.normal[c] = out.normal_force;
+  // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
+  S.stiffness[c] = out.normal_stiffness + (history_dt > 0.0 ? out.normal_damping / history_dt : 0.0);
+  S.touch[c] = 1;
+  return ci.overlap / r;
+}
 
-  const double* r = P.radius.data();
-  const double* m = P.mass.data();
-  const int32_t* mat = P.material.data();
-  Vec3* f = wall_force_.data();
-  Vec3* t = wall_torque_.data();
-  const ContactLaw& law = *law_;
-  // All walls' candidates as one flat range (wall iw owns [offset[iw], offset[iw+1])), split into
-  // one contiguous chunk per thread: one barrier for any number of walls (a triaxial membrane has
-  // 120 segments).  Results go to per-candidate scratch and are added to the particles serially in
-  // wall order below, since a particle in a corner touches several walls.
-  wall_scratch_.resize(walls_.size());
-  wall_offset_.assign(walls_.size() + 1, 0);
-  for (size_t iw = 0; iw < walls_.size(); ++iw) {
-    WallScratch& S = wall_scratch_[iw];
-    const size_t nc = walls_[iw]->candidates.size();
-    S.force.resize(nc);
-    S.particle_force.resize(nc);
-    S.particle_torque.resize(nc);
-    S.normal.resize(nc);
-    S.stiffness.resize(nc);
-    S.touch.resize(nc);
-    wall_offset_[iw + 1] = wall_offset_[iw] + nc;
-  }
-  const size_t total = wall_offset_.back();
-  double worst_w = 0.0;
-#pragma omp parallel reduction(max : worst_w)
-  {
-    const size_t nt = static_cast<size_t>(omp_get_num_threads()), id = static_cast<size_t>(omp_get_thread_num());
-    const size_t begin = total * id / nt, end = total * (id + 1) / nt;
-    size_t iw = static_cast<size_t>(std::upper_bound(wall_offset_.begin(), wall_offset_.end(), begin) - wall_offset_.begin()) - 1;
-    for (size_t g = begin; g < end; ++g) {
-      while (g >= wall_offset_[iw + 1]) ++iw;
-      Wall& W = *walls_[iw];
-      WallScratch& S = wall_scratch_[iw];
-      const size_t c = g - wall_offset_[iw];
-      const uint32_t p = W.candidates[c];
-      Vec3& hist = W.history[p];
-      double dist;
-      Vec3 nrm;
-      if (!W.distance(x[p], dist, nrm) || dist >= r[p]) {
-        hist.setZero();
-        S.force[c].setZero();
-        S.particle_force[c].setZero();
-        S.particle_torque[c].setZero();
-        S.normal[c] = 0.0;
-        S.stiffness[c] = 0.0;
-        S.touch[c] = 0;
-        continue;
-      }
-      ContactInput ci;
-      ci.overlap = r[p] - dist;
-      ci.r_eff = r[p];
-      ci.r_sum = 2.0 * r[p];
-      ci.m_eff = m[p];
-      ci.normal = nrm;
-      const double a = r[p] - 0.5 * ci.overlap;
-      const Vec3 vs = W.surface_velocity(x[p] - dist * nrm);
-      ci.v_rel = v[p] - a * w[p].cross(nrm) - vs;
-      ContactOutput out;
-      law.contact(mat[p], W.material, ci, hist, history_dt, out);
-      S.particle_force[c] = out.force;
-      S.particle_torque[c] = -a * nrm.cross(out.tangential);
-      S.force[c] = -out.force;
-      S.normal[c] = out.normal_force;
-      // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
-      S.stiffness[c] = out.normal_stiffness + (history_dt > 0.0 ? out.normal_damping / history_dt : 0.0);
-      S.touch[c] = 1;
-      worst_w = std::max(worst_w, ci.overlap / r[p]);
-    }
-  }
-  for (size_t iw = 0; iw < walls_.size(); ++iw) {
-    const WallScratch& S = wall_scratch_[iw];
-    const uint32_t* cand = walls_[iw]->candidates.data();
-    for (size_t c = 0; c < S.force.size(); ++c) {
-      if (!S.touch[c]) continue;
-      f[cand[c]] += S.particle_force[c];
-      t[cand[c]] += S.particle_torque[c];
-    }
-  }
-  worst = std::max(worst, worst_w);
+void Simulation::sum_walls() {
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
     Wall& W = *walls_[iw];
     const WallScratch& S = wall_scratch_[iw];

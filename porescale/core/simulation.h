@@ -65,6 +65,9 @@ class Simulation {
   void set_contact_law(const std::string& name);
   const ContactLaw& contact_law() const { return *law_; }
   Wall& add_wall(std::unique_ptr<Wall> w);
+  // Re-derives the per-particle lists of wall candidates (wall order); call after a wall's
+  // `candidates` were replaced from outside (a checkpoint restore).  The neighbour build calls it.
+  void build_wall_slots();
   std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
   const std::vector<std::unique_ptr<Wall>>& walls() const { return walls_; }
 
@@ -130,7 +133,11 @@ class Simulation {
   void rebuild();
   void choose_time_scale();
   void compute_forces(double history_dt, bool kick);
-  void wall_pass(double history_dt, double& worst_overlap);
+  // Wall contact of candidate c of wall iw (particle p): its per-candidate results to the wall's
+  // scratch, its force and torque on p added to f, t; returns its overlap / radius (0: apart).
+  double wall_contact(size_t iw, size_t c, uint32_t p, double history_dt, Vec3& f, Vec3& t);
+  // Walls' totals (force, normal force, stiffness, contacts, stress) from their scratch.
+  void sum_walls();
   void check_overlap(double worst) const;
   [[noreturn]] void fail_particle(size_t p, const std::string& what) const;
   void diagnose_particles() const;
@@ -149,20 +156,18 @@ class Simulation {
   bool forces_zeroed_ = false;  // force/torque cleared by the drift for the one-thread scatter
   double last_overlap_ = 0.0;
   Vec3 box_lo_ = Vec3::Zero(), box_hi_ = Vec3::Zero();
-  // Wall contact forces/torques on particles; non-zero only for wall candidates (near_wall_),
-  // consumed and cleared by the gather.
-  std::vector<Vec3> wall_force_, wall_torque_;
-  std::vector<uint8_t> near_wall_;
+  // Wall candidates per particle (CSR: slots wall_slot_start_[p] .. [p + 1]), wall order; the
+  // gather evaluates them for its own particles (no separate wall pass, barrier or serial sum).
+  std::vector<uint32_t> wall_slot_start_, wall_slot_wall_, wall_slot_candidate_;
   LoadBalance gather_load_;  // threads' particle ranges of the gather and kick (performance only)
   LoadBalance drift_load_;   // and of the drift
-  // wall-pass results per candidate, summed in a fixed order after the pass
+  // wall contact results per candidate, summed in a fixed order after the gather
   struct WallScratch {
-    std::vector<Vec3> force, particle_force, particle_torque;
+    std::vector<Vec3> force;
     std::vector<double> normal, stiffness;
     std::vector<uint8_t> touch;
   };
   std::vector<WallScratch> wall_scratch_;
-  std::vector<size_t> wall_offset_;
   std::unique_ptr<BondModel> bonds_;
   double planned_bond_omega2_ = 0.0;
   std::vector<std::function<void(Simulation&)>> step_hooks_;

@@ -386,6 +386,7 @@ void read_group(const h5::Group& c, Simulation& sim) {
   // resume() re-derives the candidate lists conservatively; the stored ones are the exact lists of
   // the last build, so the wall sums keep their terms and order.
   for (size_t k = 0; k < nw; ++k) sim.walls()[k]->candidates = std::move(walls[k].candidates);
+  sim.build_wall_slots();
 }
 
 }  // namespace
