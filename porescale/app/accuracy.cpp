@@ -31,7 +31,8 @@ namespace porescale::app {
 
 namespace {
 
-// The reduced triaxial sample of the lab tables; {radius}, {height}, {rate}, {damping}, {safety}
+// The reduced triaxial sample of the lab tables (Table 5.1 set with the chapter-5 scenes' beta = 0.2,
+// data/scenes/triaxial_entrada.toml); {radius}, {height}, {rate}, {damping}, {safety}
 // are filled in.
 const char* kLabScene = R"([run]
 name = "accuracy triaxial"
@@ -73,13 +74,14 @@ stiffness_ratio = 1.0
 lambda = 0.8
 tensile_strength = "20 MPa"
 shear_strength = "80 MPa"
+moment_contribution = 0.2
 
 [test]
 kind = "triaxial"
 confining_stress = "0.69 MPa"
 membrane_segments = [{around}, {along}]
 axial_strain_rate = "{rate} 1/s"
-max_axial_strain = 0.03
+max_axial_strain = 0.04
 )";
 
 struct LabRun {

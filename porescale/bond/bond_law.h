@@ -153,7 +153,10 @@ struct BondResponse {
   Vec3 torque_i() const { return {ti[0], ti[1], ti[2]}; }
   Vec3 torque_j() const { return {tj[0], tj[1], tj[2]}; }
 };
-template <bool Exact>
+// Damped = false (every bond of the pass has D = 0, so c_n = c_s = c_t = c_b = 0): the damping
+// terms and the velocity loads are left out; the result is the same to the bit up to the sign
+// of zeros.
+template <bool Exact, bool Damped = true>
 [[gnu::always_inline]] inline bool bond_kernel(const BondConstants& c, const double* X, const double* V, const double* W,
                                                const double* Q, int32_t i3, int32_t j3, int32_t i4, int32_t j4,
                                                const double* AI, const double* AJ, int32_t b3, const double* QR, int32_t b4,
@@ -161,8 +164,6 @@ template <bool Exact>
   // (base pointers and 32-bit offsets, not pointers to the elements: GCC 12 vectorises only the
   // former as gathers)
   const double xi[3] = {X[i3], X[i3 + 1], X[i3 + 2]}, xj[3] = {X[j3], X[j3 + 1], X[j3 + 2]};
-  const double vi[3] = {V[i3], V[i3 + 1], V[i3 + 2]}, vj[3] = {V[j3], V[j3 + 1], V[j3 + 2]};
-  const double wi[3] = {W[i3], W[i3 + 1], W[i3 + 2]}, wj[3] = {W[j3], W[j3 + 1], W[j3 + 2]};
   const double qi[4] = {Q[i4], Q[i4 + 1], Q[i4 + 2], Q[i4 + 3]}, qj[4] = {Q[j4], Q[j4 + 1], Q[j4 + 2], Q[j4 + 3]};
   const double arm_i[3] = {AI[b3], AI[b3 + 1], AI[b3 + 2]}, arm_j[3] = {AJ[b3], AJ[b3 + 1], AJ[b3 + 2]};
   const double qr[4] = {QR[b4], QR[b4 + 1], QR[b4 + 2], QR[b4 + 3]};
@@ -206,18 +207,30 @@ template <bool Exact>
   const double an = (c.k_n - c.k_s) * un, at = (c.k_t - c.k_b) * tn;
   const double afx = (an * usx + at * tbx) * inv_len, afy = (an * usy + at * tby) * inv_len, afz = (an * usz + at * tbz) * inv_len;
   // damping on the joint-point velocity and the relative spin
-  const double vrx = (vj[0] + (wj[1] * aj[2] - wj[2] * aj[1])) - (vi[0] + (wi[1] * ai[2] - wi[2] * ai[1]));
-  const double vry = (vj[1] + (wj[2] * aj[0] - wj[0] * aj[2])) - (vi[1] + (wi[2] * ai[0] - wi[0] * ai[2]));
-  const double vrz = (vj[2] + (wj[0] * aj[1] - wj[1] * aj[0])) - (vi[2] + (wi[0] * ai[1] - wi[1] * ai[0]));
-  const double vn = (vrx * nx + vry * ny) + vrz * nz;
-  const double wrx = wj[0] - wi[0], wry = wj[1] - wi[1], wrz = wj[2] - wi[2];
-  const double wn = (wrx * nx + wry * ny) + wrz * nz;
-  const double mdx = c.c_t * wn * nx + c.c_b * (wrx - wn * nx), mdy = c.c_t * wn * ny + c.c_b * (wry - wn * ny),
-               mdz = c.c_t * wn * nz + c.c_b * (wrz - wn * nz);
+  double mdx = 0.0, mdy = 0.0, mdz = 0.0, fdx = 0.0, fdy = 0.0, fdz = 0.0;
+  if constexpr (Damped) {
+    const double vi[3] = {V[i3], V[i3 + 1], V[i3 + 2]}, vj[3] = {V[j3], V[j3 + 1], V[j3 + 2]};
+    const double wi[3] = {W[i3], W[i3 + 1], W[i3 + 2]}, wj[3] = {W[j3], W[j3 + 1], W[j3 + 2]};
+    const double vrx = (vj[0] + (wj[1] * aj[2] - wj[2] * aj[1])) - (vi[0] + (wi[1] * ai[2] - wi[2] * ai[1]));
+    const double vry = (vj[1] + (wj[2] * aj[0] - wj[0] * aj[2])) - (vi[1] + (wi[2] * ai[0] - wi[0] * ai[2]));
+    const double vrz = (vj[2] + (wj[0] * aj[1] - wj[1] * aj[0])) - (vi[2] + (wi[0] * ai[1] - wi[1] * ai[0]));
+    const double vn = (vrx * nx + vry * ny) + vrz * nz;
+    const double wrx = wj[0] - wi[0], wry = wj[1] - wi[1], wrz = wj[2] - wi[2];
+    const double wn = (wrx * nx + wry * ny) + wrz * nz;
+    mdx = c.c_t * wn * nx + c.c_b * (wrx - wn * nx);
+    mdy = c.c_t * wn * ny + c.c_b * (wry - wn * ny);
+    mdz = c.c_t * wn * nz + c.c_b * (wrz - wn * nz);
+    fdx = c.c_n * vn * nx + c.c_s * (vrx - vn * nx);
+    fdy = c.c_n * vn * ny + c.c_s * (vry - vn * ny);
+    fdz = c.c_n * vn * nz + c.c_s * (vrz - vn * nz);
+  } else {
+    (void)V;
+    (void)W;
+  }
   // total bond force f = elastic + damping (on the joint of j, reaction on i)
-  const double fx = (c.k_n * un * nx + c.k_s * usx) + (c.c_n * vn * nx + c.c_s * (vrx - vn * nx));
-  const double fy = (c.k_n * un * ny + c.k_s * usy) + (c.c_n * vn * ny + c.c_s * (vry - vn * ny));
-  const double fz = (c.k_n * un * nz + c.k_s * usz) + (c.c_n * vn * nz + c.c_s * (vrz - vn * nz));
+  const double fx = (c.k_n * un * nx + c.k_s * usx) + fdx;
+  const double fy = (c.k_n * un * ny + c.k_s * usy) + fdy;
+  const double fz = (c.k_n * un * nz + c.k_s * usz) + fdz;
   const double htx = 0.5 * (thy * mz - thz * my), hty = 0.5 * (thz * mx - thx * mz), htz = 0.5 * (thx * my - thy * mx);
   o.fj[0] = -fx - afx;
   o.fj[1] = -fy - afy;

@@ -46,9 +46,12 @@ void BondModel::update_constants(const ParticleStore& p, size_t b) {
                                 ia * ic / (ia + ic), v.bending_contribution, v.twist_contribution);
   constants[b].tensile_strength = v.tensile_strength;
   constants[b].shear_strength = v.shear_strength;
+  const BondConstants& k = constants[b];
+  damped_ = damped_ || k.c_n != 0.0 || k.c_s != 0.0 || k.c_t != 0.0 || k.c_b != 0.0;
 }
 
 void BondModel::update_constants(const ParticleStore& p) {
+  damped_ = false;
   for (size_t b = 0; b < size(); ++b) update_constants(p, b);
 }
 
@@ -106,7 +109,7 @@ size_t BondModel::cement(const ParticleStore& p, double gap_tolerance, double ga
 // Bond b: its response written to the pass's arrays; a bond that breaks now transmits nothing.
 // Returns false (and marks broken[b] with 2) when Exact is off and the relative rotation is beyond
 // the kernel's series, so that the bond is redone with Exact on.
-template <bool Exact>
+template <bool Exact, bool Damped>
 [[gnu::always_inline]] inline bool bond_slot(size_t b, const uint32_t* __restrict bi, const uint32_t* __restrict bj,
                                              const BondConstants* __restrict con, const double* __restrict X, const double* __restrict V,
                                              const double* __restrict W, const double* __restrict Q, const double* __restrict AI,
@@ -117,7 +120,7 @@ template <bool Exact>
   const int32_t a4 = 4 * static_cast<int32_t>(bi[b]), c4 = 4 * static_cast<int32_t>(bj[b]);
   const int32_t b3 = 3 * static_cast<int32_t>(b), b4 = 4 * static_cast<int32_t>(b);
   BondResponse o;
-  const bool ok = bond_kernel<Exact>(con[b], X, V, W, Q, a3, c3, a4, c4, AI, AJ, b3, QR, b4, o) || Exact;
+  const bool ok = bond_kernel<Exact, Damped>(con[b], X, V, W, Q, a3, c3, a4, c4, AI, AJ, b3, QR, b4, o) || Exact;
   sg[b] = o.sigma;
   ta[b] = o.tau;
   const bool breaks = (o.sigma > con[b].tensile_strength) | (o.tau > con[b].shear_strength);
@@ -165,6 +168,8 @@ void BondModel::pass(const ParticleStore& p) {
   double redo = 0.0;
   // contiguous ranges of bonds per thread, split by the measured time (per-bond results: the split
   // does not change them)
+  // without bond damping anywhere (the seed's scenes) the kernel skips the velocity loads
+  const bool damped = damped_;
   const int nthreads = omp_get_max_threads();
   load_.fit(nthreads);
 #pragma omp parallel reduction(max : redo) num_threads(nthreads)
@@ -172,14 +177,20 @@ void BondModel::pass(const ParticleStore& p) {
     const size_t t = static_cast<size_t>(omp_get_thread_num());
     const BusyTimer timer(load_, t);
     const size_t b0 = load_.first(t, m), b1 = load_.first(t + 1, m);
+    if (damped) {
 #pragma omp simd reduction(max : redo)
-    for (size_t b = b0; b < b1; ++b)
-      redo = std::max(redo, bond_slot<false>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
+      for (size_t b = b0; b < b1; ++b)
+        redo = std::max(redo, bond_slot<false, true>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
+    } else {
+#pragma omp simd reduction(max : redo)
+      for (size_t b = b0; b < b1; ++b)
+        redo = std::max(redo, bond_slot<false, false>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br) ? 0.0 : 1.0);
+    }
   }
   load_.adjust();
   if (redo > 0.0)
     for (size_t b = 0; b < m; ++b)
-      if (br[b] == 2) bond_slot<true>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br);
+      if (br[b] == 2) bond_slot<true, true>(b, bi, bj, con, X, V, W, Q, AI, AJ, QR, FJ, TI, TJ, sg, ta, br);
 }
 
 size_t BondModel::commit_breaks(const ParticleStore& p, double time) {

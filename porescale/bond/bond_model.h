@@ -131,6 +131,7 @@ class BondModel {
   // Keeps bonds from[0], from[1], ... in that order (every per-bond array; pass outputs cleared).
   void select(const std::vector<uint32_t>& from);
   LoadBalance load_;  // threads' ranges of the pass (performance only)
+  bool damped_ = false;  // some bond has damping constants (set by update_constants; erasing bonds keeps it)
   std::vector<uint32_t> start_, entry_;
   std::vector<BondBreak> breaks_;
   long made_ = 0;

@@ -22,6 +22,7 @@
 // 4. Rigid rotation of a bonded, deformed-free cluster of 27 jittered spheres (cemented with a gap
 //    tolerance) by 90, 180 and 360 degrees about random axes: every bond force below 1e-9 of the
 //    breaking force sigma_c A_b and every torque below 1e-9 of the breaking moment sigma_c J_b/R_b.
+// 5. The undamped SIMD kernel equals the full one on D = 0 bonds, to the bit (below).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -310,4 +311,36 @@ TEST(BondLaw, RigidRotationOfClusterCarriesNoLoad) {
       EXPECT_LT(mworst, 1e-9 * mbreak) << degrees << " deg";
       EXPECT_EQ(bonds.commit_breaks(p, 0.0), 0u);
     }
+}
+
+// 5. The pass's undamped kernel (bond_kernel<.., Damped = false>, used when no bond has damping)
+//    leaves out the velocity terms: on D = 0 constants it gives the damped kernel's outputs to the
+//    bit (up to the sign of zeros), at a generic deformation with moving, spinning particles; with
+//    D > 0 the two differ (so the check can fail).
+TEST(BondLaw, UndampedKernelMatchesTheFullKernelWithoutDamping) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double R = 1e-3;
+  for (double damping : {0.0, 0.05}) {
+    const BondConstants c = bond_constants(4e9, 4e9, 0.5 * R, 2 * R, damping, 1e-5, 1e-12);
+    const double X[6] = {0, 0, 0, 2 * R + 1e-6 * u(rng), 1e-6 * u(rng), 1e-6 * u(rng)};
+    const double V[6] = {u(rng), u(rng), u(rng), u(rng), u(rng), u(rng)};
+    const double W[6] = {100 * u(rng), 100 * u(rng), 100 * u(rng), 100 * u(rng), 100 * u(rng), 100 * u(rng)};
+    const Quat qi = Quat(Eigen::AngleAxisd(1e-3, Vec3(u(rng), u(rng), u(rng)).normalized()));
+    const Quat qj = Quat(Eigen::AngleAxisd(2e-3, Vec3(u(rng), u(rng), u(rng)).normalized()));
+    const double Q[8] = {qi.x(), qi.y(), qi.z(), qi.w(), qj.x(), qj.y(), qj.z(), qj.w()};
+    const double AI[3] = {R, 0, 0}, AJ[3] = {-R, 0, 0}, QR[4] = {0, 0, 0, 1};
+    BondResponse full, lean;
+    bond_kernel<true, true>(c, X, V, W, Q, 0, 3, 0, 4, AI, AJ, 0, QR, 0, full);
+    bond_kernel<true, false>(c, X, V, W, Q, 0, 3, 0, 4, AI, AJ, 0, QR, 0, lean);
+    const double out_full[11] = {full.fj[0], full.fj[1], full.fj[2], full.ti[0], full.ti[1], full.ti[2], full.tj[0], full.tj[1], full.tj[2], full.sigma, full.tau};
+    const double out_lean[11] = {lean.fj[0], lean.fj[1], lean.fj[2], lean.ti[0], lean.ti[1], lean.ti[2], lean.tj[0], lean.tj[1], lean.tj[2], lean.sigma, lean.tau};
+    int differ = 0;
+    for (int k = 0; k < 11; ++k) differ += out_full[k] != out_lean[k];
+    if (damping == 0.0) {
+      EXPECT_EQ(differ, 0) << "D = 0: the undamped kernel must match the full one";
+    } else {
+      EXPECT_GT(differ, 0) << "D > 0: the damping terms must show";
+    }
+  }
 }
