@@ -166,10 +166,10 @@ void BondModel::pass(const ParticleStore& p) {
   double *FJ = fj->data(), *TI = ti->data(), *TJ = tj->data();
   (void)len;
   double redo = 0.0;
-  // contiguous ranges of bonds per thread, split by the measured time (per-bond results: the split
-  // does not change them)
   // without bond damping anywhere (the seed's scenes) the kernel skips the velocity loads
   const bool damped = damped_;
+  // contiguous ranges of bonds per thread, split by the measured time (per-bond results: the split
+  // does not change them)
   const int nthreads = omp_get_max_threads();
   load_.fit(nthreads);
 #pragma omp parallel reduction(max : redo) num_threads(nthreads)
