@@ -368,12 +368,8 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const Vec3* pti = pairs_.torque_i.data();
   const Vec3* ptj = pairs_.torque_j.data();
   const uint8_t* boundary = pairs_.boundary.data();
-  if (have_walls) {
-    // a wall added, or its candidates replaced, since the last build
-    bool stale = wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1;
-    for (size_t iw = 0; iw < walls_.size() && !stale; ++iw) stale = wall_scratch_[iw].force.size() != walls_[iw]->candidates.size();
-    if (stale) build_wall_slots();
-  }
+  // a wall added since the last build (it has no candidates until the next one)
+  if (have_walls && (wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1)) build_wall_slots();
   const uint32_t* slot_start = wall_slot_start_.data();
   const uint32_t* slot_wall = wall_slot_wall_.data();
   const uint32_t* slot_candidate = wall_slot_candidate_.data();
