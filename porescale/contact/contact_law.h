@@ -45,6 +45,13 @@ class ContactLaw {
   // Returns the largest overlap / smaller radius.
   virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque) const = 0;
 
+  // Particle-wall contacts of the candidates [c0, c1) of one wall (material wall_material), from
+  // the batch's geometry; each candidate's spring history is history[particle] (zeroed when it
+  // does not touch).  The same arithmetic as contact() with the wall as a body of infinite mass
+  // and radius (r_eff = R, r_sum = 2 R, m_eff = m).  Returns the largest overlap / radius.
+  virtual double wall_pass(const ParticleStore& p, int wall_material, const WallBatch& b, size_t c0, size_t c1, Vec3* history,
+                           double dt) const = 0;
+
   // Characteristic time of the stiffest contact the scene can produce (translational and
   // rotational), for overlaps up to max_overlap_fraction * R.
   virtual TimeScale time_scale(const ParticleStore& p, const MaterialTable& materials,

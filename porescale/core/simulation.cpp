@@ -171,13 +171,11 @@ void Simulation::build_wall_slots() {
   wall_slot_start_.assign(n + 1, 0);
   wall_scratch_.resize(walls_.size());
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
-    const size_t nc = walls_[iw]->candidates.size();
-    WallScratch& S = wall_scratch_[iw];
-    S.force.assign(nc, Vec3::Zero());
-    S.normal.assign(nc, 0.0);
-    S.stiffness.assign(nc, 0.0);
-    S.touch.assign(nc, 0);
-    for (uint32_t p : walls_[iw]->candidates) ++wall_slot_start_[p + 1];
+    auto& cand = walls_[iw]->candidates;
+    // in particle order (as every build makes them), so that a thread's are one range
+    if (!std::is_sorted(cand.begin(), cand.end())) std::sort(cand.begin(), cand.end());
+    wall_scratch_[iw].resize(cand);
+    for (uint32_t p : cand) ++wall_slot_start_[p + 1];
   }
   for (size_t p = 0; p < n; ++p) wall_slot_start_[p + 1] += wall_slot_start_[p];
   wall_slot_wall_.resize(wall_slot_start_[n]);
@@ -191,6 +189,35 @@ void Simulation::build_wall_slots() {
       wall_slot_candidate_[s] = static_cast<uint32_t>(c);
     }
   }
+}
+
+void Simulation::WallScratch::resize(const std::vector<uint32_t>& candidates) {
+  const size_t nc = candidates.size();
+  planes.assign(15 * nc, 0.0);
+  reach.assign(nc, 0);
+  touch.assign(nc, 0);
+  double* d = planes.data();
+  double** plane[] = {&batch.dist, &batch.nx, &batch.ny, &batch.nz, &batch.vsx, &batch.vsy, &batch.vsz, &batch.fx,
+                      &batch.fy, &batch.fz, &batch.tx, &batch.ty, &batch.tz, &batch.normal, &batch.stiffness};
+  for (size_t k = 0; k < 15; ++k) *plane[k] = d + k * nc;
+  batch.particle = candidates.data();
+  batch.reach = reach.data();
+  batch.touch = touch.data();
+}
+
+double Simulation::wall_contacts(size_t p0, size_t p1, double history_dt) {
+  double worst = 0.0;
+  for (size_t iw = 0; iw < walls_.size(); ++iw) {
+    const Wall& W = *walls_[iw];
+    const auto& cand = W.candidates;
+    const size_t c0 = static_cast<size_t>(std::lower_bound(cand.begin(), cand.end(), p0) - cand.begin());
+    const size_t c1 = static_cast<size_t>(std::lower_bound(cand.begin() + c0, cand.end(), p1) - cand.begin());
+    if (c0 == c1) continue;
+    const WallBatch& b = wall_scratch_[iw].batch;
+    W.contact_geometry(particles_.position.data(), b, c0, c1);
+    worst = std::max(worst, law_->wall_pass(particles_, W.material, b, c0, c1, walls_[iw]->history.data(), history_dt));
+  }
+  return worst;
 }
 
 void Simulation::step() {
@@ -373,6 +400,7 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   const uint32_t* slot_start = wall_slot_start_.data();
   const uint32_t* slot_wall = wall_slot_wall_.data();
   const uint32_t* slot_candidate = wall_slot_candidate_.data();
+  const WallScratch* scratch = wall_scratch_.data();
   // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
   const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
   bool bad = false;
@@ -386,6 +414,7 @@ void Simulation::compute_forces(double history_dt, bool kick) {
     const size_t tid = static_cast<size_t>(omp_get_thread_num());
     const BusyTimer timer(gather_load_, tid);
     const size_t p0 = gather_load_.first(tid, n), p1 = gather_load_.first(tid + 1, n);
+    if (have_walls) worst_wall = wall_contacts(p0, p1, history_dt);
     for (size_t p = p0; p < p1; ++p) {
       Vec3 F, T;
       if (scatter || !boundary[p]) {
@@ -410,8 +439,12 @@ void Simulation::compute_forces(double history_dt, bool kick) {
       if (have_walls && slot_start[p] != slot_start[p + 1]) {
         // this particle's wall contacts, in wall order (the sum the serial pass made)
         Vec3 Fw = Vec3::Zero(), Tw = Vec3::Zero();
-        for (uint32_t k = slot_start[p]; k < slot_start[p + 1]; ++k)
-          worst_wall = std::max(worst_wall, wall_contact(slot_wall[k], slot_candidate[k], static_cast<uint32_t>(p), history_dt, Fw, Tw));
+        for (uint32_t k = slot_start[p]; k < slot_start[p + 1]; ++k) {
+          const WallBatch& b = scratch[slot_wall[k]].batch;
+          const uint32_t c = slot_candidate[k];
+          Fw += Vec3(b.fx[c], b.fy[c], b.fz[c]);
+          Tw += Vec3(b.tx[c], b.ty[c], b.tz[c]);
+        }
         F += Fw;
         T += Tw;
       }
@@ -456,55 +489,18 @@ void Simulation::diagnose_particles() const {
   }
 }
 
-double Simulation::wall_contact(size_t iw, size_t c, uint32_t p, double history_dt, Vec3& f, Vec3& t) {
-  const ParticleStore& P = particles_;
-  Wall& W = *walls_[iw];
-  WallScratch& S = wall_scratch_[iw];
-  Vec3& hist = W.history[p];
-  const double r = P.radius[p];
-  double dist;
-  Vec3 nrm;
-  if (!W.distance(P.position[p], dist, nrm) || dist >= r) {
-    hist.setZero();
-    S.force[c].setZero();
-    S.normal[c] = 0.0;
-    S.stiffness[c] = 0.0;
-    S.touch[c] = 0;
-    return 0.0;
-  }
-  ContactInput ci;
-  ci.overlap = r - dist;
-  ci.r_eff = r;
-  ci.r_sum = 2.0 * r;
-  ci.m_eff = P.mass[p];
-  ci.normal = nrm;
-  const double a = r - 0.5 * ci.overlap;
-  const Vec3 vs = W.surface_velocity(P.position[p] - dist * nrm);
-  ci.v_rel = P.velocity[p] - a * P.angular_velocity[p].cross(nrm) - vs;
-  ContactOutput out;
-  law_->contact(P.material[p], W.material, ci, hist, history_dt, out);
-  f += out.force;
-  t += -a * nrm.cross(out.tangential);
-  S.force[c] = -out.force;
-  S.normal[c] = out.normal_force;
-  // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
-  S.stiffness[c] = out.normal_stiffness + (history_dt > 0.0 ? out.normal_damping / history_dt : 0.0);
-  S.touch[c] = 1;
-  return ci.overlap / r;
-}
-
 void Simulation::sum_walls() {
   for (size_t iw = 0; iw < walls_.size(); ++iw) {
     Wall& W = *walls_[iw];
-    const WallScratch& S = wall_scratch_[iw];
+    const WallBatch& b = wall_scratch_[iw].batch;
     Vec3 F = Vec3::Zero();
     double fn = 0.0, k = 0.0;
     int touching = 0;
-    for (size_t c = 0; c < S.force.size(); ++c) {  // serial, fixed order: same sums for any thread count
-      F += S.force[c];
-      fn += S.normal[c];
-      k += S.stiffness[c];
-      touching += S.touch[c];
+    for (size_t c = 0; c < W.candidates.size(); ++c) {  // serial, fixed order: same sums for any thread count
+      F -= Vec3(b.fx[c], b.fy[c], b.fz[c]);                // the reaction on the wall
+      fn += b.normal[c];
+      k += b.stiffness[c];
+      touching += b.touch[c];
     }
     W.force = F;
     W.normal_force = fn;

@@ -133,9 +133,10 @@ class Simulation {
   void rebuild();
   void choose_time_scale();
   void compute_forces(double history_dt, bool kick);
-  // Wall contact of candidate c of wall iw (particle p): its per-candidate results to the wall's
-  // scratch, its force and torque on p added to f, t; returns its overlap / radius (0: apart).
-  double wall_contact(size_t iw, size_t c, uint32_t p, double history_dt, Vec3& f, Vec3& t);
+  // Wall contacts of the candidates of particles [p0, p1), wall by wall in SIMD lanes, into the
+  // walls' scratch (Wall::contact_geometry, then ContactLaw::wall_pass); returns the largest
+  // overlap / radius.
+  double wall_contacts(size_t p0, size_t p1, double history_dt);
   // Walls' totals (force, normal force, stiffness, contacts, stress) from their scratch.
   void sum_walls();
   void check_overlap(double worst) const;
@@ -161,11 +162,13 @@ class Simulation {
   std::vector<uint32_t> wall_slot_start_, wall_slot_wall_, wall_slot_candidate_;
   LoadBalance gather_load_;  // threads' particle ranges of the gather and kick (performance only)
   LoadBalance drift_load_;   // and of the drift
-  // wall contact results per candidate, summed in a fixed order after the gather
+  // Per wall, its candidates' geometry and contact results (WallBatch planes), each written by
+  // the thread that owns the particle, summed in a fixed order after the gather.
   struct WallScratch {
-    std::vector<Vec3> force;
-    std::vector<double> normal, stiffness;
-    std::vector<uint8_t> touch;
+    std::vector<double> planes;
+    std::vector<uint8_t> reach, touch;
+    WallBatch batch{};  // into the above
+    void resize(const std::vector<uint32_t>& candidates);
   };
   std::vector<WallScratch> wall_scratch_;
   std::unique_ptr<BondModel> bonds_;

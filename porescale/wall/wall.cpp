@@ -5,6 +5,51 @@
 
 namespace porescale {
 
+void Wall::contact_geometry(const Vec3* x, const WallBatch& b, size_t c0, size_t c1) const {
+  for (size_t c = c0; c < c1; ++c) {
+    const Vec3& xp = x[b.particle[c]];
+    double dist = 0.0;
+    Vec3 n = Vec3::UnitZ();
+    const bool reach = distance(xp, dist, n);
+    const Vec3 vs = reach ? surface_velocity(xp - dist * n) : Vec3::Zero();
+    b.reach[c] = reach;
+    b.dist[c] = reach ? dist : 0.0;
+    b.nx[c] = n.x();
+    b.ny[c] = n.y();
+    b.nz[c] = n.z();
+    b.vsx[c] = vs.x();
+    b.vsy[c] = vs.y();
+    b.vsz[c] = vs.z();
+  }
+}
+
+void PlaneWall::contact_geometry(const Vec3* x, const WallBatch& b, size_t c0, size_t c1) const {
+  if (bound_ != Bound::none) {
+    Wall::contact_geometry(x, b, c0, c1);
+    return;
+  }
+  // distance(): (x - point) . n, one-sided; the surface moves as a whole
+  const double* X = x->data();
+  const double px = point_.x(), py = point_.y(), pz = point_.z();
+  const double nx = normal_.x(), ny = normal_.y(), nz = normal_.z();
+  const Vec3 vs = surface_velocity(point_);
+  const double vx = vs.x(), vy = vs.y(), vz = vs.z();
+  const uint32_t* __restrict particle = b.particle;
+#pragma omp simd
+  for (size_t c = c0; c < c1; ++c) {
+    const size_t q3 = 3 * static_cast<size_t>(particle[c]);
+    const double dist = ((X[q3] - px) * nx + (X[q3 + 1] - py) * ny) + (X[q3 + 2] - pz) * nz;
+    b.reach[c] = dist >= 0.0;
+    b.dist[c] = dist;
+    b.nx[c] = nx;
+    b.ny[c] = ny;
+    b.nz[c] = nz;
+    b.vsx[c] = vx;
+    b.vsy[c] = vy;
+    b.vsz[c] = vz;
+  }
+}
+
 PlaneWall::PlaneWall(const Vec3& point, const Vec3& normal) : point_(point), normal_(normal.normalized()) {}
 
 void PlaneWall::set_rectangle(const Vec3& axis_u, double half_u, double half_v) {

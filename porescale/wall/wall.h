@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "contact/contact.h"
 #include "core/types.h"
 
 namespace porescale {
@@ -61,6 +62,9 @@ class Wall {
   virtual bool selects(const Vec3& x, double radius) const { return true; }
   // Velocity of the wall surface at point x, m/s.
   virtual Vec3 surface_velocity(const Vec3& x) const { return velocity; }
+  // distance() and surface_velocity() (at the contact point x - dist n) of the candidates
+  // [c0, c1) of the batch, particle centres x; unbounded planes run in SIMD lanes.
+  virtual void contact_geometry(const Vec3* x, const WallBatch& b, size_t c0, size_t c1) const;
   // Area that carries the stress, m^2; infinite walls use the extent [lo, hi] of the particles.
   virtual double area(const Vec3& lo, const Vec3& hi) const = 0;
   // The area its stress is taken over: carried_area when set (a lab cell sets the sample's current
@@ -107,6 +111,7 @@ class PlaneWall final : public Wall {
   std::unique_ptr<Wall> clone() const override { return std::make_unique<PlaneWall>(*this); }
   bool distance(const Vec3& x, double& dist, Vec3& normal) const override;
   Vec3 surface_velocity(const Vec3&) const override { return velocity + normal_velocity * normal_; }
+  void contact_geometry(const Vec3* x, const WallBatch& b, size_t c0, size_t c1) const override;
   double area(const Vec3& lo, const Vec3& hi) const override;
   void advance(double s, const Vec3& d) override { point_ += s * normal_ + d; }
   Vec3 approach_direction() const override { return normal_; }
