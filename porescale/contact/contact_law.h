@@ -44,6 +44,11 @@ class ContactLaw {
   // the same sequence of additions on every path, so the sums are bit-identical.
   // Returns the largest overlap / smaller radius.
   virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque) const = 0;
+  // The threaded pass in pieces, for a step that runs it inside its own parallel region:
+  // prepare_pairs (serial: the threads' split, scratch), then pair_share(t) on each thread t of
+  // nthreads (> 1).  Same results as pair_pass.
+  virtual void prepare_pairs(const ParticleStore& p, PairList& pairs, int nthreads) const = 0;
+  virtual double pair_share(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque, size_t thread) const = 0;
 
   // Particle-wall contacts of the candidates [c0, c1) of one wall (material wall_material), from
   // the batch's geometry; each candidate's spring history is history[particle] (zeroed when it

@@ -41,55 +41,61 @@ class ContactLawImpl final : public ContactLaw {
     return overlap > 0.0 ? Kernel::energy(params(a, b), overlap, r_eff, r_sum, history) : 0.0;
   }
 
-  double pair_pass(const ParticleStore& p, PairList& pl, double dt, Vec3* force, Vec3* torque) const override {
-    return omp_get_max_threads() == 1 ? pair_loop<true>(p, pl, dt, force, torque) : pair_loop<false>(p, pl, dt, force, torque);
+  void prepare_pairs(const ParticleStore& p, PairList& pl, int nthreads) const override {
+    pl.active.resize(pl.size() + 8 * (static_cast<size_t>(nthreads) + 1));  // + slack of the SIMD compaction
+    pl.active_out.resize(9 * kBlock * static_cast<size_t>(nthreads));
+    if (nthreads > 1) {
+      // (re-partitioned only here, before the pass: the gather reads the split this pass used)
+      if (!pl.partitioned(p.size(), nthreads)) pl.partition(p.position.data(), p.radius.data(), p.size(), nthreads);
+      else pl.rebalance(p.position.data(), p.radius.data(), p.size());
+    }
+  }
+
+  double pair_share(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st, size_t t) const override {
+    return pair_loop<false>(p, pl, dt, sf, st, t);
   }
 
   // A cheap compaction of the touching pairs, then their forces in SIMD lanes (touching_forces),
   // block by block, each block scattered in pair order (forces_and_scatter).  Each pair's
-  // arithmetic is the same on every path and thread.
+  // arithmetic is the same on every path and thread.  Scatter (one thread): all pairs, straight
+  // into the particles.  Otherwise thread t's share (prepare_pairs first): the pairs of the
+  // particles it owns (pl.owner_start, balanced by time): compaction, forces, then the scatter
+  // into its own particles in pair order; pairs touching a boundary particle (one that a lower
+  // thread's pairs reach) also keep their results in the per-pair arrays, from which the gather
+  // sums those particles in the same order.
   template <bool Scatter>
-  double pair_loop(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st) const {
-    const size_t m = pl.size();
+  double pair_loop(const ParticleStore& p, PairList& pl, double dt, Vec3* sf, Vec3* st, size_t t = 0) const {
     const Vec3* x = p.position.data();
     const double* r = p.radius.data();
     const uint32_t* pi = pl.i.data();
     const uint32_t* pj = pl.j.data();
     Vec3* hist = pl.history.data();
-    Vec3* f = pl.force.data();
-    Vec3* ti = pl.torque_i.data();
-    Vec3* tj = pl.torque_j.data();
     uint8_t* touch = pl.touching.data();
-    const int nthreads = omp_get_max_threads();
-    pl.active.resize(m + 8 * (static_cast<size_t>(nthreads) + 1));  // + slack of the SIMD compaction
-    pl.active_out.resize(9 * kBlock * static_cast<size_t>(nthreads));
     uint32_t* active = pl.active.data();
-    double worst = 0.0;
     const PassArrays arrays{pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r, p.mass.data(),
-                            p.material.data(), hist->data(), sf, st, f, ti, tj};
+                            p.material.data(), hist->data(), sf, st, pl.force.data(), pl.torque_i.data(), pl.torque_j.data()};
     if constexpr (Scatter) {
-      const size_t count = compact_range(0, m, pi, pj, x, r, active, touch, hist, f, ti, tj);
-      worst = forces_and_scatter<false>(arrays, active, count, pl.active_out.data(), dt, 0, nullptr);
+      const size_t count = compact_range(0, pl.size(), pi, pj, x, r, active, touch, hist, arrays.f, arrays.ti, arrays.tj);
+      return forces_and_scatter<false>(arrays, active, count, pl.active_out.data(), dt, 0, nullptr);
     } else {
-      // Each thread takes the pairs of the particles it owns (pl.owner_start, balanced by time):
-      // compaction, forces, then the scatter into its own particles in pair order; pairs touching
-      // a boundary particle (one that a lower thread's pairs reach) also keep their results in the
-      // per-pair arrays, from which the gather sums those particles in the same order.
-      // (re-partitioned only here, before the scatter: the gather reads the split this pass used)
-      if (!pl.partitioned(p.size(), nthreads)) pl.partition(x, r, p.size(), nthreads);
-      else pl.rebalance(x, r, p.size());
       const uint32_t* own = pl.owner_start.data();
-      const uint32_t* first = pl.start.data();
-      const uint8_t* boundary = pl.boundary.data();
+      const size_t k0 = pl.start[own[t]], k1 = pl.start[own[t + 1]];
+      uint32_t* mine = active + k0 + 8 * t;  // each share has its own slack
+      const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, arrays.f, arrays.ti, arrays.tj);
+      return forces_and_scatter<true>(arrays, mine, count, pl.active_out.data() + 9 * kBlock * t, dt, own[t + 1], pl.boundary.data());
+    }
+  }
+
+  double pair_pass(const ParticleStore& p, PairList& pl, double dt, Vec3* force, Vec3* torque) const override {
+    const int nthreads = omp_get_max_threads();
+    prepare_pairs(p, pl, nthreads);
+    if (nthreads == 1) return pair_loop<true>(p, pl, dt, force, torque);
+    double worst = 0.0;
 #pragma omp parallel reduction(max : worst) num_threads(nthreads)
-      {
-        const size_t t = static_cast<size_t>(omp_get_thread_num());
-        const BusyTimer timer(pl.load, t);
-        const size_t k0 = first[own[t]], k1 = first[own[t + 1]];
-        uint32_t* mine = active + k0 + 8 * t;  // each share has its own slack
-        const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, f, ti, tj);
-        worst = forces_and_scatter<true>(arrays, mine, count, pl.active_out.data() + 9 * kBlock * t, dt, own[t + 1], boundary);
-      }
+    {
+      const size_t t = static_cast<size_t>(omp_get_thread_num());
+      const BusyTimer timer(pl.load, t);
+      worst = pair_loop<false>(p, pl, dt, force, torque, t);
     }
     return worst;
   }

@@ -112,13 +112,18 @@ void PairList::partition(const Vec3* x, const double* r, size_t n, int nthreads)
   }
   owner_start[nt] = static_cast<uint32_t>(n);
   boundary.assign(n, 0);
+  boundary_end.assign(owner_start.begin(), owner_start.end() - 1);
+  reach_end.assign(owner_start.begin() + 1, owner_start.end());
   for (size_t t = 1; t < nt; ++t)
     for (size_t p = owner_start[t]; p < owner_start[t + 1]; ++p)
       for (uint32_t s = as_j_start[p]; s < as_j_start[p + 1]; ++s)
         if (i[as_j[s]] < owner_start[t]) {
           boundary[p] = 1;
+          boundary_end[t] = static_cast<uint32_t>(p + 1);
           break;
         }
+  for (size_t t = 0; t < nt; ++t)
+    for (uint32_t k = start[owner_start[t]]; k < start[owner_start[t + 1]]; ++k) reach_end[t] = std::max(reach_end[t], j[k] + 1);
 }
 
 bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order) {

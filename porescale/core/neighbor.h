@@ -31,6 +31,9 @@ struct PairList {
   // pair forces from its owner's scatter, in pair order, as with one thread.
   std::vector<uint32_t> owner_start;
   std::vector<uint8_t> boundary;
+  // Per thread t: its boundary particles all lie in [owner_start[t], boundary_end[t]); its pairs
+  // reach no particle at or beyond reach_end[t] (the step's point-to-point waits, simulation.cpp).
+  std::vector<uint32_t> boundary_end, reach_end;
   // Feedback on the split (performance only: results do not depend on it): each thread's share of
   // the estimated work and its time in the pair pass.
   LoadBalance load;
@@ -44,7 +47,8 @@ struct PairList {
     if (load.adjust()) partition(x, r, n, static_cast<int>(load.share.size()));
   }
   bool partitioned(size_t n, int nthreads) const {
-    return owner_start.size() == static_cast<size_t>(nthreads) + 1 && boundary.size() == n && start.size() == n + 1;
+    return owner_start.size() == static_cast<size_t>(nthreads) + 1 && boundary.size() == n && start.size() == n + 1 &&
+           reach_end.size() == static_cast<size_t>(nthreads);
   }
   void resize_outputs() {
     load.restart();

@@ -1,9 +1,11 @@
 #include "core/simulation.h"
 
 #include <fmt/format.h>
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -80,7 +82,7 @@ void Simulation::initialize() {
   neighbor_.invalidate();
   pairs_ = PairList{};
   rebuild();
-  compute_forces(0.0, false);  // initial forces; no history increment
+  compute_forces(0.0, false, INFINITY);  // initial forces; no history increment
   initialized_ = true;
 }
 
@@ -108,6 +110,7 @@ void Simulation::resume(double time, long steps, double dt) {
     }
   }
   build_wall_slots();
+  travel_bound_ = INFINITY;
   initialized_ = true;
 }
 
@@ -220,91 +223,72 @@ double Simulation::wall_contacts(size_t p0, size_t p1, double history_dt) {
   return worst;
 }
 
-void Simulation::step() {
-  if (!initialized_) initialize();
-  for (auto& hook : step_hooks_) hook(*this);
+void Simulation::drift_range(size_t p0, size_t p1, double& moved2, double& turn2) {
   const double dt = dt_, h = 0.5 * dt_;
   ParticleStore& P = particles_;
-  const size_t n = P.size();
-  Vec3* x = P.position.data();
-  Vec3* v = P.velocity.data();
-  Vec3* w = P.angular_velocity.data();
-  Quat* q = P.orientation.data();
-  Vec3* f = P.force.data();
-  Vec3* t = P.torque.data();
   const double* im = P.inv_mass.data();
   const double* ii = P.inv_inertia.data();
   const uint8_t* fixed = P.fixed.data();
-  const Vec3* ref = neighbor_.reference_positions().data();
-
   // Kick, drift and rotation in plain doubles so that the loop runs in SIMD lanes.  The
   // orientation turns by exp(w dt / 2) (exact rotation by |w| dt about w); the series used here is
   // exact to 1e-17 below 1e-3 rad, and larger turns (rare) are redone with cos/sin afterwards.
-  double* X = x->data();
-  double* V = v->data();
-  double* W = w->data();
-  double* Q = q->coeffs().data();  // x, y, z, w per particle
-  double* F = f->data();
-  double* T = t->data();
-  const double* R = ref->data();
-  double moved2 = 0.0;
-  double turn2 = 0.0;  // largest (half turn)^2 of a moving particle
-  // (threads' ranges by measured time, as the gather's: per-particle updates, any split is exact)
-  const int nthreads = omp_get_max_threads();
-  drift_load_.fit(nthreads);
-#pragma omp parallel reduction(max : moved2, turn2) num_threads(nthreads)
-  {
-    const size_t tid = static_cast<size_t>(omp_get_thread_num());
-    const BusyTimer timer(drift_load_, tid);
-    const size_t p0 = drift_load_.first(tid, n), p1 = drift_load_.first(tid + 1, n);
-#pragma omp simd reduction(max : moved2, turn2)
-    for (size_t p = p0; p < p1; ++p) {
-      // a fixed particle gets zero coefficients, which leave it exactly as it is (selects on the
-      // stored values would keep GCC from vectorising the interleaved x/y/z and quaternion arrays)
-      const bool move = !fixed[p];
-      const double a = move ? h * im[p] : 0.0, b = move ? h * ii[p] : 0.0, d = move ? dt : 0.0;
-      const double vx = V[3 * p] + a * F[3 * p], vy = V[3 * p + 1] + a * F[3 * p + 1], vz = V[3 * p + 2] + a * F[3 * p + 2];
-      const double wx = W[3 * p] + b * T[3 * p], wy = W[3 * p + 1] + b * T[3 * p + 1], wz = W[3 * p + 2] + b * T[3 * p + 2];
-      V[3 * p] = vx;
-      V[3 * p + 1] = vy;
-      V[3 * p + 2] = vz;
-      W[3 * p] = wx;
-      W[3 * p + 1] = wy;
-      W[3 * p + 2] = wz;
-      const double px = X[3 * p] + d * vx, py = X[3 * p + 1] + d * vy, pz = X[3 * p + 2] + d * vz;
-      X[3 * p] = px;
-      X[3 * p + 1] = py;
-      X[3 * p + 2] = pz;
-      const double ex = px - R[3 * p], ey = py - R[3 * p + 1], ez = pz - R[3 * p + 2];
-      moved2 = std::max(moved2, (ex * ex + ey * ey) + ez * ez);
-      const double hx = 0.5 * d * wx, hy = 0.5 * d * wy, hz = 0.5 * d * wz;
-      const double a2 = (hx * hx + hy * hy) + hz * hz;
-      const bool turn = (a2 > 0.0) & (a2 < 1e-6);
-      // q <- (c, s h) q, normalised; c = 1, s = 0 (no turn) leaves q exactly as it is
-      const double c = turn ? 1.0 - a2 * (0.5 - a2 / 24.0) : 1.0, s = turn ? 1.0 - a2 * (1.0 / 6.0 - a2 / 120.0) : 0.0;
-      const double ux = s * hx, uy = s * hy, uz = s * hz;
-      const double qx = Q[4 * p], qy = Q[4 * p + 1], qz = Q[4 * p + 2], qw = Q[4 * p + 3];
-      const double nw = c * qw - ((ux * qx + uy * qy) + uz * qz);
-      const double nx = c * qx + qw * ux + (uy * qz - uz * qy);
-      const double ny = c * qy + qw * uy + (uz * qx - ux * qz);
-      const double nz = c * qz + qw * uz + (ux * qy - uy * qx);
-      const double inv = turn ? 1.0 / std::sqrt((nw * nw + nx * nx) + (ny * ny + nz * nz)) : 1.0;
-      Q[4 * p] = nx * inv;
-      Q[4 * p + 1] = ny * inv;
-      Q[4 * p + 2] = nz * inv;
-      Q[4 * p + 3] = nw * inv;
-      turn2 = std::max(turn2, a2);
-      F[3 * p] = 0.0;  // ready for the pair pass's scatter
-      F[3 * p + 1] = 0.0;
-      F[3 * p + 2] = 0.0;
-      T[3 * p] = 0.0;
-      T[3 * p + 1] = 0.0;
-      T[3 * p + 2] = 0.0;
-    }
+  double* X = P.position.data()->data();
+  double* V = P.velocity.data()->data();
+  double* W = P.angular_velocity.data()->data();
+  double* Q = P.orientation.data()->coeffs().data();  // x, y, z, w per particle
+  double* F = P.force.data()->data();
+  double* T = P.torque.data()->data();
+  const double* R = neighbor_.reference_positions().data()->data();
+  double m2 = 0.0;
+  double t2 = 0.0;  // largest (half turn)^2 of a moving particle
+#pragma omp simd reduction(max : m2, t2)
+  for (size_t p = p0; p < p1; ++p) {
+    // a fixed particle gets zero coefficients, which leave it exactly as it is (selects on the
+    // stored values would keep GCC from vectorising the interleaved x/y/z and quaternion arrays)
+    const bool move = !fixed[p];
+    const double a = move ? h * im[p] : 0.0, b = move ? h * ii[p] : 0.0, d = move ? dt : 0.0;
+    const double vx = V[3 * p] + a * F[3 * p], vy = V[3 * p + 1] + a * F[3 * p + 1], vz = V[3 * p + 2] + a * F[3 * p + 2];
+    const double wx = W[3 * p] + b * T[3 * p], wy = W[3 * p + 1] + b * T[3 * p + 1], wz = W[3 * p + 2] + b * T[3 * p + 2];
+    V[3 * p] = vx;
+    V[3 * p + 1] = vy;
+    V[3 * p + 2] = vz;
+    W[3 * p] = wx;
+    W[3 * p + 1] = wy;
+    W[3 * p + 2] = wz;
+    const double px = X[3 * p] + d * vx, py = X[3 * p + 1] + d * vy, pz = X[3 * p + 2] + d * vz;
+    X[3 * p] = px;
+    X[3 * p + 1] = py;
+    X[3 * p + 2] = pz;
+    const double ex = px - R[3 * p], ey = py - R[3 * p + 1], ez = pz - R[3 * p + 2];
+    m2 = std::max(m2, (ex * ex + ey * ey) + ez * ez);
+    const double hx = 0.5 * d * wx, hy = 0.5 * d * wy, hz = 0.5 * d * wz;
+    const double a2 = (hx * hx + hy * hy) + hz * hz;
+    const bool turn = (a2 > 0.0) & (a2 < 1e-6);
+    // q <- (c, s h) q, normalised; c = 1, s = 0 (no turn) leaves q exactly as it is
+    const double c = turn ? 1.0 - a2 * (0.5 - a2 / 24.0) : 1.0, s = turn ? 1.0 - a2 * (1.0 / 6.0 - a2 / 120.0) : 0.0;
+    const double ux = s * hx, uy = s * hy, uz = s * hz;
+    const double qx = Q[4 * p], qy = Q[4 * p + 1], qz = Q[4 * p + 2], qw = Q[4 * p + 3];
+    const double nw = c * qw - ((ux * qx + uy * qy) + uz * qz);
+    const double nx = c * qx + qw * ux + (uy * qz - uz * qy);
+    const double ny = c * qy + qw * uy + (uz * qx - ux * qz);
+    const double nz = c * qz + qw * uz + (ux * qy - uy * qx);
+    const double inv = turn ? 1.0 / std::sqrt((nw * nw + nx * nx) + (ny * ny + nz * nz)) : 1.0;
+    Q[4 * p] = nx * inv;
+    Q[4 * p + 1] = ny * inv;
+    Q[4 * p + 2] = nz * inv;
+    Q[4 * p + 3] = nw * inv;
+    t2 = std::max(t2, a2);
+    F[3 * p] = 0.0;  // ready for the pair pass's scatter
+    F[3 * p + 1] = 0.0;
+    F[3 * p + 2] = 0.0;
+    T[3 * p] = 0.0;
+    T[3 * p + 1] = 0.0;
+    T[3 * p + 2] = 0.0;
   }
-  drift_load_.adjust();
-  if (turn2 >= 1e-6) {
-    for (size_t p = 0; p < n; ++p) {
+  if (t2 >= 1e-6) {
+    const Vec3* w = P.angular_velocity.data();
+    Quat* q = P.orientation.data();
+    for (size_t p = p0; p < p1; ++p) {
       const Vec3 half = 0.5 * dt * w[p];
       const double a2 = half.squaredNorm();
       if (fixed[p] || a2 < 1e-6) continue;
@@ -312,7 +296,12 @@ void Simulation::step() {
       q[p] = (Quat(std::cos(an), s * half.x(), s * half.y(), s * half.z()) * q[p]).normalized();
     }
   }
-  forces_zeroed_ = true;
+  moved2 = std::max(moved2, m2);
+  turn2 = std::max(turn2, t2);
+}
+
+double Simulation::advance_walls() {
+  const double dt = dt_;
   double wall_moved = 0.0;
   for (size_t wi = 0; wi < walls_.size(); ++wi) {
     Wall& W = *walls_[wi];
@@ -353,20 +342,147 @@ void Simulation::step() {
     }
     wall_moved = std::max(wall_moved, W.moved_since_build);
   }
-  time_ += dt;
-  ++steps_;
-  if (std::sqrt(moved2) > 0.5 * neighbor_.skin() || wall_moved > 0.5 * neighbor_.skin()) rebuild();
-  compute_forces(dt, true);
+  return wall_moved;
 }
 
-void Simulation::compute_forces(double history_dt, bool kick) {
+void Simulation::run(long steps) {
+  for (long s = 0; s < steps; ++s) step(s > 0);
+}
+
+void Simulation::step(bool untouched) {
+  if (!initialized_) initialize();
+  for (auto& hook : step_hooks_) hook(*this);
+  // (walls first: their motion uses only the last step's wall forces)
+  const double wall_moved = advance_walls();
+  time_ += dt_;
+  ++steps_;
+  const double half_skin = 0.5 * neighbor_.skin();
+  const int nthreads = omp_get_max_threads();
+  // One parallel region for the whole step when no neighbour rebuild can be due: each
+  // particle's displacement since the build is at most travel_bound_ after this drift, with a
+  // margin far above rounding, so the test below would find no rebuild either.
+  const bool fuse = untouched && nthreads > 1 && step_hooks_.empty() && !(bonds_ && !bonds_->empty()) &&
+                    travel_bound_ < half_skin * (1.0 - 1e-9) && !(wall_moved > half_skin) && !omp_in_parallel() && !omp_get_dynamic();
+  if (fuse) {
+    ++fused_steps_;
+    fused_forces();
+    return;
+  }
+  double moved2 = 0.0, turn2 = 0.0;
+  // (threads' ranges by measured time, as the gather's: per-particle updates, any split is exact)
+  const size_t n = particles_.size();
+  drift_load_.fit(nthreads);
+#pragma omp parallel reduction(max : moved2, turn2) num_threads(nthreads)
+  {
+    const size_t tid = static_cast<size_t>(omp_get_thread_num());
+    const BusyTimer timer(drift_load_, tid);
+    drift_range(drift_load_.first(tid, n), drift_load_.first(tid + 1, n), moved2, turn2);
+  }
+  drift_load_.adjust();
+  forces_zeroed_ = true;
+  double moved = std::sqrt(moved2);
+  if (moved > half_skin || wall_moved > half_skin) {
+    rebuild();
+    moved = 0.0;
+  }
+  compute_forces(dt_, true, moved);
+}
+
+void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2) {
+  ParticleStore& P = particles_;
+  const size_t n = P.size();
+  Vec3* f = P.force.data();
+  Vec3* t = P.torque.data();
+  Vec3* v = P.velocity.data();
+  Vec3* w = P.angular_velocity.data();
+  const double* m = P.mass.data();
+  const double* im = P.inv_mass.data();
+  const double* ii = P.inv_inertia.data();
+  const double* r = P.radius.data();
+  const uint8_t* fixed = P.fixed.data();
+  const bool scatter = omp_get_max_threads() == 1;
+  const uint32_t* start = pairs_.start.data();
+  const uint32_t* js = pairs_.as_j_start.data();
+  const uint32_t* jl = pairs_.as_j.data();
+  const Vec3* pf = pairs_.force.data();
+  const Vec3* pti = pairs_.torque_i.data();
+  const Vec3* ptj = pairs_.torque_j.data();
+  const uint8_t* boundary = pairs_.boundary.data();
+  const BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
+  const bool have_walls = !walls_.empty();
+  const uint32_t* slot_start = wall_slot_start_.data();
+  const uint32_t* slot_wall = wall_slot_wall_.data();
+  const uint32_t* slot_candidate = wall_slot_candidate_.data();
+  const WallScratch* scratch = wall_scratch_.data();
+  const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
+  const bool gravity = settings_.gravity_on;
+  const double alpha = settings_.local_damping;
+  const double h = 0.5 * dt_;
+  // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
+  const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
+  (void)n;
+  for (size_t p = p0; p < p1; ++p) {
+    const bool on_boundary = !scatter && boundary[p];
+    if ((which == kGatherInner && on_boundary) || (which == kGatherBoundary && !on_boundary)) continue;
+    Vec3 F, T;
+    if (!on_boundary) {
+      F = f[p];
+      T = t[p];
+    } else {
+      // a boundary particle (threads): the order of the one-thread scatter, pairs where p is
+      // second (lower k) first
+      F = Vec3::Zero();
+      T = Vec3::Zero();
+      for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
+        const uint32_t k = jl[s];
+        F -= pf[k];
+        T += ptj[k];
+      }
+      for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
+        F += pf[k];
+        T += pti[k];
+      }
+    }
+    if (bonds) bonds->gather(p, F, T);
+    if (have_walls && slot_start[p] != slot_start[p + 1]) {
+      // this particle's wall contacts, in wall order (the sum the serial pass made)
+      Vec3 Fw = Vec3::Zero(), Tw = Vec3::Zero();
+      for (uint32_t k = slot_start[p]; k < slot_start[p + 1]; ++k) {
+        const WallBatch& b = scratch[slot_wall[k]].batch;
+        const uint32_t c = slot_candidate[k];
+        Fw += Vec3(b.fx[c], b.fy[c], b.fz[c]);
+        Tw += Vec3(b.tx[c], b.ty[c], b.tz[c]);
+      }
+      F += Fw;
+      T += Tw;
+    }
+    if (gravity) F += m[p] * g;
+    if (alpha > 0.0) {
+      for (int c = 0; c < 3; ++c) {
+        F[c] -= alpha * std::abs(F[c]) * ((v[p][c] > 0.0) - (v[p][c] < 0.0));
+        T[c] -= alpha * std::abs(T[c]) * ((w[p][c] > 0.0) - (w[p][c] < 0.0));
+      }
+    }
+    f[p] = F;
+    t[p] = T;
+    if (kick && !fixed[p]) {
+      v[p] += h * im[p] * F;
+      w[p] += h * ii[p] * T;
+      // one comparison catches both a runaway speed and NaN (NaN <= x is false)
+      bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
+      // the next drift moves p by dt |v + h F / m|
+      travel2 = std::max(travel2, (v[p] + h * im[p] * F).squaredNorm());
+    }
+  }
+}
+
+void Simulation::compute_forces(double history_dt, bool kick, double moved) {
   ParticleStore& P = particles_;
   const size_t n = P.size();
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
   // The pair pass adds straight into force/torque (zeroed here unless the drift already did it);
   // with threads, boundary particles are gathered from the per-pair results.  Same sums either way.
-  const bool scatter = omp_get_max_threads() == 1;
   if (!forces_zeroed_) {
     std::fill(P.force.begin(), P.force.end(), Vec3::Zero());
     std::fill(P.torque.begin(), P.torque.end(), Vec3::Zero());
@@ -375,103 +491,101 @@ void Simulation::compute_forces(double history_dt, bool kick) {
   double worst = law_->pair_pass(P, pairs_, history_dt, f, t);
   BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
   if (bonds) bonds->pass(P);
-
   const bool have_walls = !walls_.empty();
-  const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
-  const bool gravity = settings_.gravity_on;
-  const double alpha = settings_.local_damping;
-  const double h = 0.5 * dt_;
-  Vec3* v = P.velocity.data();
-  Vec3* w = P.angular_velocity.data();
-  const double* m = P.mass.data();
-  const double* im = P.inv_mass.data();
-  const double* ii = P.inv_inertia.data();
-  const double* r = P.radius.data();
-  const uint8_t* fixed = P.fixed.data();
-  const uint32_t* start = pairs_.start.data();
-  const uint32_t* js = pairs_.as_j_start.data();
-  const uint32_t* jl = pairs_.as_j.data();
-  const Vec3* pf = pairs_.force.data();
-  const Vec3* pti = pairs_.torque_i.data();
-  const Vec3* ptj = pairs_.torque_j.data();
-  const uint8_t* boundary = pairs_.boundary.data();
   // a wall added since the last build (it has no candidates until the next one)
   if (have_walls && (wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1)) build_wall_slots();
-  const uint32_t* slot_start = wall_slot_start_.data();
-  const uint32_t* slot_wall = wall_slot_wall_.data();
-  const uint32_t* slot_candidate = wall_slot_candidate_.data();
-  const WallScratch* scratch = wall_scratch_.data();
-  // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
-  const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
   bool bad = false;
+  double travel2 = 0.0;
   // per-particle sums: any split of the particles among the threads gives the same result, so
   // the split follows the threads' measured times
   const int nthreads = omp_get_max_threads();
   gather_load_.fit(nthreads);
   double worst_wall = 0.0;
-#pragma omp parallel reduction(|| : bad) reduction(max : worst_wall) num_threads(nthreads)
+#pragma omp parallel reduction(|| : bad) reduction(max : worst_wall, travel2) num_threads(nthreads)
   {
     const size_t tid = static_cast<size_t>(omp_get_thread_num());
     const BusyTimer timer(gather_load_, tid);
     const size_t p0 = gather_load_.first(tid, n), p1 = gather_load_.first(tid + 1, n);
     if (have_walls) worst_wall = wall_contacts(p0, p1, history_dt);
-    for (size_t p = p0; p < p1; ++p) {
-      Vec3 F, T;
-      if (scatter || !boundary[p]) {
-        F = f[p];
-        T = t[p];
-      } else {
-        // a boundary particle (threads): the order of the one-thread scatter, pairs where p is
-        // second (lower k) first
-        F = Vec3::Zero();
-        T = Vec3::Zero();
-        for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
-          const uint32_t k = jl[s];
-          F -= pf[k];
-          T += ptj[k];
-        }
-        for (uint32_t k = start[p]; k < start[p + 1]; ++k) {
-          F += pf[k];
-          T += pti[k];
-        }
-      }
-      if (bonds) bonds->gather(p, F, T);
-      if (have_walls && slot_start[p] != slot_start[p + 1]) {
-        // this particle's wall contacts, in wall order (the sum the serial pass made)
-        Vec3 Fw = Vec3::Zero(), Tw = Vec3::Zero();
-        for (uint32_t k = slot_start[p]; k < slot_start[p + 1]; ++k) {
-          const WallBatch& b = scratch[slot_wall[k]].batch;
-          const uint32_t c = slot_candidate[k];
-          Fw += Vec3(b.fx[c], b.fy[c], b.fz[c]);
-          Tw += Vec3(b.tx[c], b.ty[c], b.tz[c]);
-        }
-        F += Fw;
-        T += Tw;
-      }
-      if (gravity) F += m[p] * g;
-      if (alpha > 0.0) {
-        for (int c = 0; c < 3; ++c) {
-          F[c] -= alpha * std::abs(F[c]) * ((v[p][c] > 0.0) - (v[p][c] < 0.0));
-          T[c] -= alpha * std::abs(T[c]) * ((w[p][c] > 0.0) - (w[p][c] < 0.0));
-        }
-      }
-      f[p] = F;
-      t[p] = T;
-      if (kick && !fixed[p]) {
-        v[p] += h * im[p] * F;
-        w[p] += h * ii[p] * T;
-        // one comparison catches both a runaway speed and NaN (NaN <= x is false)
-        bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
-      }
-    }
+    gather_range(p0, p1, kGatherAll, history_dt, kick, bad, travel2);
   }
   gather_load_.adjust();
-  if (have_walls) sum_walls();
-  worst = std::max(worst, worst_wall);
+  finish_forces(std::max(worst, worst_wall), bad, kick ? moved + dt_ * std::sqrt(travel2) : INFINITY);
+}
+
+void Simulation::finish_forces(double worst, bool bad, double travel_bound) {
+  if (!walls_.empty()) sum_walls();
   last_overlap_ = worst;
+  travel_bound_ = travel_bound;
   if (worst > settings_.max_overlap_fraction) check_overlap(worst);
-  if (bonds) bonds->commit_breaks(P, time_);
+  if (bonds_ && !bonds_->empty()) bonds_->commit_breaks(particles_, time_);
   if (bad) diagnose_particles();
+}
+
+namespace {
+// Spins until `flag` holds `epoch` (a release store by another thread of the step); returns the
+// seconds waited.
+double wait_for(const std::atomic<long>& flag, long epoch) {
+  if (flag.load(std::memory_order_acquire) == epoch) return 0.0;
+  const double t0 = omp_get_wtime();
+  while (flag.load(std::memory_order_acquire) != epoch) _mm_pause();
+  return omp_get_wtime() - t0;
+}
+}  // namespace
+
+void Simulation::fused_forces() {
+  // The step in one parallel region (no neighbour rebuild, no bonds, no hooks).  Thread t owns
+  // the particles [owner_start[t], owner_start[t+1]) of the pair pass's split for all of it:
+  // drift, its pairs, its particles' walls and gather, so that a particle's data stays with one
+  // thread.  Where threads meet, point-to-point flags instead of barriers: thread t's pairs read
+  // the positions and velocities of higher threads' boundary particles (drifted first and
+  // flagged), and a boundary particle is gathered only after the lower threads' pair shares are
+  // flagged done.  Each thread's busy time (waits excluded) balances the split.  The arithmetic
+  // of every particle and pair is that of the separate passes: results are bit-identical.
+  ParticleStore& P = particles_;
+  const size_t n = P.size();
+  const int nthreads = omp_get_max_threads();
+  const size_t nt = static_cast<size_t>(nthreads);
+  law_->prepare_pairs(P, pairs_, nthreads);
+  if (!walls_.empty() && (wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1)) build_wall_slots();
+  if (sync_threads_ != nt) {
+    sync_ = std::make_unique<SyncFlags[]>(2 * nt);
+    sync_threads_ = nt;
+  }
+  const long epoch = ++sync_epoch_;
+  SyncFlags* drifted = sync_.get();
+  SyncFlags* paired = sync_.get() + nt;
+  const uint32_t* own = pairs_.owner_start.data();
+  const uint32_t* bend = pairs_.boundary_end.data();
+  const uint32_t* reach = pairs_.reach_end.data();
+  LoadBalance& load = pairs_.load;
+  const double dt = dt_;
+  const bool have_walls = !walls_.empty();
+  Vec3* f = P.force.data();
+  Vec3* tq = P.torque.data();
+  double moved2 = 0.0, turn2 = 0.0, worst = 0.0, travel2 = 0.0;
+  bool bad = false;
+#pragma omp parallel reduction(max : moved2, turn2, worst, travel2) reduction(|| : bad) num_threads(nthreads)
+  {
+    const size_t t = static_cast<size_t>(omp_get_thread_num());
+    const double begin = omp_get_wtime();
+    double waited = 0.0;
+    const size_t p0 = own[t], p1 = own[t + 1], pb = bend[t];
+    drift_range(p0, pb, moved2, turn2);
+    drifted[t].epoch.store(epoch, std::memory_order_release);
+    drift_range(pb, p1, moved2, turn2);
+    for (size_t u = t + 1; u < nt && own[u] < reach[t]; ++u) waited += wait_for(drifted[u].epoch, epoch);
+    worst = law_->pair_share(P, pairs_, dt, f, tq, t);
+    paired[t].epoch.store(epoch, std::memory_order_release);
+    if (have_walls) worst = std::max(worst, wall_contacts(p0, p1, dt));
+    gather_range(p0, p1, kGatherInner, dt, true, bad, travel2);
+    for (size_t u = 0; u < t; ++u)
+      if (reach[u] > p0) waited += wait_for(paired[u].epoch, epoch);
+    gather_range(p0, pb, kGatherBoundary, dt, true, bad, travel2);
+    load.busy[t] += omp_get_wtime() - begin - waited;
+  }
+  forces_zeroed_ = false;
+  finish_forces(worst, bad, std::sqrt(moved2) + dt * std::sqrt(travel2));
 }
 
 void Simulation::diagnose_particles() const {
@@ -589,9 +703,10 @@ void Simulation::remove_particles(const std::vector<uint8_t>& remove) {
   for (auto& w : walls_) w->history.clear();
   pairs_ = PairList{};
   neighbor_.invalidate();
+  travel_bound_ = INFINITY;
   if (initialized_) {
     rebuild();
-    compute_forces(0.0, false);
+    compute_forces(0.0, false, INFINITY);
   }
 }
 

@@ -21,6 +21,8 @@
 // and for an overlap beyond `max_overlap_fraction` of the smaller radius; any of these stops the
 // run with InstabilityError naming the particle (by id) and the time.
 #pragma once
+#include <atomic>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -76,13 +78,18 @@ class Simulation {
   // Marks a restored state (particles with forces, pairs, neighbour reference, walls) as ready
   // without recomputing anything, so a restart continues bit-identically.
   void resume(double time, long steps, double dt);
-  void step();
+  // untouched: the caller vouches that nothing changed the state (particles, walls, settings)
+  // since the last step(), so the step may trust the travel bound that step left: with threads,
+  // a step that cannot need a neighbour rebuild then runs in one parallel region (fused_forces).
+  // Same results either way.
+  void step(bool untouched = false);
   // Sets the clock only (used when writing back a saved last good state).
   void set_clock(double time, long steps) {
     time_ = time;
     steps_ = steps;
   }
-  void run(long steps) { for (long s = 0; s < steps; ++s) step(); }
+  // `steps` steps (all but the first untouched: nothing outside the engine runs between them).
+  void run(long steps);
 
   double time() const { return time_; }
   long steps() const { return steps_; }
@@ -91,6 +98,7 @@ class Simulation {
   const TimeScale& time_scale() const { return time_scale_; }
   double skin() const { return neighbor_.skin(); }
   long neighbor_builds() const { return neighbor_.builds(); }
+  long fused_steps() const { return fused_steps_; }  // steps run as one parallel region
   bool initialized() const { return initialized_; }
 
   // Energies, J, and momenta at the current (full) step.
@@ -132,7 +140,23 @@ class Simulation {
  private:
   void rebuild();
   void choose_time_scale();
-  void compute_forces(double history_dt, bool kick);
+  // Servo update and motion of the walls; returns the largest wall motion since the last build.
+  double advance_walls();
+  // Kick, drift and rotation of particles [p0, p1) (forces and torques zeroed for the scatter);
+  // largest squared displacement since the build and (half turn)^2 into moved2, turn2.
+  void drift_range(size_t p0, size_t p1, double& moved2, double& turn2);
+  // Forces (pair pass, bonds, walls, gathered per particle) and the closing kick; moved: the largest
+  // displacement since the build (for travel_bound_).
+  void compute_forces(double history_dt, bool kick, double moved);
+  // The threaded step after the walls moved, when no rebuild can be due: one parallel region.
+  void fused_forces();
+  static constexpr int kGatherAll = 0, kGatherInner = 1, kGatherBoundary = 2;
+  // Sums the forces of particles [p0, p1) (all, those not on a thread boundary, or only those),
+  // adds walls, gravity and local damping, and kicks; bad: a runaway or NaN; travel2: largest
+  // squared speed the next drift will move with.
+  void gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2);
+  // After the gather: wall totals, overlap and speed checks, bond breaks.
+  void finish_forces(double worst, bool bad, double travel_bound);
   // Wall contacts of the candidates of particles [p0, p1), wall by wall in SIMD lanes, into the
   // walls' scratch (Wall::contact_geometry, then ContactLaw::wall_pass); returns the largest
   // overlap / radius.
@@ -160,6 +184,18 @@ class Simulation {
   // Wall candidates per particle (CSR: slots wall_slot_start_[p] .. [p + 1]), wall order; the
   // gather evaluates them for its own particles (no separate wall pass, barrier or serial sum).
   std::vector<uint32_t> wall_slot_start_, wall_slot_wall_, wall_slot_candidate_;
+  // Largest displacement since the last build that the next drift can produce, m (upper bound:
+  // displacement now + dt |v + dt/2 F/m|); infinite when unknown.
+  double travel_bound_ = INFINITY;
+  // fused_forces' point-to-point flags (per thread: drifted its boundary particles, finished its
+  // pair share), each on its own cache line, holding the number of the fused step
+  struct alignas(64) SyncFlags {
+    std::atomic<long> epoch{0};
+  };
+  std::unique_ptr<SyncFlags[]> sync_;
+  size_t sync_threads_ = 0;
+  long sync_epoch_ = 0;
+  long fused_steps_ = 0;
   LoadBalance gather_load_;  // threads' particle ranges of the gather and kick (performance only)
   LoadBalance drift_load_;   // and of the drift
   // Per wall, its candidates' geometry and contact results (WallBatch planes), each written by

@@ -236,7 +236,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
         test_done = true;
         break;
       }
-      sim.step();
+      sim.step(/*untouched=*/!test);  // (between steps this loop only reads, unless a lab test controls)
       if (test) test->observe(sim);
       ++res.steps;
       const long s = sim.steps();

@@ -29,6 +29,7 @@ struct State {
   long builds = 0;
   bool resorted = false;
   long touching = 0, wall_contacts = 0;
+  long fused = 0;  // steps run as one parallel region
 };
 
 constexpr int kSide = 14, kLayers = 16;
@@ -40,7 +41,9 @@ void add_wall(Simulation& sim, std::unique_ptr<Wall> w, const std::string& name)
   sim.add_wall(std::move(w));
 }
 
-State run(const std::string& law, bool cylinder, int threads, bool resplit = false) {
+// fused: steps after the first are marked untouched (the loop between them only reads, and pokes
+// the load balancer, which is performance data), so that most run as one parallel region.
+State run(const std::string& law, bool cylinder, int threads, bool resplit = false, bool fused = false) {
   omp_set_num_threads(threads);
   int used = 0;
 #pragma omp parallel
@@ -105,7 +108,7 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
       pl.load.busy = {share(split_rng), share(split_rng)};
       pl.load.calls = pl.load.every - 1;
     }
-    sim.step();
+    sim.step(/*untouched=*/fused && step > 0);
     resplits += resplit && step % 7 == 3 && sim.pairs().owner_start != split_before;
     s.touching += sim.touching_pairs();
     for (const auto& w : sim.walls()) s.wall_contacts += w->contacts;
@@ -126,6 +129,7 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
     out[12] = P.orientation[p].z();
   }
   s.builds = sim.neighbor_builds();
+  s.fused = sim.fused_steps();
   if (resplit) EXPECT_GT(resplits, 50);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s%s, %d thread(s), %.2f s: %zu particles, %ld neighbour builds, mean touching pairs %.0f, mean wall contacts %.0f\n",
@@ -134,11 +138,15 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
   return s;
 }
 
-void compare(const std::string& law, bool cylinder, bool resplit = false) {
+void compare(const std::string& law, bool cylinder, bool resplit = false, bool fused = false) {
   const int before = omp_get_max_threads();
   const State serial = run(law, cylinder, 1);
-  const State threaded = run(law, cylinder, 2, resplit);
+  const State threaded = run(law, cylinder, 2, resplit, fused);
   omp_set_num_threads(before);
+  EXPECT_EQ(serial.fused, 0) << "one thread never fuses";
+  // all but the steps that may need a rebuild (and the first) run fused
+  if (fused) EXPECT_GT(threaded.fused, 2000 - 4 * threaded.builds - 1) << law;
+  else EXPECT_EQ(threaded.fused, 0) << law;
   // the scene must exercise what can break: rebuilds, re-sorts, contacts with walls and pairs
   EXPECT_GT(serial.builds, 10) << law;
   EXPECT_TRUE(serial.resorted) << law;
@@ -158,3 +166,7 @@ void compare(const std::string& law, bool cylinder, bool resplit = false) {
 TEST(Threads, HertzBoxBitIdentical) { compare("hertz_mindlin", false); }
 TEST(Threads, LinearCylinderBitIdentical) { compare("linear", true); }
 TEST(Threads, HertzBoxRandomSplitsBitIdentical) { compare("hertz_mindlin", false, true); }
+// The step as one parallel region with point-to-point waits (Simulation::fused_forces).
+TEST(Threads, FusedStepHertzBoxBitIdentical) { compare("hertz_mindlin", false, false, true); }
+TEST(Threads, FusedStepLinearCylinderBitIdentical) { compare("linear", true, false, true); }
+TEST(Threads, FusedStepRandomSplitsBitIdentical) { compare("hertz_mindlin", false, true, true); }
