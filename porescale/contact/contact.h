@@ -40,7 +40,8 @@ struct WallBatch {
   // results (zero when not touching): force and torque on the particle, N and N m; signed normal
   // force, N; normal stiffness k_N + d_N/dt that a wall displacement meets, N/m; touching flag
   double *fx, *fy, *fz, *tx, *ty, *tz, *normal, *stiffness;
-  uint8_t* touch;
+  uint8_t* touch;   // (1 after a build: the first pass clears the results of those apart)
+  uint32_t* active;  // scratch of the pass: the touching candidates of [c0, c1) from active[c0]
 };
 
 // What a law contributes at one overlap: the rest of the contact is common to both laws.

@@ -275,7 +275,9 @@ class ContactLawImpl final : public ContactLaw {
     return overlap / std::min(ri, rj);
   }
 
-  // Wall contacts of candidates [c0, c1): in SIMD lanes with one material (as touching_forces).
+  // Wall contacts of candidates [c0, c1): the touching ones listed (a candidate that stopped
+  // touching has its results and history cleared), then their forces in SIMD lanes with one
+  // material (as touching_forces).
   double wall_pass(const ParticleStore& p, int wall_material, const WallBatch& b, size_t c0, size_t c1, Vec3* history,
                    double dt) const override {
     const double* X = p.position.data()->data();
@@ -284,30 +286,42 @@ class ContactLawImpl final : public ContactLaw {
     const double* r = p.radius.data();
     const double* mass = p.mass.data();
     double* H = history->data();
-    double worst = 0.0;
     const WallBatch B = b;  // a local copy: the flag stores (uint8_t) cannot alias its pointers
+    uint32_t* active = B.active + c0;
+    size_t count = 0;
+    for (size_t c = c0; c < c1; ++c) {
+      const uint32_t q = B.particle[c];
+      const bool touching = B.reach[c] && B.dist[c] < r[q];
+      if (!touching && B.touch[c]) {
+        B.fx[c] = B.fy[c] = B.fz[c] = B.tx[c] = B.ty[c] = B.tz[c] = B.normal[c] = B.stiffness[c] = 0.0;
+        history[q].setZero();
+      }
+      B.touch[c] = touching;
+      active[count] = static_cast<uint32_t>(c);
+      count += touching;
+    }
+    double worst = 0.0;
     if (n_ == 1) {
       const Params prm = params_[0];
 #pragma omp simd reduction(max : worst)
-      for (size_t c = c0; c < c1; ++c) worst = std::max(worst, one_wall(prm, c, B, X, V, W, r, mass, H, dt));
+      for (size_t a = 0; a < count; ++a) worst = std::max(worst, one_wall(prm, active[a], B, X, V, W, r, mass, H, dt));
     } else {
       const int32_t* mat = p.material.data();
-      for (size_t c = c0; c < c1; ++c)
-        worst = std::max(worst, one_wall(params(mat[B.particle[c]], wall_material), c, B, X, V, W, r, mass, H, dt));
+      for (size_t a = 0; a < count; ++a)
+        worst = std::max(worst, one_wall(params(mat[B.particle[active[a]]], wall_material), active[a], B, X, V, W, r, mass, H, dt));
     }
     return worst;
   }
 
-  // One wall candidate c; returns its overlap / radius (0: apart).  The arithmetic of contact()
-  // on the ContactInput the engine used to build per contact, operation for operation.
-  [[gnu::always_inline]] static inline double one_wall(const Params& prm, size_t c, const WallBatch& b, const double* __restrict X,
+  // One touching wall candidate c; returns its overlap / radius.  The arithmetic of contact() on
+  // the ContactInput the engine used to build per contact, operation for operation.
+  [[gnu::always_inline]] static inline double one_wall(const Params& prm, uint32_t c, const WallBatch& b, const double* __restrict X,
                                                         const double* __restrict V, const double* __restrict W,
                                                         const double* __restrict r, const double* __restrict mass,
                                                         double* __restrict H, double dt) {
     const int32_t q = static_cast<int32_t>(b.particle[c]), q3 = 3 * q;
-    const double rq = r[q], dist = b.dist[c];
-    const bool touching = b.reach[c] && dist < rq;
-    const double overlap = touching ? rq - dist : 0.0;  // 0 keeps the lanes of candidates apart finite
+    const double rq = r[q];
+    const double overlap = rq - b.dist[c];
     const double nx = b.nx[c], ny = b.ny[c], nz = b.nz[c];
     const double a = rq - 0.5 * overlap;  // lever arm
     // v_rel = v - a (w x n) - v_surface
@@ -319,21 +333,20 @@ class ContactLawImpl final : public ContactLaw {
     double fx, fy, fz, tx, ty, tz, fn;
     bool sliding;
     contact_force(cc, overlap, dt, nx, ny, nz, vx, vy, vz, hx, hy, hz, fx, fy, fz, tx, ty, tz, fn, sliding);
-    H[q3] = touching ? hx : 0.0;
-    H[q3 + 1] = touching ? hy : 0.0;
-    H[q3 + 2] = touching ? hz : 0.0;
+    H[q3] = hx;
+    H[q3 + 1] = hy;
+    H[q3 + 2] = hz;
     const double qx = ny * tz - nz * ty, qy = nz * tx - nx * tz, qz = nx * ty - ny * tx;  // n x F_T
-    b.fx[c] = touching ? fx : 0.0;
-    b.fy[c] = touching ? fy : 0.0;
-    b.fz[c] = touching ? fz : 0.0;
-    b.tx[c] = touching ? -a * qx : 0.0;
-    b.ty[c] = touching ? -a * qy : 0.0;
-    b.tz[c] = touching ? -a * qz : 0.0;
-    b.normal[c] = touching ? fn : 0.0;
+    b.fx[c] = fx;
+    b.fy[c] = fy;
+    b.fz[c] = fz;
+    b.tx[c] = -a * qx;
+    b.ty[c] = -a * qy;
+    b.tz[c] = -a * qz;
+    b.normal[c] = fn;
     // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
-    b.stiffness[c] = touching ? cc.s_n + (dt > 0.0 ? cc.d_n / dt : 0.0) : 0.0;
-    b.touch[c] = touching;
-    return touching ? overlap / rq : 0.0;
+    b.stiffness[c] = cc.s_n + (dt > 0.0 ? cc.d_n / dt : 0.0);
+    return overlap / rq;
   }
 
   TimeScale time_scale(const ParticleStore& p, const MaterialTable& materials, const std::vector<int>& wall_materials,

@@ -198,7 +198,8 @@ void Simulation::WallScratch::resize(const std::vector<uint32_t>& candidates) {
   const size_t nc = candidates.size();
   planes.assign(15 * nc, 0.0);
   reach.assign(nc, 0);
-  touch.assign(nc, 0);
+  touch.assign(nc, 1);  // 1: the first pass clears the results (and history) of those apart
+  active.assign(nc, 0);
   double* d = planes.data();
   double** plane[] = {&batch.dist, &batch.nx, &batch.ny, &batch.nz, &batch.vsx, &batch.vsy, &batch.vsz, &batch.fx,
                       &batch.fy, &batch.fz, &batch.tx, &batch.ty, &batch.tz, &batch.normal, &batch.stiffness};
@@ -206,6 +207,7 @@ void Simulation::WallScratch::resize(const std::vector<uint32_t>& candidates) {
   batch.particle = candidates.data();
   batch.reach = reach.data();
   batch.touch = touch.data();
+  batch.active = active.data();
 }
 
 double Simulation::wall_contacts(size_t p0, size_t p1, double history_dt) {

@@ -203,6 +203,7 @@ class Simulation {
   struct WallScratch {
     std::vector<double> planes;
     std::vector<uint8_t> reach, touch;
+    std::vector<uint32_t> active;
     WallBatch batch{};  // into the above
     void resize(const std::vector<uint32_t>& candidates);
   };

@@ -34,19 +34,19 @@ void PlaneWall::contact_geometry(const Vec3* x, const WallBatch& b, size_t c0, s
   const double nx = normal_.x(), ny = normal_.y(), nz = normal_.z();
   const Vec3 vs = surface_velocity(point_);
   const double vx = vs.x(), vy = vs.y(), vz = vs.z();
-  const uint32_t* __restrict particle = b.particle;
+  const WallBatch B = b;  // a local copy: the flag stores (uint8_t) cannot alias its pointers
 #pragma omp simd
   for (size_t c = c0; c < c1; ++c) {
-    const size_t q3 = 3 * static_cast<size_t>(particle[c]);
+    const size_t q3 = 3 * static_cast<size_t>(B.particle[c]);
     const double dist = ((X[q3] - px) * nx + (X[q3 + 1] - py) * ny) + (X[q3 + 2] - pz) * nz;
-    b.reach[c] = dist >= 0.0;
-    b.dist[c] = dist;
-    b.nx[c] = nx;
-    b.ny[c] = ny;
-    b.nz[c] = nz;
-    b.vsx[c] = vx;
-    b.vsy[c] = vy;
-    b.vsz[c] = vz;
+    B.reach[c] = dist >= 0.0;
+    B.dist[c] = dist;
+    B.nx[c] = nx;
+    B.ny[c] = ny;
+    B.nz[c] = nz;
+    B.vsx[c] = vx;
+    B.vsy[c] = vy;
+    B.vsz[c] = vz;
   }
 }
 
