@@ -181,6 +181,9 @@ void Simulation::build_wall_slots() {
     for (uint32_t p : cand) ++wall_slot_start_[p + 1];
   }
   for (size_t p = 0; p < n; ++p) wall_slot_start_[p + 1] += wall_slot_start_[p];
+  wall_particles_.clear();
+  for (size_t p = 0; p < n; ++p)
+    if (wall_slot_start_[p + 1] != wall_slot_start_[p]) wall_particles_.push_back(static_cast<uint32_t>(p));
   wall_slot_wall_.resize(wall_slot_start_[n]);
   wall_slot_candidate_.resize(wall_slot_start_[n]);
   std::vector<uint32_t> fill(wall_slot_start_.begin(), wall_slot_start_.end() - 1);
@@ -390,19 +393,87 @@ void Simulation::step(bool untouched) {
   compute_forces(dt_, true, moved);
 }
 
+namespace {
+// The closing sum of one particle p in plain doubles (so that a loop of it runs in SIMD lanes):
+// F, T from force/torque (pair sums with bonds and walls already added), gravity, Cundall
+// damping, stored back; then the closing kick.  The arithmetic of the per-particle Eigen code it
+// replaced, operation for operation.
+struct CloseArrays {
+  double *F, *T, *V, *W;
+  const double *m, *im, *ii, *r;
+  const uint8_t* fixed;
+  double gx, gy, gz, alpha, h, limit2;
+};
+
+template <bool Gravity, bool Damping, bool Kick>
+[[gnu::always_inline]] inline void close_one(const CloseArrays& A, size_t p, bool& bad, double& travel2) {
+  double fx = A.F[3 * p], fy = A.F[3 * p + 1], fz = A.F[3 * p + 2];
+  double tx = A.T[3 * p], ty = A.T[3 * p + 1], tz = A.T[3 * p + 2];
+  const double vx = A.V[3 * p], vy = A.V[3 * p + 1], vz = A.V[3 * p + 2];
+  const double wx = A.W[3 * p], wy = A.W[3 * p + 1], wz = A.W[3 * p + 2];
+  if constexpr (Gravity) {
+    const double m = A.m[p];
+    fx = fx + m * A.gx;
+    fy = fy + m * A.gy;
+    fz = fz + m * A.gz;
+  }
+  if constexpr (Damping) {
+    const auto sign = [](double s) { return static_cast<double>((s > 0.0) - (s < 0.0)); };
+    fx -= A.alpha * std::abs(fx) * sign(vx);
+    fy -= A.alpha * std::abs(fy) * sign(vy);
+    fz -= A.alpha * std::abs(fz) * sign(vz);
+    tx -= A.alpha * std::abs(tx) * sign(wx);
+    ty -= A.alpha * std::abs(ty) * sign(wy);
+    tz -= A.alpha * std::abs(tz) * sign(wz);
+  }
+  A.F[3 * p] = fx;
+  A.F[3 * p + 1] = fy;
+  A.F[3 * p + 2] = fz;
+  A.T[3 * p] = tx;
+  A.T[3 * p + 1] = ty;
+  A.T[3 * p + 2] = tz;
+  if constexpr (Kick) {
+    const bool move = !A.fixed[p];
+    const double a = A.h * A.im[p], b = A.h * A.ii[p];
+    const double ux = vx + a * fx, uy = vy + a * fy, uz = vz + a * fz;
+    const double ox = wx + b * tx, oy = wy + b * ty, oz = wz + b * tz;
+    A.V[3 * p] = move ? ux : vx;
+    A.V[3 * p + 1] = move ? uy : vy;
+    A.V[3 * p + 2] = move ? uz : vz;
+    A.W[3 * p] = move ? ox : wx;
+    A.W[3 * p + 1] = move ? oy : wy;
+    A.W[3 * p + 2] = move ? oz : wz;
+    // one comparison catches both a runaway speed and NaN (NaN <= x is false)
+    const double r2 = A.r[p] * A.r[p];
+    const bool ok = ((ux * ux + uy * uy) + uz * uz) + ((ox * ox + oy * oy) + oz * oz) * r2 <= A.limit2 * r2;
+    bad = bad || (move && !ok);
+    // the next drift moves p by dt |v + h F / m|
+    const double nx = ux + a * fx, ny = uy + a * fy, nz = uz + a * fz;
+    travel2 = std::max(travel2, move ? (nx * nx + ny * ny) + nz * nz : 0.0);
+  }
+}
+
+template <bool Gravity, bool Damping, bool Kick>
+void close_range(const CloseArrays& A, size_t p0, size_t p1, bool& bad, double& travel2) {
+  bool b = false;
+  double t2 = 0.0;
+#pragma omp simd reduction(|| : b) reduction(max : t2)
+  for (size_t p = p0; p < p1; ++p) close_one<Gravity, Damping, Kick>(A, p, b, t2);
+  bad = bad || b;
+  travel2 = std::max(travel2, t2);
+}
+
+template <bool Gravity, bool Damping, bool Kick>
+void close_listed(const CloseArrays& A, const uint32_t* list, size_t count, bool& bad, double& travel2) {
+  for (size_t k = 0; k < count; ++k) close_one<Gravity, Damping, Kick>(A, list[k], bad, travel2);
+}
+}  // namespace
+
 void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2) {
   ParticleStore& P = particles_;
-  const size_t n = P.size();
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
-  Vec3* v = P.velocity.data();
-  Vec3* w = P.angular_velocity.data();
-  const double* m = P.mass.data();
-  const double* im = P.inv_mass.data();
-  const double* ii = P.inv_inertia.data();
-  const double* r = P.radius.data();
-  const uint8_t* fixed = P.fixed.data();
-  const bool scatter = omp_get_max_threads() == 1;
+  const bool threaded = omp_get_max_threads() > 1;
   const uint32_t* start = pairs_.start.data();
   const uint32_t* js = pairs_.as_j_start.data();
   const uint32_t* jl = pairs_.as_j.data();
@@ -411,28 +482,30 @@ void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt
   const Vec3* ptj = pairs_.torque_j.data();
   const uint8_t* boundary = pairs_.boundary.data();
   const BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
-  const bool have_walls = !walls_.empty();
   const uint32_t* slot_start = wall_slot_start_.data();
   const uint32_t* slot_wall = wall_slot_wall_.data();
   const uint32_t* slot_candidate = wall_slot_candidate_.data();
   const WallScratch* scratch = wall_scratch_.data();
-  const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
-  const bool gravity = settings_.gravity_on;
-  const double alpha = settings_.local_damping;
-  const double h = 0.5 * dt_;
-  // speed limit as (|v| / R)^2: a particle may not travel more than max_step_travel radii per step
-  const double limit2 = std::pow(settings_.max_step_travel / dt_, 2);
-  (void)n;
-  for (size_t p = p0; p < p1; ++p) {
-    const bool on_boundary = !scatter && boundary[p];
-    if ((which == kGatherInner && on_boundary) || (which == kGatherBoundary && !on_boundary)) continue;
-    Vec3 F, T;
-    if (!on_boundary) {
-      F = f[p];
-      T = t[p];
-    } else {
-      // a boundary particle (threads): the order of the one-thread scatter, pairs where p is
-      // second (lower k) first
+  const bool have_walls = !walls_.empty();
+  // Boundary particles (threads) lie in the windows [owner_start[u], boundary_end[u]) of threads
+  // u >= 1; outside them the closing sum runs in SIMD lanes over whole ranges.
+  thread_local std::vector<std::pair<size_t, size_t>> windows;
+  thread_local std::vector<uint32_t> list;
+  windows.clear();
+  list.clear();
+  if (threaded) {
+    for (size_t u = 1; u + 1 < pairs_.owner_start.size(); ++u) {
+      const size_t a = std::max<size_t>(p0, pairs_.owner_start[u]), b = std::min<size_t>(p1, pairs_.boundary_end[u]);
+      if (a < b) windows.emplace_back(a, b);
+    }
+  }
+  // 1. sums that are not simply force/torque: a boundary particle's pair sum from the per-pair
+  // results (in the order of the one-thread scatter, pairs where p is second first), then bonds
+  // and walls (in wall order), into force/torque
+  const auto prepare = [&](size_t p) {
+    const bool on_boundary = threaded && boundary[p];
+    Vec3 F = f[p], T = t[p];
+    if (on_boundary) {
       F = Vec3::Zero();
       T = Vec3::Zero();
       for (uint32_t s = js[p]; s < js[p + 1]; ++s) {
@@ -447,7 +520,6 @@ void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt
     }
     if (bonds) bonds->gather(p, F, T);
     if (have_walls && slot_start[p] != slot_start[p + 1]) {
-      // this particle's wall contacts, in wall order (the sum the serial pass made)
       Vec3 Fw = Vec3::Zero(), Tw = Vec3::Zero();
       for (uint32_t k = slot_start[p]; k < slot_start[p + 1]; ++k) {
         const WallBatch& b = scratch[slot_wall[k]].batch;
@@ -458,24 +530,70 @@ void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt
       F += Fw;
       T += Tw;
     }
-    if (gravity) F += m[p] * g;
-    if (alpha > 0.0) {
-      for (int c = 0; c < 3; ++c) {
-        F[c] -= alpha * std::abs(F[c]) * ((v[p][c] > 0.0) - (v[p][c] < 0.0));
-        T[c] -= alpha * std::abs(T[c]) * ((w[p][c] > 0.0) - (w[p][c] < 0.0));
-      }
-    }
     f[p] = F;
     t[p] = T;
-    if (kick && !fixed[p]) {
-      v[p] += h * im[p] * F;
-      w[p] += h * ii[p] * T;
-      // one comparison catches both a runaway speed and NaN (NaN <= x is false)
-      bad = bad || !((v[p].squaredNorm() + w[p].squaredNorm() * r[p] * r[p]) <= limit2 * r[p] * r[p]);
-      // the next drift moves p by dt |v + h F / m|
-      travel2 = std::max(travel2, (v[p] + h * im[p] * F).squaredNorm());
-    }
+  };
+  const auto wanted = [&](size_t p) {
+    const bool on_boundary = threaded && boundary[p];
+    return which == kGatherAll || (which == kGatherBoundary) == on_boundary;
+  };
+  if (which == kGatherBoundary) {
+    for (const auto& [a, b] : windows)
+      for (size_t p = a; p < b; ++p)
+        if (boundary[p]) prepare(p);
+  } else if (bonds) {
+    for (size_t p = p0; p < p1; ++p)
+      if (wanted(p)) prepare(p);
+  } else {
+    // the particles with walls: every boundary particle in a window, the rest from the slot list
+    const auto lo = std::lower_bound(wall_particles_.begin(), wall_particles_.end(), static_cast<uint32_t>(p0));
+    const auto hi = std::lower_bound(lo, wall_particles_.end(), static_cast<uint32_t>(p1));
+    for (auto it = lo; it != hi; ++it)
+      if (!(threaded && boundary[*it])) prepare(*it);
+    if (which == kGatherAll)
+      for (const auto& [a, b] : windows)
+        for (size_t p = a; p < b; ++p)
+          if (boundary[p]) prepare(p);
   }
+  // 2. gravity, damping, store and kick: SIMD between the windows, one by one inside them
+  const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
+  const CloseArrays A{P.force.data()->data(), P.torque.data()->data(), P.velocity.data()->data(), P.angular_velocity.data()->data(),
+                      P.mass.data(), P.inv_mass.data(), P.inv_inertia.data(), P.radius.data(), P.fixed.data(), g.x(), g.y(), g.z(),
+                      settings_.local_damping, 0.5 * dt_, std::pow(settings_.max_step_travel / dt_, 2)};
+  const int mode = (settings_.gravity_on ? 4 : 0) + (settings_.local_damping > 0.0 ? 2 : 0) + (kick ? 1 : 0);
+  const auto run_range = [&](size_t a, size_t b) {
+    switch (mode) {
+      case 0: close_range<false, false, false>(A, a, b, bad, travel2); break;
+      case 1: close_range<false, false, true>(A, a, b, bad, travel2); break;
+      case 2: close_range<false, true, false>(A, a, b, bad, travel2); break;
+      case 3: close_range<false, true, true>(A, a, b, bad, travel2); break;
+      case 4: close_range<true, false, false>(A, a, b, bad, travel2); break;
+      case 5: close_range<true, false, true>(A, a, b, bad, travel2); break;
+      case 6: close_range<true, true, false>(A, a, b, bad, travel2); break;
+      default: close_range<true, true, true>(A, a, b, bad, travel2); break;
+    }
+  };
+  const auto run_list = [&](const std::vector<uint32_t>& list) {
+    switch (mode) {
+      case 0: close_listed<false, false, false>(A, list.data(), list.size(), bad, travel2); break;
+      case 1: close_listed<false, false, true>(A, list.data(), list.size(), bad, travel2); break;
+      case 2: close_listed<false, true, false>(A, list.data(), list.size(), bad, travel2); break;
+      case 3: close_listed<false, true, true>(A, list.data(), list.size(), bad, travel2); break;
+      case 4: close_listed<true, false, false>(A, list.data(), list.size(), bad, travel2); break;
+      case 5: close_listed<true, false, true>(A, list.data(), list.size(), bad, travel2); break;
+      case 6: close_listed<true, true, false>(A, list.data(), list.size(), bad, travel2); break;
+      default: close_listed<true, true, true>(A, list.data(), list.size(), bad, travel2); break;
+    }
+  };
+  size_t next = p0;
+  for (const auto& [a, b] : windows) {
+    if (which != kGatherBoundary && next < a) run_range(next, a);
+    for (size_t p = a; p < b; ++p)
+      if (wanted(p)) list.push_back(static_cast<uint32_t>(p));
+    next = b;
+  }
+  run_list(list);
+  if (which != kGatherBoundary && next < p1) run_range(next, p1);
 }
 
 void Simulation::compute_forces(double history_dt, bool kick, double moved) {

@@ -184,6 +184,7 @@ class Simulation {
   // Wall candidates per particle (CSR: slots wall_slot_start_[p] .. [p + 1]), wall order; the
   // gather evaluates them for its own particles (no separate wall pass, barrier or serial sum).
   std::vector<uint32_t> wall_slot_start_, wall_slot_wall_, wall_slot_candidate_;
+  std::vector<uint32_t> wall_particles_;  // the particles with wall candidates, ascending
   // Largest displacement since the last build that the next drift can produce, m (upper bound:
   // displacement now + dt |v + dt/2 F/m|); infinite when unknown.
   double travel_bound_ = INFINITY;
