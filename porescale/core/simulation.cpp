@@ -470,6 +470,13 @@ void close_listed(const CloseArrays& A, const uint32_t* list, size_t count, bool
 }  // namespace
 
 void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2) {
+  // in blocks, so that the particles' data stays in cache between the two passes of a block
+  constexpr size_t kGatherBlock = 512;
+  for (size_t q0 = p0; q0 < p1; q0 += kGatherBlock)
+    gather_block(q0, std::min(p1, q0 + kGatherBlock), which, history_dt, kick, bad, travel2);
+}
+
+void Simulation::gather_block(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2) {
   ParticleStore& P = particles_;
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();

@@ -3,13 +3,19 @@
 // local damping.  Only what was added is stepped: no walls, no wall loop; no gravity, none applied.
 //
 // Step (velocity Verlet, LAMMPS/LIGGGHTS nve/sphere order):
+//   walls advance (servo from the last step's wall forces)
 //   v += dt/2 F/m,  w += dt/2 T/I,  x += dt v,  q = exp(w dt/2) q   (kick, drift, rotate)
-//   walls advance; neighbour list rebuilt if needed
-//   forces: pair pass (per-pair arrays), wall pass, gather + gravity + local damping
+//   neighbour list rebuilt if needed
+//   forces: pair pass, bonds, then per particle its walls, gravity, local damping (the gather)
 //   v += dt/2 F/m,  w += dt/2 T/I
-// Contact forces use the half-step velocities (as LIGGGHTS).  The pair pass writes one result per
-// pair and the gather sums them per particle in a fixed order, so serial and threaded runs agree
-// bit for bit.
+// Contact forces use the half-step velocities (as LIGGGHTS).  Each particle's forces are summed
+// in a fixed order (its pairs in pair order, bonds, walls in wall order), so serial and threaded
+// runs agree bit for bit.
+// Threads: each owns a contiguous, cell-sorted range of particles and the pairs of its particles
+// (PairList::owner_start).  A step that cannot need a rebuild (the travel bound below half the
+// skin) and whose state the caller vouches untouched (run(); step(true)) runs as one parallel
+// region (fused_forces) with point-to-point flags where threads meet; other steps run the drift,
+// pair pass and gather as separate regions.  Both give the same numbers.
 //
 // Cundall local damping (PFC "local damping"): each component of the unbalanced force and torque
 // is reduced by alpha |F_c| sign(v_c), alpha in [0, 1) (`local_damping`).
@@ -155,6 +161,7 @@ class Simulation {
   // adds walls, gravity and local damping, and kicks; bad: a runaway or NaN; travel2: largest
   // squared speed the next drift will move with.
   void gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2);
+  void gather_block(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2);
   // After the gather: wall totals, overlap and speed checks, bond breaks.
   void finish_forces(double worst, bool bad, double travel_bound);
   // Wall contacts of the candidates of particles [p0, p1), wall by wall in SIMD lanes, into the
