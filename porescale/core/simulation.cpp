@@ -197,6 +197,12 @@ void Simulation::build_wall_slots() {
   }
 }
 
+void Simulation::ensure_wall_slots() {
+  // a wall added since the last build (it has no candidates until the next one)
+  if (!walls_.empty() && (wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != particles_.size() + 1))
+    build_wall_slots();
+}
+
 void Simulation::WallScratch::resize(const std::vector<uint32_t>& candidates) {
   const size_t nc = candidates.size();
   planes.assign(15 * nc, 0.0);
@@ -453,30 +459,43 @@ template <bool Gravity, bool Damping, bool Kick>
   }
 }
 
+// Particles [p0, p1): those between the windows (ranges = true) in SIMD lanes, then the listed
+// ones (inside the windows) one by one.
 template <bool Gravity, bool Damping, bool Kick>
-void close_range(const CloseArrays& A, size_t p0, size_t p1, bool& bad, double& travel2) {
+void close_block(const CloseArrays& A, size_t p0, size_t p1, const std::vector<std::pair<size_t, size_t>>& windows, bool ranges,
+                 const std::vector<uint32_t>& list, bool& bad, double& travel2) {
   bool b = false;
   double t2 = 0.0;
-#pragma omp simd reduction(|| : b) reduction(max : t2)
-  for (size_t p = p0; p < p1; ++p) close_one<Gravity, Damping, Kick>(A, p, b, t2);
+  const auto simd = [&](size_t a, size_t e) {
+    bool rb = false;
+    double rt = 0.0;
+#pragma omp simd reduction(|| : rb) reduction(max : rt)
+    for (size_t p = a; p < e; ++p) close_one<Gravity, Damping, Kick>(A, p, rb, rt);
+    b = b || rb;
+    t2 = std::max(t2, rt);
+  };
+  if (ranges) {
+    size_t next = p0;
+    for (const auto& [a, e] : windows) {
+      if (next < a) simd(next, a);
+      next = e;
+    }
+    if (next < p1) simd(next, p1);
+  }
+  for (uint32_t p : list) close_one<Gravity, Damping, Kick>(A, p, b, t2);
   bad = bad || b;
   travel2 = std::max(travel2, t2);
 }
-
-template <bool Gravity, bool Damping, bool Kick>
-void close_listed(const CloseArrays& A, const uint32_t* list, size_t count, bool& bad, double& travel2) {
-  for (size_t k = 0; k < count; ++k) close_one<Gravity, Damping, Kick>(A, list[k], bad, travel2);
-}
 }  // namespace
 
-void Simulation::gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2) {
+void Simulation::gather_range(size_t p0, size_t p1, int which, bool kick, bool& bad, double& travel2) {
   // in blocks, so that the particles' data stays in cache between the two passes of a block
   constexpr size_t kGatherBlock = 512;
   for (size_t q0 = p0; q0 < p1; q0 += kGatherBlock)
-    gather_block(q0, std::min(p1, q0 + kGatherBlock), which, history_dt, kick, bad, travel2);
+    gather_block(q0, std::min(p1, q0 + kGatherBlock), which, kick, bad, travel2);
 }
 
-void Simulation::gather_block(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2) {
+void Simulation::gather_block(size_t p0, size_t p1, int which, bool kick, bool& bad, double& travel2) {
   ParticleStore& P = particles_;
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
@@ -567,40 +586,20 @@ void Simulation::gather_block(size_t p0, size_t p1, int which, double history_dt
   const CloseArrays A{P.force.data()->data(), P.torque.data()->data(), P.velocity.data()->data(), P.angular_velocity.data()->data(),
                       P.mass.data(), P.inv_mass.data(), P.inv_inertia.data(), P.radius.data(), P.fixed.data(), g.x(), g.y(), g.z(),
                       settings_.local_damping, 0.5 * dt_, std::pow(settings_.max_step_travel / dt_, 2)};
-  const int mode = (settings_.gravity_on ? 4 : 0) + (settings_.local_damping > 0.0 ? 2 : 0) + (kick ? 1 : 0);
-  const auto run_range = [&](size_t a, size_t b) {
-    switch (mode) {
-      case 0: close_range<false, false, false>(A, a, b, bad, travel2); break;
-      case 1: close_range<false, false, true>(A, a, b, bad, travel2); break;
-      case 2: close_range<false, true, false>(A, a, b, bad, travel2); break;
-      case 3: close_range<false, true, true>(A, a, b, bad, travel2); break;
-      case 4: close_range<true, false, false>(A, a, b, bad, travel2); break;
-      case 5: close_range<true, false, true>(A, a, b, bad, travel2); break;
-      case 6: close_range<true, true, false>(A, a, b, bad, travel2); break;
-      default: close_range<true, true, true>(A, a, b, bad, travel2); break;
-    }
-  };
-  const auto run_list = [&](const std::vector<uint32_t>& list) {
-    switch (mode) {
-      case 0: close_listed<false, false, false>(A, list.data(), list.size(), bad, travel2); break;
-      case 1: close_listed<false, false, true>(A, list.data(), list.size(), bad, travel2); break;
-      case 2: close_listed<false, true, false>(A, list.data(), list.size(), bad, travel2); break;
-      case 3: close_listed<false, true, true>(A, list.data(), list.size(), bad, travel2); break;
-      case 4: close_listed<true, false, false>(A, list.data(), list.size(), bad, travel2); break;
-      case 5: close_listed<true, false, true>(A, list.data(), list.size(), bad, travel2); break;
-      case 6: close_listed<true, true, false>(A, list.data(), list.size(), bad, travel2); break;
-      default: close_listed<true, true, true>(A, list.data(), list.size(), bad, travel2); break;
-    }
-  };
-  size_t next = p0;
-  for (const auto& [a, b] : windows) {
-    if (which != kGatherBoundary && next < a) run_range(next, a);
+  for (const auto& [a, b] : windows)
     for (size_t p = a; p < b; ++p)
       if (wanted(p)) list.push_back(static_cast<uint32_t>(p));
-    next = b;
+  const bool ranges = which != kGatherBoundary;
+  switch ((settings_.gravity_on ? 4 : 0) + (settings_.local_damping > 0.0 ? 2 : 0) + (kick ? 1 : 0)) {
+    case 0: close_block<false, false, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    case 1: close_block<false, false, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    case 2: close_block<false, true, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    case 3: close_block<false, true, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    case 4: close_block<true, false, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    case 5: close_block<true, false, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    case 6: close_block<true, true, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+    default: close_block<true, true, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
   }
-  run_list(list);
-  if (which != kGatherBoundary && next < p1) run_range(next, p1);
 }
 
 void Simulation::compute_forces(double history_dt, bool kick, double moved) {
@@ -619,8 +618,7 @@ void Simulation::compute_forces(double history_dt, bool kick, double moved) {
   BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
   if (bonds) bonds->pass(P);
   const bool have_walls = !walls_.empty();
-  // a wall added since the last build (it has no candidates until the next one)
-  if (have_walls && (wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1)) build_wall_slots();
+  ensure_wall_slots();
   bool bad = false;
   double travel2 = 0.0;
   // per-particle sums: any split of the particles among the threads gives the same result, so
@@ -634,7 +632,7 @@ void Simulation::compute_forces(double history_dt, bool kick, double moved) {
     const BusyTimer timer(gather_load_, tid);
     const size_t p0 = gather_load_.first(tid, n), p1 = gather_load_.first(tid + 1, n);
     if (have_walls) worst_wall = wall_contacts(p0, p1, history_dt);
-    gather_range(p0, p1, kGatherAll, history_dt, kick, bad, travel2);
+    gather_range(p0, p1, kGatherAll, kick, bad, travel2);
   }
   gather_load_.adjust();
   finish_forces(std::max(worst, worst_wall), bad, kick ? moved + dt_ * std::sqrt(travel2) : INFINITY);
@@ -670,11 +668,10 @@ void Simulation::fused_forces() {
   // flagged done.  Each thread's busy time (waits excluded) balances the split.  The arithmetic
   // of every particle and pair is that of the separate passes: results are bit-identical.
   ParticleStore& P = particles_;
-  const size_t n = P.size();
   const int nthreads = omp_get_max_threads();
   const size_t nt = static_cast<size_t>(nthreads);
   law_->prepare_pairs(P, pairs_, nthreads);
-  if (!walls_.empty() && (wall_scratch_.size() != walls_.size() || wall_slot_start_.size() != n + 1)) build_wall_slots();
+  ensure_wall_slots();
   if (sync_threads_ != nt) {
     sync_ = std::make_unique<SyncFlags[]>(2 * nt);
     sync_threads_ = nt;
@@ -705,10 +702,10 @@ void Simulation::fused_forces() {
     worst = law_->pair_share(P, pairs_, dt, f, tq, t);
     paired[t].epoch.store(epoch, std::memory_order_release);
     if (have_walls) worst = std::max(worst, wall_contacts(p0, p1, dt));
-    gather_range(p0, p1, kGatherInner, dt, true, bad, travel2);
+    gather_range(p0, p1, kGatherInner, true, bad, travel2);
     for (size_t u = 0; u < t; ++u)
       if (reach[u] > p0) waited += wait_for(paired[u].epoch, epoch);
-    gather_range(p0, pb, kGatherBoundary, dt, true, bad, travel2);
+    gather_range(p0, pb, kGatherBoundary, true, bad, travel2);
     load.busy[t] += omp_get_wtime() - begin - waited;
   }
   forces_zeroed_ = false;

@@ -76,6 +76,7 @@ class Simulation {
   // Re-derives the per-particle lists of wall candidates (wall order); call after a wall's
   // `candidates` were replaced from outside (a checkpoint restore).  The neighbour build calls it.
   void build_wall_slots();
+  void ensure_wall_slots();  // build_wall_slots() if a wall was added or the particle count changed
   std::vector<std::unique_ptr<Wall>>& walls() { return walls_; }
   const std::vector<std::unique_ptr<Wall>>& walls() const { return walls_; }
 
@@ -160,8 +161,8 @@ class Simulation {
   // Sums the forces of particles [p0, p1) (all, those not on a thread boundary, or only those),
   // adds walls, gravity and local damping, and kicks; bad: a runaway or NaN; travel2: largest
   // squared speed the next drift will move with.
-  void gather_range(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2);
-  void gather_block(size_t p0, size_t p1, int which, double history_dt, bool kick, bool& bad, double& travel2);
+  void gather_range(size_t p0, size_t p1, int which, bool kick, bool& bad, double& travel2);
+  void gather_block(size_t p0, size_t p1, int which, bool kick, bool& bad, double& travel2);
   // After the gather: wall totals, overlap and speed checks, bond breaks.
   void finish_forces(double worst, bool bad, double travel_bound);
   // Wall contacts of the candidates of particles [p0, p1), wall by wall in SIMD lanes, into the

@@ -130,7 +130,9 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
   }
   s.builds = sim.neighbor_builds();
   s.fused = sim.fused_steps();
-  if (resplit) EXPECT_GT(resplits, 50);
+  if (resplit) {
+    EXPECT_GT(resplits, 50);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s%s, %d thread(s), %.2f s: %zu particles, %ld neighbour builds, mean touching pairs %.0f, mean wall contacts %.0f\n",
               law.c_str(), cylinder ? " (cylinder, local damping)" : " (box)", threads, seconds, P.size(), s.builds, s.touching / 2000.0,
