@@ -2,6 +2,7 @@
 // and what it gets back.  A law is a stateless kernel: the tangential spring history is owned by
 // the pair (or the particle-wall slot) and passed in by reference.
 #pragma once
+#include <algorithm>
 #include <cmath>
 
 #include "core/types.h"
@@ -24,7 +25,7 @@ struct ContactOutput {
   double normal_force = 0.0;       // signed normal force along +normal, N
   double normal_stiffness = 0.0;   // dF_N/d delta at this overlap, N/m (servo gain, time step)
   double normal_damping = 0.0;     // dashpot coefficient d_N, N s/m (servo gain)
-  bool sliding = false;            // Coulomb cap active
+  bool sliding = false;            // the spring slid this step (Coulomb limit)
 };
 
 // One wall's contact candidates, plane-wise (entry c is the wall's candidate c, particle
@@ -52,22 +53,41 @@ struct ContactCoefficients {
   double k_t;       // tangential spring, N/m
   double d_t;       // tangential dashpot, N s/m
   double friction;  // Coulomb coefficient mu
+  double min_normal;  // floor of F_N, N: -inf (the dashpot may pull near separation) or 0 (limit_damping)
 };
 
 // One contact in plain doubles and without branches (so the pair pass can run it in SIMD lanes),
-// seed Eqs. 2.49, 2.51-2.52:
-//   F_N = k_n delta - d_n v_n                      (v_n = v_rel . n, > 0 separating)
-//   xi  <- xi rotated into the current tangent plane, its length kept; xi += v_t dt
-//   F_T = -k_t xi - d_t v_t, capped at mu |F_N|; on sliding xi is reset to the length that
-//         reproduces the capped force (as LAMMPS/LIGGGHTS "tangential history").
+// seed Eqs. 2.49, 2.51-2.52, with the history-based Mindlin rule of LIGGGHTS ("tangential
+// history"): a tangential spring in series with a Coulomb slider, a dashpot beside the spring.
+//   F_N = max(k_n delta - d_n v_n, min_normal)     (v_n = v_rel . n, > 0 separating)
+//   xi  <- xi rotated into the current tangent plane, its length kept; xi += v_t dt   (trial)
+//   Coulomb test on the spring: k_t |xi| > mu |F_N|  ->  sliding: xi *= mu |F_N| / (k_t |xi|)
+//   sticking: F_T = -k_t xi - d_t v_t, capped at mu |F_N| (the spring is left as it is)
+//   sliding:  F_T = -k_t xi (= mu |F_N| against the stored spring)
+// The dashpot acts only while the contact sticks: while it slides, the slider carries the whole
+// tangential force and the dashpot has no elastic motion to damp (as LIGGGHTS).  Unlike LIGGGHTS,
+// the sum of spring and dashpot is also capped while sticking: at first contact the dashpot
+// (~ delta^1/4 for Hertz) exceeds mu F_N (~ delta^3/2), and an uncapped sum gives a tangential
+// impulse above mu J_n in a sliding impact (LIGGGHTS 3.8: 1.17 mu J_n at e = 0.5).  The spring
+// never stores the dashpot's share (LAMMPS gran/hertz/history resets it to -(F_capped + d_t v_t)/k_t,
+// which at first contact stores a spring pointing against the slip that then pushes it), so the
+// slip of a step, s = xi_trial - xi = (1 - ratio) xi_trial, lies along the spring and the friction
+// force -k_t xi does work -k_t ratio (1 - ratio) |xi_trial|^2 <= 0 on it: friction never pushes
+// the slip, and |F_T| <= mu |F_N| always.
+// The Coulomb limit is mu |F_N| (as LIGGGHTS): near separation the unclipped normal dashpot can
+// make F_N attractive, and friction then still acts; in a sliding impact the tangential impulse is
+// mu times the integral of |F_N|, which exceeds mu J_n by twice the attractive impulse (3.4% of J_n
+// at e = 0.5, 10% at e = 0.2 for Hertz).  With min_normal = 0 (`limit_damping`) there is no
+// attraction and J_t = mu J_n; the restitution is then above e (e = 0.5 -> 0.55).
 // n: unit normal from j to i; v: velocity of i relative to j at the contact point; h: spring
-// history (in/out); outputs: total force on i (f), its tangential part (ft), F_N.
+// history (in/out); outputs: total force on i (f), its tangential part (ft), F_N, and whether the
+// spring slid this step.
 [[gnu::always_inline]] inline void contact_force(const ContactCoefficients& c, double overlap, double dt, double nx, double ny,
                                                  double nz, double vx, double vy, double vz, double& hx, double& hy, double& hz,
                                                  double& fx, double& fy, double& fz, double& ftx, double& fty, double& ftz,
                                                  double& fn, bool& sliding) {
   const double vn = vx * nx + vy * ny + vz * nz;
-  fn = c.k_n * overlap - c.d_n * vn;
+  fn = std::max(c.k_n * overlap - c.d_n * vn, c.min_normal);
   const double vtx = vx - vn * nx, vty = vy - vn * ny, vtz = vz - vn * nz;
   const double len2 = hx * hx + hy * hy + hz * hz;
   const double hn = hx * nx + hy * ny + hz * nz;
@@ -79,18 +99,20 @@ struct ContactCoefficients {
   hx = hx * keep + vtx * dt;
   hy = hy * keep + vty * dt;
   hz = hz * keep + vtz * dt;
-  double tx = -c.k_t * hx - c.d_t * vtx, ty = -c.k_t * hy - c.d_t * vty, tz = -c.k_t * hz - c.d_t * vtz;
   const double cap = c.friction * std::abs(fn);
+  const double spring2 = c.k_t * c.k_t * (hx * hx + hy * hy + hz * hz);
+  sliding = spring2 > cap * cap;
+  const double ratio = sliding ? cap / std::sqrt(spring2 > 0.0 ? spring2 : 1.0) : 1.0;
+  hx *= ratio;
+  hy *= ratio;
+  hz *= ratio;
+  const double d_t = sliding ? 0.0 : c.d_t;
+  double tx = -c.k_t * hx - d_t * vtx, ty = -c.k_t * hy - d_t * vty, tz = -c.k_t * hz - d_t * vtz;
   const double f2 = tx * tx + ty * ty + tz * tz;
-  sliding = f2 > cap * cap;
-  const double scale = sliding ? cap / std::sqrt(f2 > 0.0 ? f2 : 1.0) : 1.0;
+  const double scale = f2 > cap * cap ? cap / std::sqrt(f2 > 0.0 ? f2 : 1.0) : 1.0;
   tx *= scale;
   ty *= scale;
   tz *= scale;
-  const double inv_kt = c.k_t > 0.0 ? 1.0 / c.k_t : 0.0;
-  hx = sliding ? -(tx + c.d_t * vtx) * inv_kt : hx;
-  hy = sliding ? -(ty + c.d_t * vty) * inv_kt : hy;
-  hz = sliding ? -(tz + c.d_t * vtz) * inv_kt : hz;
   ftx = tx;
   fty = ty;
   ftz = tz;

@@ -27,7 +27,14 @@ class ContactLaw {
  public:
   virtual ~ContactLaw() = default;
   virtual const char* name() const = 0;
+  // Mixes the parameters of every material pair; call after set_limit_damping.
   virtual void set_materials(const MaterialTable& materials) = 0;
+  // Normal force floor.  false (default, as LIGGGHTS and LAMMPS): F_N = k delta - d v_n may turn
+  // attractive just before separation (the dashpot pulling), which keeps the restitution exactly e;
+  // true (LAMMPS `limit_damping`, LIGGGHTS `limitForce on`): F_N >= 0, so friction in a sliding
+  // impact gives J_t = mu J_n, and the restitution comes out above e.
+  void set_limit_damping(bool on) { limit_damping_ = on; }
+  bool limit_damping() const { return limit_damping_; }
 
   // One contact (particle-wall, tests): force on i, history updated with the step dt.
   virtual void contact(int mat_i, int mat_j, const ContactInput& c, Vec3& history, double dt,
@@ -61,6 +68,9 @@ class ContactLaw {
   // rotational), for overlaps up to max_overlap_fraction * R.
   virtual TimeScale time_scale(const ParticleStore& p, const MaterialTable& materials,
                                const std::vector<int>& wall_materials, double max_overlap_fraction) const = 0;
+
+ protected:
+  bool limit_damping_ = false;
 };
 
 class ContactLawRegistry {

@@ -28,7 +28,10 @@ class ContactLawImpl final : public ContactLaw {
     n_ = m.size();
     params_.resize(static_cast<size_t>(n_) * n_);
     for (int a = 0; a < n_; ++a)
-      for (int b = 0; b < n_; ++b) params_[a * n_ + b] = Kernel::mix(m[a], m[b]);
+      for (int b = 0; b < n_; ++b) {
+        params_[a * n_ + b] = Kernel::mix(m[a], m[b]);
+        params_[a * n_ + b].min_normal = limit_damping_ ? 0.0 : -INFINITY;
+      }
   }
 
   const Params& params(int a, int b) const { return params_[a * n_ + b]; }

@@ -3,7 +3,8 @@
 //   F_N = 4/3 E* sqrt(R*) delta^(3/2) + gamma_N d(delta)/dt
 //   S_N = 2 E* sqrt(R* delta),  S_T = 8 G* sqrt(R* delta),  k_T = S_T
 //   beta = ln e / sqrt(ln^2 e + pi^2),  gamma_{N,T} = -2 sqrt(5/6) beta sqrt(S_{N,T} m*)
-//   F_T = -k_T xi - gamma_T v_T,  |F_T| <= mu |F_N|
+//   F_T = -k_T xi - gamma_T v_T while sticking, -k_T xi while sliding,  |F_T| <= mu |F_N|
+//   (the tangential rule, its Coulomb test on the spring and the dashpot's cap: contact.h)
 // with 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j and 1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j.
 // Units: E, G Pa; R m; delta m; F N.  Mixing: mu = min, e = min.  Particle-wall: R* = R_i.
 // Limits: elastic Hertz for small overlaps, delta/R << 1; no rolling resistance, no cohesion.
@@ -24,6 +25,7 @@ struct HertzMindlin {
     double beta;        // ln e / sqrt(ln^2 e + pi^2), <= 0
     double friction;    // mu
     double shear_ratio; // sqrt(S_T / S_N) = sqrt(4 G* / E*), so gamma_T costs no extra root
+    double min_normal = -INFINITY;  // floor of F_N, N (0 with limit_damping)
   };
 
   static Params mix(const Material& a, const Material& b) {
@@ -48,7 +50,7 @@ struct HertzMindlin {
     const double s_n = 2.0 * p.youngs_eff * root;
     constexpr double k56 = 1.8257418583505538;  // 2 sqrt(5/6)
     const double g_n = -k56 * p.beta * std::sqrt(s_n * m_eff);
-    return {(2.0 / 3.0) * s_n, s_n, g_n, 8.0 * p.shear_eff * root, g_n * p.shear_ratio, p.friction};
+    return {(2.0 / 3.0) * s_n, s_n, g_n, 8.0 * p.shear_eff * root, g_n * p.shear_ratio, p.friction, p.min_normal};
   }
 
   static void force(const Params& p, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {

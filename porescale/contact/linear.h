@@ -2,12 +2,13 @@
 //   F_N = k_N delta + d_N d(delta)/dt                    (2.49)
 //   k_N = 2 E_c (R_1 + R_2)                              (2.50)
 //   F_T = -k_T xi_T - d_T v_T, |F_T| <= mu F_N           (2.51, 2.52)
+//   (the dashpot acts while the contact sticks; the Coulomb test is on the spring: contact.h)
 // Units: E_c Pa, k N/m, d N s/m.  Parameters per material pair: E_c = 2 E_i E_j / (E_i + E_j)
 // (the material's `youngs` is read as the contact modulus E_c), k_T = (k_T/k_N) k_N with the
 // ratio averaged, mu = min(mu_i, mu_j), e = min(e_i, e_j).  Damping: d_N = 2 zeta sqrt(m* k_N),
 // d_T = 2 zeta sqrt(m* k_T), zeta from the restitution e (contact.h), so the normal restitution is
 // exactly e for a binary collision.  The normal force is not clipped at zero (as LIGGGHTS), which
-// is what makes e exact.  Particle-wall: the wall acts as a mirror sphere, r_sum = 2 R_i.
+// is what makes e exact, unless the scene sets `limit_damping` (F_N >= 0; e is then higher).  Particle-wall: the wall acts as a mirror sphere, r_sum = 2 R_i.
 // Limits: valid for small overlaps (delta/R << 1); no rolling resistance; no cohesion.
 #pragma once
 #include <cmath>
@@ -26,6 +27,7 @@ struct LinearSpringDashpot {
     double damping_ratio;    // zeta, from restitution
     double friction;         // mu
     double sqrt_stiffness_ratio;  // sqrt(k_T / k_N): d_T = d_N sqrt(k_T / k_N)
+    double min_normal = -INFINITY;  // floor of F_N, N (0 with limit_damping)
   };
 
   static Params mix(const Material& a, const Material& b) {
@@ -44,7 +46,7 @@ struct LinearSpringDashpot {
                                                                          double m_eff) {
     const double k_n = normal_stiffness(p, r_sum);
     const double d_n = 2.0 * p.damping_ratio * std::sqrt(m_eff * k_n);
-    return {k_n, k_n, d_n, p.stiffness_ratio * k_n, d_n * p.sqrt_stiffness_ratio, p.friction};
+    return {k_n, k_n, d_n, p.stiffness_ratio * k_n, d_n * p.sqrt_stiffness_ratio, p.friction, p.min_normal};
   }
 
   static void force(const Params& p, const ContactInput& c, Vec3& history, double dt, ContactOutput& out) {

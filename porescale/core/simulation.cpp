@@ -60,6 +60,7 @@ void Simulation::initialize() {
     throw Error(fmt::format("time step safety factor {} must be in (0, 0.5]", settings_.safety));
   for (auto& w : walls_)
     if (w->material < 0 || w->material >= materials_.size()) throw Error(fmt::format("wall '{}': no material", w->name));
+  law_->set_limit_damping(settings_.limit_damping);
   law_->set_materials(materials_);
   if (bonds_) bonds_->reindex(particles_);
   choose_time_scale();
@@ -88,6 +89,7 @@ void Simulation::initialize() {
 
 void Simulation::resume(double time, long steps, double dt) {
   if (!law_) throw Error("simulation: no contact law set");
+  law_->set_limit_damping(settings_.limit_damping);
   law_->set_materials(materials_);
   if (bonds_) bonds_->reindex(particles_);
   choose_time_scale();

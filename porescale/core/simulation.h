@@ -54,6 +54,7 @@ struct EngineSettings {
   double max_overlap_fraction = 0.1;   // of the smaller radius
   double max_step_travel = 0.25;       // |v| dt / R
   int sort_interval = 25;              // neighbour builds between spatial re-sorts; 0: never
+  bool limit_damping = false;          // contacts: F_N >= 0 (ContactLaw::set_limit_damping)
 };
 
 class Simulation {

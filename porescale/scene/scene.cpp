@@ -212,6 +212,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
     } catch (const Error& e) {
       c.fail("law", e.what());
     }
+    sim.settings().limit_damping = c.boolean("limit_damping", false);
     c.finish();
   }
   const auto materials = top.tables("material");

@@ -7,7 +7,7 @@
 //   [output]    frames (count) | frame_every (steps), series_every (steps), checkpoint_every
 //   [gravity]   acceleration = [0, 0, "-9.81 m/s^2"]
 //   [damping]   local = 0.7                      (Cundall local damping)
-//   [contact]   law = "hertz_mindlin" | "linear"
+//   [contact]   law = "hertz_mindlin" | "linear"; limit_damping = false (true: F_N >= 0)
 //   [[material]] name, density, youngs, poisson, friction, restitution, stiffness_ratio
 //   [particles] source = "lattice" | "random" | "file" | "frame", ...
 //   [[wall]]    type = "plane" | "cylinder", geometry, material, motion or servo
