@@ -2,6 +2,10 @@
 //   1. time-step safety factor -> error of the Hertz contact duration and peak overlap (binary
 //      impact, Johnson 1985), restitution error of the linear law, energy drift of the undamped
 //      gas in a wall box; with wall time and steps.
+//      The same knob on an oblique Hertz-Mindlin impact (sphere on a wall, e = 0.5): rebound spin in
+//      the sticking regime (45 deg, mu = 0.5) against the run at the smallest step, its spread over
+//      where first contact falls within a step, and the sliding regime's (75 deg, mu = 0.1) tangential
+//      impulse against Coulomb's mu times the integral of |F_N|.
 //   2. Verlet skin -> neighbour rebuilds and wall time of the same gas (results do not depend on
 //      the skin: the list is exact for any skin).
 //   3. (--lab) the virtual lab's knobs on the triaxial test at sigma_3 = 0.69 MPa (Table 5.1
@@ -155,6 +159,54 @@ void lab_tables(const AccuracyOptions& o, std::ofstream& csv) {
   }
 }
 
+// Oblique impacts against the time-step safety factor (header, item 1).
+void oblique_table(const AccuracyOptions& o, const std::vector<double>& safeties, std::ofstream& csv) {
+  Material m;
+  m.name = "glass";
+  m.density = 2500;
+  m.youngs = 1e9;
+  m.poisson = 0.3;
+  m.restitution = 0.5;
+  auto run = [&](double angle, double mu, double safety, double phase) {
+    ObliqueImpactSetup s;
+    s.impact.material = m;
+    s.impact.material.friction = mu;
+    s.impact.radius = 1e-3;
+    s.impact.speed = 0.2;
+    s.impact.wall = true;
+    s.impact.safety = safety;
+    s.angle_deg = angle;
+    s.first_contact = phase;
+    return oblique_impact(s);
+  };
+  const double mass = 2500 * 4.0 / 3.0 * M_PI * 1e-9;
+  const double spin_ref = run(45, 0.5, 0.002, 0.0).spin_i;
+  fmt::print("\nOblique impact, sphere on a wall, Hertz-Mindlin e = 0.5, 0.2 m/s (reference: safety 0.002)\n");
+  fmt::print("{:>7} | {:>14} {:>14} {:>9} | {:>16} {:>9} {:>8}\n", "safety", "45 deg spin", "phase spread", "wall s", "75 deg J_t/mu|J|",
+             "wall s", "steps");
+  const int phases = o.quick ? 2 : 5;
+  for (double sf : safeties) {
+    double lo = INFINITY, hi = -INFINITY, wall = 0.0, spin0 = 0.0;
+    for (int k = 0; k < phases; ++k) {
+      const ObliqueImpactResult r = run(45, 0.5, sf, static_cast<double>(k) / phases);
+      if (k == 0) spin0 = r.spin_i;
+      lo = std::min(lo, r.spin_i);
+      hi = std::max(hi, r.spin_i);
+      wall += r.wall_s;
+    }
+    const ObliqueImpactResult sl = run(75, 0.1, sf, 0.0);
+    const double j_t = 0.4 * mass * sl.spin_i;
+    const double j_n = std::sqrt(sl.normal_impulse * sl.normal_impulse + sl.tangential_impulse * sl.tangential_impulse - j_t * j_t);
+    const double ej = j_t / (0.1 * (j_n - 2.0 * sl.tensile_impulse)) - 1;
+    const double es = spin0 / spin_ref - 1, spread = hi / lo - 1;
+    fmt::print("{:7.3f} | {:+14.3e} {:14.3e} {:9.4f} | {:+16.3e} {:9.4f} {:8d}\n", sf, es, spread, wall / phases, ej, sl.wall_s,
+               sl.contact_steps);
+    csv << fmt::format("safety,{},oblique_sticking_spin,{:.6e},{:.6g},{},{:.6g},\n", sf, es, wall / phases, sl.contact_steps, sl.dt);
+    csv << fmt::format("safety,{},oblique_first_contact_spread,{:.6e},{:.6g},{},{:.6g},\n", sf, spread, wall, sl.contact_steps, sl.dt);
+    csv << fmt::format("safety,{},oblique_sliding_impulse,{:.6e},{:.6g},{},{:.6g},\n", sf, ej, sl.wall_s, sl.contact_steps, sl.dt);
+  }
+}
+
 }  // namespace
 
 int accuracy(const AccuracyOptions& o) {
@@ -207,6 +259,7 @@ int accuracy(const AccuracyOptions& o) {
     csv << fmt::format("safety,{},gas_energy_drift,{:.6e},{:.6g},{},{:.6g},{}\n", s, gas.max_relative_drift, gas.wall_s, gas.steps, gas.dt,
                        gas.neighbour_builds);
   }
+  oblique_table(o, safeties, csv);
   fmt::print("\nVerlet skin (gas of {} spheres, safety 0.1; trajectories do not depend on the skin)\n", o.quick ? 125 : 1000);
   fmt::print("{:>10} | {:>9} {:>9} {:>12}\n", "skin/R", "rebuilds", "wall s", "energy drift");
   const std::vector<double> skins = o.quick ? std::vector<double>{0.2, 0.5} : std::vector<double>{0.05, 0.1, 0.2, 0.3, 0.5, 0.8, 1.2};
