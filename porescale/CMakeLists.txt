@@ -5,6 +5,7 @@ add_library(porescale_lib SHARED
   core/particles.cpp
   core/neighbor.cpp
   core/simulation.cpp
+  core/groups.cpp
   contact/contact_law.cpp
   contact/linear.cpp
   contact/hertz_mindlin.cpp
@@ -21,6 +22,7 @@ add_library(porescale_lib SHARED
   build/particle_file.cpp
   scene/scene.cpp
   scene/scene_particles.cpp
+  scene/scene_groups.cpp
   run/runner.cpp
   run/experiments.cpp
   lab/analysis.cpp

@@ -32,6 +32,7 @@ porelab_test(test_bond_scene porescale/test_bond_scene.cpp LIBS porelab::poresca
 porelab_test(test_bond_agglomerate porescale/test_bond_agglomerate.cpp LIBS porelab::porescale)
 porelab_test(test_units porescale/test_units.cpp LIBS porelab::porescale)
 porelab_test(test_scene_errors porescale/test_scene_errors.cpp LIBS porelab::porescale)
+porelab_test(test_scene_groups porescale/test_scene_groups.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 porelab_test(test_lab_analysis porescale/test_lab_analysis.cpp LIBS porelab::porescale)
 porelab_test(test_lab_servo porescale/test_lab_servo.cpp LIBS porelab::porescale)
 porelab_test(test_lab_triaxial porescale/test_lab_triaxial.cpp LIBS porelab::porescale)

@@ -25,6 +25,8 @@ bool TomlTable::has(const std::string& key) const {
   return v_->as_table().count(key) > 0;
 }
 
+bool TomlTable::is_table(const std::string& key) const { return has(key) && get(key).is_table(); }
+
 const toml::value& TomlTable::get(const std::string& key) const {
   used_.insert(key);
   const auto& t = v_->as_table();

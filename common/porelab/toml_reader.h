@@ -22,6 +22,7 @@ class TomlTable {
   TomlTable(const toml::value& v, std::string file, std::string where);
 
   bool has(const std::string& key) const;
+  bool is_table(const std::string& key) const;  // present and a table (for keys that take a table or an array)
   const std::string& where() const { return where_; }
 
   double quantity(const std::string& key, const Dimension& d) const;

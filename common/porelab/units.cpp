@@ -29,6 +29,7 @@ const std::vector<Unit>& units() {
       {"d", 86400.0, dim::time},      {"day", 86400.0, dim::time},     {"yr", 365.25 * 86400.0, dim::time},
       {"year", 365.25 * 86400.0, dim::time}, {"month", 365.25 * 86400.0 / 12.0, dim::time}, {"ft", 0.3048, dim::length}, {"in", 0.0254, dim::length},
       {"mD", 9.869233e-16, dim::area}, {"D", 9.869233e-13, dim::area}, {"t", 1000.0, dim::mass},
+      {"rad", 1.0, dim::none},  // radians are dimensionless: "10 rad/s" is a rate, 1/s
   };
   return u;
 }

@@ -2,7 +2,8 @@
 // "9.81 m/s^2", "1e-3 Pa s".  Parsed into SI and checked against the dimension a key expects.
 // A unit expression is a product of symbols with optional integer powers (^n or a trailing
 // digit; a leading "1/" reads as "/"), separated by spaces, '*' or '.', and at most one '/' (everything after it divides).
-// Symbols: m g s Pa N J W Hz P (poise) L bar psi K (kelvin, absolute only) min h d yr month, with SI
+// Symbols: m g s Pa N J W Hz P (poise) L bar psi K (kelvin, absolute only) min h d yr month, rad
+// (dimensionless: "10 rad/s" is 10 1/s), with SI
 // prefixes (p n u/µ m c k M G T), plus the special forms mm2 etc. via powers.  Dimensionless keys
 // take plain numbers, "%" and "ppm".
 #pragma once

@@ -1,6 +1,10 @@
 // Particle store: rigid spheres, structure-of-arrays hot data (Newton-Euler, seed Eq. 2.47).
 // Orientation is a unit quaternion (body to world).  Inertia of a solid sphere I = 2/5 m R^2, so
 // the gyroscopic term w x I w of Eq. 2.47 vanishes.  Units: m, m/s, rad/s, kg, kg m^2, N, N m.
+// `fixed` is a bit mask of clamped and prescribed degrees of freedom (core/groups.h: 0 = free,
+// dof::kFixAll = not integrated).  The group arrays below are empty unless a scene has groups
+// (enable_groups, enable_external_loads); when present they have one entry per particle and
+// follow every re-sort and removal.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -18,7 +22,13 @@ struct ParticleStore {
   std::vector<double> radius, mass, inv_mass, inv_inertia;
   std::vector<int32_t> material;
   std::vector<int64_t> id;      // stable id, survives spatial re-sorting
-  std::vector<uint8_t> fixed;   // 1: not integrated (clamped particle)
+  std::vector<uint8_t> fixed;   // dof:: bits (core/groups.h); 0: free
+  // --- groups (core/groups.h), empty without them
+  std::vector<uint32_t> group_bits;        // bit k: member of group k
+  std::vector<Vec3> interaction_force;     // N, contact + bond + wall force of the last evaluation
+  std::vector<Vec3> initial_position;      // m, position when the groups were set up
+  std::vector<Vec3> external_force;        // N, per particle, added every step
+  std::vector<Vec3> external_torque;       // N m
 
 
   size_t size() const { return position.size(); }
@@ -40,9 +50,26 @@ struct ParticleStore {
     material.push_back(mat);
     id.push_back(next_id_++);
     fixed.push_back(0);
-
+    if (!group_bits.empty()) {
+      group_bits.push_back(0);
+      interaction_force.push_back(Vec3::Zero());
+      initial_position.push_back(x);
+    }
+    if (!external_force.empty()) {
+      external_force.push_back(Vec3::Zero());
+      external_torque.push_back(Vec3::Zero());
+    }
     return size() - 1;
   }
+
+  bool has_groups() const { return !group_bits.empty(); }
+  bool has_external_loads() const { return !external_force.empty(); }
+  // Allocates the group arrays (no memberships; initial positions = the current ones).
+  void enable_groups();
+  // Allocates the external force and torque (zero).
+  void enable_external_loads();
+  // Sets the velocity of every clamped component (and the angular velocity of a clamped rotation) to 0.
+  void zero_clamped_velocities();
 
   // Reorders every per-particle array so that new index k holds old particle order[k].
   void permute(const std::vector<uint32_t>& order);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <type_traits>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -49,6 +50,7 @@ std::vector<std::string> Simulation::modules() const {
   for (const auto& w : walls_)
     if (w->control == WallControl::servo) { m.push_back("servo"); break; }
   if (bonds_) m.push_back("bonds");
+  if (groups_) m.push_back("groups");
   if (settings_.gravity_on) m.push_back("gravity");
   if (settings_.local_damping > 0.0) m.push_back("local_damping");
   return m;
@@ -62,6 +64,7 @@ void Simulation::initialize() {
     if (w->material < 0 || w->material >= materials_.size()) throw Error(fmt::format("wall '{}': no material", w->name));
   law_->set_materials(materials_);
   if (bonds_) bonds_->reindex(particles_);
+  choose_dof_kernels();
   choose_time_scale();
   if (settings_.dt > 0.0) {
     if (settings_.dt > dt_auto_)
@@ -90,6 +93,7 @@ void Simulation::resume(double time, long steps, double dt) {
   if (!law_) throw Error("simulation: no contact law set");
   law_->set_materials(materials_);
   if (bonds_) bonds_->reindex(particles_);
+  choose_dof_kernels();
   choose_time_scale();
   dt_ = dt;
   time_ = time;
@@ -112,6 +116,18 @@ void Simulation::resume(double time, long steps, double dt) {
   build_wall_slots();
   travel_bound_ = INFINITY;
   initialized_ = true;
+}
+
+void Simulation::choose_dof_kernels() {
+  const ParticleStore& P = particles_;
+  bool partial = false;
+  for (uint8_t f : P.fixed) partial = partial || (f != 0 && f != dof::kFixAll);
+  dof_kernels_ = groups_ != nullptr || P.has_groups() || P.has_external_loads() || partial;
+}
+
+ParticleGroups& Simulation::groups() {
+  if (!groups_) groups_ = std::make_unique<ParticleGroups>();
+  return *groups_;
 }
 
 void Simulation::choose_time_scale() {
@@ -235,6 +251,12 @@ double Simulation::wall_contacts(size_t p0, size_t p1, double history_dt) {
 }
 
 void Simulation::drift_range(size_t p0, size_t p1, double& moved2, double& turn2) {
+  if (dof_kernels_) drift_block<true>(p0, p1, moved2, turn2);
+  else drift_block<false>(p0, p1, moved2, turn2);
+}
+
+template <bool Dof>
+void Simulation::drift_block(size_t p0, size_t p1, double& moved2, double& turn2) {
   const double dt = dt_, h = 0.5 * dt_;
   ParticleStore& P = particles_;
   const double* im = P.inv_mass.data();
@@ -255,10 +277,29 @@ void Simulation::drift_range(size_t p0, size_t p1, double& moved2, double& turn2
 #pragma omp simd reduction(max : m2, t2)
   for (size_t p = p0; p < p1; ++p) {
     // a fixed particle gets zero coefficients, which leave it exactly as it is (selects on the
-    // stored values would keep GCC from vectorising the interleaved x/y/z and quaternion arrays)
-    const bool move = !fixed[p];
-    const double a = move ? h * im[p] : 0.0, b = move ? h * ii[p] : 0.0, d = move ? dt : 0.0;
-    const double vx = V[3 * p] + a * F[3 * p], vy = V[3 * p + 1] + a * F[3 * p + 1], vz = V[3 * p + 2] + a * F[3 * p + 2];
+    // stored values would keep GCC from vectorising the interleaved x/y/z and quaternion arrays);
+    // with groups (Dof), per degree of freedom: a clamped component is neither kicked nor moved,
+    // a prescribed one moves but is not kicked
+    double ax, ay, az, b, dx, dy, dz, dr;
+    if constexpr (Dof) {
+      const unsigned f = fixed[p];
+      const double a = h * im[p];
+      ax = (f & (dof::kFixX | dof::kPrescribedX)) ? 0.0 : a;
+      ay = (f & (dof::kFixY | dof::kPrescribedY)) ? 0.0 : a;
+      az = (f & (dof::kFixZ | dof::kPrescribedZ)) ? 0.0 : a;
+      dx = (f & dof::kFixX) ? 0.0 : dt;
+      dy = (f & dof::kFixY) ? 0.0 : dt;
+      dz = (f & dof::kFixZ) ? 0.0 : dt;
+      b = (f & dof::kFixRotation) ? 0.0 : h * ii[p];
+      dr = (f & dof::kFixRotation) ? 0.0 : dt;
+    } else {
+      const bool move = !fixed[p];
+      const double a = move ? h * im[p] : 0.0, d = move ? dt : 0.0;
+      ax = ay = az = a;
+      b = move ? h * ii[p] : 0.0;
+      dx = dy = dz = dr = d;
+    }
+    const double vx = V[3 * p] + ax * F[3 * p], vy = V[3 * p + 1] + ay * F[3 * p + 1], vz = V[3 * p + 2] + az * F[3 * p + 2];
     const double wx = W[3 * p] + b * T[3 * p], wy = W[3 * p + 1] + b * T[3 * p + 1], wz = W[3 * p + 2] + b * T[3 * p + 2];
     V[3 * p] = vx;
     V[3 * p + 1] = vy;
@@ -266,13 +307,13 @@ void Simulation::drift_range(size_t p0, size_t p1, double& moved2, double& turn2
     W[3 * p] = wx;
     W[3 * p + 1] = wy;
     W[3 * p + 2] = wz;
-    const double px = X[3 * p] + d * vx, py = X[3 * p + 1] + d * vy, pz = X[3 * p + 2] + d * vz;
+    const double px = X[3 * p] + dx * vx, py = X[3 * p + 1] + dy * vy, pz = X[3 * p + 2] + dz * vz;
     X[3 * p] = px;
     X[3 * p + 1] = py;
     X[3 * p + 2] = pz;
     const double ex = px - R[3 * p], ey = py - R[3 * p + 1], ez = pz - R[3 * p + 2];
     m2 = std::max(m2, (ex * ex + ey * ey) + ez * ez);
-    const double hx = 0.5 * d * wx, hy = 0.5 * d * wy, hz = 0.5 * d * wz;
+    const double hx = 0.5 * dr * wx, hy = 0.5 * dr * wy, hz = 0.5 * dr * wz;
     const double a2 = (hx * hx + hy * hy) + hz * hz;
     const bool turn = (a2 > 0.0) & (a2 < 1e-6);
     // q <- (c, s h) q, normalised; c = 1, s = 0 (no turn) leaves q exactly as it is
@@ -302,7 +343,7 @@ void Simulation::drift_range(size_t p0, size_t p1, double& moved2, double& turn2
     for (size_t p = p0; p < p1; ++p) {
       const Vec3 half = 0.5 * dt * w[p];
       const double a2 = half.squaredNorm();
-      if (fixed[p] || a2 < 1e-6) continue;
+      if ((Dof ? (fixed[p] & dof::kFixRotation) : fixed[p]) || a2 < 1e-6) continue;
       const double an = std::sqrt(a2), s = std::sin(an) / an;
       q[p] = (Quat(std::cos(an), s * half.x(), s * half.y(), s * half.z()) * q[p]).normalized();
     }
@@ -409,19 +450,41 @@ struct CloseArrays {
   const double *m, *im, *ii, *r;
   const uint8_t* fixed;
   double gx, gy, gz, alpha, h, limit2;
+  // with groups (Dof) only, each null when not in use: interaction force (written), external loads
+  double* Fc = nullptr;
+  const double *Fe = nullptr, *Te = nullptr;
 };
 
-template <bool Gravity, bool Damping, bool Kick>
+// Dof: the scene has groups; the interaction force is recorded, external loads are added and the
+// kick honours each particle's clamped and prescribed degrees of freedom (core/groups.h).
+template <bool Gravity, bool Damping, bool Kick, bool Dof>
 [[gnu::always_inline]] inline void close_one(const CloseArrays& A, size_t p, bool& bad, double& travel2) {
   double fx = A.F[3 * p], fy = A.F[3 * p + 1], fz = A.F[3 * p + 2];
   double tx = A.T[3 * p], ty = A.T[3 * p + 1], tz = A.T[3 * p + 2];
   const double vx = A.V[3 * p], vy = A.V[3 * p + 1], vz = A.V[3 * p + 2];
   const double wx = A.W[3 * p], wy = A.W[3 * p + 1], wz = A.W[3 * p + 2];
+  if constexpr (Dof) {
+    if (A.Fc) {
+      A.Fc[3 * p] = fx;
+      A.Fc[3 * p + 1] = fy;
+      A.Fc[3 * p + 2] = fz;
+    }
+  }
   if constexpr (Gravity) {
     const double m = A.m[p];
     fx = fx + m * A.gx;
     fy = fy + m * A.gy;
     fz = fz + m * A.gz;
+  }
+  if constexpr (Dof) {
+    if (A.Fe) {
+      fx += A.Fe[3 * p];
+      fy += A.Fe[3 * p + 1];
+      fz += A.Fe[3 * p + 2];
+      tx += A.Te[3 * p];
+      ty += A.Te[3 * p + 1];
+      tz += A.Te[3 * p + 2];
+    }
   }
   if constexpr (Damping) {
     const auto sign = [](double s) { return static_cast<double>((s > 0.0) - (s < 0.0)); };
@@ -438,7 +501,27 @@ template <bool Gravity, bool Damping, bool Kick>
   A.T[3 * p] = tx;
   A.T[3 * p + 1] = ty;
   A.T[3 * p + 2] = tz;
-  if constexpr (Kick) {
+  if constexpr (Kick && Dof) {
+    const unsigned f = A.fixed[p];
+    const bool hx = f & (dof::kFixX | dof::kPrescribedX), hy = f & (dof::kFixY | dof::kPrescribedY),
+               hz = f & (dof::kFixZ | dof::kPrescribedZ), hr = f & dof::kFixRotation;
+    const double a = A.h * A.im[p], b = A.h * A.ii[p];
+    const double ux = hx ? vx : vx + a * fx, uy = hy ? vy : vy + a * fy, uz = hz ? vz : vz + a * fz;
+    const double ox = hr ? wx : wx + b * tx, oy = hr ? wy : wy + b * ty, oz = hr ? wz : wz + b * tz;
+    A.V[3 * p] = ux;
+    A.V[3 * p + 1] = uy;
+    A.V[3 * p + 2] = uz;
+    A.W[3 * p] = ox;
+    A.W[3 * p + 1] = oy;
+    A.W[3 * p + 2] = oz;
+    const double r2 = A.r[p] * A.r[p];
+    const bool ok = ((ux * ux + uy * uy) + uz * uz) + ((ox * ox + oy * oy) + oz * oz) * r2 <= A.limit2 * r2;
+    bad = bad || ((f & dof::kFixAll) != dof::kFixAll && !ok);
+    // the next drift moves p by dt |v + h F / m| along its free components, dt v along prescribed ones
+    const double nx = (f & dof::kFixX) ? 0.0 : hx ? ux : ux + a * fx, ny = (f & dof::kFixY) ? 0.0 : hy ? uy : uy + a * fy,
+                 nz = (f & dof::kFixZ) ? 0.0 : hz ? uz : uz + a * fz;
+    travel2 = std::max(travel2, (nx * nx + ny * ny) + nz * nz);
+  } else if constexpr (Kick) {
     const bool move = !A.fixed[p];
     const double a = A.h * A.im[p], b = A.h * A.ii[p];
     const double ux = vx + a * fx, uy = vy + a * fy, uz = vz + a * fz;
@@ -461,7 +544,7 @@ template <bool Gravity, bool Damping, bool Kick>
 
 // Particles [p0, p1): those between the windows (ranges = true) in SIMD lanes, then the listed
 // ones (inside the windows) one by one.
-template <bool Gravity, bool Damping, bool Kick>
+template <bool Gravity, bool Damping, bool Kick, bool Dof>
 void close_block(const CloseArrays& A, size_t p0, size_t p1, const std::vector<std::pair<size_t, size_t>>& windows, bool ranges,
                  const std::vector<uint32_t>& list, bool& bad, double& travel2) {
   bool b = false;
@@ -470,7 +553,7 @@ void close_block(const CloseArrays& A, size_t p0, size_t p1, const std::vector<s
     bool rb = false;
     double rt = 0.0;
 #pragma omp simd reduction(|| : rb) reduction(max : rt)
-    for (size_t p = a; p < e; ++p) close_one<Gravity, Damping, Kick>(A, p, rb, rt);
+    for (size_t p = a; p < e; ++p) close_one<Gravity, Damping, Kick, Dof>(A, p, rb, rt);
     b = b || rb;
     t2 = std::max(t2, rt);
   };
@@ -482,7 +565,7 @@ void close_block(const CloseArrays& A, size_t p0, size_t p1, const std::vector<s
     }
     if (next < p1) simd(next, p1);
   }
-  for (uint32_t p : list) close_one<Gravity, Damping, Kick>(A, p, b, t2);
+  for (uint32_t p : list) close_one<Gravity, Damping, Kick, Dof>(A, p, b, t2);
   bad = bad || b;
   travel2 = std::max(travel2, t2);
 }
@@ -583,23 +666,33 @@ void Simulation::gather_block(size_t p0, size_t p1, int which, bool kick, bool& 
   }
   // 2. gravity, damping, store and kick: SIMD between the windows, one by one inside them
   const Vec3 g = settings_.gravity_on ? settings_.gravity : Vec3::Zero();
-  const CloseArrays A{P.force.data()->data(), P.torque.data()->data(), P.velocity.data()->data(), P.angular_velocity.data()->data(),
+  CloseArrays A{P.force.data()->data(), P.torque.data()->data(), P.velocity.data()->data(), P.angular_velocity.data()->data(),
                       P.mass.data(), P.inv_mass.data(), P.inv_inertia.data(), P.radius.data(), P.fixed.data(), g.x(), g.y(), g.z(),
                       settings_.local_damping, 0.5 * dt_, std::pow(settings_.max_step_travel / dt_, 2)};
   for (const auto& [a, b] : windows)
     for (size_t p = a; p < b; ++p)
       if (wanted(p)) list.push_back(static_cast<uint32_t>(p));
   const bool ranges = which != kGatherBoundary;
-  switch ((settings_.gravity_on ? 4 : 0) + (settings_.local_damping > 0.0 ? 2 : 0) + (kick ? 1 : 0)) {
-    case 0: close_block<false, false, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    case 1: close_block<false, false, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    case 2: close_block<false, true, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    case 3: close_block<false, true, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    case 4: close_block<true, false, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    case 5: close_block<true, false, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    case 6: close_block<true, true, false>(A, p0, p1, windows, ranges, list, bad, travel2); break;
-    default: close_block<true, true, true>(A, p0, p1, windows, ranges, list, bad, travel2); break;
+  if (dof_kernels_) {
+    A.Fc = P.interaction_force.empty() ? nullptr : P.interaction_force.data()->data();
+    A.Fe = P.external_force.empty() ? nullptr : P.external_force.data()->data();
+    A.Te = P.external_torque.empty() ? nullptr : P.external_torque.data()->data();
   }
+  // one instance per combination of what the scene has (no test inside the loops)
+  const auto flag = [](bool on, auto&& next) {
+    if (on) next(std::true_type{});
+    else next(std::false_type{});
+  };
+  flag(settings_.gravity_on, [&](auto gravity) {
+    flag(settings_.local_damping > 0.0, [&](auto damping) {
+      flag(kick, [&](auto kicked) {
+        flag(dof_kernels_, [&](auto dof) {
+          close_block<decltype(gravity)::value, decltype(damping)::value, decltype(kicked)::value, decltype(dof)::value>(
+              A, p0, p1, windows, ranges, list, bad, travel2);
+        });
+      });
+    });
+  });
 }
 
 void Simulation::compute_forces(double history_dt, bool kick, double moved) {
@@ -716,7 +809,7 @@ void Simulation::diagnose_particles() const {
   const ParticleStore& P = particles_;
   const double limit = settings_.max_step_travel / dt_;
   for (size_t p = 0; p < P.size(); ++p) {
-    if (P.fixed[p]) continue;
+    if ((P.fixed[p] & dof::kFixAll) == dof::kFixAll) continue;
     const double s2 = P.velocity[p].squaredNorm() + P.angular_velocity[p].squaredNorm() * P.radius[p] * P.radius[p];
     if (!std::isfinite(s2 + P.position[p].squaredNorm())) fail_particle(p, "non-finite position or velocity (NaN/Inf)");
     if (s2 > limit * limit * P.radius[p] * P.radius[p])

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "contact/contact_law.h"
+#include "core/groups.h"
 #include "core/material.h"
 #include "core/neighbor.h"
 #include "core/particles.h"
@@ -131,6 +132,14 @@ class Simulation {
   void set_planned_bond_omega2(double w2) { planned_bond_omega2_ = w2; }
   // Called at the start of every step, before the kick (cementation, lambda schedules, removal).
   void add_step_hook(std::function<void(Simulation&)> hook) { step_hooks_.push_back(std::move(hook)); }
+  // --- particle groups (core/groups.h): none unless groups() is called; cost nothing without ---
+  // The names of the groups whose members, clamps and loads ParticleStore holds; created on first
+  // use.  Clamps, prescribed velocities and loads set before initialize() (or restored by a
+  // checkpoint) take effect: initialize() and resume() choose the step's per-degree-of-freedom
+  // kernels when there are groups, external loads or a clamp of some but not all of a particle's
+  // degrees of freedom.
+  ParticleGroups& groups();
+  const ParticleGroups* particle_groups() const { return groups_.get(); }
   // Removes the flagged particles (and their bonds) and recomputes pairs and forces.
   void remove_particles(const std::vector<uint8_t>& remove);
 
@@ -152,6 +161,9 @@ class Simulation {
   // Kick, drift and rotation of particles [p0, p1) (forces and torques zeroed for the scatter);
   // largest squared displacement since the build and (half turn)^2 into moved2, turn2.
   void drift_range(size_t p0, size_t p1, double& moved2, double& turn2);
+  template <bool Dof>
+  void drift_block(size_t p0, size_t p1, double& moved2, double& turn2);
+  void choose_dof_kernels();
   // Forces (pair pass, bonds, walls, gathered per particle) and the closing kick; moved: the largest
   // displacement since the build (for travel_bound_).
   void compute_forces(double history_dt, bool kick, double moved);
@@ -218,6 +230,8 @@ class Simulation {
   };
   std::vector<WallScratch> wall_scratch_;
   std::unique_ptr<BondModel> bonds_;
+  std::unique_ptr<ParticleGroups> groups_;
+  bool dof_kernels_ = false;  // per-degree-of-freedom drift and kick, interaction forces, external loads
   double planned_bond_omega2_ = 0.0;
   std::vector<std::function<void(Simulation&)>> step_hooks_;
 };

@@ -1,6 +1,7 @@
 #include "io/checkpoint.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 
@@ -94,6 +95,16 @@ void write_group(h5::Group& c, const Simulation& sim) {
   gp.write("material", P.material);
   gp.write("id", P.id);
   gp.write("fixed", P.fixed);
+  if (const ParticleGroups* groups = sim.particle_groups()) c.write_strings("group_names", groups->names());
+  if (P.has_groups()) {
+    gp.write("group_bits", P.group_bits);
+    gp.write("interaction_force", P.interaction_force);
+    gp.write("initial_position", P.initial_position);
+  }
+  if (P.has_external_loads()) {
+    gp.write("external_force", P.external_force);
+    gp.write("external_torque", P.external_torque);
+  }
 
   const PairList& pl = sim.pairs();
   h5::Group gq = c.create_group("pairs");
@@ -243,6 +254,24 @@ void read_group(const h5::Group& c, Simulation& sim) {
   P.material = read_rows<int32_t>(gp, "material", n);
   P.id = read_rows<int64_t>(gp, "id", n);
   P.fixed = read_rows<uint8_t>(gp, "fixed", n);
+  {
+    // groups: the names come from the scene and must be the checkpoint's; memberships, loads and
+    // reference positions from the checkpoint
+    const std::vector<std::string> scene_groups = sim.particle_groups() ? sim.particle_groups()->names() : std::vector<std::string>{};
+    const std::vector<std::string> stored = c.exists("group_names") ? c.read_strings("group_names") : std::vector<std::string>{};
+    if (stored != scene_groups)
+      throw Error(fmt::format("checkpoint: groups [{}] in the checkpoint, [{}] in the scene ([[group]] names, in order)", fmt::join(stored, ", "),
+                              fmt::join(scene_groups, ", ")));
+    if (gp.exists("group_bits")) {
+      P.group_bits = read_rows<uint32_t>(gp, "group_bits", n);
+      P.interaction_force = read_vec3_rows(gp, "interaction_force", n);
+      P.initial_position = read_vec3_rows(gp, "initial_position", n);
+    }
+    if (gp.exists("external_force")) {
+      P.external_force = read_vec3_rows(gp, "external_force", n);
+      P.external_torque = read_vec3_rows(gp, "external_torque", n);
+    }
+  }
   P.set_next_id(gp.int_attribute("next_id"));
   for (size_t p = 0; p < n; ++p)
     if (P.material[p] < 0 || P.material[p] >= sim.materials().size())

@@ -3,7 +3,8 @@
 // without a round trip through the file).
 //
 // Written: particles (every ParticleStore array, incl. force, torque, orientation,
-// velocities, fixed, id, mass, inverse mass and inertia, next_id); pairs (i, j, tangential spring
+// velocities, fixed, id, mass, inverse mass and inertia, next_id; with groups (core/groups.h) the
+// group names, memberships, interaction forces, initial positions and external loads); pairs (i, j, tangential spring
 // history, touching; the per-pair forces are recomputed by the next pair pass); the neighbour
 // reference positions and build count; the particle bounding box of the last build; the bonds
 // and their break records (bond/bond_io.h), when the scene has bonds; every engine

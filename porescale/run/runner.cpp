@@ -53,6 +53,12 @@ std::vector<std::string> series_columns(const Simulation& sim, const LabTest* te
     const std::string n = "wall_" + w->name + "_";
     for (const char* s : {"force_x_N", "force_y_N", "force_z_N", "stress_Pa", "displacement_m", "contacts_1"}) c.push_back(n + s);
   }
+  if (const ParticleGroups* groups = sim.particle_groups())
+    for (const auto& name : groups->names()) {
+      const std::string g = "group_" + name + "_";
+      for (const char* s : {"force_x_N", "force_y_N", "force_z_N", "displacement_x_m", "displacement_y_m", "displacement_z_m"})
+        c.push_back(g + s);
+    }
   if (sim.bond_model())
     for (auto& b : bond_series_columns()) c.push_back(b);
   if (test)
@@ -74,6 +80,9 @@ std::vector<double> series_row(const Simulation& sim, const LabTest* test) {
   for (const auto& w : sim.walls()) {
     r.insert(r.end(), {w->force.x(), w->force.y(), w->force.z(), w->stress, w->displacement, static_cast<double>(w->contacts)});
   }
+  if (const ParticleGroups* groups = sim.particle_groups())
+    for (const GroupState& g : groups->measure(sim.particles()))
+      r.insert(r.end(), {g.force.x(), g.force.y(), g.force.z(), g.displacement.x(), g.displacement.y(), g.displacement.z()});
   if (sim.bond_model())
     for (double b : bond_series_row(sim)) r.push_back(b);
   if (test)
@@ -135,6 +144,17 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
       else jw["servo_target_stress_Pa"] = w->servo.target_stress;
     }
     j["walls"][w->name] = jw;
+  }
+  if (const ParticleGroups* groups = sim.particle_groups()) {
+    const std::vector<GroupState> measured = groups->measure(sim.particles());
+    for (size_t k = 0; k < measured.size(); ++k) {
+      const GroupState& g = measured[k];
+      nlohmann::json jg;
+      jg["particles"] = g.particles;
+      jg["force_N"] = {g.force.x(), g.force.y(), g.force.z()};
+      jg["displacement_m"] = {g.displacement.x(), g.displacement.y(), g.displacement.z()};
+      j["groups"][groups->names()[k]] = jg;
+    }
   }
   if (sim.bond_model()) j["bonds"] = bond_summary(sim);
   if (scene.test) j["test"] = scene.test->summary(sim);

@@ -6,6 +6,10 @@
 // A scene that is unstable before its first step (InstabilityError from initialize, e.g. spheres
 // overlapping beyond max_overlap) still gets its outputs: the initial state as the only frame and
 // an "unstable" summary.
+// A scene with [[group]]s adds per group the series columns group_<name>_force_{x,y,z}_N (sum of
+// the contact, bond and wall forces on its particles) and group_<name>_displacement_{x,y,z}_m
+// (mean displacement of its particles since the start), and summary.json "groups": {name:
+// {particles, force_N, displacement_m}} (core/groups.h).
 #pragma once
 #include <filesystem>
 #include <functional>

@@ -13,6 +13,7 @@
 #include "bond/bond_scene.h"
 #include "contact/contact_law.h"
 #include "lab/lab_test.h"
+#include "scene/scene_groups.h"
 #include "scene/scene_particles.h"
 #include "scene/toml_reader.h"
 
@@ -218,10 +219,11 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   if (materials.empty()) throw Error(fmt::format("{}: at least one [[material]] is required", path));
   for (const auto& m : materials) read_material(m, sim, scene.run.density_scale);
   const std::string base = std::filesystem::path(path).parent_path().string();
-  add_scene_particles(top.table("particles"), sim, scene.run.seed, base);
+  const ParticleFileLabels labels = add_scene_particles(top.table("particles"), sim, scene.run.seed, base);
   size_t k = 0;
   for (const auto& w : top.tables("wall")) read_wall(w, sim, k++);
   if (auto b = top.optional_table("bonds")) read_bonds_section(*b, sim, scene.run.seed);
+  read_group_sections(top.tables("group"), sim, labels);
   if (auto t = top.optional_table("test")) {
     const std::string kind = t->string("kind");
     try {

@@ -160,7 +160,8 @@ FrameState read_frame(const TomlTable& t, const std::string& file, long frame, c
 
 }  // namespace
 
-void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir) {
+ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir) {
+  ParticleFileLabels labels;
   const std::string source = t.string("source");
   if (source == "frame") {
     // materials and velocities come from the frame; a scene-wide override would silently lose them
@@ -186,10 +187,11 @@ void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, con
       }
     }
     P.set_next_id(next_id);
-    return;
+    return labels;
   }
   const Vec3 velocity = t.vector("velocity", dim::velocity, Vec3::Zero());
   PackingSpec spec;
+  ParticleFile particles;
   if (source == "lattice") {
     const std::string name = t.string("lattice", "fcc");
     LatticeType type;
@@ -239,12 +241,13 @@ void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, con
     }
   } else if (source == "file") {
     const std::string file = resolve(base_dir, t.string("file"));
-    ParticleFile particles;
     try {
       particles = read_particle_file(file);
     } catch (const Error& e) {
       t.fail("file", e.what());
     }
+    if (!particles.velocity.empty() && t.has("velocity"))
+      t.fail("velocity", fmt::format("not allowed with a particle file that has velocity columns ('{}', line {})", file, particles.header_line));
     // a file with a material column names each sphere's material; `material` is then optional
     const int material = particles.has_material() && !t.has("material") ? 0 : scene_material(t, sim);
     try {
@@ -257,10 +260,30 @@ void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, con
   }
   t.finish();
   if (spec.size() == 0) throw Error(fmt::format("{}: the [particles] section produced no particles", t.where()));
-  const size_t first = add_to_store(spec, sim.particles(), sim.materials());
-  for (size_t k = first; k < sim.particles().size(); ++k) {
-    sim.particles().velocity[k] = velocity;
+  ParticleStore& P = sim.particles();
+  const size_t first = add_to_store(spec, P, sim.materials());
+  for (size_t k = first; k < P.size(); ++k) {
+    P.velocity[k] = velocity;
   }
+  if (source != "file") return labels;
+  // the file's optional columns
+  bool clamps = false;
+  for (size_t k = 0; k < particles.size(); ++k) {
+    const size_t p = first + k;
+    if (!particles.velocity.empty()) P.velocity[p] = particles.velocity[k];
+    if (!particles.angular_velocity.empty()) P.angular_velocity[p] = particles.angular_velocity[k];
+    if (!particles.orientation.empty()) P.orientation[p] = particles.orientation[k];
+    if (!particles.fixed.empty()) {
+      P.fixed[p] |= particles.fixed[k];
+      clamps = clamps || particles.fixed[k];
+    }
+  }
+  if (clamps) P.zero_clamped_velocities();
+  labels.file = particles.path;
+  labels.has_group_column = particles.has_group();
+  labels.group = particles.group;
+  for (size_t k = 0; k < particles.size(); ++k) labels.id.push_back(P.id[first + k]);
+  return labels;
 }
 
 }  // namespace porescale

@@ -4,7 +4,11 @@
 //   source = "random":  region = "box" (min, max) | "cylinder" (base, radius, height),
 //                       diameter (mono) | diameter_min + diameter_max (uniform by number) |
 //                       diameters + fractions (list), porosity, count?
-//   source = "file":    file = "particles.txt" (x y z radius [material], CSV or whitespace)
+//   source = "file":    file = "particles.txt": CSV or whitespace, the plain `x y z radius
+//                       [material]` in m or named columns with units in a header
+//                       (build/particle_file.h: position, radius or diameter, material,
+//                       velocity, angular velocity, orientation, fixed, group); velocities,
+//                       orientations and clamps are taken from the file
 //   source = "frame":   file = "run.h5", frame = -1 — a frame of an earlier run (io/output.h
 //                       layout): frame = k >= 0 is the k-th frame written, a negative k counts
 //                       from the end (-1: the last).  Positions, radii, velocities, angular velocities,
@@ -15,16 +19,26 @@
 //                       it lacks is an error naming the run file.  Time restarts at 0; contact
 //                       history is not carried over (for an exact continuation use --restart).
 // Common (not with "frame"): material (name; required with several materials), velocity = [...]
-// (initial, m/s).  Relative file names are relative to the scene file's folder.
+// (initial, m/s; not with a file that has velocity columns).  Relative file names are relative to
+// the scene file's folder.
 #pragma once
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/simulation.h"
 #include "scene/toml_reader.h"
 
 namespace porescale {
 
-void add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir);
+// What [particles] tells the [[group]]s (scene/scene_groups.h) about a particle file.
+struct ParticleFileLabels {
+  std::string file;                // path of the particle file ("" for other sources)
+  bool has_group_column = false;
+  std::vector<int64_t> id;         // particle id of each file row
+  std::vector<std::string> group;  // its `group` value (when the file has the column)
+};
+
+ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir);
 
 }  // namespace porescale
