@@ -140,7 +140,7 @@ std::vector<Column> header_columns(const std::vector<std::string_view>& fields, 
         col.factor = parse_quantity("1 " + std::string(unit), d);
       } catch (const std::invalid_argument& e) {
         throw fail(fmt::format("header column {} '{}': unit '{}' is not a {} unit ({})", c + 1, fields[c], unit,
-                               d == dim::length ? "length" : d == dim::velocity ? "velocity" : "rate (1/s, rad/s)", e.what()));
+                               d == dim::length ? "length" : d == dim::velocity ? "velocity" : "rate", e.what()));
       }
     }
     cols.push_back(std::move(col));

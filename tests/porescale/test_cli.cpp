@@ -215,6 +215,37 @@ TEST(Cli, CheckGoodAndBadScene) {
   EXPECT_NE(steps.err.find("--steps requires --restart"), std::string::npos) << steps.err;
 }
 
+// Bad [[group]] input and bad particle-file columns exit 2 naming the file, line and key.
+TEST(Cli, BadGroupsAndParticleColumnsExitTwo) {
+  const fs::path dir = scratch_dir("check_groups");
+  struct Case {
+    std::string name, scene_tail, expected;
+  };
+  const std::vector<Case> cases = {
+      {"empty", "\n[[group]]\nname = \"far\"\nregion = { type = \"sphere\", centre = [1, 1, 1], radius = \"1 mm\" }\n",
+       "[[group]] #1 key 'region'"},
+      {"clash", "\n[[group]]\nname = \"g\"\nall = true\nfixed = \"xyzr\"\nprescribed_velocity = [0, 0, \"-1 mm/s\"]\n",
+       "key 'prescribed_velocity'"},
+      {"unknown", "\n[[group]]\nname = \"g\"\nall = true\nspeed = 1\n", "unknown key 'speed'"},
+  };
+  for (const Case& c : cases) {
+    write_text(dir / (c.name + ".toml"), box_scene(100) + c.scene_tail);
+    const Result r = run_cli("check " + q(dir / (c.name + ".toml")), dir);
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.name + ".toml:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+  }
+  // a particle file whose radius column has a velocity unit
+  write_text(dir / "spheres.txt", "x[mm] y[mm] z[mm] radius[m/s]\n1 1 1 1\n");
+  std::string scene = box_scene(100);
+  const size_t a = scene.find("[particles]"), b = scene.find("[[wall]]");
+  scene.replace(a, b - a, "[particles]\nsource = \"file\"\nfile = \"spheres.txt\"\n\n");
+  write_text(dir / "unit.toml", scene);
+  const Result r = run_cli("check " + q(dir / "unit.toml"), dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("spheres.txt', line 1: header column 4 'radius[m/s]'"), std::string::npos) << r.err;
+}
+
 TEST(Cli, RunWritesAllOutputs) {
   const fs::path dir = scratch_dir("run");
   const std::string scene = box_scene(600, 3);

@@ -19,6 +19,7 @@
 
 #include "build/packing.h"
 #include "build/particle_file.h"
+#include "core/groups.h"
 
 using namespace porescale;
 namespace fs = std::filesystem;
@@ -432,6 +433,35 @@ TEST(ParticleFile, WhitespaceCommentsHeaderAndMaterials) {
   EXPECT_EQ(to_packing(g, two).material, (std::vector<int>{1, 1, 2}));
 }
 
+// The named form: columns in any order with units in brackets (build/particle_file.h).
+TEST(ParticleFile, NamedColumnsWithUnitsInAnyOrder) {
+  const fs::path p = write_text("named.txt",
+                                "# a header with units\n"
+                                "group vx[mm/s] vy vz x[mm] y[mm] z[um] d[um] q0 q1 q2 q3 wx[rad/s] wy[1/s] wz fixed material\n"
+                                "base 1 2 3 1.5 -2 250 100 1 0 0 0 10 0 0 xyzr 1\n"
+                                "tip 0 0 -4 0 0 0 50 0 1 0 0 0 0 5 z glass\n");
+  const ParticleFile f = read_particle_file(p.string());
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f.header_line, 2);
+  EXPECT_EQ(f.columns.front(), "group");
+  EXPECT_DOUBLE_EQ(f.position[0].x(), 1.5e-3);
+  EXPECT_DOUBLE_EQ(f.position[0].y(), -2e-3);
+  EXPECT_DOUBLE_EQ(f.position[0].z(), 250e-6);
+  EXPECT_DOUBLE_EQ(f.radius[0], 50e-6);  // half the diameter
+  EXPECT_DOUBLE_EQ(f.radius[1], 25e-6);
+  ASSERT_EQ(f.velocity.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.velocity[0].x(), 1e-3);
+  EXPECT_EQ(f.velocity[0].y(), 2.0);  // no unit: SI
+  EXPECT_EQ(f.velocity[1].z(), -4.0);
+  EXPECT_EQ(f.angular_velocity[0].x(), 10.0);
+  EXPECT_EQ(f.angular_velocity[1].z(), 5.0);
+  EXPECT_EQ(f.orientation[0].w(), 1.0);
+  EXPECT_EQ(f.orientation[1].x(), 1.0);  // q1 = qx
+  EXPECT_EQ(f.fixed, (std::vector<uint8_t>{dof::kFixAll, dof::kFixZ}));
+  EXPECT_EQ(f.group, (std::vector<std::string>{"base", "tip"}));
+  EXPECT_EQ(f.material, (std::vector<std::string>{"1", "glass"}));
+}
+
 TEST(ParticleFile, ErrorsNameFileLineAndFault) {
   struct Case {
     const char* text;
@@ -444,7 +474,10 @@ TEST(ParticleFile, ErrorsNameFileLineAndFault) {
       {"x,y,z,radius\n0,0,abc,1e-4\n", "line 2: column 3 (z): 'abc' is not a finite number"},
       {"0,0,0,1e-4\n0,,0,1e-4\n", "line 2: column 2 (y): '' is not a finite number"},
       {"0,0,0,nan\n", "line 1: column 4 (radius): 'nan' is not a finite number"},
-      {"x,y,z,diameter\n", "line 1: header column 4 is 'diameter'; expected 'radius'"},
+      {"x,y,z,size\n", "line 1: header column 4 'size' is not a known column"},
+      {"x,y,radius\n", "line 1: header has 2 of the 3 columns of the position"},
+      {"x[mm],y,z,radius[kg]\n0,0,0,1\n", "line 1: header column 4 'radius[kg]': unit 'kg' is not a length unit"},
+      {"x,y,z,r,material\n1,2,3,4e-4\n", "line 2: 4 columns; expected 5 like the header (line 1: x, y, z, r, material)"},
       {"x,y,z,r\n# nothing\n", "no particles"},
       {"1,2,3,4e-4,\n", "line 1: column 5 (material) is empty"},
   };

@@ -283,6 +283,103 @@ TEST(SceneErrors, ParticleFileMaterials) {
                   {path, "key 'file'", (dir / "five.txt").string(), "line 2", "material 'silt' unknown"});
 }
 
+// [[group]] sections (scene/scene_groups.h) and named particle-file columns (build/particle_file.h):
+// each bad input names the file, the line and the key (or the file's line and column).
+TEST(SceneErrors, GroupErrorsNameFileLineAndKey) {
+  const auto group_error = [](const std::string& groups, const std::string& line_prefix, std::initializer_list<std::string> words) {
+    const std::string text = kBase + "\n" + groups;
+    SCOPED_TRACE(groups);
+    const std::string m = error_of(text);
+    expect_contains(m, {kFile + ":" + std::to_string(line_of(text, line_prefix)) + ":"});
+    expect_contains(m, words);
+  };
+  // a selection that selects nothing
+  group_error("[[group]]\nname = \"far\"\nregion = { type = \"box\", min = [1, 1, 1], max = [2, 2, 2] }\n", "region =",
+              {"[[group]] #1", "key 'region'", "selects no particle (of 27)"});
+  group_error("[[group]]\nname = \"late\"\nids = [100, 200]\n", "ids =", {"key 'ids'", "selects no particle"});
+  // clamp and prescribed velocity on one component, in one group and across groups
+  group_error("[[group]]\nname = \"both\"\nall = true\nfixed = \"z\"\nprescribed_velocity = { z = \"1 mm/s\" }\n",
+              "prescribed_velocity", {"[[group]] #1", "key 'prescribed_velocity'", "component z is also clamped"});
+  group_error("[[group]]\nname = \"a\"\nall = true\nfixed = \"x\"\n\n[[group]]\nname = \"b\"\nids = [3, 5]\n"
+              "prescribed_velocity = [\"1 mm/s\", 0, 0]\n",
+              "prescribed_velocity", {"[[group]] #2", "key 'prescribed_velocity'", "particle 3: component x is clamped by [[group]] 'a'"});
+  // unknown keys, duplicate names, bad codes and units, no selection
+  group_error("[[group]]\nname = \"g\"\nall = true\nvelocty = [0, 0, 1]\n", "velocty", {"[[group]] #1", "unknown key 'velocty'", "velocity"});
+  group_error("[[group]]\nname = \"g\"\nall = true\n\n[[group]]\nname = \"g\"\nids = [0, 0]\n", "name = \"g\"\nids",
+              {"[[group]] #2", "key 'name'", "another [[group]] has this name"});
+  group_error("[[group]]\nname = \"g\"\nall = true\nfixed = \"xq\"\n", "fixed", {"key 'fixed'", "not a clamp code"});
+  group_error("[[group]]\nname = \"g\"\nall = true\nforce = [0, 0, \"1 m/s\"]\n", "force", {"key 'force'", "has dimension m s^-1", "(N)"});
+  group_error("[[group]]\nname = \"g\"\nfixed = \"x\"\n", "[[group]]", {"[[group]] #1", "give exactly one selection"});
+  group_error("[[group]]\nname = \"g\"\nall = true\nids = [0, 1]\n", "all =", {"give exactly one selection"});
+  group_error("[[group]]\nname = \"a b\"\nall = true\n", "name = \"a b\"", {"key 'name'", "letters, digits"});
+  // file_group without a file (lattice particles)
+  group_error("[[group]]\nname = \"g\"\nfile_group = \"tip\"\n", "file_group", {"key 'file_group'", "source = \"file\""});
+}
+
+TEST(SceneErrors, GroupFileColumnErrors) {
+  const fs::path dir = scratch_dir("group_file");
+  const std::string head = kBase.substr(0, kBase.find("[particles]"));
+  const std::string path = (dir / "s.toml").string();
+  const auto scene = [&](const std::string& file, const std::string& groups = "") {
+    return head + "[particles]\nsource = \"file\"\nfile = \"" + file + "\"\n" + groups;
+  };
+  // a column unit of the wrong dimension: the file, the header's line and the column
+  std::ofstream(dir / "unit.txt") << "# spheres\nx[mm] y[mm] z[mm] radius[m/s]\n0 0 0 1\n";
+  expect_contains(error_of(scene("unit.txt"), path),
+                  {path, "key 'file'", (dir / "unit.txt").string() + "', line 2", "header column 4 'radius[m/s]'", "not a length unit",
+                   "has dimension m s^-1"});
+  std::ofstream(dir / "spin.txt") << "x,y,z,r,wx[m/s],wy,wz\n0,0,0,1e-3,0,0,0\n";
+  expect_contains(error_of(scene("spin.txt"), path), {"line 1", "header column 5 'wx[m/s]'", "not a rate unit"});
+  std::ofstream(dir / "text.txt") << "x,y,z,r,group[mm]\n0,0,0,1e-3,a\n";
+  expect_contains(error_of(scene("text.txt"), path), {"line 1", "header column 5 'group[mm]'", "takes no unit"});
+  // rows with the wrong column count
+  std::ofstream(dir / "rows.csv") << "x[mm],y[mm],z[mm],radius[mm],group\n0,0,0,1,a\n3,0,0,1\n";
+  expect_contains(error_of(scene("rows.csv"), path),
+                  {path, (dir / "rows.csv").string() + "', line 3", "4 columns; expected 5 like the header (line 1: x, y, z, radius, group)"});
+  // unknown, repeated and incomplete columns
+  std::ofstream(dir / "names.csv") << "x,y,z,radius,colour\n0,0,0,1e-3,red\n";
+  expect_contains(error_of(scene("names.csv"), path), {"line 1", "header column 5 'colour' is not a known column"});
+  std::ofstream(dir / "twice.csv") << "x,y,z,radius,d\n0,0,0,1e-3,2e-3\n";
+  expect_contains(error_of(scene("twice.csv"), path), {"header column 5 'd' repeats column 'radius'"});
+  std::ofstream(dir / "half.csv") << "x,y,z,radius,vx,vy\n0,0,0,1e-3,0,0\n";
+  expect_contains(error_of(scene("half.csv"), path), {"header has 2 of the 3 columns of the velocity"});
+  std::ofstream(dir / "fixed.csv") << "x,y,z,radius,fixed\n0,0,0,1e-3,xyw\n";
+  expect_contains(error_of(scene("fixed.csv"), path), {"line 2", "column 5 (fixed)", "not a clamp code"});
+  // file_group when the file has no group column, and a group name the column lacks
+  std::ofstream(dir / "plain.txt") << "0 0 0 1e-3\n3e-3 0 0 1e-3\n";
+  const std::string no_column = scene("plain.txt", "\n[[group]]\nname = \"tip\"\nfile_group = \"tip\"\n");
+  expect_contains(error_of(no_column, path), {path + ":" + std::to_string(line_of(no_column, "file_group")) + ":", "[[group]] #1",
+                                               "key 'file_group'", "has no group column"});
+  std::ofstream(dir / "labels.csv") << "x,y,z,radius,group\n0,0,0,1e-3,base\n3e-3,0,0,1e-3,beam\n";
+  expect_contains(error_of(scene("labels.csv", "\n[[group]]\nname = \"tip\"\nfile_group = \"tip\"\n"), path),
+                  {"key 'file_group'", "no particle of", "its groups: base, beam"});
+  // a clamp from the file and a prescribed velocity on the same component
+  std::ofstream(dir / "clamped.csv") << "x,y,z,radius,fixed\n0,0,0,1e-3,z\n3e-3,0,0,1e-3,-\n";
+  expect_contains(error_of(scene("clamped.csv", "\n[[group]]\nname = \"all\"\nall = true\nprescribed_velocity = { z = 0.1 }\n"), path),
+                  {"key 'prescribed_velocity'", "particle 0: component z is clamped by the particle file's 'fixed' column"});
+  // [particles] velocity together with velocity columns
+  std::ofstream(dir / "moving.csv") << "x,y,z,radius,vx,vy,vz\n0,0,0,1e-3,1,0,0\n";
+  expect_contains(error_of(scene("moving.csv") + "velocity = [0, 0, 1]\n", path), {"key 'velocity'", "velocity columns"});
+}
+
+TEST(SceneBuild, GroupsAreBuiltOnlyWhenTheSceneHasThem) {
+  Simulation plain;
+  load_scene_text(kBase, kFile, plain);
+  EXPECT_EQ(plain.particle_groups(), nullptr);
+  EXPECT_FALSE(plain.particles().has_groups());
+  EXPECT_FALSE(plain.particles().has_external_loads());
+  Simulation grouped;
+  load_scene_text(kBase + "\n[[group]]\nname = \"top\"\nregion = { type = \"box\", min = [-1, -1, \"5 mm\"], max = [1, 1, 1] }\n"
+                          "fixed = \"xyzr\"\n",
+                  kFile, grouped);
+  ASSERT_NE(grouped.particle_groups(), nullptr);
+  EXPECT_TRUE(grouped.particles().has_groups());
+  EXPECT_FALSE(grouped.particles().has_external_loads());  // no group has a force or torque
+  long clamped = 0;
+  for (uint8_t f : grouped.particles().fixed) clamped += f == dof::kFixAll;
+  EXPECT_EQ(clamped, 9);  // the top layer of 3 x 3
+}
+
 TEST(SceneErrors, TomlSyntaxErrorNamesTheFile) {
   const std::string m = error_of(edit("[contact]", "[contact"));
   expect_contains(m, {kFile, "TOML syntax error"});

@@ -9,7 +9,9 @@
 // settling under gravity onto walls, for 2,000 steps with neighbour rebuilds and spatial
 // re-sorts (sort_interval 3): Hertz-Mindlin in a box of plane walls; linear law with Cundall local
 // damping in a cylinder with a floor; and the Hertz box again with the load balancer fed random
-// thread times every 7 steps, so that the threads' ranges move at random.  Compared by stable id (particles().id); tolerance: exact.
+// thread times every 7 steps, so that the threads' ranges move at random; and two of them with
+// particle groups (clamps, prescribed velocities, external loads).  Compared by stable id
+// (particles().id); tolerance: exact.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -43,7 +45,38 @@ void add_wall(Simulation& sim, std::unique_ptr<Wall> w, const std::string& name)
 
 // fused: steps after the first are marked untouched (the loop between them only reads, and pokes
 // the load balancer, which is performance data), so that most run as one parallel region.
-State run(const std::string& law, bool cylinder, int threads, bool resplit = false, bool fused = false) {
+// groups: every 5th particle clamped in z and rotation, every 7th driven at a prescribed x
+// velocity, every 11th pushed by an external force and torque, every 13th not integrated at all
+// (core/groups.h), so the per-degree-of-freedom kernels run; the interaction forces are compared too.
+void add_groups(Simulation& sim) {
+  ParticleStore& P = sim.particles();
+  P.enable_groups();
+  P.enable_external_loads();
+  for (const char* name : {"clamped", "driven", "loaded", "anchored"}) sim.groups().add(name);
+  for (size_t p = 0; p < P.size(); ++p) {
+    if (p % 5 == 0) {
+      P.fixed[p] |= dof::kFixZ | dof::kFixRotation;
+      P.group_bits[p] |= 1;
+    }
+    if (p % 7 == 1) {
+      P.fixed[p] |= dof::kPrescribedX;
+      P.velocity[p].x() = 0.01;
+      P.group_bits[p] |= 2;
+    }
+    if (p % 11 == 2) {
+      P.external_force[p] = Vec3(1e-4, -2e-5, 5e-5);
+      P.external_torque[p] = Vec3(0, 0, 1e-9);
+      P.group_bits[p] |= 4;
+    }
+    if (p % 13 == 3) {
+      P.fixed[p] = dof::kFixAll;
+      P.group_bits[p] |= 8;
+    }
+  }
+  P.zero_clamped_velocities();
+}
+
+State run(const std::string& law, bool cylinder, int threads, bool resplit = false, bool fused = false, bool groups = false) {
   omp_set_num_threads(threads);
   int used = 0;
 #pragma omp parallel
@@ -94,6 +127,7 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
         const Vec3 w = 300.0 * Vec3(gauss(rng), gauss(rng), gauss(rng));
         sim.particles().add(x, radius(rng), 0, sim.materials(), v, w);
       }
+  if (groups) add_groups(sim);
   sim.initialize();
   const auto t0 = std::chrono::steady_clock::now();
   State s;
@@ -114,10 +148,13 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
     for (const auto& w : sim.walls()) s.wall_contacts += w->contacts;
   }
   const auto& P = sim.particles();
-  s.values.assign(13 * P.size(), 0.0);
+  const size_t per = groups ? 16 : 13;
+  s.values.assign(per * P.size(), 0.0);
   for (size_t p = 0; p < P.size(); ++p) {
     s.resorted = s.resorted || P.id[p] != static_cast<int64_t>(p);
-    double* out = &s.values[13 * P.id[p]];
+    double* out = &s.values[per * P.id[p]];
+    if (groups)
+      for (int c = 0; c < 3; ++c) out[13 + c] = P.interaction_force[p][c];
     for (int c = 0; c < 3; ++c) {
       out[c] = P.position[p][c];
       out[3 + c] = P.velocity[p][c];
@@ -140,10 +177,10 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
   return s;
 }
 
-void compare(const std::string& law, bool cylinder, bool resplit = false, bool fused = false) {
+void compare(const std::string& law, bool cylinder, bool resplit = false, bool fused = false, bool groups = false) {
   const int before = omp_get_max_threads();
-  const State serial = run(law, cylinder, 1);
-  const State threaded = run(law, cylinder, 2, resplit, fused);
+  const State serial = run(law, cylinder, 1, false, false, groups);
+  const State threaded = run(law, cylinder, 2, resplit, fused, groups);
   omp_set_num_threads(before);
   EXPECT_EQ(serial.fused, 0) << "one thread never fuses";
   // all but the steps that may need a rebuild (and the first) run fused
@@ -172,3 +209,6 @@ TEST(Threads, HertzBoxRandomSplitsBitIdentical) { compare("hertz_mindlin", false
 TEST(Threads, FusedStepHertzBoxBitIdentical) { compare("hertz_mindlin", false, false, true); }
 TEST(Threads, FusedStepLinearCylinderBitIdentical) { compare("linear", true, false, true); }
 TEST(Threads, FusedStepRandomSplitsBitIdentical) { compare("hertz_mindlin", false, true, true); }
+// Groups: clamped and prescribed degrees of freedom, external loads (core/groups.h), separate and fused.
+TEST(Threads, GroupsLinearCylinderBitIdentical) { compare("linear", true, false, false, true); }
+TEST(Threads, FusedStepGroupsHertzBoxBitIdentical) { compare("hertz_mindlin", false, true, true, true); }

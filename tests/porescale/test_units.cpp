@@ -68,6 +68,8 @@ TEST(Units, EquivalentSpellings) {
   expect_quantity("10 kN/m", dim::stiffness, 1e4);
   expect_quantity("2 min", dim::time, 120.0);
   expect_quantity("1 Hz", dim::rate, 1.0);
+  expect_quantity("10 rad/s", dim::rate, 10.0);  // radians are dimensionless
+  expect_quantity("5 mrad", dim::none, 5e-3);
   expect_quantity("1/s", dim::rate, 1.0);
   expect_quantity("-9.81 m/s^2", dim::acceleration, -9.81);
   expect_quantity("0.3", dim::none, 0.3);   // a plain number in a string is dimensionless
