@@ -20,6 +20,12 @@
 // Cundall local damping (PFC "local damping"): each component of the unbalanced force and torque
 // is reduced by alpha |F_c| sign(v_c), alpha in [0, 1) (`local_damping`).
 //
+// Particle groups (core/groups.h), only when a scene has them: the closing sum records each
+// particle's interaction force (pairs, bonds, walls), then adds gravity and the particle's
+// external force and torque, then damping; kick and drift skip clamped components (and rotation)
+// and do not kick prescribed ones.  Without groups the step runs the plain kernels (compile-time
+// variants), so a scene without groups does the same arithmetic as before, bit for bit.
+//
 // Time step: dt = safety * T, T from ContactLaw::time_scale (stiffest contact, translational and
 // rotational), combined with the bonds' bound (BondModel::omega2_bound) as
 // omega^2 = (pi/T_contact)^2 + omega_bonds^2, T = pi/omega.  A scene may set a smaller dt, never a larger one.  Each step checks for NaN, for a
