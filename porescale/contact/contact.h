@@ -102,14 +102,18 @@ struct ContactCoefficients {
   const double cap = c.friction * std::abs(fn);
   const double spring2 = c.k_t * c.k_t * (hx * hx + hy * hy + hz * hz);
   sliding = spring2 > cap * cap;
-  const double ratio = sliding ? cap / std::sqrt(spring2 > 0.0 ? spring2 : 1.0) : 1.0;
-  hx *= ratio;
-  hy *= ratio;
-  hz *= ratio;
+  // sticking: spring and dashpot as they are, the sum capped; sliding: the spring scaled back, no
+  // dashpot.  One root serves both (the scaled quantity is the spring when sliding, the sum when not).
   const double d_t = sliding ? 0.0 : c.d_t;
   double tx = -c.k_t * hx - d_t * vtx, ty = -c.k_t * hy - d_t * vty, tz = -c.k_t * hz - d_t * vtz;
   const double f2 = tx * tx + ty * ty + tz * tz;
-  const double scale = f2 > cap * cap ? cap / std::sqrt(f2 > 0.0 ? f2 : 1.0) : 1.0;
+  const double q = sliding ? spring2 : f2;
+  const double limit = cap / std::sqrt(q > 0.0 ? q : 1.0);
+  const double ratio = sliding ? limit : 1.0;                      // of the spring
+  const double scale = sliding || f2 > cap * cap ? limit : 1.0;     // of the force
+  hx *= ratio;
+  hy *= ratio;
+  hz *= ratio;
   tx *= scale;
   ty *= scale;
   tz *= scale;
