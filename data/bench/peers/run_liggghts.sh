@@ -46,7 +46,7 @@ OUTDIR="$(cd "$OUTDIR" && pwd)"
 echo "# run_liggghts.sh: outdir=$OUTDIR cores=$CORES settle_steps=$NSTEPS dense_steps=$DENSE_STEPS" >&2
 
 # (a) lattice10k.txt ('#' comment lines, then x y z r in m) -> LIGGGHTS read_data file,
-#     same layout as shared/peers/lattice.data. Box from a '# ... box LX LY LZ' header, else 0.044 0.044 0.08.
+#     same layout as a LAMMPS data file. Box from a '# ... box LX LY LZ' header, else 0.044 0.044 0.08.
 awk '
   BEGIN { lx = 0.044; ly = 0.044; lz = 0.08; n = 0 }
   /^[[:space:]]*#/ { for (i = 1; i < NF; i++) if ($i == "box" && i + 3 <= NF) { lx = $(i+1); ly = $(i+2); lz = $(i+3) } ; next }

@@ -1,4 +1,4 @@
-# Copied from the project's shared peer decks (../shared/peers/yade_bonded.py, measured there against YADE 2023.02).
+# YADE 2023.02 peer deck of the bonded benchmark (data/bench/bonded8k.toml): CohFrictMat bonds with moments.
 # Benchmark B (YADE): bonded-particle (cemented) sample, unconfined uniaxial compression
 # between two plates. Bonds: CohFrictMat / CohFrictPhys with
 # Law2_ScGeom6D_CohFrictPhys_CohesionMoment (normal + shear force, bending + twisting
