@@ -1,5 +1,7 @@
 #include "depletion.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -54,6 +56,10 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   k_.assign(n_, 0);
   rho_.assign(n_, 0);
   const Grid& g = s_.grid;
+  if (g.geometry == Geometry::radial && !(std::log(g.centre[0] / g.inner) + s_.well.skin > 0))
+    throw porelab::Error(fmt::format("[well] key 'skin' = {:.6g}: ln(r_0 / r_w) + skin = {:.4g} must be > 0 (r_0 = {:.4g} m, the first cell "
+                                     "centre; r_w = {:.4g} m); a more negative skin needs a finer or wider first cell",
+                                     s_.well.skin, std::log(g.centre[0] / g.inner) + s_.well.skin, g.centre[0], g.inner));
   t_well_geom_ = g.geometry == Geometry::radial
                      ? 2 * std::numbers::pi * g.thickness / (std::log(g.centre[0] / g.inner) + s_.well.skin)
                      : g.g_minus[0];

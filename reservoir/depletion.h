@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "cvode.h"
+#include "porelab/types.h"
 #include "rock.h"
 
 namespace reservoir {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "depletion.h"
 #include "porelab/toml_reader.h"
 
 namespace reservoir {
@@ -60,8 +61,7 @@ void read_depletion(const TomlTable& top, Field& f) {
     const std::string geometry = g.string("geometry");
     g.require(geometry == "linear" || geometry == "radial", "geometry", "expected \"linear\" or \"radial\"");
     s.grid.geometry = geometry == "linear" ? Geometry::linear : Geometry::radial;
-    s.grid.cells = static_cast<int>(g.integer("cells"));
-    g.require(s.grid.cells >= 2 && s.grid.cells <= 1000000, "cells", "must lie in [2, 1000000]");
+    s.grid.cells = static_cast<int>(g.integer_in("cells", 2, 1000000));
     s.grid.thickness = positive(g, "thickness", dim::length);
     if (s.grid.geometry == Geometry::linear) {
       s.grid.inner = 0;
@@ -138,6 +138,7 @@ void read_depletion(const TomlTable& top, Field& f) {
       w.require(s.well.bhp_limit_Pa < s.initial_pressure_Pa, "bhp_limit", "must be below the initial pressure");
     }
     s.well.skin = w.quantity("skin", dim::none, 0.0);
+    w.require(s.well.skin >= -6 && s.well.skin <= 1e4, "skin", "must lie in [-6, 10000] (a stimulated well reaches about -5)");
     w.require(s.grid.geometry == Geometry::radial || s.well.skin == 0, "skin", "only radial grids take a skin");
     // The rock must be defined down to the lowest pressure the well can impose.
     const double p_min = control == "bhp" ? s.well.bhp_Pa : s.well.bhp_limit_Pa;
@@ -292,6 +293,14 @@ Field load_field_text(const std::string& text, const std::string& path) {
   if (!f.depletion && !f.stress_transfer)
     throw porelab::Error(path + ": nothing to run: give the depletion model ([grid], [fluid], [rock], [initial], [well]) and/or [stress_transfer]");
   top.finish();
+  if (f.depletion) {
+    // what only the assembled model can check (the well index of the first cell)
+    try {
+      const Depletion model(*f.depletion);
+    } catch (const porelab::Error& e) {
+      throw porelab::Error(path + ": " + e.what());
+    }
+  }
   return f;
 }
 

@@ -1,14 +1,19 @@
 #include "forecast.h"
 
+#include <fmt/format.h>
+
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 
 #include "porelab/h5.h"
+#include "porelab/output_dir.h"
 #include "svg_plot.h"
 
 namespace reservoir {
@@ -32,14 +37,20 @@ struct Interrupted : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A stream that failed (a full disk) ends the run with the file's name and the system's reason.
+void check_stream(const std::ostream& s, const std::filesystem::path& path) {
+  if (!s) throw porelab::Error(fmt::format("cannot write '{}': {}", path.string(), errno ? std::strerror(errno) : "write failed"));
+}
+
 // Columns appended row by row, echoed to a CSV as they come.
 class SeriesWriter {
  public:
-  SeriesWriter(const std::filesystem::path& path, std::vector<std::string> columns) : names_(std::move(columns)), out_(path) {
+  SeriesWriter(const std::filesystem::path& path, std::vector<std::string> columns) : path_(path), names_(std::move(columns)), out_(path) {
     if (!out_) throw porelab::Error(path.string() + ": cannot write");
     out_.precision(12);
     for (size_t c = 0; c < names_.size(); ++c) out_ << (c ? "," : "") << names_[c];
     out_ << "\n" << std::flush;
+    check_stream(out_, path_);
     data_.resize(names_.size());
   }
   void row(const std::vector<double>& v) {
@@ -48,6 +59,7 @@ class SeriesWriter {
       data_[c].push_back(v[c]);
     }
     out_ << "\n" << std::flush;
+    check_stream(out_, path_);
   }
   const std::vector<double>& column(const std::string& name) const {
     for (size_t c = 0; c < names_.size(); ++c)
@@ -70,6 +82,7 @@ class SeriesWriter {
   size_t rows() const { return data_.empty() ? 0 : data_[0].size(); }
 
  private:
+  std::filesystem::path path_;
   std::vector<std::string> names_;
   std::ofstream out_;
   std::vector<std::vector<double>> data_;
@@ -77,8 +90,9 @@ class SeriesWriter {
 
 }  // namespace
 
-nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bool quiet) {
-  std::filesystem::create_directories(out);
+nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bool quiet, bool overwrite) {
+  const porelab::OutputDir claim(out, {"forecast.csv", "forecast.h5", "forecast.svg", "profiles.csv", "summary.json", "rocktab.inc"}, overwrite);
+  porelab::write_file_atomic(out / "summary.json", nlohmann::json{{"status", "running"}, {"field", f.path}}.dump(2) + "\n");
   nlohmann::json summary;
   summary["field"] = f.path;
   summary["title"] = f.title;
@@ -136,6 +150,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
         profiles << o.time_s << "," << i << "," << g.centre[i] << "," << o.pressure_Pa[i] << "," << o.effective_stress_Pa[i]
                  << "," << o.porosity[i] << "," << o.k_over_k0[i] << "," << o.compaction_m[i] << "\n";
       profiles.flush();
+      check_stream(profiles, out / "profiles.csv");
       prof_p.push_back(o.pressure_Pa);
       prof_s.push_back(o.effective_stress_Pa);
       prof_phi.push_back(o.porosity);
@@ -243,7 +258,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
       write_svg_plot(out / "forecast.svg", f.title.empty() ? f.path : f.title, "time (yr)", t_yr, panels);
     }
   }
-  h5.flush();
+  h5.close();
   if (f.export_rocktab && f.depletion)
     upscale::write_rocktab(*f.rock_table, f.depletion->vertical_stress_Pa, f.depletion->biot,
                            f.depletion->rock.initial_effective_stress(), out / "rocktab.inc");
@@ -286,7 +301,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
     summary["status"] = interrupted ? "interrupted" : "failed";
     summary["error"] = error;
   }
-  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  porelab::write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
   if (interrupted) throw RunInterrupted(error);
   if (!error.empty()) throw SolverError(error);
   return summary;

@@ -28,6 +28,8 @@ class RunInterrupted : public std::runtime_error {
 
 // Runs the field; returns summary.json's content.  On a solver failure the outputs are still
 // written (status "failed") and the SolverError is rethrown; after a signal, RunInterrupted.
-nlohmann::json run_forecast(const Field& field, const std::filesystem::path& out_dir, bool quiet = false);
+// The output directory is claimed first (porelab/output_dir.h): a directory in use by another
+// run, or holding an earlier forecast without `overwrite`, is refused before anything is written.
+nlohmann::json run_forecast(const Field& field, const std::filesystem::path& out_dir, bool quiet = false, bool overwrite = false);
 
 }  // namespace reservoir

@@ -29,6 +29,8 @@ Rock Rock::from_table(const upscale::TableData& t, double s_i, std::optional<dou
   if (!t.kind().empty() && t.kind() != "uniaxial_strain")
     throw upscale::TableError(t.source + ": kind '" + t.kind() + "', expected uniaxial_strain");
   const auto& s = t.column("effective_stress_Pa");
+  for (double phi : t.column("porosity"))
+    if (!(phi > 0 && phi < 1)) throw upscale::TableError(t.source + ": porosity " + std::to_string(phi) + " is outside (0, 1)");
   Rock r;
   r.s_i_ = s_i;
   r.phi_ = std::make_shared<Table1D>(t.source + " porosity", s, t.column("porosity"), extrapolate,

@@ -26,6 +26,8 @@ Table1D::Table1D(std::string name, std::vector<double> axis, std::vector<double>
     throw TableError("table '" + name_ + "': axis has " + std::to_string(axis_.size()) + " points but values " +
                      std::to_string(values_.size()));
   if (axis_.size() < 2) throw TableError("table '" + name_ + "': needs at least 2 points");
+  for (size_t k = 0; k < axis_.size(); ++k)
+    if (!std::isfinite(axis_[k])) throw TableError("table '" + name_ + "': axis point " + std::to_string(k) + " is not finite");
   for (size_t k = 0; k + 1 < axis_.size(); ++k)
     if (!(axis_[k + 1] > axis_[k]))
       throw TableError("table '" + name_ + "': axis must increase strictly (point " + std::to_string(k + 1) + ")");

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "porelab/h5.h"
+#include "porelab/output_dir.h"
 
 namespace upscale {
 
@@ -70,6 +73,8 @@ TableData read_csv(const std::filesystem::path& path) {
       const double v = std::strtod(cells[k].c_str(), &end);
       if (cells[k].empty() || *end != '\0')
         throw TableError(fmt_line(path, line_no, "column '" + t.column_order[k] + "' value '" + cells[k] + "' is not a number"));
+      if (!std::isfinite(v))
+        throw TableError(fmt_line(path, line_no, "column '" + t.column_order[k] + "' value '" + cells[k] + "' is not finite"));
       t.columns[t.column_order[k]].push_back(v);
     }
   }
@@ -94,6 +99,7 @@ TableData read_h5(const std::filesystem::path& path, const std::string& name) {
   }
   if (!tables.exists(n)) throw TableError(path.string() + ": no table /tables/" + n);
   const porelab::h5::Group g = tables.group(n);
+  g.verify_seal("table");
   TableData t;
   t.name = n;
   t.source = path.string() + ":/tables/" + n;
@@ -134,14 +140,20 @@ void write_table_csv(const TableData& t, const std::filesystem::path& path) {
     for (size_t c = 0; c < t.column_order.size(); ++c) out << (c ? "," : "") << t.column(t.column_order[c])[r];
     out << "\n";
   }
+  out.flush();
+  if (!out) throw TableError(path.string() + ": cannot write: " + (errno ? std::strerror(errno) : "write failed"));
 }
 
 void write_table_h5(const TableData& t, const std::filesystem::path& path) {
-  porelab::h5::File f = porelab::h5::File::create(path);
+  porelab::TempPath tmp(path);
+  porelab::h5::File f = porelab::h5::File::create(tmp.path());
   porelab::h5::Group g = f.create_group("tables").create_group(t.name);
   for (const auto& [k, v] : t.attributes) g.set_attribute(k, v);
   if (!t.column_order.empty()) g.set_attribute("axis", t.column_order[0]);
   for (const auto& c : t.column_order) g.write(c, t.column(c));
+  g.seal();
+  f.close();
+  tmp.commit();
 }
 
 void write_rocktab(const TableData& t, double vertical_stress_Pa, double biot, double initial_effective_stress_Pa,
@@ -173,6 +185,8 @@ void write_rocktab(const TableData& t, double vertical_stress_Pa, double biot, d
     out << "  " << p / 1e5 << "  " << pv[r] << "  " << tm[r] << "\n";
   }
   out << "/\n";
+  out.flush();
+  if (!out) throw TableError(path.string() + ": cannot write: " + (errno ? std::strerror(errno) : "write failed"));
 }
 
 TableData read_rocktab(const std::filesystem::path& path, double vertical_stress_Pa, double biot, double porosity_ref,

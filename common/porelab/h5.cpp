@@ -2,7 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
+#include <functional>
+
+#include "porelab/sha256.h"
 
 namespace porelab::h5 {
 namespace {
@@ -39,11 +43,35 @@ Handle space(const std::vector<hsize_t>& dims, const std::string& where) {
   return make(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, "create dataspace for", where);
 }
 
-Handle string_type(const std::string& where) {
+// Fixed-length strings of `size` bytes, NUL-padded: variable-length strings live in the global
+// heap, whose reader trusts the file (a damaged one crashes libhdf5), so none are written or read.
+Handle string_type(size_t size, const std::string& where) {
   Handle t = make(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type for", where);
-  check(H5Tset_size(t.get(), H5T_VARIABLE), "set string size for", where);
+  check(H5Tset_size(t.get(), std::max<size_t>(size, 1)), "set string size for", where);
+  check(H5Tset_strpad(t.get(), H5T_STR_NULLPAD), "set string padding for", where);
   check(H5Tset_cset(t.get(), H5T_CSET_UTF8), "set string encoding for", where);
   return t;
+}
+
+// The stored string type of an attribute or dataset, refused when it is variable-length.
+size_t fixed_string_size(hid_t file_type, const std::string& where) {
+  if (H5Tget_class(file_type) != H5T_STRING) throw Error(fmt::format("HDF5: '{}' is not a string", where));
+  const htri_t variable = H5Tis_variable_str(file_type);
+  if (variable < 0) fail("inspect string type of", where);
+  if (variable)
+    throw Error(fmt::format("HDF5: '{}' holds variable-length strings, which porelab does not read from files (they cannot be checked); "
+                            "rewrite the file with fixed-length strings",
+                            where));
+  const size_t n = H5Tget_size(file_type);
+  if (n == 0 || n > kMaxStringBytes) throw Error(fmt::format("HDF5: '{}': string size {} is out of range", where, n));
+  return n;
+}
+
+// Guards every read against a size taken from a damaged file.
+void check_read_size(double bytes, const std::string& where) {
+  if (!(bytes <= static_cast<double>(kMaxReadBytes)))
+    throw Error(fmt::format("HDF5: '{}' would be {:.3g} bytes, more than porelab reads from one dataset ({} GiB)", where, bytes,
+                            kMaxReadBytes >> 30));
 }
 
 std::string join(const std::string& parent, const std::string& name) {
@@ -100,9 +128,10 @@ size_t attribute_size(hid_t a, const std::string& at) {
 
 void Object::set_attribute(const std::string& name, const std::string& value) {
   const std::string at = where_ + "@" + name;
-  Handle t = string_type(at);
-  const char* p = value.c_str();
-  write_attribute(*this, name, t.get(), {}, &p);
+  Handle t = string_type(value.size(), at);
+  std::string buffer = value;
+  buffer.resize(std::max<size_t>(value.size(), 1), '\0');
+  write_attribute(*this, name, t.get(), {}, buffer.data());
 }
 
 void Object::set_attribute(const std::string& name, double value) {
@@ -121,22 +150,10 @@ std::string Object::string_attribute(const std::string& name) const {
   const std::string at = where_ + "@" + name;
   Handle a = open_attribute(*this, name);
   Handle ft = make(H5Aget_type(a.get()), H5Tclose, "get type of attribute", at);
-  if (H5Tget_class(ft.get()) != H5T_STRING) throw Error(fmt::format("HDF5: attribute '{}' is not a string", at));
+  const size_t n = fixed_string_size(ft.get(), at);
   if (attribute_size(a.get(), at) != 1) throw Error(fmt::format("HDF5: attribute '{}' is not a single string", at));
-  const htri_t variable = H5Tis_variable_str(ft.get());
-  if (variable < 0) fail("inspect string type of attribute", at);
-  if (variable) {
-    Handle t = string_type(at);
-    char* p = nullptr;
-    check(H5Aread(a.get(), t.get(), &p), "read attribute", at);
-    std::string out = p ? p : "";
-    H5free_memory(p);
-    return out;
-  }
-  const size_t n = H5Tget_size(ft.get());
   std::string out(n, '\0');
-  Handle t = make(H5Tcopy(H5T_C_S1), H5Tclose, "copy string type for", at);
-  check(H5Tset_size(t.get(), n), "set string size for", at);
+  Handle t = string_type(n, at);
   check(H5Aread(a.get(), t.get(), out.data()), "read attribute", at);
   out.resize(std::strlen(out.c_str()));
   return out;
@@ -160,7 +177,9 @@ int64_t Object::int_attribute(const std::string& name) const {
 std::vector<double> Object::doubles_attribute(const std::string& name) const {
   const std::string at = where_ + "@" + name;
   Handle a = open_attribute(*this, name);
-  std::vector<double> v(attribute_size(a.get(), at));
+  const size_t n = attribute_size(a.get(), at);
+  check_read_size(8.0 * static_cast<double>(n), at);
+  std::vector<double> v(n);
   check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, v.data()), "read attribute", at);
   return v;
 }
@@ -186,6 +205,13 @@ void Dataset::append_raw(hid_t type, const void* values, size_t n) {
   check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, &old, nullptr, &count, nullptr), "select rows of", where_);
   Handle mem = space({count}, where_);
   check(H5Dwrite(id(), type, mem.get(), file_space.get(), H5P_DEFAULT, values), "append to", where_);
+}
+
+size_t Dataset::elements_to_read(size_t element_size) const {
+  double n = 1.0;
+  for (hsize_t e : dims()) n *= static_cast<double>(e);
+  check_read_size(n * static_cast<double>(element_size), where_);
+  return static_cast<size_t>(n);
 }
 
 void Dataset::read_raw(hid_t type, void* out, size_t n) const {
@@ -281,12 +307,14 @@ std::vector<Vec3> Group::read_vec3(const std::string& name) const {
 
 Dataset Group::write_strings(const std::string& name, const std::vector<std::string>& values) {
   const std::string at = child(name);
-  Handle t = string_type(at);
+  size_t size = 1;
+  for (const auto& v : values) size = std::max(size, v.size());
+  Handle t = string_type(size, at);
   Handle s = space({static_cast<hsize_t>(values.size())}, at);
   Dataset d(make(H5Dcreate2(id(), name.c_str(), t.get(), s.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, "create dataset", at), at);
-  std::vector<const char*> p;
-  for (const auto& v : values) p.push_back(v.c_str());
-  if (!p.empty()) check(H5Dwrite(d.id(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), "write dataset", at);
+  std::string buffer(size * values.size(), '\0');
+  for (size_t k = 0; k < values.size(); ++k) buffer.replace(k * size, values[k].size(), values[k]);
+  if (!values.empty()) check(H5Dwrite(d.id(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "write dataset", at);
   return d;
 }
 
@@ -296,15 +324,15 @@ std::vector<std::string> Group::read_strings(const std::string& name) const {
   const std::vector<hsize_t> dims = d.dims();
   if (dims.size() != 1) throw Error(fmt::format("HDF5: dataset '{}' is not a 1-D list of strings", at));
   Handle ft = make(H5Dget_type(d.id()), H5Tclose, "get type of", at);
-  if (H5Tget_class(ft.get()) != H5T_STRING || H5Tis_variable_str(ft.get()) <= 0)
-    throw Error(fmt::format("HDF5: dataset '{}' is not a list of variable-length strings", at));
-  std::vector<char*> p(dims[0], nullptr);
-  Handle t = string_type(at);
-  if (!p.empty()) check(H5Dread(d.id(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), "read", at);
+  const size_t size = fixed_string_size(ft.get(), at);
+  check_read_size(static_cast<double>(size) * static_cast<double>(dims[0]), at);
+  std::string buffer(size * dims[0], '\0');
+  Handle t = string_type(size, at);
+  if (dims[0] > 0) check(H5Dread(d.id(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "read", at);
   std::vector<std::string> out;
-  for (char* s : p) {
-    out.emplace_back(s ? s : "");
-    H5free_memory(s);
+  for (size_t k = 0; k < dims[0]; ++k) {
+    const char* s = buffer.data() + k * size;
+    out.emplace_back(s, strnlen(s, size));
   }
   return out;
 }
@@ -321,13 +349,106 @@ Dataset Group::create_series_raw(const std::string& name, hid_t type, hsize_t ch
                  at);
 }
 
+// ---- content checksums ---------------------------------------------------------------------
+
+namespace {
+
+const char* kSealAttribute = "content_sha256";
+
+// The bytes of an attribute or dataset in its native memory type, hashed with its name, type
+// class, element size and shape.
+void hash_values(Sha256& h, const std::string& kind, const std::string& name, hid_t file_type, hid_t space_id, const std::string& at,
+                 const std::function<herr_t(hid_t, void*)>& read) {
+  Handle mem = make(H5Tget_native_type(file_type, H5T_DIR_ASCEND), H5Tclose, "get memory type of", at);
+  const H5T_class_t cls = H5Tget_class(file_type);
+  if (cls == H5T_STRING) fixed_string_size(file_type, at);  // refuses variable-length strings
+  const size_t size = H5Tget_size(mem.get());
+  const int rank = H5Sget_simple_extent_ndims(space_id);
+  if (rank < 0) fail("get rank of", at);
+  std::vector<hsize_t> dims(static_cast<size_t>(rank));
+  if (rank > 0 && H5Sget_simple_extent_dims(space_id, dims.data(), nullptr) < 0) fail("get shape of", at);
+  double n = 1.0;
+  for (hsize_t d : dims) n *= static_cast<double>(d);
+  check_read_size(n * static_cast<double>(size), at);
+  std::string bytes(static_cast<size_t>(n) * size, '\0');
+  if (!bytes.empty()) check(read(mem.get(), bytes.data()), "read", at);
+  std::string head = fmt::format("{}\n{}\n{}\n{}\n{}\n", kind, name, static_cast<int>(cls), size, rank);
+  for (hsize_t d : dims) head += std::to_string(d) + "\n";
+  h.update(head);
+  h.update(bytes);
+}
+
+void hash_attributes(Sha256& h, hid_t obj, const std::string& where) {
+  std::vector<std::string> names;
+  auto visit = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+    static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+    return 0;
+  };
+  hsize_t idx = 0;
+  check(H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, visit, &names), "list the attributes of", where);
+  for (const auto& n : names) {
+    if (n == kSealAttribute) continue;
+    const std::string at = where + "@" + n;
+    Handle a = make(H5Aopen(obj, n.c_str(), H5P_DEFAULT), H5Aclose, "open attribute", at);
+    Handle t = make(H5Aget_type(a.get()), H5Tclose, "get type of attribute", at);
+    Handle s = make(H5Aget_space(a.get()), H5Sclose, "get dataspace of attribute", at);
+    hash_values(h, "attribute", n, t.get(), s.get(), at, [&](hid_t mem, void* out) { return H5Aread(a.get(), mem, out); });
+  }
+}
+
+void hash_group(Sha256& h, const Group& g) {
+  hash_attributes(h, g.id(), g.where());
+  for (const std::string& name : g.children()) {
+    H5O_info_t info;
+    check(H5Oget_info_by_name2(g.id(), name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT), "inspect", g.where() + "/" + name);
+    if (info.type == H5O_TYPE_GROUP) {
+      h.update("group\n" + name + "\n");
+      hash_group(h, g.group(name));
+    } else if (info.type == H5O_TYPE_DATASET) {
+      const Dataset d = g.dataset(name);
+      Handle t = make(H5Dget_type(d.id()), H5Tclose, "get type of", d.where());
+      Handle s = make(H5Dget_space(d.id()), H5Sclose, "get dataspace of", d.where());
+      hash_values(h, "dataset", name, t.get(), s.get(), d.where(),
+                  [&](hid_t mem, void* out) { return H5Dread(d.id(), mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, out); });
+      hash_attributes(h, d.id(), d.where());
+    } else {
+      throw Error(fmt::format("HDF5: '{}/{}' is neither a group nor a dataset", g.where(), name));
+    }
+  }
+}
+
+}  // namespace
+
+std::string Group::content_digest() const {
+  Sha256 h;
+  hash_group(h, *this);
+  return h.hex();
+}
+
+void Group::seal() { set_attribute(kSealAttribute, content_digest()); }
+
+void Group::verify_seal(const std::string& what) const {
+  if (!has_attribute(kSealAttribute))
+    throw Error(fmt::format("{} '{}' has no content checksum (attribute {}); porelab reads only files it wrote and sealed", what, where_,
+                            kSealAttribute));
+  const std::string stored = string_attribute(kSealAttribute), actual = content_digest();
+  if (stored != actual)
+    throw Error(fmt::format("{} '{}' is damaged or was changed after it was written (content SHA-256 {}, recorded {})", what, where_,
+                            actual.substr(0, 16), stored.substr(0, 16)));
+}
+
 // ---- files ---------------------------------------------------------------------------------
 
 File::File(Handle h, std::filesystem::path p) : Group(std::move(h), p.string() + ":/", p.string()), path_(std::move(p)) {}
 
 File File::create(const std::filesystem::path& path) {
   quiet();
-  return File(make(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create file", path.string()), path);
+  // the 1.8 file format: checksummed superblock (v2), object headers, B-trees and heaps, so that
+  // damaged metadata is reported instead of trusted.  (The 1.10 format adds file-consistency
+  // flags: a file whose writer was killed then cannot be opened without h5clear, so it is not used.)
+  Handle fapl = make(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "create file access properties for", path.string());
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18), "set format bounds for", path.string());
+  return File(make(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose, "create file", path.string()), path);
 }
 
 File File::open(const std::filesystem::path& path, Mode mode) {
@@ -338,5 +459,11 @@ File File::open(const std::filesystem::path& path, Mode mode) {
 }
 
 void File::flush() { check(H5Fflush(id(), H5F_SCOPE_GLOBAL), "flush", path_.string()); }
+
+void File::close() {
+  if (!handle_.valid()) return;
+  flush();
+  check(H5Fclose(handle_.release()), "close", path_.string());
+}
 
 }  // namespace porelab::h5

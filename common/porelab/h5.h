@@ -1,4 +1,7 @@
-// The one thin layer over the HDF5 C API (1.10).  Files, groups and datasets are move-only values
+// The one thin layer over the HDF5 C API (1.10).  Files are created in the HDF5 1.8 format
+// (checksummed metadata), strings are fixed-length (variable-length ones are
+// refused on reading: their heap is not checked), every size read from a file is bounded before
+// anything is allocated, and a group can carry a SHA-256 of its content (seal / verify_seal).  Files, groups and datasets are move-only values
 // that close their hid_t on destruction; every failing call throws porescale::Error naming the
 // operation, the object (file:/path) and HDF5's own innermost reason.  HDF5's automatic error
 // printing to stderr is switched off: the message is ours.
@@ -18,6 +21,11 @@
 #include "porelab/types.h"
 
 namespace porelab::h5 {
+
+// Limits on what is read from a file (its sizes may be damaged): one dataset or attribute, and
+// one string.
+inline constexpr size_t kMaxReadBytes = size_t(16) << 30;
+inline constexpr size_t kMaxStringBytes = size_t(64) << 20;
 
 template <class T>
 struct Type;  // native HDF5 type of T; defined for the supported element types
@@ -51,6 +59,7 @@ class Handle {
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
   void reset();
+  hid_t release() { return std::exchange(id_, H5I_INVALID_HID); }  // the caller closes it
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -94,8 +103,7 @@ class Dataset : public Object {
   template <class T>
   std::vector<T> read(std::vector<hsize_t>* dims = nullptr) const {
     const std::vector<hsize_t> d = this->dims();
-    size_t n = 1;
-    for (hsize_t e : d) n *= static_cast<size_t>(e);
+    const size_t n = elements_to_read(sizeof(T));
     std::vector<T> out(n);
     read_raw(Type<T>::id(), out.data(), n);
     if (dims) *dims = d;
@@ -104,6 +112,7 @@ class Dataset : public Object {
 
  private:
   void append_raw(hid_t type, const void* values, size_t n);
+  size_t elements_to_read(size_t element_size) const;  // prod(dims), refused beyond kMaxReadBytes
   void read_raw(hid_t type, void* out, size_t n) const;
 };
 
@@ -143,6 +152,14 @@ class Group : public Object {
   std::vector<Vec3> read_vec3(const std::string& name) const;  // N x 3 -> N vectors
   std::vector<std::string> read_strings(const std::string& name) const;
 
+  // Content checksum: SHA-256 over every dataset and attribute below this group (names, types,
+  // shapes and values, in name order), except the attribute `content_sha256` itself.  seal()
+  // stores it as that attribute; verify_seal() recomputes it and throws Error "<what> '<where>' is
+  // damaged or was changed ..." on a mismatch, or "... has no content checksum" without one.
+  std::string content_digest() const;
+  void seal();
+  void verify_seal(const std::string& what) const;
+
   // An empty extendible (unlimited, chunked) 1-D dataset of T, for time series rows.
   template <class T>
   Dataset create_series(const std::string& name, hsize_t chunk = 256) {
@@ -173,6 +190,8 @@ class File : public Group {
   static File open(const std::filesystem::path& path, Mode mode = Mode::read);
   // Writes everything buffered to the file, so a process killed afterwards leaves it valid.
   void flush();
+  // Flushes and closes now, reporting a failure (the destructor cannot); the File is then empty.
+  void close();
   const std::filesystem::path& path() const { return path_; }
 
  private:

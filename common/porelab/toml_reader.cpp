@@ -2,16 +2,68 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace porelab {
 
+namespace {
+
+// Scans TOML text for the nesting depth of arrays and inline tables (outside strings and
+// comments), so that input nested deeper than the parser's recursion can take is refused before
+// toml11 sees it.  Returns the line of the first bracket beyond `limit`, or 0.
+size_t line_beyond_depth(const std::string& text, int limit) {
+  int depth = 0;
+  size_t line = 1;
+  const size_t n = text.size();
+  for (size_t k = 0; k < n; ++k) {
+    const char c = text[k];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '#') {
+      while (k + 1 < n && text[k + 1] != '\n') ++k;
+    } else if (c == '"' || c == '\'') {
+      const bool multi = k + 2 < n && text[k + 1] == c && text[k + 2] == c;
+      const std::string close(multi ? 3 : 1, c);
+      size_t e = k + (multi ? 3 : 1);
+      while (e < n) {
+        if (c == '"' && text[e] == '\\') {
+          e += 2;
+          continue;
+        }
+        if (text.compare(e, close.size(), close) == 0) break;
+        if (text[e] == '\n') {
+          ++line;
+          if (!multi) break;  // an unterminated one-line string: the parser reports it
+        }
+        ++e;
+      }
+      k = std::min(n, e + close.size()) - 1;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return line;
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 toml::value parse_toml(const std::string& text, const std::string& path) {
+  if (text.size() > kMaxTomlBytes)
+    throw Error(fmt::format("{}: the file is {} bytes; TOML input is limited to {} MiB", path, text.size(), kMaxTomlBytes >> 20));
+  if (const size_t line = line_beyond_depth(text, kMaxTomlDepth))
+    throw Error(fmt::format("{}:{}: arrays and inline tables nest deeper than {} levels (the limit of TOML input)", path, line,
+                            kMaxTomlDepth));
   try {
     std::istringstream in(text);
     return toml::parse(in, path);
   } catch (const toml::syntax_error& e) {
     throw Error(fmt::format("{}: TOML syntax error:\n{}", path, e.what()));
+  } catch (const std::exception& e) {  // toml11 reports some malformed input (e.g. integer overflow) otherwise
+    throw Error(fmt::format("{}: TOML error: {}", path, e.what()));
   }
 }
 
@@ -85,7 +137,10 @@ std::vector<double> TomlTable::quantities(const std::string& key, const Dimensio
   const toml::value& v = get(key);
   if (!v.is_array()) fail(key, fmt::format("expected an array of quantities in {}", si_unit(d)));
   std::vector<double> out;
-  for (const auto& e : v.as_array()) out.push_back(to_quantity(e, key, d));
+  for (const auto& e : v.as_array()) {
+    out.push_back(to_quantity(e, key, d));
+    if (!std::isfinite(out.back())) fail(key, fmt::format("element {} must be finite", out.size()));
+  }
   return out;
 }
 
@@ -113,6 +168,14 @@ long TomlTable::integer(const std::string& key) const {
   return static_cast<long>(v.as_integer());
 }
 long TomlTable::integer(const std::string& key, long fallback) const { return has(key) ? integer(key) : fallback; }
+long TomlTable::integer_in(const std::string& key, long lo, long hi, const std::string& meaning) const {
+  const long x = integer(key);
+  if (x < lo || x > hi) fail(key, fmt::format("must be in [{}, {}]{}", lo, hi, meaning.empty() ? "" : " (" + meaning + ")"));
+  return x;
+}
+long TomlTable::integer_in(const std::string& key, long fallback, long lo, long hi, const std::string& meaning) const {
+  return has(key) ? integer_in(key, lo, hi, meaning) : fallback;
+}
 
 bool TomlTable::boolean(const std::string& key, bool fallback) const {
   if (!has(key)) return fallback;

@@ -14,7 +14,14 @@
 
 namespace porelab {
 
-// Parses TOML text; a syntax error becomes Error "<path>: TOML syntax error:\n<toml11's message>".
+// Limits of TOML input (scenes, fields, sweeps), checked before the parser sees the text: its
+// size, and the nesting depth of arrays and inline tables (deeper input would exhaust the
+// recursive parser's stack).
+inline constexpr size_t kMaxTomlBytes = size_t(16) << 20;
+inline constexpr int kMaxTomlDepth = 64;
+
+// Parses TOML text; a syntax error becomes Error "<path>: TOML syntax error:\n<toml11's message>";
+// text beyond the limits above is refused with the line where it goes beyond.
 toml::value parse_toml(const std::string& text, const std::string& path);
 
 class TomlTable {
@@ -34,6 +41,9 @@ class TomlTable {
   std::string string(const std::string& key, const std::string& fallback) const;
   long integer(const std::string& key) const;
   long integer(const std::string& key, long fallback) const;
+  // An integer in [lo, hi] (checked before any narrowing); `meaning` is added to the message.
+  long integer_in(const std::string& key, long lo, long hi, const std::string& meaning = "") const;
+  long integer_in(const std::string& key, long fallback, long lo, long hi, const std::string& meaning = "") const;
   bool boolean(const std::string& key, bool fallback) const;
   TomlTable table(const std::string& key) const;
   std::optional<TomlTable> optional_table(const std::string& key) const;

@@ -135,7 +135,9 @@ Quantity parse_quantity(std::string_view text) {
       while (k < rest.size() && std::isdigit(static_cast<unsigned char>(rest[k]))) ++k;
       const std::string p(rest.substr(pb, k - pb));
       if (p.empty() || p == "-") throw std::invalid_argument(fmt::format("'{}': bad power after '{}'", s, sym));
-      power = std::stoi(p);
+      if (p.size() > (p[0] == '-' ? 3u : 2u) || std::abs(std::atoi(p.c_str())) > 12)
+        throw std::invalid_argument(fmt::format("'{}': power {} of '{}' is out of range (|power| <= 12)", s, p, sym));
+      power = std::atoi(p.c_str());
     }
     double factor;
     Dimension d;
@@ -145,6 +147,9 @@ Quantity parse_quantity(std::string_view text) {
     for (int c = 0; c < 4; ++c) q.dimension.e[c] += power * d.e[c];
     skip();
   }
+  if (divide && rest.find_last_not_of(" \t") == rest.rfind('/'))
+    throw std::invalid_argument(fmt::format("'{}': a unit must follow '/'", s));
+  if (!std::isfinite(q.value)) throw std::invalid_argument(fmt::format("'{}' is not a finite number", s));
   return q;
 }
 

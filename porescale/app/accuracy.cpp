@@ -102,7 +102,9 @@ LabRun lab_run(double radius_mm, double rate, double damping, double safety, dou
   Simulation sim;
   Scene scene = load_scene_text(text, "<accuracy triaxial>", sim);
   RunOptions ro;
-  ro.out = std::filesystem::temp_directory_path() / fmt::format("porelab-accuracy-{}", ::getpid());
+  std::string scratch = (std::filesystem::temp_directory_path() / "porelab-accuracy-XXXXXX").string();
+  if (!::mkdtemp(scratch.data())) throw Error(fmt::format("accuracy: cannot create a private directory '{}'", scratch));
+  ro.out = scratch;
   ro.progress = false;
   ro.install_signal_handlers = false;
   const RunResult rr = run_scene(scene, sim, ro);

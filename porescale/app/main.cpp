@@ -1,5 +1,5 @@
 // porescale: run, check and benchmark pore-scale DEM scenes.
-//   porescale run SCENE.toml --out DIR [--restart DIR/run.h5] [--steps N] [--threads N]
+//   porescale run SCENE.toml --out DIR [--overwrite] [--restart OLD [--allow-scene-change]] [--steps N] [--threads N]
 //   porescale check SCENE.toml
 //   porescale bench [--threads 1,2] [--peers] [--bonded]
 //   porescale accuracy [--csv FILE]
@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "porelab/cli.h"
 #include "app/demo_scene.h"
 #include "core/simulation.h"
 #include "lab/lab_test.h"
@@ -100,10 +101,14 @@ int main(int argc, char** argv) {
   run->add_option("scene", scene_path, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out,-o", out, "Output directory")->capture_default_str();
   auto* restart_option =
-      run->add_option("--restart", restart, "Continue from the checkpoint in an earlier run.h5 of the same scene")->check(CLI::ExistingFile);
+      run->add_option("--restart", restart, "Continue from the checkpoint of an earlier run of the same scene (its DIR, DIR/checkpoint.h5 or DIR/run.h5)")->check(CLI::ExistingPath);
   run->add_option("--steps", steps, "With --restart: number of steps to run (default: to the scene's end)")->needs(restart_option)->check(CLI::NonNegativeNumber);
-  run->add_option("--threads,-j", threads, "OpenMP threads (default: the scene's, else all cores)");
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: the scene's, else all cores)")->check(CLI::Range(1L, kMaxThreads));
   run->add_flag("--quiet,-q", quiet, "No progress line");
+  bool overwrite = false, allow_scene_change = false;
+  run->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in --out (else refused)");
+  run->add_flag("--allow-scene-change", allow_scene_change, "With --restart: continue although the scene differs from the checkpoint's")
+      ->needs(restart_option);
   std::vector<std::string> sets;
   run->add_option("--set", sets, "Override a scene key: section.key=value (TOML value, e.g. test.confining_stress='\"6.9 MPa\"'); repeatable");
 
@@ -139,7 +144,7 @@ int main(int argc, char** argv) {
   auto* demo = app.add_subcommand("demo", "Run the embedded demo scene and print its summary");
   demo->add_option("--out,-o", demo_out, "Output directory")->capture_default_str();
 
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = porelab::parse_command_line(app, argc, argv, "porescale")) return *rc;
   try {
     if (*run) {
       RunOptions o;
@@ -147,6 +152,8 @@ int main(int argc, char** argv) {
       o.restart = restart;
       o.extra_steps = steps;
       o.progress = !quiet;
+      o.overwrite = overwrite;
+      o.allow_scene_change = allow_scene_change;
       return run_command(scene_path, sets.empty() ? "" : scene_text_with(scene_path, sets), o, threads);
     }
     if (*check) {
@@ -174,6 +181,7 @@ int main(int argc, char** argv) {
     if (*demo) {
       RunOptions o;
       o.out = demo_out;
+      o.overwrite = true;  // the demo's own directory
       return run_command("<embedded demo scene>", app::demo_scene(), o, 0);
     }
   } catch (const InstabilityError& e) {

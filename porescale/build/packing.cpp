@@ -1,5 +1,7 @@
 #include "build/packing.h"
 
+#include "porelab/resources.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <numeric>
 
 #include "core/simulation.h"
+#include "porelab/resources.h"
 #include "wall/wall.h"
 
 namespace porescale {
@@ -241,6 +244,13 @@ std::vector<Vec3> lattice_positions(LatticeType type, const Vec3& origin, const 
   std::vector<Vec3> sites;
   const Vec3 span = (hi - lo).cwiseMax(0.0);
   if ((hi - lo).minCoeff() < -eps) return sites;  // box thinner than one sphere
+  {
+    // sites, estimated before any counter is narrowed: (span / d + 2)^3 x the lattice's density
+    double estimate = 1.5;  // fcc and hcp hold sqrt 2 spheres per d^3
+    for (int a = 0; a < 3; ++a) estimate *= span[a] / d + 2.0;
+    porelab::require_memory(estimate * porelab::kBytesPerParticle, "the lattice packing",
+                            fmt::format("about {:.3g} spheres of radius {:.4g} m", estimate, radius));
+  }
   switch (type) {
     case LatticeType::simple_cubic: {
       const int nx = static_cast<int>(std::floor(span.x() / d + 1e-9)), ny = static_cast<int>(std::floor(span.y() / d + 1e-9)),
@@ -538,6 +548,8 @@ RandomPacking random_packing(const Region& region, const SizeDistribution& sizes
   std::mt19937_64 rng(o.seed);
   std::vector<double> radius;  // drawn radii, before scaling
   double solid = 0.0;
+  const double expected_count = o.count > 0 ? static_cast<double>(o.count) : solid_target / sizes.mean_volume();
+  porelab::require_memory(expected_count * porelab::kBytesPerParticle, "the random packing", fmt::format("about {:.3g} spheres", expected_count));
   if (o.count > 0) {
     for (long k = 0; k < o.count; ++k) {
       radius.push_back(0.5 * sizes.sample(rng));

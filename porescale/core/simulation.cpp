@@ -76,6 +76,9 @@ void Simulation::initialize() {
     dt_ = dt_auto_;
   }
   if (!std::isfinite(dt_)) throw Error("no time step: the scene has no particles that can touch");
+  if (!(dt_ > 0.0))
+    throw Error(fmt::format("the time step is {:.3g} s ({} x {:.3g} s: {}): no usable contact time scale; check the materials' youngs and "
+                            "density and the particle radii", dt_, settings_.safety, time_scale_.time, time_scale_.limit));
   if (settings_.skin <= 0.0) {
     double sum = 0.0;
     for (double r : particles_.radius) sum += r;

@@ -7,6 +7,7 @@
 
 #include "bond/bond_io.h"
 #include "core/simulation.h"
+#include "porelab/output_dir.h"
 #include "wall/wall.h"
 
 #ifndef PORELAB_VERSION
@@ -425,24 +426,27 @@ void write_checkpoint(h5::File& file, const Simulation& sim) {
   if (file.exists("checkpoint")) file.remove("checkpoint");
   h5::Group c = file.create_group("checkpoint");
   write_group(c, sim);
+  c.seal();
   file.flush();
 }
 
-void write_checkpoint(const std::filesystem::path& path, const Simulation& sim) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    h5::File f = h5::File::create(tmp);
-    write_checkpoint(f, sim);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw Error(fmt::format("checkpoint: cannot replace '{}': {}", path.string(), ec.message()));
+void write_checkpoint(const std::filesystem::path& path, const Simulation& sim, const std::function<void(h5::Group&)>& extra) {
+  if (!sim.initialized()) throw Error("checkpoint: the simulation is not initialized; nothing to write");
+  porelab::TempPath tmp(path);
+  h5::File f = h5::File::create(tmp.path());
+  h5::Group c = f.create_group("checkpoint");
+  write_group(c, sim);
+  if (extra) extra(c);
+  c.seal();
+  f.close();
+  tmp.commit();
 }
 
 void read_checkpoint(const h5::File& file, Simulation& sim) {
   if (!file.exists("checkpoint")) throw Error(fmt::format("checkpoint: '{}' holds no checkpoint group", file.path().string()));
-  read_group(file.group("checkpoint"), sim);
+  const h5::Group c = file.group("checkpoint");
+  c.verify_seal("checkpoint");
+  read_group(c, sim);
 }
 
 void read_checkpoint(const std::filesystem::path& path, Simulation& sim) {

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <set>
 
 #include "core/simulation.h"
+#include "porelab/output_dir.h"
 #include "wall/wall.h"
 
 #ifndef PORELAB_VERSION
@@ -94,7 +97,9 @@ void RunWriter::set_series_columns(std::vector<std::string> names) {
     series_.push_back(std::move(d));
   }
   columns_ = std::move(names);
+  errno = 0;
   csv_ << fmt::format("{}\n", fmt::join(columns_, ",")) << std::flush;
+  if (!csv_) throw Error(fmt::format("output: cannot write '{}': {}", (dir_ / "series.csv").string(), errno ? std::strerror(errno) : "write failed"));
   file_.flush();
 }
 
@@ -104,8 +109,9 @@ void RunWriter::append_series(const std::vector<double>& row) {
     throw Error(fmt::format("output: series row has {} values, but {} columns are declared ({})", row.size(), columns_.size(),
                             fmt::join(columns_, ", ")));
   for (size_t c = 0; c < row.size(); ++c) series_[c].append(row[c]);
+  errno = 0;
   csv_ << fmt::format("{:.17g}\n", fmt::join(row, ",")) << std::flush;
-  if (!csv_) throw Error(fmt::format("output: cannot write '{}'", (dir_ / "series.csv").string()));
+  if (!csv_) throw Error(fmt::format("output: cannot write '{}': {}", (dir_ / "series.csv").string(), errno ? std::strerror(errno) : "write failed"));
   ++rows_;
   file_.flush();
 }
@@ -215,16 +221,7 @@ void RunWriter::write_xdmf() const {
   }
   x += "    </Grid>\n  </Domain>\n</Xdmf>\n";
 
-  const std::filesystem::path target = dir_ / "run.xdmf", tmp = dir_ / "run.xdmf.tmp";
-  {
-    std::ofstream out(tmp, std::ios::out | std::ios::trunc);
-    out << x;
-    out.flush();
-    if (!out) throw Error(fmt::format("output: cannot write '{}'", tmp.string()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);  // atomic: a reader sees the old or the new file
-  if (ec) throw Error(fmt::format("output: cannot replace '{}': {}", target.string(), ec.message()));
+  porelab::write_file_atomic(dir_ / "run.xdmf", x);  // a reader sees the old or the new file
 }
 
 }  // namespace porescale

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <unistd.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -14,6 +15,7 @@
 #include "io/checkpoint.h"
 #include "io/output.h"
 #include "lab/lab_test.h"
+#include "porelab/output_dir.h"
 
 namespace porescale {
 namespace {
@@ -91,13 +93,49 @@ std::vector<double> series_row(const Simulation& sim, const LabTest* test) {
 }
 
 // The lab test's state rides in the checkpoint group as JSON text (exact: doubles are written
-// with 17 significant digits).
+// with 17 significant digits); the scene's identity hash beside it.
 const char* kLabState = "lab_test_state";
+const char* kSceneHash = "scene_sha256";
 
-void write_lab_state(h5::File& file, const LabTest* test) {
-  if (!test) return;
-  h5::Group c = file.group("checkpoint");
-  c.set_attribute(kLabState, test->state().dump());
+// The outputs of a run directory (OutputDir refuses to replace them without --overwrite).
+const std::vector<std::string> kOutputs = {"run.h5", "series.csv", "run.xdmf", "summary.json", "checkpoint.h5"};
+
+// The checkpoint a --restart names: DIR, DIR/checkpoint.h5, or DIR/run.h5 (its checkpoint.h5
+// beside it).
+std::filesystem::path checkpoint_of(const std::filesystem::path& p) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) return p / "checkpoint.h5";
+  if (p.filename() == "run.h5") {
+    const auto beside = p.parent_path() / "checkpoint.h5";
+    if (!std::filesystem::exists(beside, ec))
+      throw Error(fmt::format("--restart '{}': no checkpoint.h5 beside it (a run writes its checkpoints there)", p.string()));
+    return beside;
+  }
+  return p;
+}
+
+void restore(Scene& scene, Simulation& sim, const RunOptions& options) {
+  const std::filesystem::path path = checkpoint_of(options.restart);
+  try {
+    const h5::File f = h5::File::open(path, h5::File::Mode::read);
+    if (!f.exists("checkpoint")) throw Error("it holds no checkpoint");
+    const h5::Group c = f.group("checkpoint");
+    c.verify_seal("checkpoint");
+    if (!options.allow_scene_change) {
+      const std::string here = scene_identity(scene.text, scene.path);
+      if (!c.has_attribute(kSceneHash) || c.string_attribute(kSceneHash) != here)
+        throw Error(fmt::format("the checkpoint is of another scene (scene SHA-256 {}, this scene {}; the run length, threads and [output] "
+                                "may differ, nothing else); give --allow-scene-change to continue it with this scene anyway",
+                                c.has_attribute(kSceneHash) ? c.string_attribute(kSceneHash).substr(0, 16) : "none", here.substr(0, 16)));
+    }
+    read_checkpoint(f, sim);
+    if (scene.test) {
+      if (!c.has_attribute(kLabState)) throw Error("the checkpoint has no lab test state; it is not of a [test] scene");
+      scene.test->restore(nlohmann::json::parse(c.string_attribute(kLabState)), sim);
+    }
+  } catch (const Error& e) {
+    throw Error(fmt::format("--restart '{}': {}", path.string(), e.what()));
+  }
 }
 
 nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const RunResult& res, const std::string& error) {
@@ -161,15 +199,7 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
   return j;
 }
 
-void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream o(tmp);
-    if (!o) throw Error(fmt::format("cannot write '{}'", tmp));
-    o << j.dump(2) << "\n";
-  }
-  std::filesystem::rename(tmp, path);
-}
+void write_json(const std::filesystem::path& path, const nlohmann::json& j) { porelab::write_file_atomic(path, j.dump(2) + "\n"); }
 
 std::string format_seconds(double s) {
   if (!std::isfinite(s)) return "?";
@@ -184,24 +214,12 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   using clock = std::chrono::steady_clock;
   SignalGuard guard(options.install_signal_handlers);
   std::string initial_error;
+  // The checkpoint is read into memory before anything in the output directory is touched (it
+  // may be that directory's own checkpoint, which then stays until a new one replaces it).
+  std::filesystem::path restart_file;
   if (!options.restart.empty()) {
-    // the checkpoint is read before the output directory is truncated (it may be the same file)
-    const auto copy = std::filesystem::temp_directory_path() / fmt::format("porelab-restart-{}.h5", ::getpid());
-    std::filesystem::copy_file(options.restart, copy, std::filesystem::copy_options::overwrite_existing);
-    try {
-      const h5::File f = h5::File::open(copy, h5::File::Mode::read);
-      read_checkpoint(f, sim);
-      if (scene.test) {
-        const h5::Group c = f.group("checkpoint");
-        if (!c.has_attribute(kLabState))
-          throw Error(fmt::format("{}: the checkpoint has no lab test state; it is not of a [test] scene", options.restart.string()));
-        scene.test->restore(nlohmann::json::parse(c.string_attribute(kLabState)), sim);
-      }
-    } catch (...) {
-      std::filesystem::remove(copy);
-      throw;
-    }
-    std::filesystem::remove(copy);
+    restart_file = checkpoint_of(options.restart);
+    restore(scene, sim, options);
   } else {
     try {
       initialize_scene(scene, sim);
@@ -219,13 +237,29 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   long target = rc.steps;
   if (!options.restart.empty() && options.extra_steps >= 0) target = sim.steps() + options.extra_steps;
 
-  RunWriter writer(options.out, scene.text);
-  writer.set_series_columns(series_columns(sim, test));
+  const porelab::OutputDir claim(options.out, kOutputs, options.overwrite, {restart_file});
   RunResult res;
   res.summary = options.out / "summary.json";
+  {
+    // until the run ends, the summary says it is running (a killed run leaves it so)
+    nlohmann::json j;
+    j["status"] = "running";
+    j["scene"] = scene.path;
+    j["name"] = scene.run.name;
+    j["porelab_version"] = PORELAB_VERSION;
+    j["pid"] = static_cast<long>(::getpid());
+    j["steps"] = sim.steps();
+    if (!restart_file.empty()) j["restart"] = restart_file.string();
+    write_json(res.summary, j);
+  }
+  RunWriter writer(options.out, scene.text);
+  writer.set_series_columns(series_columns(sim, test));
+  const std::string identity = scene_identity(scene.text, scene.path);
   auto write_checkpoint_now = [&] {
-    write_checkpoint(writer.file(), sim);
-    write_lab_state(writer.file(), test);
+    write_checkpoint(options.out / "checkpoint.h5", sim, [&](h5::Group& c) {
+      c.set_attribute(kSceneHash, identity);
+      if (test) c.set_attribute(kLabState, test->state().dump());
+    });
   };
   // a frame, with the intact bonds and the break record so far when the scene has bonds
   auto write_frame = [&] {

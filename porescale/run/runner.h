@@ -22,7 +22,9 @@ namespace porescale {
 
 struct RunOptions {
   std::filesystem::path out = "out";
-  std::filesystem::path restart;  // run.h5 of an earlier run of the same scene: continue from its checkpoint
+  std::filesystem::path restart;  // an earlier run of the same scene (its directory, checkpoint.h5 or run.h5): continue from its checkpoint
+  bool allow_scene_change = false;  // with restart: continue although the scene differs (scene_identity)
+  bool overwrite = false;           // replace the outputs of an earlier run in `out` (else refused)
   long extra_steps = -1;          // with restart: steps to run (default: to the scene's end)
   bool progress = true;           // progress line on stderr (runs longer than ~3 s)
   bool install_signal_handlers = true;

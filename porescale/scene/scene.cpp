@@ -15,6 +15,7 @@
 #include "lab/lab_test.h"
 #include "scene/scene_groups.h"
 #include "scene/scene_particles.h"
+#include "porelab/sha256.h"
 #include "scene/toml_reader.h"
 
 namespace porescale {
@@ -32,8 +33,7 @@ void read_run(const TomlTable& t, Scene& scene, Simulation& sim, bool has_test) 
   if (!has_steps && !has_duration) {
     r.steps = -1;  // the lab test ends the run
   } else if (has_steps) {
-    r.steps = t.integer("steps");
-    t.require(r.steps >= 0, "steps", "must be >= 0");
+    r.steps = t.integer_in("steps", 0, kMaxSteps);
   } else {
     r.duration = t.quantity("duration", dim::time);
     t.require(r.duration > 0, "duration", "must be > 0");
@@ -47,27 +47,21 @@ void read_run(const TomlTable& t, Scene& scene, Simulation& sim, bool has_test) 
   t.require(s.skin >= 0, "skin", "must be > 0 (or absent: half the mean radius)");
   s.max_overlap_fraction = t.quantity("max_overlap", dim::none, s.max_overlap_fraction);
   t.require(s.max_overlap_fraction > 0 && s.max_overlap_fraction < 1, "max_overlap", "must be in (0, 1) (fraction of the radius)");
-  r.threads = static_cast<int>(t.integer("threads", 0));
-  t.require(r.threads >= 0, "threads", "must be >= 0 (0: all cores)");
+  r.threads = static_cast<int>(t.integer_in("threads", 0, 0, kMaxThreads, "0: all cores"));
   // Density (mass) scaling, as PFC's: masses and inertias x S, so the time step grows by sqrt(S);
   // only for quasi-static tests (the inertial number grows by sqrt(S) at the same loading rate;
   // `porescale accuracy --lab` shows what it costs).  Weight scales too.
   r.density_scale = t.quantity("density_scale", dim::none, 1.0);
-  t.require(r.density_scale >= 1, "density_scale", "must be >= 1 (multiplies every material's density; 1: none)");
-  s.sort_interval = static_cast<int>(t.integer("sort_interval", s.sort_interval));
-  t.require(s.sort_interval >= 0, "sort_interval", "must be >= 0 (neighbour builds between re-sorts; 0: never)");
+  t.require(r.density_scale >= 1 && r.density_scale <= 1e12, "density_scale", "must be in [1, 1e12] (multiplies every material's density; 1: none)");
+  s.sort_interval = static_cast<int>(t.integer_in("sort_interval", s.sort_interval, 0, 1'000'000'000, "neighbour builds between re-sorts; 0: never"));
   t.finish();
 }
 
 void read_output(const TomlTable& t, RunControl& r) {
-  r.frames = t.integer("frames", r.frames);
-  t.require(r.frames >= 0, "frames", "must be >= 0");
-  r.frame_every = t.integer("frame_every", 0);
-  t.require(r.frame_every >= 0, "frame_every", "must be >= 0 (steps)");
-  r.series_every = t.integer("series_every", 0);
-  t.require(r.series_every >= 0, "series_every", "must be >= 0 (steps)");
-  r.checkpoint_every = t.integer("checkpoint_every", 0);
-  t.require(r.checkpoint_every >= 0, "checkpoint_every", "must be >= 0 (steps)");
+  r.frames = t.integer_in("frames", r.frames, 0, 1'000'000);
+  r.frame_every = t.integer_in("frame_every", 0, 0, kMaxSteps, "steps");
+  r.series_every = t.integer_in("series_every", 0, 0, kMaxSteps, "steps");
+  r.checkpoint_every = t.integer_in("checkpoint_every", 0, 0, kMaxSteps, "steps");
   t.finish();
 }
 
@@ -76,18 +70,18 @@ void read_material(const TomlTable& t, Simulation& sim, double density_scale) {
   m.name = t.string("name");
   t.require(sim.materials().find(m.name) < 0, "name", "a material of this name already exists");
   m.density = t.quantity("density", dim::density);
-  t.require(m.density > 0, "density", "must be > 0");
+  t.require(m.density > 0 && m.density <= 1e5, "density", "must be in (0, 1e5] kg/m^3");
   m.density *= density_scale;
   m.youngs = t.quantity("youngs", dim::pressure);
-  t.require(m.youngs > 0, "youngs", "must be > 0 (Young's modulus; the contact modulus E_c for the linear law)");
+  t.require(m.youngs > 0 && m.youngs <= 1e13, "youngs", "must be in (0, 1e13] Pa (Young's modulus; the contact modulus E_c for the linear law)");
   m.poisson = t.quantity("poisson", dim::none, 0.25);
   t.require(m.poisson >= 0 && m.poisson < 0.5, "poisson", "must be in [0, 0.5)");
   m.friction = t.quantity("friction", dim::none, 0.5);
-  t.require(m.friction >= 0, "friction", "must be >= 0");
+  t.require(m.friction >= 0 && m.friction <= 1e3, "friction", "must be in [0, 1000]");
   m.restitution = t.quantity("restitution", dim::none, 0.5);
   t.require(m.restitution > 0 && m.restitution <= 1, "restitution", "must be in (0, 1]");
   m.stiffness_ratio = t.quantity("stiffness_ratio", dim::none, 1.0);
-  t.require(m.stiffness_ratio >= 0, "stiffness_ratio", "must be >= 0 (k_T / k_N, linear law)");
+  t.require(m.stiffness_ratio >= 0 && m.stiffness_ratio <= 1e3, "stiffness_ratio", "must be in [0, 1000] (k_T / k_N, linear law)");
   t.finish();
   sim.materials().add(m);
 }
@@ -275,6 +269,15 @@ std::string override_scene_text(const std::string& text, const std::string& dott
   return out;
 }
 
+std::string scene_identity(const std::string& text, const std::string& path) {
+  toml::value v = porelab::parse_toml(text, path);
+  auto& top = v.as_table();
+  top.erase("output");
+  if (auto it = top.find("run"); it != top.end() && it->second.is_table())
+    for (const char* k : {"steps", "duration", "threads"}) it->second.as_table().erase(k);
+  return porelab::sha256_hex(toml::format(v));
+}
+
 void initialize_scene(const Scene& scene, Simulation& sim) {
   try {
     sim.initialize();
@@ -289,7 +292,13 @@ void initialize_scene(const Scene& scene, Simulation& sim) {
 }
 
 void finalize_run_control(RunControl& r, const Simulation& sim, long expected_steps) {
-  if (r.duration > 0) r.steps = static_cast<long>(std::ceil(r.duration / sim.dt() - 1e-9));
+  if (r.duration > 0) {
+    const double n = std::ceil(r.duration / sim.dt() - 1e-9);
+    if (!(n <= static_cast<double>(kMaxSteps)))
+      throw Error(fmt::format("[run] key 'duration' = {:.6g} s: needs {:.3g} steps of {:.4g} s, more than the limit of {:.0e}", r.duration, n,
+                              sim.dt(), static_cast<double>(kMaxSteps)));
+    r.steps = static_cast<long>(n);
+  }
   const long length = r.steps >= 0 ? (expected_steps > 0 ? std::min(r.steps, expected_steps) : r.steps) : std::max(1L, expected_steps);
   if (r.steps < 0) r.steps = std::numeric_limits<long>::max();
   if (r.series_every <= 0) r.series_every = std::max(1L, length / 1000);

@@ -23,6 +23,10 @@
 
 namespace porescale {
 
+// Limits of a run: steps (and intervals in steps) up to 1e15, threads up to 4096.
+inline constexpr long kMaxSteps = 1'000'000'000'000'000L;
+inline constexpr long kMaxThreads = 4096;
+
 struct RunControl {
   std::string name = "run";
   uint64_t seed = 0;
@@ -57,6 +61,11 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
 // number for error messages.  Throws Error when the section does not exist or the key is
 // malformed.  (`porescale run --set test.confining_stress='"6.9 MPa"'`.)
 std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value);
+
+// SHA-256 of what a scene is, for restarts: its parsed content with the run length and the
+// outputs left out ([run] steps, duration, threads and the [output] section), so that a run
+// continued for longer or with other outputs still matches its checkpoint.
+std::string scene_identity(const std::string& text, const std::string& path);
 
 // Initialises `sim` (time step, neighbour list, initial forces; Simulation::initialize) for a
 // scene loaded with load_scene.  Its errors are rethrown naming the scene file, and the key for a

@@ -15,6 +15,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "porelab/cli.h"
 #include "porelab/types.h"
 
 #include "closed_form_table.h"
@@ -112,6 +113,8 @@ int main(int argc, char** argv) {
   run->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out,-o", out, "Output directory")->capture_default_str();
   run->add_flag("--quiet,-q", quiet, "No progress lines");
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in --out (else refused)");
   auto* check = app.add_subcommand("check", "Validate a field file");
   check->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
   auto* acc = app.add_subcommand("accuracy", "Error vs cells and CVODE rtol against the analytic solutions (table + CSV)");
@@ -120,8 +123,8 @@ int main(int argc, char** argv) {
   double years = 30;
   std::string bench_field = std::string(PORELAB_DATA_DIR) + "/fields/ewing_bank.toml";
   auto* b = app.add_subcommand("bench", "1,000 cells, 30 years, monthly output (target < 1 s on one core)");
-  b->add_option("--cells", cells)->capture_default_str();
-  b->add_option("--years", years)->capture_default_str();
+  b->add_option("--cells", cells)->check(CLI::Range(1, 10'000'000))->capture_default_str();
+  b->add_option("--years", years)->check(CLI::Range(1e-6, 1e4))->capture_default_str();
   b->add_option("--field", bench_field)->capture_default_str();
   std::string jacobian = "analytic";
   b->add_option("--jacobian", jacobian, "analytic (banded), difference_quotient (banded) or dense")
@@ -130,12 +133,12 @@ int main(int argc, char** argv) {
   auto* table = app.add_subcommand("table", "Write a closed-form table in the DESIGN.md schema (CSV + HDF5)");
   table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
   table->add_option("--out,-o", out, "Output directory")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = porelab::parse_command_line(app, argc, argv, "reservoir")) return *rc;
   try {
     if (*run) {
       const Field f = load_field(field_path);
       try {
-        print_forecast(run_forecast(f, out, quiet));
+        print_forecast(run_forecast(f, out, quiet, overwrite));
       } catch (const SolverError& e) {
         std::cerr << "reservoir: " << e.what() << "\n(outputs up to the failure are in " << out << ")\n";
         return 3;

@@ -9,6 +9,8 @@
 //    different one; an unreachable target fails with a clear Error.
 //  - Particle files: CSV and whitespace round trip, and error messages naming file, line and fault.
 #include <gtest/gtest.h>
+
+#include "scratch.h"
 #include <omp.h>
 #include <unistd.h>
 
@@ -82,19 +84,7 @@ void expect_lattice(LatticeType type, int coordination, double fraction, const V
   EXPECT_GT(box_fraction, 0.75 * fraction);
 }
 
-fs::path scratch_dir() {
-  static const fs::path dir = [] {
-    fs::path p = fs::temp_directory_path() / ("porelab_test_packing_" + std::to_string(getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return dir;
-}
-
-struct ScratchCleanup : ::testing::Environment {
-  void TearDown() override { fs::remove_all(scratch_dir()); }
-};
-const auto* const cleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+fs::path scratch_dir() { return porelab_test::scratch_root(); }
 
 fs::path write_text(const std::string& name, const std::string& text) {
   const fs::path p = scratch_dir() / name;

@@ -159,9 +159,9 @@ TEST(SceneErrors, OutOfRangeValues) {
       {"restitution = 0.5", "restitution = 0", "restitution", "must be in (0, 1]"},
       {"radius = \"1 mm\"", "radius = \"-1 mm\"", "radius", "must be > 0"},
       {"seed = 3", "seed = 3\nsafety = 0.7", "safety", "must be in (0, 0.5]"},
-      {"density = \"2500 kg/m^3\"", "density = 0", "density", "must be > 0"},
-      {"steps = 100", "steps = -1", "steps", "must be >= 0"},
-      {"seed = 3", "seed = 3\ndensity_scale = 0.5", "density_scale", "must be >= 1"},
+      {"density = \"2500 kg/m^3\"", "density = 0", "density", "must be in (0, 1e5]"},
+      {"steps = 100", "steps = -1", "steps", "must be in [0, "},
+      {"seed = 3", "seed = 3\ndensity_scale = 0.5", "density_scale", "must be in [1, 1e12]"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.to);

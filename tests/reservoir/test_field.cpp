@@ -5,6 +5,8 @@
 // threshold crossing.
 #include <gtest/gtest.h>
 
+#include "scratch.h"
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -39,8 +41,8 @@ std::string error_of(const std::string& text) {
   return "no error";
 }
 std::filesystem::path scratch(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("porelab_test_field_" + name);
-  std::filesystem::remove_all(d);
+  const auto d = porelab_test::scratch_dir(name);
+  std::filesystem::remove_all(d);  // run_forecast creates it
   return d;
 }
 }  // namespace

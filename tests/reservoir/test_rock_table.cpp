@@ -5,6 +5,8 @@
 // table read back from CSV and HDF5 (DESIGN.md schema) giving the same rock.
 #include <gtest/gtest.h>
 
+#include "scratch.h"
+
 #include <cmath>
 #include <array>
 #include <filesystem>
@@ -99,8 +101,7 @@ TEST(RockTable, KindAndColumnsAreChecked) {
 }
 
 TEST(RockTable, CsvAndHdf5RoundTrip) {
-  const auto dir = std::filesystem::temp_directory_path() / "porelab_test_rock_table";
-  std::filesystem::create_directories(dir);
+  const auto dir = porelab_test::scratch_dir("porelab_test_rock_table");
   const upscale::TableData t = ewing_bank_closed_form_table();
   upscale::write_table_csv(t, dir / "t.csv");
   upscale::write_table_h5(t, dir / "t.h5");
@@ -134,8 +135,7 @@ TEST(RockTable, CompactionFromStrainOrFromPorosityEq62) {
 }
 
 TEST(RockTable, RocktabExportIsIncreasingInPressure) {
-  const auto dir = std::filesystem::temp_directory_path() / "porelab_test_rocktab";
-  std::filesystem::create_directories(dir);
+  const auto dir = porelab_test::scratch_dir("porelab_test_rocktab");
   const upscale::TableData t = ewing_bank_closed_form_table();
   upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "rocktab.inc");
   std::ifstream in(dir / "rocktab.inc");
@@ -164,8 +164,7 @@ TEST(RockTable, RocktabExportIsIncreasingInPressure) {
 TEST(RockTable, RocktabRoundTrip) {
   // Export the Ewing Bank table as ROCKTAB and read it back: the same porosity and permeability at
   // the nodes (10 significant digits in the file).
-  const auto dir = std::filesystem::temp_directory_path() / "porelab_test_rocktab_in";
-  std::filesystem::create_directories(dir);
+  const auto dir = porelab_test::scratch_dir("porelab_test_rocktab_in");
   const upscale::TableData t = ewing_bank_closed_form_table();
   upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "rocktab.inc");
   const double phi_ref = t.column("porosity")[0] / t.column("pv_multiplier")[0];

@@ -1,16 +1,24 @@
-// Scratch folders for tests: <tmp>/porelab_test_<pid>/<name>, one root per test process, removed
-// when the test binary ends (a gtest global environment registered once by this header).
+// Scratch folders for tests: <tmp>/porelab_test_XXXXXX/<name> (mkdtemp: private, not
+// predictable), one root per test process, removed when the test binary ends (a gtest global
+// environment registered once by this header).
 #pragma once
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 namespace porelab_test {
 
 inline std::filesystem::path scratch_root() {
-  return std::filesystem::temp_directory_path() / ("porelab_test_" + std::to_string(getpid()));
+  static const std::filesystem::path root = [] {
+    std::string t = (std::filesystem::temp_directory_path() / "porelab_test_XXXXXX").string();
+    if (!mkdtemp(t.data())) throw std::runtime_error("scratch: mkdtemp failed for " + t);
+    return std::filesystem::path(t);
+  }();
+  return root;
 }
 
 struct ScratchCleanup : testing::Environment {
