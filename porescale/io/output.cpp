@@ -121,6 +121,7 @@ h5::Group RunWriter::write_frame(const Simulation& sim) {
   const size_t n = P.size();
   const int number = frames();
   h5::Group frames = file_.group("frames");
+  if (frames.exists(frame_name(number))) frames.remove(frame_name(number));  // left by a write that failed
   h5::Group g = frames.create_group(frame_name(number));
   g.set_attribute("time_s", sim.time());
   g.set_attribute("step", static_cast<int64_t>(sim.steps()));

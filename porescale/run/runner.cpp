@@ -20,6 +20,11 @@
 namespace porescale {
 namespace {
 
+// An output that could not be written (a full disk, a failing file system): ends the step loop.
+struct OutputFailure : Error {
+  using Error::Error;
+};
+
 std::atomic<int> g_stop{0};
 // The first signal asks the step loop to stop cleanly; a second one, with the default action
 // restored, ends the process at once (a run stuck in a long step stays killable with Ctrl-C).
@@ -281,7 +286,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   const auto t0 = clock::now();
   auto last_print = t0;
   bool printed = false;
-  std::string error = initial_error;
+  std::string error = initial_error, output_error;  // output_error: an output that could not be written
   bool test_done = false;
   long last_row_step = sim.steps();
   try {
@@ -294,12 +299,16 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
       if (test) test->observe(sim);
       ++res.steps;
       const long s = sim.steps();
-      if (s % rc.series_every == 0 || s == target || (test && test->wants_row())) {
-        writer.append_series(series_row(sim, test));
-        last_row_step = s;
+      try {
+        if (s % rc.series_every == 0 || s == target || (test && test->wants_row())) {
+          writer.append_series(series_row(sim, test));
+          last_row_step = s;
+        }
+        if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) write_frame();
+        if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) write_checkpoint_now();
+      } catch (const Error& e) {
+        throw OutputFailure(e.what());
       }
-      if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) write_frame();
-      if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) write_checkpoint_now();
       if (s % snapshot_every == 0) {
         last_good = sim.particles();
         last_good_time = sim.time();
@@ -322,6 +331,9 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
       }
     }
     res.status = !initial_error.empty() ? "unstable" : g_stop.load() ? "interrupted" : "completed";
+  } catch (const OutputFailure& e) {
+    res.status = "failed";
+    error = output_error = e.what();
   } catch (const InstabilityError& e) {
     res.status = "unstable";
     error = e.what();
@@ -336,13 +348,30 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   }
   if (printed) fmt::print(stderr, "\n");
   res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
-  if (test_done && rc.frame_every > 0 && sim.steps() % rc.frame_every != 0) write_frame();  // the test's final state
-  if (test_done && last_row_step != sim.steps()) writer.append_series(series_row(sim, test));
-  if (res.status != "completed" && initial_error.empty()) write_frame();  // the last (good) state
-  if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
-  if (res.status != "unstable") write_checkpoint_now();  // also "failed": a good state to inspect or continue
-  writer.flush();
+  // The final outputs.  One that cannot be written (a full disk) fails the run: the summary
+  // still gets a last try, the checkpoint too (a small file), and the write error is reported.
+  auto attempt = [&](const auto& write) {
+    try {
+      write();
+    } catch (const Error& e) {
+      if (output_error.empty()) output_error = e.what();
+    }
+  };
+  attempt([&] {
+    if (test_done && rc.frame_every > 0 && sim.steps() % rc.frame_every != 0) write_frame();  // the test's final state
+    if (test_done && last_row_step != sim.steps()) writer.append_series(series_row(sim, test));
+    if (res.status != "completed" && initial_error.empty()) write_frame();  // the last (good) state
+    if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
+  });
+  if (res.status != "unstable") attempt(write_checkpoint_now);  // also "failed": a good state to inspect or continue
+  attempt([&] { writer.flush(); });
+  if (!output_error.empty()) {
+    res.status = "failed";
+    if (error.empty()) error = output_error;
+  }
   write_json(res.summary, summary_json(scene, sim, res, error));
+  if (!output_error.empty())
+    throw Error(output_error + fmt::format(" (the run stopped at t = {:.6g} s; the frames and the checkpoint written before are intact)", sim.time()));
   if (!initial_error.empty())
     throw InstabilityError(error + fmt::format(" (at the start, no step taken; the initial state is written to {})", (options.out / "run.h5").string()));
   if (res.status == "failed") throw Error(error + fmt::format(" (state at t = {:.6g} s written to {})", sim.time(), (options.out / "run.h5").string()));

@@ -4,24 +4,19 @@
 // a run found unstable), that no signal ended the program, that it finished within 60 s, and
 // that stderr names the file, key or line and the broken constraint (each `expect` string,
 // case-insensitive).  Every child runs with OMP_NUM_THREADS=1 and a private scratch directory.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <toml.hpp>
 #include <vector>
 
 #include "scratch.h"
+#include "spawn.h"
 
 #if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE) || !defined(PORELAB_TEST_DATA_DIR)
 #error "tests/CMakeLists.txt defines PORESCALE_EXE, RESERVOIR_EXE and PORELAB_TEST_DATA_DIR"
@@ -92,53 +87,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Outcome {
-  bool exited = false, timed_out = false;
-  int code = -1, signal = 0;
-  std::string err;
-};
-
-// Runs argv[0] (a program path) with its arguments; stdout and stderr to files in `dir`.
-Outcome spawn(const std::vector<std::string>& argv, const fs::path& dir, int timeout_s = 60) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(o, 1);
-    dup2(e, 2);
-    setenv("OMP_NUM_THREADS", "1", 1);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  Outcome r;
-  int status = 0;
-  const auto start = std::chrono::steady_clock::now();
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(timeout_s)) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      r.timed_out = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  r.exited = WIFEXITED(status);
-  r.code = r.exited ? WEXITSTATUS(status) : -1;
-  r.signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
-  r.err = read_text(err);
-  return r;
-}
-
 void PrintTo(const Case& c, std::ostream* os) { *os << "'" << c.name << "': " << c.run; }
 
 class BadInput : public testing::TestWithParam<Case> {};
@@ -164,7 +112,7 @@ TEST_P(BadInput, ExitsWithItsCodeAndNamesTheProblem) {
   else if (argv[0] == "reservoir") argv[0] = RESERVOIR_EXE;
   else FAIL() << "unknown program " << argv[0];
 
-  const Outcome r = spawn(argv, dir);
+  const porelab_test::Outcome r = porelab_test::spawn(argv, dir);
   ASSERT_FALSE(r.timed_out) << c.run << ": still running after 60 s";
   ASSERT_EQ(r.signal, 0) << c.run << ": ended by signal " << r.signal << "\n" << r.err;
   EXPECT_EQ(r.code, c.code) << c.run << "\n" << r.err;

@@ -70,7 +70,7 @@ TEST(Field, ErrorsNameFileLineKeyAndConstraint) {
   EXPECT_NE(e.find("Pa s"), std::string::npos) << e;
   e = error_of(replace(good, "cells = 200", "cells = 1"));
   EXPECT_NE(e.find("test.toml:13:"), std::string::npos) << e;  // the line of the key
-  EXPECT_NE(e.find("must lie in [2, 1000000]"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be in [2, 1000000]"), std::string::npos) << e;
   e = error_of(replace(good, "bhp_limit = \"25 MPa\"", "bhp_limit = \"-5 MPa\""));
   EXPECT_NE(e.find("bhp_limit"), std::string::npos) << e;
   e = error_of(replace(good, "bhp_limit = \"25 MPa\"", "bhp_limit = \"1 MPa\""));  // sigma' = 75 MPa: inside the table
