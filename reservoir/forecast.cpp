@@ -91,7 +91,7 @@ class SeriesWriter {
 }  // namespace
 
 nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bool quiet, bool overwrite) {
-  const porelab::OutputDir claim(out, {"forecast.csv", "forecast.h5", "forecast.svg", "profiles.csv", "summary.json", "rocktab.inc"}, overwrite);
+  const porelab::OutputDir claim(out, {"forecast.csv", "forecast.h5", "forecast.svg", "profiles.csv", "stress_transfer.csv", "summary.json", "rocktab.inc"}, overwrite);
   porelab::write_file_atomic(out / "summary.json", nlohmann::json{{"status", "running"}, {"field", f.path}}.dump(2) + "\n");
   nlohmann::json summary;
   summary["field"] = f.path;

@@ -48,6 +48,7 @@ nlohmann::json run_case(const std::string& name, const std::string& scene, const
   o.out = kOut / name;
   o.progress = false;
   o.install_signal_handlers = false;
+  o.overwrite = true;  // each case rewrites its own directory
   std::filesystem::create_directories(o.out);
   run_scene(sc, sim, o);
   nlohmann::json j = nlohmann::json::parse(read(o.out / "summary.json"));
