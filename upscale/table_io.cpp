@@ -10,6 +10,7 @@
 
 #include "porelab/h5.h"
 #include "porelab/output_dir.h"
+#include "porelab/resources.h"
 
 namespace upscale {
 
@@ -41,6 +42,7 @@ std::string fmt_line(const std::filesystem::path& path, size_t line, const std::
 }
 
 TableData read_csv(const std::filesystem::path& path) {
+  porelab::require_file_size(path.string(), 256.0 * 1048576.0, "table file");
   std::ifstream in(path);
   if (!in) throw TableError(path.string() + ": cannot open table file");
   TableData t;
@@ -191,6 +193,7 @@ void write_rocktab(const TableData& t, double vertical_stress_Pa, double biot, d
 
 TableData read_rocktab(const std::filesystem::path& path, double vertical_stress_Pa, double biot, double porosity_ref,
                        double permeability_ref_m2) {
+  porelab::require_file_size(path.string(), 64.0 * 1048576.0, "ROCKTAB file");
   std::ifstream in(path);
   if (!in) throw TableError(path.string() + ": cannot open ROCKTAB file");
   std::vector<std::array<double, 3>> rows;

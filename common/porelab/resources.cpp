@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -61,6 +62,16 @@ double available_memory_bytes() {
     if (end != s.c_str() && x > 0) avail = std::min(avail, x);
   }
   return std::max(0.0, avail);
+}
+
+double require_file_size(const std::string& path, double limit_bytes, const std::string& what) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return 0.0;
+  if (static_cast<double>(size) > limit_bytes)
+    throw Error(fmt::format("{} '{}' is {:.1f} MiB; {}s are limited to {:.0f} MiB", what, path, static_cast<double>(size) / 1048576.0, what,
+                            limit_bytes / 1048576.0));
+  return static_cast<double>(size);
 }
 
 void require_memory(double bytes, const std::string& what, const std::string& detail) {

@@ -16,6 +16,10 @@ double available_memory_bytes();
 // `bytes` exceeds 80% of available_memory_bytes().
 void require_memory(double bytes, const std::string& what, const std::string& detail = "");
 
+// Throws Error "<what> '<path>' is <X> MiB; <what>s are limited to <Y> MiB" when the file is larger
+// than `limit_bytes` (a missing file passes: its reader reports it).  Returns the size.
+double require_file_size(const std::string& path, double limit_bytes, const std::string& what);
+
 // Working memory of one particle with its neighbour-list entries, pair histories (about ten pairs)
 // and output buffers, and of one bond: the figures require_memory is called with.
 inline constexpr double kBytesPerParticle = 1200.0;

@@ -2,6 +2,7 @@
 
 #include "core/groups.h"
 #include "core/units.h"
+#include "porelab/resources.h"
 
 #include <fmt/format.h>
 
@@ -177,6 +178,9 @@ std::string column_list(const std::vector<Column>& cols) {
 }  // namespace
 
 ParticleFile read_particle_file(const std::string& path) {
+  // rows of at least ~40 bytes: the memory of the spheres they can hold is checked before reading
+  const double bytes = porelab::require_file_size(path, 2.0 * 1073741824.0, "particle file");
+  porelab::require_memory(bytes / 40.0 * porelab::kBytesPerParticle, fmt::format("particle file '{}'", path));
   std::ifstream in(path);
   if (!in) throw Error(fmt::format("particle file '{}': cannot open it for reading", path));
   ParticleFile file;
