@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 option(PORELAB_NATIVE "Compile for this machine's CPU (-march=native); off gives generic x86-64" ON)
+option(PORELAB_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer (gcc or clang)" OFF)
+option(PORELAB_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; libraries instrumented, ASan + UBSan)" OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -34,6 +36,22 @@ if(PORELAB_NATIVE)
 endif()
 add_compile_options($<$<CONFIG:Release>:-O3> $<$<CONFIG:Release>:-fno-math-errno>)
 add_compile_definitions(PORELAB_VERSION="${PROJECT_VERSION}" $<$<CONFIG:Release>:EIGEN_NO_DEBUG>)
+
+# Sanitizer builds (docs/validation.md "Sanitizer and fuzz builds").  Every library is shared, so
+# the link flags go on every target, not only the executables.
+if(PORELAB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PORELAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PORELAB_FUZZ needs clang (libFuzzer): configure with -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage instrumentation without libFuzzer's main() in the libraries; the fuzz targets link
+  # -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(common)
 add_subdirectory(porescale)
