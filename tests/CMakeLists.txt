@@ -1,5 +1,10 @@
 # One test target per source file, from an explicit list (no globbing).  Labels: `fast` runs in
 # `./porelab test`; `validate` only in `./porelab validate`.
+# With PORELAB_FUZZ only the libFuzzer targets are built here (tests/fuzz).
+if(PORELAB_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 include(GoogleTest)
 
 function(porelab_test name source)
@@ -60,3 +65,5 @@ target_compile_definitions(validate_lab_seed PRIVATE PORELAB_DATA_DIR="${PROJECT
 add_executable(validate_lab_report porescale/validate_lab_report.cpp)
 target_link_libraries(validate_lab_report PRIVATE porelab::porescale nlohmann_json::nlohmann_json)
 target_compile_definitions(validate_lab_report PRIVATE PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
+# The fuzz targets' inputs replayed as tests (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
