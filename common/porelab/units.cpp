@@ -135,6 +135,8 @@ Quantity parse_quantity(std::string_view text) {
       while (k < rest.size() && std::isdigit(static_cast<unsigned char>(rest[k]))) ++k;
       const std::string p(rest.substr(pb, k - pb));
       if (p.empty() || p == "-") throw std::invalid_argument(fmt::format("'{}': bad power after '{}'", s, sym));
+      // No unit has a power beyond 99; the bound also keeps the exponent sums below far from int overflow.
+      if (p.size() - (p[0] == '-') > 2) throw std::invalid_argument(fmt::format("'{}': power {} after '{}' is out of range (|power| <= 99)", s, p, sym));
       power = std::stoi(p);
     }
     double factor;
@@ -142,7 +144,10 @@ Quantity parse_quantity(std::string_view text) {
     if (!lookup(sym, factor, d)) throw std::invalid_argument(fmt::format("'{}': unknown unit '{}'", s, sym));
     if (divide) power = -power;
     q.value *= std::pow(factor, power);
-    for (int c = 0; c < 4; ++c) q.dimension.e[c] += power * d.e[c];
+    for (int c = 0; c < 4; ++c) {
+      q.dimension.e[c] += power * d.e[c];
+      if (std::abs(q.dimension.e[c]) > 999) throw std::invalid_argument(fmt::format("'{}': the unit's exponents are out of range", s));
+    }
     skip();
   }
   return q;

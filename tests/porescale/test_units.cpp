@@ -116,4 +116,9 @@ TEST(Units, UnknownUnitAndMalformedInput) {
   EXPECT_NE(error_of("1 m, 2 m", dim::length).find("unexpected ','"), std::string::npos);
   // time units take no SI prefix ("kmin" is not a unit)
   EXPECT_NE(error_of("1 kmin", dim::time).find("unknown unit 'kmin'"), std::string::npos);
+  // powers out of int range, or exponents summing past it, are input errors (found by tests/fuzz)
+  EXPECT_NE(error_of("1 m^99999999999", dim::length).find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("1 m^2147483647 m", dim::length).find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("1 m^-100", dim::length).find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("1 m^99 m^99 m^99 m^99 m^99 m^99 m^99 m^99 m^99 m^99 m^99", dim::length).find("out of range"), std::string::npos);
 }
