@@ -9,6 +9,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace reservoir {
@@ -32,8 +33,10 @@ struct Cvode::Impl {
     if (flag >= 0) return;
     char tbuf[64];
     std::snprintf(tbuf, sizeof tbuf, "%.9g", t);
-    std::string msg = std::string("CVODE: ") + call + " failed with code " + std::to_string(flag) + " (" +
-                      CVodeGetReturnFlagName(flag) + ") at t = " + tbuf + " s";
+    char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
+    std::string msg = std::string("CVODE: ") + call + " failed with code " + std::to_string(flag) + " (" + (name ? name : "?") +
+                      ") at t = " + tbuf + " s";
+    std::free(name);
     if (!last_message.empty()) msg += ": " + last_message;
     last_message.clear();
     throw SolverError(msg);

@@ -144,7 +144,10 @@ Quantity parse_quantity(std::string_view text) {
     if (!lookup(sym, factor, d)) throw std::invalid_argument(fmt::format("'{}': unknown unit '{}'", s, sym));
     if (divide) power = -power;
     q.value *= std::pow(factor, power);
-    for (int c = 0; c < 4; ++c) q.dimension.e[c] += power * d.e[c];
+    for (int c = 0; c < 4; ++c) {
+      q.dimension.e[c] += power * d.e[c];
+      if (std::abs(q.dimension.e[c]) > 999) throw std::invalid_argument(fmt::format("'{}': the unit's exponents are out of range", s));
+    }
     skip();
   }
   if (divide && rest.find_last_not_of(" \t") == rest.rfind('/'))

@@ -75,8 +75,10 @@ class ContactLawImpl final : public ContactLaw {
     Vec3* hist = pl.history.data();
     uint8_t* touch = pl.touching.data();
     uint32_t* active = pl.active.data();
-    const PassArrays arrays{pi, pj, x->data(), p.velocity.data()->data(), p.angular_velocity.data()->data(), r, p.mass.data(),
-                            p.material.data(), hist->data(), sf, st, pl.force.data(), pl.torque_i.data(), pl.torque_j.data()};
+    // (Vec3 is three packed doubles; a cast, not ->data(), since an empty list's data() is null)
+    const PassArrays arrays{pi, pj, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(p.velocity.data()),
+                            reinterpret_cast<const double*>(p.angular_velocity.data()), r, p.mass.data(), p.material.data(),
+                            reinterpret_cast<double*>(hist), sf, st, pl.force.data(), pl.torque_i.data(), pl.torque_j.data()};
     if constexpr (Scatter) {
       const size_t count = compact_range(0, pl.size(), pi, pj, x, r, active, touch, hist, arrays.f, arrays.ti, arrays.tj);
       return forces_and_scatter<false>(arrays, active, count, pl.active_out.data(), dt, 0, nullptr);
