@@ -70,6 +70,29 @@ normal = [0, 0, 1]
 )";
 }
 
+// A radial depletion field with the given rock section and schedule.
+std::string field_text(int cells, const std::string& rock, const std::string& end, const std::string& interval) {
+  return "[grid]\ngeometry = \"radial\"\ncells = " + std::to_string(cells) + R"(
+well_radius = "0.1 m"
+outer_radius = "500 m"
+thickness = "30 m"
+[fluid]
+viscosity = "1 cP"
+compressibility = "1.5e-9 1/Pa"
+density = "750 kg/m^3"
+[rock]
+)" + rock + R"(
+[initial]
+pressure = "50 MPa"
+vertical_effective_stress = "26 MPa"
+[well]
+control = "rate"
+rate = "200 m^3/d"
+bhp_limit = "25 MPa"
+[schedule]
+end = ")" + end + "\"\noutput_interval = \"" + interval + "\"\n";
+}
+
 fs::path write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
   return p;
@@ -162,31 +185,7 @@ TEST(Faults, FullDiskEndsWithAClearErrorAndValidEarlierFiles) {
 
 TEST(Faults, ReservoirFullDiskEndsWithAnError) {
   const fs::path dir = porelab_test::scratch_dir("reservoir_full");
-  const fs::path field = write(dir / "field.toml", R"([grid]
-geometry = "radial"
-cells = 200
-well_radius = "0.1 m"
-outer_radius = "500 m"
-thickness = "30 m"
-[fluid]
-viscosity = "1 cP"
-compressibility = "1.5e-9 1/Pa"
-density = "750 kg/m^3"
-[rock]
-porosity = 0.3
-pore_compressibility = "1e-9 1/Pa"
-permeability = "100 mD"
-[initial]
-pressure = "50 MPa"
-vertical_effective_stress = "26 MPa"
-[well]
-control = "rate"
-rate = "200 m^3/d"
-bhp_limit = "25 MPa"
-[schedule]
-end = "10 yr"
-output_interval = "1 day"
-)");
+  const fs::path field = write(dir / "field.toml", field_text(200, "porosity = 0.3\npore_compressibility = \"1e-9 1/Pa\"\npermeability = \"100 mD\"", "10 yr", "1 day"));
   SpawnOptions o;
   o.file_size_limit = 64 * 1024;
   const Outcome r = spawn(args({RESERVOIR_EXE, "run", field.string(), "--out", (dir / "out").string(), "--quiet"}), dir, o);
@@ -293,28 +292,7 @@ TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {
   ASSERT_EQ(spawn(args({RESERVOIR_EXE, "table", "ewing-bank", "--out", (dir / "table").string()}), dir).code, 0);
   const std::string checkpoint = porelab_test::read_file(dir / "out" / "checkpoint.h5");
   const std::string table = porelab_test::read_file(dir / "table" / "ewing_bank_closed_form.h5");
-  write(dir / "field.toml", R"([grid]
-geometry = "radial"
-cells = 20
-well_radius = "0.1 m"
-outer_radius = "500 m"
-thickness = "30 m"
-[fluid]
-viscosity = "1 cP"
-density = "750 kg/m^3"
-[rock]
-table = "damaged.h5"
-[initial]
-pressure = "50 MPa"
-vertical_effective_stress = "26 MPa"
-[well]
-control = "rate"
-rate = "200 m^3/d"
-bhp_limit = "25 MPa"
-[schedule]
-end = "1 yr"
-output_interval = "1 month"
-)");
+  write(dir / "field.toml", field_text(20, "table = \"damaged.h5\"", "1 yr", "1 month"));
   std::mt19937_64 rng(16);
   int refused_checkpoints = 0, refused_tables = 0;
   for (int k = 0; k < 40; ++k) {
