@@ -11,6 +11,12 @@
 namespace porelab::h5 {
 namespace {
 
+// A file whose close failed (a full disk: the last metadata cannot be flushed) stays open inside
+// libhdf5 1.10, and the library's atexit clean-up then crashes closing it again (H5F__close_cb).
+// The clean-up is therefore not installed (before any other HDF5 call, at load time); every file
+// is closed by its owner (File), and the operating system releases what a failed close leaves.
+[[maybe_unused]] const bool kNoAtexitCleanup = [] { return H5dont_atexit() >= 0; }();
+
 // Silences HDF5's automatic stack printing (per thread in thread-safe builds, so it is re-applied
 // before each file is opened).
 void quiet() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }

@@ -14,6 +14,10 @@
 //   damage    checkpoints and table files with flipped bytes (seeded): refused with exit 2 or
 //             read, never a signal or a hang.
 #include <gtest/gtest.h>
+#include <sys/mount.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 #include <fstream>
@@ -181,6 +185,28 @@ TEST(Faults, FullDiskEndsWithAClearErrorAndValidEarlierFiles) {
                                 "--steps", "300", "--quiet"}),
                           dir);
   EXPECT_EQ(c.code, 0) << c.err;
+}
+
+// A real full disk where the test may mount a small tmpfs (root; skipped elsewhere).
+TEST(Faults, NoSpaceLeftOnDeviceOnASmallTmpfs) {
+  const fs::path dir = porelab_test::scratch_dir("tmpfs"), disk = porelab_test::scratch_dir("tmpfs_disk");
+  if (::mount("tmpfs", disk.c_str(), "tmpfs", 0, "size=256k") != 0) GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+  struct Unmount {
+    fs::path at;
+    ~Unmount() { ::umount2(at.c_str(), MNT_DETACH); }
+  } unmount{disk};
+  const fs::path sc = write(dir / "scene.toml", scene());
+  const Outcome r = spawn(args({PORESCALE_EXE, "run", sc.string(), "--out", (disk / "out").string(), "--quiet"}), dir);
+  EXPECT_EQ(r.signal, 0) << r.err;
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_GT(check_frames(disk / "out"), 0);
+  fs::remove_all(disk / "out");
+  const fs::path field = write(dir / "field.toml", field_text(200, "porosity = 0.3\npermeability = \"100 mD\"", "10 yr", "1 day"));
+  const Outcome f = spawn(args({RESERVOIR_EXE, "run", field.string(), "--out", (disk / "forecast").string(), "--quiet"}), dir);
+  EXPECT_EQ(f.signal, 0) << f.err;
+  EXPECT_TRUE(f.code == 2 || f.code == 3) << f.code << "\n" << f.err;
+  EXPECT_NE(f.err.find("No space left on device"), std::string::npos) << f.err;
 }
 
 TEST(Faults, ReservoirFullDiskEndsWithAnError) {
