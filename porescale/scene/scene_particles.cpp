@@ -111,9 +111,9 @@ bool read_frame_file(const std::string& file, long frame, FrameState& s) {
     s.spec.radius.push_back(radius[p]);
     s.velocity.emplace_back(v[3 * p], v[3 * p + 1], v[3 * p + 2]);
     s.angular_velocity.emplace_back(w[3 * p], w[3 * p + 1], w[3 * p + 2]);
-    if (!(s.spec.position.back().allFinite() && std::isfinite(radius[p]) && s.velocity.back().allFinite() &&
+    if (!(s.spec.position.back().allFinite() && std::isfinite(radius[p]) && radius[p] > 0 && s.velocity.back().allFinite() &&
           s.angular_velocity.back().allFinite()))
-      throw Error(fmt::format("frame {}: particle {} has a non-finite position, radius or velocity", s.name, s.id[p]));
+      throw Error(fmt::format("frame {}: particle {} has a non-finite position, radius or velocity, or a radius <= 0", s.name, s.id[p]));
     Quat o(q[4 * p], q[4 * p + 1], q[4 * p + 2], q[4 * p + 3]);
     const double norm = o.norm();
     if (!(std::abs(norm - 1.0) < 1e-6))

@@ -11,8 +11,8 @@
 //             symbolic link planted as an output or as the lock is never followed;
 //   restart   a checkpoint of another scene is refused (unless --allow-scene-change); a restart
 //             leaves no file in TMPDIR;
-//   damage    checkpoints and table files with flipped bytes (seeded): refused with exit 2 or
-//             read, never a signal or a hang.
+//   damage    checkpoints, table files and run.h5 files read by source = "frame", with a flipped
+//             bit (seeded): refused with exit 2 or read, never a signal or a hang.
 #include <gtest/gtest.h>
 #include <sys/mount.h>
 
@@ -319,8 +319,13 @@ TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {
   const std::string checkpoint = porelab_test::read_file(dir / "out" / "checkpoint.h5");
   const std::string table = porelab_test::read_file(dir / "table" / "ewing_bank_closed_form.h5");
   write(dir / "field.toml", field_text(20, "table = \"damaged.h5\"", "1 yr", "1 month"));
+  const std::string run = porelab_test::read_file(dir / "out" / "run.h5");
+  std::string from_frame = scene(10);
+  from_frame.replace(from_frame.find("source = \"lattice\""), std::string::npos,
+                     "source = \"frame\"\nfile = \"damaged_run.h5\"\nframe = -1\n");
+  const fs::path sf = write(dir / "from_frame.toml", from_frame);
   std::mt19937_64 rng(16);
-  int refused_checkpoints = 0, refused_tables = 0;
+  int refused_checkpoints = 0, refused_tables = 0, refused_frames = 0;
   for (int k = 0; k < 40; ++k) {
     std::string c = checkpoint, t = table;
     c[rng() % c.size()] ^= static_cast<char>(1u << (rng() % 8));
@@ -339,7 +344,18 @@ TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {
     EXPECT_EQ(rt.signal, 0) << "mutant " << k << ": " << rt.err;
     EXPECT_TRUE(rt.code == 0 || rt.code == 2) << rt.code << " " << rt.err;
     refused_tables += rt.code == 2;
+    std::string r = run;
+    r[rng() % r.size()] ^= static_cast<char>(1u << (rng() % 8));
+    write(dir / "damaged_run.h5", r);
+    const Outcome rf = spawn(args({PORESCALE_EXE, "check", sf.string()}), dir, SpawnOptions{20});
+    EXPECT_FALSE(rf.timed_out) << "mutant " << k;
+    EXPECT_EQ(rf.signal, 0) << "mutant " << k << ": " << rf.err;
+    // 3: a flipped bit in a position that makes spheres overlap is found by the start-up check
+    EXPECT_TRUE(rf.code == 0 || rf.code == 2 || rf.code == 3) << rf.code << " " << rf.err;
+    refused_frames += rf.code == 2;
   }
+  std::printf("refused: %d of 40 checkpoints, %d of 40 tables, %d of 40 run.h5 read by source = \"frame\"\n", refused_checkpoints,
+              refused_tables, refused_frames);
   EXPECT_GT(refused_checkpoints, 20) << "most flipped bytes land in checked metadata or sealed data";
   EXPECT_GT(refused_tables, 20);
 }
