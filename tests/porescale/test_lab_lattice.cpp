@@ -1,4 +1,4 @@
-// Issue 4, "Elastic regular lattice": an FCC lattice of unbreakable bonds under small strain has
+// Virtual lab, "elastic regular lattice": an FCC lattice of unbreakable bonds under small strain has
 // the elastic constants that lab/lattice_elastic.h derives from the bond stiffnesses.
 //  - The formulas: the nearest-neighbour central-spring fcc result (k_s = 0: C11 = 2 C12 = 2 C44 =
 //    2 k_n / a, Cauchy relation C12 = C44; Born & Huang 1954), relative 1e-12; and the Love-Weber

@@ -1,4 +1,4 @@
-// Issue 4, "Servo control": a bonded block under a stress target reaches it within 1% and holds it
+// Virtual lab, "servo control": a bonded block under a stress target reaches it within 1% and holds it
 // while the sample deforms.  The block: 5 x 5 x 8 spheres of R = 0.5 mm on a simple-cubic lattice
 // (touching; grains E = 4 GPa), every touching pair bonded (E_b = 1 GPa, k_T/k_N = 1, lambda = 0.8), on a fixed floor
 // and unconfined at the sides; a servo lid (wall/wall.h gain law) holds sigma = 1 MPa on it.  After

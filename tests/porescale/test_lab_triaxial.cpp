@@ -1,4 +1,4 @@
-// Issue 4, the registered triaxial test (lab/triaxial.h) on a small bonded cylinder (~400 spheres,
+// The registered triaxial test (lab/triaxial.h) on a small bonded cylinder (~400 spheres,
 // D 0.6 mm x H 0.6 mm, diameters 50-100 um, Table 5.1 micro-parameters, sigma_3 = 0.69 MPa,
 // 4 x 3 membrane segments of ~15 surface spheres each; axial strain rate 200 1/s, 10x the
 // validation scenes', still quasi-static at this size):

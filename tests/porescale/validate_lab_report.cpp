@@ -1,4 +1,4 @@
-// The comparison tables of the seed reproduction (issue 4), from the summaries the validation
+// The comparison tables of the seed reproduction, from the summaries the validation
 // cases (validate_lab_seed.cpp) wrote to build/validation/: Markdown on stdout and in
 // build/validation/report.md.  Cases not run are left out.  Targets: data/reference/*.csv (seed
 // Tables 5.2-5.4).

@@ -1,4 +1,4 @@
-// Issue 4, seed reproduction (label `validate`, run by `./porelab validate`; tens of minutes):
+// Seed reproduction (label `validate`, run by `./porelab validate`; tens of minutes):
 // each case runs a scene of data/scenes/ (with --set style overrides), checks what the seed's
 // result implies (the trend, a loose band around the seed's DEM numbers) and writes its summary
 // to build/validation/<case>.json; build/bin/validate_lab_report prints the comparison tables
