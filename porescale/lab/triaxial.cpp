@@ -99,8 +99,9 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
     const Vec3 centre = t.vector("centre", dim::length, e.centre);
     if (t.has("membrane_segments")) {
       const std::vector<double> n = t.quantities("membrane_segments", dim::none);
-      t.require(n.size() == 2 && n[0] >= 3 && n[1] >= 1 && n[0] == std::floor(n[0]) && n[1] == std::floor(n[1]), "membrane_segments",
-                "expected [around, along] integers, around >= 3, along >= 1");
+      t.require(n.size() == 2 && n[0] >= 3 && n[1] >= 1 && n[0] <= 10000 && n[1] <= 10000 && n[0] == std::floor(n[0]) &&
+                    n[1] == std::floor(n[1]),
+                "membrane_segments", "expected [around, along] integers, 3 <= around <= 10000, 1 <= along <= 10000");
       s_.segments_theta = static_cast<int>(n[0]);
       s_.segments_z = static_cast<int>(n[1]);
     }
