@@ -33,6 +33,8 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 # A request beyond the allocator's limit returns null as glibc's malloc would (libhdf5 then reports
 # "memory allocation failed"), instead of ASan aborting; full stacks through libhdf5 for leaks.
 export ASAN_OPTIONS="${ASAN_OPTIONS:-allocator_may_return_null=1:fast_unwind_on_malloc=0}"
+# libhdf5 1.10 leaks on the error paths of damaged files (inside the library): not findings
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/sanitizer/lsan.supp}"
 status=0
 summary=()
 for t in "${targets[@]}"; do
