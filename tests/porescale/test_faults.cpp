@@ -155,7 +155,9 @@ TEST(Faults, KillAtTwentyRandomMomentsLeavesReadableFramesAndARestartableCheckpo
     const Outcome r = spawn(args({PORESCALE_EXE, "run", sc.string(), "--out", (dir / "out").string(), "--quiet"}), dir, o);
     if (!r.killed) continue;  // finished before the moment: nothing to check
     SCOPED_TRACE("killed after " + std::to_string(o.kill_after_s) + " s");
-    EXPECT_EQ(status_of(dir / "out"), "running");
+    // "completed" when the kill came after the final summary, while the process was exiting
+    const std::string status = status_of(dir / "out");
+    EXPECT_TRUE(status == "running" || status == "completed") << status;
     frames += check_frames(dir / "out");
     ASSERT_TRUE(fs::exists(dir / "out" / "checkpoint.h5")) << "no checkpoint after " << o.kill_after_s << " s";
     const Outcome c = spawn(args({PORESCALE_EXE, "run", sc.string(), "--restart", (dir / "out").string(), "--out", (dir / "cont").string(),
