@@ -4,33 +4,35 @@
 add_library(porescale_lib SHARED
   core/particles.cpp
   core/neighbor.cpp
-  core/simulation.cpp
   core/groups.cpp
+  wall/wall.cpp
+  wall/servo.cpp
   contact/contact_law.cpp
   contact/linear.cpp
   contact/hertz_mindlin.cpp
   bond/bond_model.cpp
-  bond/bond_scene.cpp
   bond/cement.cpp
+  bond/fragments.cpp
   bond/bond_io.cpp
-  bond/bond_report.cpp
-  bond/agglomerate.cpp
-  wall/wall.cpp
+  engine/simulation.cpp
+  pack/packing.cpp
+  pack/particle_file.cpp
+  pack/agglomerate.cpp
   io/output.cpp
   io/checkpoint.cpp
-  build/packing.cpp
-  build/particle_file.cpp
-  scene/scene.cpp
-  scene/scene_particles.cpp
-  scene/scene_groups.cpp
-  run/runner.cpp
-  run/experiments.cpp
+  io/bond_report.cpp
   lab/analysis.cpp
   lab/lab_test.cpp
   lab/cell.cpp
   lab/triaxial.cpp
   lab/lattice_elastic.cpp
   lab/oedometer.cpp
+  scene/scene.cpp
+  scene/scene_particles.cpp
+  scene/scene_groups.cpp
+  scene/scene_bonds.cpp
+  run/runner.cpp
+  verify/experiments.cpp
 )
 set_target_properties(porescale_lib PROPERTIES OUTPUT_NAME porescale)
 target_include_directories(porescale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

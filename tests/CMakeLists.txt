@@ -75,3 +75,13 @@ target_link_libraries(validate_lab_report PRIVATE porelab::porescale nlohmann_js
 target_compile_definitions(validate_lab_report PRIVATE PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 # The fuzz targets' inputs replayed as tests (tests/fuzz/CMakeLists.txt).
 add_subdirectory(fuzz)
+
+# Include layering (tools/check_layers.sh): every include between folders points down; the
+# checker itself must refuse the upward edges planted in data/layers_upward.
+add_test(NAME Layers.IncludesPointDown COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_layers.sh)
+add_test(NAME Layers.CheckerRefusesUpwardIncludes COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_layers.sh
+                                                          ${CMAKE_CURRENT_SOURCE_DIR}/data/layers_upward)
+set_tests_properties(Layers.IncludesPointDown Layers.CheckerRefusesUpwardIncludes PROPERTIES LABELS fast)
+set_tests_properties(Layers.CheckerRefusesUpwardIncludes PROPERTIES
+                     PASS_REGULAR_EXPRESSION "core/upward.h -> engine/simulation.h.*\nupward include: reservoir/reach.cpp -> core/particles.h"
+                     FAIL_REGULAR_EXPRESSION "every edge points down")

@@ -27,7 +27,7 @@
 #include "app/commands.h"
 #include "contact/contact.h"
 #include "contact/hertz_mindlin.h"
-#include "run/experiments.h"
+#include "verify/experiments.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 

@@ -17,7 +17,7 @@
 
 #include "app/commands.h"
 #include "bond/bond_model.h"
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "scene/scene.h"
 
 namespace porescale::app {

@@ -21,7 +21,7 @@
 #include "app/commands.h"
 #include "porelab/cli.h"
 #include "app/demo_scene.h"
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "lab/lab_test.h"
 #include "run/runner.h"
 #include "scene/scene.h"

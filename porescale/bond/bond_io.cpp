@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "bond/agglomerate.h"
+#include "bond/fragments.h"
 
 namespace porescale {
 namespace {
@@ -15,16 +15,16 @@ std::vector<T> column(const std::vector<BondValues>& v, F f) {
   return out;
 }
 
-void unit(h5::Dataset d, const char* u) { d.set_attribute("unit", std::string(u)); }
+void unit(porelab::h5::Dataset d, const char* u) { d.set_attribute("unit", std::string(u)); }
 
 template <class T>
-std::vector<T> rows(const h5::Group& g, const std::string& name, size_t n) {
+std::vector<T> rows(const porelab::h5::Group& g, const std::string& name, size_t n) {
   std::vector<T> v = g.read<T>(name);
   if (v.size() != n) throw Error(fmt::format("checkpoint: '{}/{}' holds {} values, expected {}", g.where(), name, v.size(), n));
   return v;
 }
 
-std::vector<Vec3> vec_rows(const h5::Group& g, const std::string& name, size_t n) {
+std::vector<Vec3> vec_rows(const porelab::h5::Group& g, const std::string& name, size_t n) {
   std::vector<Vec3> v = g.read_vec3(name);
   if (v.size() != n) throw Error(fmt::format("checkpoint: '{}/{}' holds {} rows, expected {}", g.where(), name, v.size(), n));
   return v;
@@ -32,7 +32,7 @@ std::vector<Vec3> vec_rows(const h5::Group& g, const std::string& name, size_t n
 
 }  // namespace
 
-void write_bond_state(h5::Group& g, const BondModel& b) {
+void write_bond_state(porelab::h5::Group& g, const BondModel& b) {
   g.set_attribute("count", static_cast<int64_t>(b.size()));
   g.set_attribute("made", static_cast<int64_t>(b.made()));
   g.set_attribute("cementation_time_s", b.report.time);
@@ -62,7 +62,7 @@ void write_bond_state(h5::Group& g, const BondModel& b) {
   write_bond_breaks(g, "breaks", b.breaks());
 }
 
-void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& out) {
+void read_bond_state(const porelab::h5::Group& g, const ParticleStore& p, BondModel& out) {
   const size_t n = static_cast<size_t>(g.int_attribute("count"));
   BondModel b;
   b.i = rows<uint32_t>(g, "i", n);
@@ -89,7 +89,7 @@ void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& out)
   b.constants.resize(n);
   b.update_constants(p);
   // break records
-  const h5::Group br = g.group("breaks");
+  const porelab::h5::Group br = g.group("breaks");
   const auto time = br.read<double>("time");
   const size_t m = time.size();
   const auto mid = vec_rows(br, "midpoint", m);
@@ -109,9 +109,9 @@ void read_bond_state(const h5::Group& g, const ParticleStore& p, BondModel& out)
   out = std::move(b);
 }
 
-void write_bond_breaks(h5::Group& parent, const std::string& name, const std::vector<BondBreak>& breaks) {
+void write_bond_breaks(porelab::h5::Group& parent, const std::string& name, const std::vector<BondBreak>& breaks) {
   if (parent.exists(name)) parent.remove(name);
-  h5::Group g = parent.create_group(name);
+  porelab::h5::Group g = parent.create_group(name);
   std::vector<double> time, sigma, tau;
   std::vector<Vec3> mid;
   std::vector<int64_t> a, b;
@@ -130,15 +130,15 @@ void write_bond_breaks(h5::Group& parent, const std::string& name, const std::ve
   unit(g.write("midpoint", mid), "m");
   unit(g.write("id_i", a), "1");
   unit(g.write("id_j", b), "1");
-  h5::Dataset dm = g.write("mode", mode);
+  porelab::h5::Dataset dm = g.write("mode", mode);
   dm.set_attribute("unit", std::string("1"));
   dm.set_attribute("modes", std::string("1 tensile, 2 shear, 3 both"));
   unit(g.write("sigma", sigma), "Pa");
   unit(g.write("tau", tau), "Pa");
 }
 
-void write_bond_frame(h5::Group& frame, const BondModel& bonds, const ParticleStore& p) {
-  h5::Group g = frame.create_group("bonds");
+void write_bond_frame(porelab::h5::Group& frame, const BondModel& bonds, const ParticleStore& p) {
+  porelab::h5::Group g = frame.create_group("bonds");
   unit(g.write("id_i", bonds.id_i), "1");
   unit(g.write("id_j", bonds.id_j), "1");
   std::vector<double> s(bonds.sigma), t(bonds.tau);

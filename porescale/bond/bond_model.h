@@ -70,7 +70,7 @@ class BondModel {
     return cement(p, gap_tolerance, 0.0, values_for);
   }
 
-  // What the scene's cementation did (bond/bond_scene.cpp); time NaN: not yet.  Checkpointed.
+  // What the scene's cementation did (scene/scene_bonds.cpp); time NaN: not yet.  Checkpointed.
   struct CementationReport {
     double time = NAN;           // s
     long bonds_made = 0, particles = 0;  // at cementation

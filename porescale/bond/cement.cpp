@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "build/packing.h"
+#include "core/random.h"
 
 namespace porescale {
 
@@ -16,7 +16,7 @@ std::vector<uint8_t> choose_removed(const std::vector<int64_t>& ids, const std::
   const size_t count = static_cast<size_t>(std::llround(fraction * static_cast<double>(pool.size())));
   std::mt19937_64 rng(seed);
   for (size_t k = 0; k < count; ++k) {
-    // uniform01 (build/packing.h), not std::uniform_int_distribution: the same set on every platform
+    // uniform01 (pack/packing.h), not std::uniform_int_distribution: the same set on every platform
     const size_t pick = k + std::min(pool.size() - k - 1, static_cast<size_t>(uniform01(rng) * static_cast<double>(pool.size() - k)));
     std::swap(pool[k], pool[pick]);
   }

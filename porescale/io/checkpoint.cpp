@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "bond/bond_io.h"
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "porelab/output_dir.h"
 #include "wall/wall.h"
 
@@ -21,7 +21,7 @@ constexpr int64_t kFormat = 1;
 
 std::vector<double> to_vector(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-Vec3 vec3_attribute(const h5::Object& o, const std::string& name) {
+Vec3 vec3_attribute(const porelab::h5::Object& o, const std::string& name) {
   const std::vector<double> v = o.doubles_attribute(name);
   if (v.size() != 3) throw Error(fmt::format("checkpoint: attribute '{}@{}' holds {} values, expected 3", o.where(), name, v.size()));
   return Vec3(v[0], v[1], v[2]);
@@ -51,7 +51,7 @@ std::string law_name(const Simulation& sim) {
 
 std::string wall_key(size_t k) { return fmt::format("{:03d}", k); }
 
-void write_group(h5::Group& c, const Simulation& sim) {
+void write_group(porelab::h5::Group& c, const Simulation& sim) {
   const ParticleStore& P = sim.particles();
   const size_t n = P.size();
   c.set_attribute("format", kFormat);
@@ -69,7 +69,7 @@ void write_group(h5::Group& c, const Simulation& sim) {
   }
 
   const EngineSettings& s = sim.settings();
-  h5::Group gs = c.create_group("settings");
+  porelab::h5::Group gs = c.create_group("settings");
   gs.set_attribute("gravity_on", static_cast<int64_t>(s.gravity_on));
   gs.set_attribute("gravity_m_per_s2", to_vector(s.gravity));
   gs.set_attribute("local_damping", s.local_damping);
@@ -80,7 +80,7 @@ void write_group(h5::Group& c, const Simulation& sim) {
   gs.set_attribute("max_step_travel", s.max_step_travel);
   gs.set_attribute("sort_interval", static_cast<int64_t>(s.sort_interval));
 
-  h5::Group gp = c.create_group("particles");
+  porelab::h5::Group gp = c.create_group("particles");
   gp.set_attribute("count", static_cast<int64_t>(n));
   gp.set_attribute("next_id", P.next_id());
   gp.write("position", P.position);
@@ -108,26 +108,26 @@ void write_group(h5::Group& c, const Simulation& sim) {
   }
 
   const PairList& pl = sim.pairs();
-  h5::Group gq = c.create_group("pairs");
+  porelab::h5::Group gq = c.create_group("pairs");
   gq.write("i", pl.i);
   gq.write("j", pl.j);
   gq.write("history", pl.history);
   gq.write("touching", pl.touching);
 
-  h5::Group gn = c.create_group("neighbor");
+  porelab::h5::Group gn = c.create_group("neighbor");
   gn.set_attribute("builds", static_cast<int64_t>(sim.neighbor().builds()));
   gn.write("reference_positions", sim.neighbor().reference_positions());
 
   if (const BondModel* b = sim.bond_model()) {
-    h5::Group gb = c.create_group("bonds");
+    porelab::h5::Group gb = c.create_group("bonds");
     write_bond_state(gb, *b);
   }
 
-  h5::Group gw = c.create_group("walls");
+  porelab::h5::Group gw = c.create_group("walls");
   gw.set_attribute("count", static_cast<int64_t>(sim.walls().size()));
   for (size_t k = 0; k < sim.walls().size(); ++k) {
     const Wall& w = *sim.walls()[k];
-    h5::Group g = gw.create_group(wall_key(k));
+    porelab::h5::Group g = gw.create_group(wall_key(k));
     g.set_attribute("name", w.name);
     g.set_attribute("kind", std::string(w.kind()));
     g.set_attribute("material", static_cast<int64_t>(w.material));
@@ -179,7 +179,7 @@ struct WallState {
 };
 
 template <class T>
-std::vector<T> read_rows(const h5::Group& g, const std::string& name, size_t rows) {
+std::vector<T> read_rows(const porelab::h5::Group& g, const std::string& name, size_t rows) {
   std::vector<hsize_t> d;
   std::vector<T> v = g.read<T>(name, &d);
   if (d.size() != 1 || d[0] != rows)
@@ -187,7 +187,7 @@ std::vector<T> read_rows(const h5::Group& g, const std::string& name, size_t row
   return v;
 }
 
-std::vector<Vec3> read_vec3_rows(const h5::Group& g, const std::string& name, size_t rows) {
+std::vector<Vec3> read_vec3_rows(const porelab::h5::Group& g, const std::string& name, size_t rows) {
   std::vector<Vec3> v = g.read_vec3(name);
   if (v.size() != rows) throw Error(fmt::format("checkpoint: '{}/{}' has {} rows, expected {}", g.where(), name, v.size(), rows));
   return v;
@@ -214,7 +214,7 @@ void same_direction(const Vec3& stored, const Vec3& scene, const std::string& wa
                             wall, what, stored.x(), stored.y(), stored.z(), scene.x(), scene.y(), scene.z()));
 }
 
-void read_group(const h5::Group& c, Simulation& sim) {
+void read_group(const porelab::h5::Group& c, Simulation& sim) {
   if (!c.has_attribute("format") || c.int_attribute("format") != kFormat)
     throw Error(fmt::format("checkpoint: '{}' has format {}, this build reads format {}", c.where(),
                             c.has_attribute("format") ? std::to_string(c.int_attribute("format")) : "none", kFormat));
@@ -232,7 +232,7 @@ void read_group(const h5::Group& c, Simulation& sim) {
                               sim.materials()[static_cast<int>(m)].name));
 
   // --- particles
-  const h5::Group gp = c.group("particles");
+  const porelab::h5::Group gp = c.group("particles");
   const size_t n = static_cast<size_t>(gp.int_attribute("count"));
   ParticleStore P;
   P.position = read_vec3_rows(gp, "position", n);
@@ -286,7 +286,7 @@ void read_group(const h5::Group& c, Simulation& sim) {
   if (c.exists("bonds")) read_bond_state(c.group("bonds"), P, bonds);
 
   // --- pairs
-  const h5::Group gq = c.group("pairs");
+  const porelab::h5::Group gq = c.group("pairs");
   PairList pl;
   pl.i = gq.read<uint32_t>("i");
   const size_t m = pl.i.size();
@@ -303,12 +303,12 @@ void read_group(const h5::Group& c, Simulation& sim) {
   pl.touching = touching;
 
   // --- neighbour list
-  const h5::Group gn = c.group("neighbor");
+  const porelab::h5::Group gn = c.group("neighbor");
   std::vector<Vec3> reference = read_vec3_rows(gn, "reference_positions", n);
   const long builds = static_cast<long>(gn.int_attribute("builds"));
 
   // --- settings
-  const h5::Group gs = c.group("settings");
+  const porelab::h5::Group gs = c.group("settings");
   EngineSettings s;
   s.gravity_on = gs.int_attribute("gravity_on") != 0;
   s.gravity = vec3_attribute(gs, "gravity_m_per_s2");
@@ -321,14 +321,14 @@ void read_group(const h5::Group& c, Simulation& sim) {
   s.sort_interval = static_cast<int>(gs.int_attribute("sort_interval"));
 
   // --- walls
-  const h5::Group gw = c.group("walls");
+  const porelab::h5::Group gw = c.group("walls");
   const size_t nw = static_cast<size_t>(gw.int_attribute("count"));
   if (nw != sim.walls().size())
     throw Error(fmt::format("checkpoint: {} walls in the checkpoint, {} in the scene", nw, sim.walls().size()));
   std::vector<WallState> walls(nw);
   for (size_t k = 0; k < nw; ++k) {
     const Wall& w = *sim.walls()[k];
-    const h5::Group g = gw.group(wall_key(k));
+    const porelab::h5::Group g = gw.group(wall_key(k));
     const std::string name = g.string_attribute("name"), kind = g.string_attribute("kind");
     if (name != w.name || kind != w.kind())
       throw Error(fmt::format("checkpoint: wall {} is '{}' ({}) in the checkpoint, '{}' ({}) in the scene", k, name, kind, w.name, w.kind()));
@@ -421,20 +421,20 @@ void read_group(const h5::Group& c, Simulation& sim) {
 
 }  // namespace
 
-void write_checkpoint(h5::File& file, const Simulation& sim) {
+void write_checkpoint(porelab::h5::File& file, const Simulation& sim) {
   if (!sim.initialized()) throw Error("checkpoint: the simulation is not initialized; nothing to write");
   if (file.exists("checkpoint")) file.remove("checkpoint");
-  h5::Group c = file.create_group("checkpoint");
+  porelab::h5::Group c = file.create_group("checkpoint");
   write_group(c, sim);
   c.seal();
   file.flush();
 }
 
-void write_checkpoint(const std::filesystem::path& path, const Simulation& sim, const std::function<void(h5::Group&)>& extra) {
+void write_checkpoint(const std::filesystem::path& path, const Simulation& sim, const std::function<void(porelab::h5::Group&)>& extra) {
   if (!sim.initialized()) throw Error("checkpoint: the simulation is not initialized; nothing to write");
   porelab::TempPath tmp(path);
-  h5::File f = h5::File::create(tmp.path());
-  h5::Group c = f.create_group("checkpoint");
+  porelab::h5::File f = porelab::h5::File::create(tmp.path());
+  porelab::h5::Group c = f.create_group("checkpoint");
   write_group(c, sim);
   if (extra) extra(c);
   c.seal();
@@ -442,15 +442,15 @@ void write_checkpoint(const std::filesystem::path& path, const Simulation& sim, 
   tmp.commit();
 }
 
-void read_checkpoint(const h5::File& file, Simulation& sim) {
+void read_checkpoint(const porelab::h5::File& file, Simulation& sim) {
   if (!file.exists("checkpoint")) throw Error(fmt::format("checkpoint: '{}' holds no checkpoint group", file.path().string()));
-  const h5::Group c = file.group("checkpoint");
+  const porelab::h5::Group c = file.group("checkpoint");
   c.verify_seal("checkpoint");
   read_group(c, sim);
 }
 
 void read_checkpoint(const std::filesystem::path& path, Simulation& sim) {
-  const h5::File f = h5::File::open(path, h5::File::Mode::read);
+  const porelab::h5::File f = porelab::h5::File::open(path, porelab::h5::File::Mode::read);
   read_checkpoint(f, sim);
 }
 

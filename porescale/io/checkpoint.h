@@ -21,7 +21,7 @@
 #include <filesystem>
 #include <functional>
 
-#include "io/h5.h"
+#include "porelab/h5.h"
 
 namespace porescale {
 
@@ -29,17 +29,17 @@ class Simulation;
 
 // Writes `checkpoint/` into an open file, replacing an earlier one, and flushes.  (HDF5 does not
 // reclaim the replaced group's space; for frequent checkpoints prefer the file form below.)
-void write_checkpoint(h5::File& file, const Simulation& sim);
+void write_checkpoint(porelab::h5::File& file, const Simulation& sim);
 // Writes a checkpoint file: into a private temporary beside `path` (mkstemp), closed, synced
 // and renamed over `path`, so a crash or a full disk while writing leaves the previous checkpoint
 // intact.  `extra` adds attributes to `checkpoint/` (the runner's lab-test state and scene hash)
 // before the group is sealed.
-void write_checkpoint(const std::filesystem::path& path, const Simulation& sim, const std::function<void(h5::Group&)>& extra = {});
+void write_checkpoint(const std::filesystem::path& path, const Simulation& sim, const std::function<void(porelab::h5::Group&)>& extra = {});
 
 // The group carries a SHA-256 of its content (h5::Group::seal), checked before anything is read.
 // Restores the state in `checkpoint/` into sim (built from the same scene, initialized or not)
 // and calls sim.resume(time, steps, dt).
-void read_checkpoint(const h5::File& file, Simulation& sim);
+void read_checkpoint(const porelab::h5::File& file, Simulation& sim);
 void read_checkpoint(const std::filesystem::path& path, Simulation& sim);
 
 }  // namespace porescale

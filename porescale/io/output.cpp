@@ -8,7 +8,7 @@
 #include <ctime>
 #include <set>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "porelab/output_dir.h"
 #include "wall/wall.h"
 
@@ -19,11 +19,11 @@
 namespace porescale {
 namespace {
 
-h5::File create_run_file(const std::filesystem::path& dir) {
+porelab::h5::File create_run_file(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(fmt::format("output: cannot create directory '{}': {}", dir.string(), ec.message()));
-  return h5::File::create(dir / "run.h5");
+  return porelab::h5::File::create(dir / "run.h5");
 }
 
 std::string utc_now() {
@@ -35,7 +35,7 @@ std::string utc_now() {
   return buf;
 }
 
-void set_unit(h5::Dataset d, const char* unit) { d.set_attribute("unit", std::string(unit)); }
+void set_unit(porelab::h5::Dataset d, const char* unit) { d.set_attribute("unit", std::string(unit)); }
 
 }  // namespace
 
@@ -90,9 +90,9 @@ void RunWriter::set_series_columns(std::vector<std::string> names) {
     if (!seen.insert(n).second) throw Error(fmt::format("series column '{}' is given twice", n));
     unit_of(n);  // validates the suffix
   }
-  h5::Group g = file_.group("series");
+  porelab::h5::Group g = file_.group("series");
   for (const auto& n : names) {
-    h5::Dataset d = g.create_series<double>(n);
+    porelab::h5::Dataset d = g.create_series<double>(n);
     d.set_attribute("unit", unit_of(n));
     series_.push_back(std::move(d));
   }
@@ -116,13 +116,13 @@ void RunWriter::append_series(const std::vector<double>& row) {
   file_.flush();
 }
 
-h5::Group RunWriter::write_frame(const Simulation& sim) {
+porelab::h5::Group RunWriter::write_frame(const Simulation& sim) {
   const ParticleStore& P = sim.particles();
   const size_t n = P.size();
   const int number = frames();
-  h5::Group frames = file_.group("frames");
+  porelab::h5::Group frames = file_.group("frames");
   if (frames.exists(frame_name(number))) frames.remove(frame_name(number));  // left by a write that failed
-  h5::Group g = frames.create_group(frame_name(number));
+  porelab::h5::Group g = frames.create_group(frame_name(number));
   g.set_attribute("time_s", sim.time());
   g.set_attribute("step", static_cast<int64_t>(sim.steps()));
 
@@ -136,7 +136,7 @@ h5::Group RunWriter::write_frame(const Simulation& sim) {
 
   const auto& walls = sim.walls();
   if (!walls.empty()) {
-    h5::Group wg = g.create_group("walls");
+    porelab::h5::Group wg = g.create_group("walls");
     std::vector<std::string> names, kinds;
     std::vector<Vec3> point, force;
     std::vector<double> radius, normal_force, stress, displacement, normal_velocity;

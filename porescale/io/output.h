@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "io/h5.h"
+#include "porelab/h5.h"
 
 namespace porescale {
 
@@ -49,11 +49,11 @@ class RunWriter {
   void append_series(const std::vector<double>& row);
   // Writes frames/NNNNNN for the current state and rewrites run.xdmf; returns the frame's group
   // (open) so that callers can add bond or fluid datasets to it (then call flush()).
-  h5::Group write_frame(const Simulation& sim);
+  porelab::h5::Group write_frame(const Simulation& sim);
   void flush();
 
   const std::filesystem::path& dir() const { return dir_; }
-  h5::File& file() { return file_; }
+  porelab::h5::File& file() { return file_; }
   const std::vector<std::string>& series_columns() const { return columns_; }
   long series_rows() const { return rows_; }
   int frames() const { return static_cast<int>(frames_.size()); }
@@ -73,10 +73,10 @@ class RunWriter {
   void write_xdmf() const;
 
   std::filesystem::path dir_;
-  h5::File file_;
+  porelab::h5::File file_;
   std::ofstream csv_;
   std::vector<std::string> columns_;
-  std::vector<h5::Dataset> series_;
+  std::vector<porelab::h5::Dataset> series_;
   long rows_ = 0;
   std::vector<FrameInfo> frames_;
   bool materials_written_ = false;

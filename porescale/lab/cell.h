@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "lab/lab_test.h"
 #include "wall/wall.h"
 

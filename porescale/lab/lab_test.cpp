@@ -52,7 +52,7 @@ StageStats stage_from_json(const nlohmann::json& j) {
   return s;
 }
 
-CellMaterials cell_materials(const TomlTable& t, Simulation& sim) {
+CellMaterials cell_materials(const porelab::TomlTable& t, Simulation& sim) {
   const auto named = [&](const char* key) {
     const int m = sim.materials().find(t.string(key));
     if (m < 0) t.fail(key, "no [[material]] of this name");
@@ -76,11 +76,11 @@ CellMaterials cell_materials(const TomlTable& t, Simulation& sim) {
   return c;
 }
 
-EquilibriumCriterion read_equilibrium(const TomlTable& t) {
+EquilibriumCriterion read_equilibrium(const porelab::TomlTable& t) {
   EquilibriumCriterion c;
-  c.stress_tolerance = t.quantity("equilibrium_stress_tolerance", dim::none, c.stress_tolerance);
+  c.stress_tolerance = t.quantity("equilibrium_stress_tolerance", porelab::dim::none, c.stress_tolerance);
   t.require(c.stress_tolerance > 0 && c.stress_tolerance < 1, "equilibrium_stress_tolerance", "must be in (0, 1) (relative)");
-  c.kinetic_tolerance = t.quantity("equilibrium_kinetic_ratio", dim::none, c.kinetic_tolerance);
+  c.kinetic_tolerance = t.quantity("equilibrium_kinetic_ratio", porelab::dim::none, c.kinetic_tolerance);
   t.require(c.kinetic_tolerance > 0, "equilibrium_kinetic_ratio", "must be > 0 (kinetic / stored elastic energy)");
   c.max_steps = t.integer("equilibrium_max_steps", c.max_steps);
   t.require(c.max_steps > 0, "equilibrium_max_steps", "must be > 0");

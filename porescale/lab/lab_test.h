@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "core/simulation.h"
-#include "scene/toml_reader.h"
+#include "engine/simulation.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale {
 
@@ -37,7 +37,7 @@ class LabTest {
   virtual const char* kind() const = 0;
 
   // Reads the [test] table (and finishes it: unknown keys are errors), adds the test's walls.
-  virtual void configure(const TomlTable& t, Simulation& sim, uint64_t seed) = 0;
+  virtual void configure(const porelab::TomlTable& t, Simulation& sim, uint64_t seed) = 0;
   // After Simulation::initialize (a fresh run; a restart calls restore instead).
   virtual void start(Simulation& sim) = 0;
   // Before each step: sets the controls of the current stage.  Returns false when the test has
@@ -97,7 +97,7 @@ StageStats stage_from_json(const nlohmann::json& j);
 struct CellMaterials {
   int platen = 0, lateral = 0;
 };
-CellMaterials cell_materials(const TomlTable& t, Simulation& sim);
+CellMaterials cell_materials(const porelab::TomlTable& t, Simulation& sim);
 
 // End criterion of an equilibration (consolidation, hold) stage, checked every `check_every`
 // steps: the stage has equilibrated once, for `hold` consecutive checks, the largest relative
@@ -112,7 +112,7 @@ struct EquilibriumCriterion {
   int hold = 5;
   long max_steps = 2000000;
 };
-EquilibriumCriterion read_equilibrium(const TomlTable& t);
+EquilibriumCriterion read_equilibrium(const porelab::TomlTable& t);
 
 class Equilibrium {
  public:

@@ -12,9 +12,9 @@
 #include <random>
 #include <unordered_set>
 
-#include "bond/agglomerate.h"
+#include "bond/fragments.h"
 #include "bond/bond_model.h"
-#include "build/packing.h"
+#include "pack/packing.h"
 #include "lab/analysis.h"
 #include "lab/cell.h"
 #include "lab/lab_test.h"
@@ -24,7 +24,7 @@ namespace {
 
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr Dimension kStressRate{{-1, 1, -3, 0}};  // Pa/s
+constexpr porelab::Dimension kStressRate{{-1, 1, -3, 0}};  // Pa/s
 const double kHcpFraction = std::numbers::pi / (3.0 * std::sqrt(2.0));  // solid fraction of HCP, -
 
 // NaN is not JSON: null instead.
@@ -87,12 +87,12 @@ double permeability(double grain_size, double porosity) {
 // criterion, and the stage list.
 class BoxTest : public LabTest {
  protected:
-  void configure_cell(const TomlTable& t, Simulation& sim) {
+  void configure_cell(const porelab::TomlTable& t, Simulation& sim) {
     const ParticleStore& P = sim.particles();
     Vec3 lo, hi;
     if (auto b = t.optional_table("box")) {
-      lo = b->vector("lo", dim::length);
-      hi = b->vector("hi", dim::length);
+      lo = b->vector("lo", porelab::dim::length);
+      hi = b->vector("hi", porelab::dim::length);
       b->require((hi - lo).minCoeff() > 0, "hi", "every component must exceed the one of 'lo'");
       b->finish();
     } else {
@@ -105,7 +105,7 @@ class BoxTest : public LabTest {
       }
     }
     materials_ = cell_materials(t, sim);
-    max_velocity_ = t.quantity("max_velocity", dim::velocity, 0.1);
+    max_velocity_ = t.quantity("max_velocity", porelab::dim::velocity, 0.1);
     t.require(max_velocity_ > 0, "max_velocity", "must be > 0 (servo speed limit, m/s)");
     eq_.criterion = read_equilibrium(t);
     cell_ = std::make_unique<BoxCell>(lo, hi);
@@ -219,10 +219,10 @@ class UniaxialStrainTest final : public BoxTest {
  public:
   const char* kind() const override { return kUniaxialStrain; }
 
-  void configure(const TomlTable& t, Simulation& sim, uint64_t) override {
-    seating_ = t.quantity("seating_stress", dim::pressure, 0.1e6);
+  void configure(const porelab::TomlTable& t, Simulation& sim, uint64_t) override {
+    seating_ = t.quantity("seating_stress", porelab::dim::pressure, 0.1e6);
     t.require(seating_ > 0, "seating_stress", "must be > 0 (Pa, compressive)");
-    max_stress_ = t.quantity("max_stress", dim::pressure);
+    max_stress_ = t.quantity("max_stress", porelab::dim::pressure);
     t.require(max_stress_ > seating_, "max_stress", fmt::format("must exceed seating_stress ({:g} Pa)", seating_));
     const bool ramp = t.has("stress_rate"), stepped = t.has("stresses");
     if (ramp == stepped) t.fail("stress_rate", "give exactly one of 'stress_rate' (Pa/s ramp) and 'stresses' (load steps)");
@@ -230,7 +230,7 @@ class UniaxialStrainTest final : public BoxTest {
       rate_ = t.quantity("stress_rate", kStressRate);
       t.require(rate_ > 0, "stress_rate", "must be > 0 (Pa/s)");
       if (t.has("report_stresses")) {
-        report_ = t.quantities("report_stresses", dim::pressure);
+        report_ = t.quantities("report_stresses", porelab::dim::pressure);
         for (size_t k = 0; k < report_.size(); ++k)
           t.require(report_[k] > seating_ && report_[k] <= max_stress_ && (k == 0 || report_[k] > report_[k - 1]), "report_stresses",
                     "must increase, within (seating_stress, max_stress]");
@@ -239,21 +239,21 @@ class UniaxialStrainTest final : public BoxTest {
       }
     } else {
       t.require(!t.has("report_stresses"), "report_stresses", "only with stress_rate (load steps are reported each)");
-      steps_ = t.quantities("stresses", dim::pressure);
+      steps_ = t.quantities("stresses", porelab::dim::pressure);
       t.require(!steps_.empty(), "stresses", "must not be empty");
       for (size_t k = 0; k < steps_.size(); ++k)
         t.require(steps_[k] > seating_ && (k == 0 || steps_[k] > steps_[k - 1]), "stresses", "must increase, each above seating_stress");
       t.require(std::abs(steps_.back() - max_stress_) <= 1e-9 * max_stress_, "stresses", "the last load step must be max_stress");
     }
     if (t.has("unload_to")) {
-      unload_to_ = t.quantity("unload_to", dim::pressure);
+      unload_to_ = t.quantity("unload_to", porelab::dim::pressure);
       t.require(unload_to_ > 0 && unload_to_ < max_stress_, "unload_to", "must be in (0, max_stress) (the servo holds a compressive stress)");
     }
     const std::string gs = t.string("grain_size", "particles");
     t.require(gs == "particles" || gs == "fragments", "grain_size", "must be \"particles\" or \"fragments\" (agglomerates)");
     fragments_ = gs == "fragments";
     if (t.has("initial_porosity")) {
-      initial_porosity_ = t.quantity("initial_porosity", dim::none);
+      initial_porosity_ = t.quantity("initial_porosity", porelab::dim::none);
       t.require(initial_porosity_ > 0 && initial_porosity_ < 1, "initial_porosity", "must be in (0, 1)");
     }
     configure_cell(t, sim);
@@ -491,8 +491,8 @@ class StressedDissolutionTest final : public BoxTest {
  public:
   const char* kind() const override { return kStressedDissolution; }
 
-  void configure(const TomlTable& t, Simulation& sim, uint64_t seed) override {
-    stress_ = t.quantity("stress", dim::pressure);
+  void configure(const porelab::TomlTable& t, Simulation& sim, uint64_t seed) override {
+    stress_ = t.quantity("stress", porelab::dim::pressure);
     t.require(stress_ > 0, "stress", "must be > 0 (Pa, compressive sigma_zz)");
     seed_ = seed;
     const bool by_lambda = t.has("lambda_to"), by_removal = t.has("remove_fractions");
@@ -502,13 +502,13 @@ class StressedDissolutionTest final : public BoxTest {
     if (by_lambda) {
       if (!sim.bond_model() || sim.bond_model()->empty())
         t.fail("lambda_to", "cement dissolution needs bonds at scene load ([bonds] when = \"start\")");
-      lambda_to_ = t.quantity("lambda_to", dim::none);
+      lambda_to_ = t.quantity("lambda_to", porelab::dim::none);
       t.require(lambda_to_ > 0 && lambda_to_ <= 1, "lambda_to", "must be in (0, 1]");
       dissolution_steps_ = t.integer("dissolution_steps");
       t.require(dissolution_steps_ > 0, "dissolution_steps", "must be > 0");
       lambda_every_ = t.integer("lambda_every", 50);
       t.require(lambda_every_ > 0, "lambda_every", "must be > 0 (steps between lambda updates)");
-      lambda_points_ = t.has("lambda_points") ? t.quantities("lambda_points", dim::none) : std::vector<double>{lambda_to_};
+      lambda_points_ = t.has("lambda_points") ? t.quantities("lambda_points", porelab::dim::none) : std::vector<double>{lambda_to_};
       for (size_t k = 0; k < lambda_points_.size(); ++k)
         t.require(lambda_points_[k] >= lambda_to_ && (k == 0 || lambda_points_[k] < lambda_points_[k - 1]), "lambda_points",
                   "must decrease, each >= lambda_to");
@@ -516,7 +516,7 @@ class StressedDissolutionTest final : public BoxTest {
     } else {
       for (const char* k : {"dissolution_steps", "lambda_points", "lambda_every"})
         t.require(!t.has(k), k, "only with lambda_to (cement dissolution)");
-      fractions_ = t.quantities("remove_fractions", dim::none);
+      fractions_ = t.quantities("remove_fractions", porelab::dim::none);
       t.require(!fractions_.empty(), "remove_fractions", "must not be empty");
       for (size_t k = 0; k < fractions_.size(); ++k)
         t.require(fractions_[k] > 0 && fractions_[k] < 1 && (k == 0 || fractions_[k] > fractions_[k - 1]), "remove_fractions",

@@ -61,27 +61,27 @@ TriaxialPoint point_from(const nlohmann::json& j) {
 
 }  // namespace
 
-void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
+void TriaxialTest::configure(const porelab::TomlTable& t, Simulation& sim, uint64_t) {
   s_.shape = t.string("shape", s_.shape);
   t.require(s_.shape == "cylinder" || s_.shape == "cuboid", "shape", "must be \"cylinder\" or \"cuboid\"");
-  s_.confining_stress = t.quantity("confining_stress", dim::pressure);
+  s_.confining_stress = t.quantity("confining_stress", porelab::dim::pressure);
   t.require(s_.confining_stress >= 0, "confining_stress", "must be >= 0 (sigma_3; 0 for a UCS test)");
-  s_.seating_stress = t.quantity("seating_stress", dim::pressure, s_.seating_stress);
+  s_.seating_stress = t.quantity("seating_stress", porelab::dim::pressure, s_.seating_stress);
   t.require(s_.seating_stress > 0, "seating_stress", "must be > 0");
-  s_.axial_strain_rate = t.quantity("axial_strain_rate", dim::rate, s_.axial_strain_rate);
+  s_.axial_strain_rate = t.quantity("axial_strain_rate", porelab::dim::rate, s_.axial_strain_rate);
   t.require(s_.axial_strain_rate > 0, "axial_strain_rate", "must be > 0 (1/s)");
-  s_.max_axial_strain = t.quantity("max_axial_strain", dim::none, s_.max_axial_strain);
+  s_.max_axial_strain = t.quantity("max_axial_strain", porelab::dim::none, s_.max_axial_strain);
   t.require(s_.max_axial_strain > 0 && s_.max_axial_strain < 0.5, "max_axial_strain", "must be in (0, 0.5)");
-  s_.end_strain_ratio = t.quantity("end_strain_ratio", dim::none, s_.end_strain_ratio);
+  s_.end_strain_ratio = t.quantity("end_strain_ratio", porelab::dim::none, s_.end_strain_ratio);
   t.require(s_.end_strain_ratio > 1, "end_strain_ratio", "must be > 1 (multiple of the strain at peak)");
-  s_.end_drop = t.quantity("end_drop", dim::none, s_.end_drop);
-  s_.min_axial_strain = t.quantity("min_axial_strain", dim::none, s_.min_axial_strain);
+  s_.end_drop = t.quantity("end_drop", porelab::dim::none, s_.end_drop);
+  s_.min_axial_strain = t.quantity("min_axial_strain", porelab::dim::none, s_.min_axial_strain);
   t.require(s_.min_axial_strain >= 0 && s_.min_axial_strain < s_.max_axial_strain, "min_axial_strain",
             "must be in [0, max_axial_strain) (the post-peak end criterion applies only beyond it)");
   t.require(s_.end_drop >= 0 && s_.end_drop < 1, "end_drop", "must be in [0, 1) (0: run to max_axial_strain)");
-  s_.servo_max_velocity = t.quantity("servo_max_velocity", dim::velocity, s_.servo_max_velocity);
+  s_.servo_max_velocity = t.quantity("servo_max_velocity", porelab::dim::velocity, s_.servo_max_velocity);
   t.require(s_.servo_max_velocity > 0, "servo_max_velocity", "must be > 0");
-  s_.mid_band = t.quantity("mid_band", dim::none, s_.mid_band);
+  s_.mid_band = t.quantity("mid_band", porelab::dim::none, s_.mid_band);
   t.require(s_.mid_band > 0 && s_.mid_band <= 0.5, "mid_band", "must be in (0, 0.5] (fraction of the height each side of mid-height)");
   s_.record_every = t.integer("record_every", s_.record_every);
   t.require(s_.record_every > 0, "record_every", "must be > 0 (steps)");
@@ -92,13 +92,13 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
   const Extent e = particle_extent(sim.particles());
   has_membrane_ = s_.confining_stress > 0.0;
   if (s_.shape == "cylinder") {
-    const double radius = t.quantity("radius", dim::length, e.radius);
+    const double radius = t.quantity("radius", porelab::dim::length, e.radius);
     t.require(radius > 0, "radius", "must be > 0");
-    const double height = t.quantity("height", dim::length, e.hi.z() - e.lo.z());
+    const double height = t.quantity("height", porelab::dim::length, e.hi.z() - e.lo.z());
     t.require(height > 0, "height", "must be > 0");
-    const Vec3 centre = t.vector("centre", dim::length, e.centre);
+    const Vec3 centre = t.vector("centre", porelab::dim::length, e.centre);
     if (t.has("membrane_segments")) {
-      const std::vector<double> n = t.quantities("membrane_segments", dim::none);
+      const std::vector<double> n = t.quantities("membrane_segments", porelab::dim::none);
       t.require(n.size() == 2 && n[0] >= 3 && n[1] >= 1 && n[0] <= 10000 && n[1] <= 10000 && n[0] == std::floor(n[0]) &&
                     n[1] == std::floor(n[1]),
                 "membrane_segments", "expected [around, along] integers, 3 <= around <= 10000, 1 <= along <= 10000");
@@ -111,8 +111,8 @@ void TriaxialTest::configure(const TomlTable& t, Simulation& sim, uint64_t) {
     t.require(has_membrane_, "confining_stress", "must be > 0 for a cuboid sample (its side walls cannot stand back for a UCS)");
     Vec3 lo = e.lo, hi = e.hi;
     if (auto b = t.optional_table("box")) {
-      lo = b->vector("lo", dim::length);
-      hi = b->vector("hi", dim::length);
+      lo = b->vector("lo", porelab::dim::length);
+      hi = b->vector("hi", porelab::dim::length);
       b->require((hi - lo).minCoeff() > 0, "hi", "must exceed lo in every component");
       b->finish();
     }

@@ -84,7 +84,7 @@ struct TriaxialPoint {
 class TriaxialTest final : public LabTest {
  public:
   const char* kind() const override { return "triaxial"; }
-  void configure(const TomlTable& t, Simulation& sim, uint64_t seed) override;
+  void configure(const porelab::TomlTable& t, Simulation& sim, uint64_t seed) override;
   void start(Simulation& sim) override;
   bool control(Simulation& sim) override;
   void observe(const Simulation& sim) override;

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bond/bond_io.h"
-#include "bond/bond_report.h"
+#include "io/bond_report.h"
 #include "io/checkpoint.h"
 #include "io/output.h"
 #include "lab/lab_test.h"
@@ -122,9 +122,9 @@ std::filesystem::path checkpoint_of(const std::filesystem::path& p) {
 void restore(Scene& scene, Simulation& sim, const RunOptions& options) {
   const std::filesystem::path path = checkpoint_of(options.restart);
   try {
-    const h5::File f = h5::File::open(path, h5::File::Mode::read);
+    const porelab::h5::File f = porelab::h5::File::open(path, porelab::h5::File::Mode::read);
     if (!f.exists("checkpoint")) throw Error("it holds no checkpoint");
-    const h5::Group c = f.group("checkpoint");
+    const porelab::h5::Group c = f.group("checkpoint");
     c.verify_seal("checkpoint");
     if (!options.allow_scene_change) {
       const std::string here = scene_identity(scene.text, scene.path);
@@ -261,14 +261,14 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   writer.set_series_columns(series_columns(sim, test));
   const std::string identity = scene_identity(scene.text, scene.path);
   auto write_checkpoint_now = [&] {
-    write_checkpoint(options.out / "checkpoint.h5", sim, [&](h5::Group& c) {
+    write_checkpoint(options.out / "checkpoint.h5", sim, [&](porelab::h5::Group& c) {
       c.set_attribute(kSceneHash, identity);
       if (test) c.set_attribute(kLabState, test->state().dump());
     });
   };
   // a frame, with the intact bonds and the break record so far when the scene has bonds
   auto write_frame = [&] {
-    h5::Group frame = writer.write_frame(sim);
+    porelab::h5::Group frame = writer.write_frame(sim);
     if (const BondModel* b = sim.bond_model()) {
       write_bond_frame(frame, *b, sim.particles());
       write_bond_breaks(writer.file(), "bond_breaks", b->breaks());

@@ -15,7 +15,7 @@
 #include <functional>
 #include <string>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "scene/scene.h"
 
 namespace porescale {

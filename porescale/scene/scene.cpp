@@ -10,18 +10,18 @@
 #include <sstream>
 #include <vector>
 
-#include "bond/bond_scene.h"
+#include "scene/scene_bonds.h"
 #include "contact/contact_law.h"
 #include "lab/lab_test.h"
 #include "scene/scene_groups.h"
 #include "scene/scene_particles.h"
 #include "porelab/sha256.h"
-#include "scene/toml_reader.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale {
 namespace {
 
-void read_run(const TomlTable& t, Scene& scene, Simulation& sim, bool has_test) {
+void read_run(const porelab::TomlTable& t, Scene& scene, Simulation& sim, bool has_test) {
   RunControl& r = scene.run;
   r.name = t.string("name", r.name);
   const long seed = t.integer("seed", 0);
@@ -35,29 +35,29 @@ void read_run(const TomlTable& t, Scene& scene, Simulation& sim, bool has_test) 
   } else if (has_steps) {
     r.steps = t.integer_in("steps", 0, kMaxSteps);
   } else {
-    r.duration = t.quantity("duration", dim::time);
+    r.duration = t.quantity("duration", porelab::dim::time);
     t.require(r.duration > 0, "duration", "must be > 0");
   }
   EngineSettings& s = sim.settings();
-  s.safety = t.quantity("safety", dim::none, s.safety);
+  s.safety = t.quantity("safety", porelab::dim::none, s.safety);
   t.require(s.safety > 0 && s.safety <= 0.5, "safety", "must be in (0, 0.5] (fraction of the contact time scale)");
-  s.dt = t.quantity("dt", dim::time, 0.0);
+  s.dt = t.quantity("dt", porelab::dim::time, 0.0);
   t.require(s.dt >= 0, "dt", "must be > 0 (or absent for the automatic step)");
-  s.skin = t.quantity("skin", dim::length, 0.0);
+  s.skin = t.quantity("skin", porelab::dim::length, 0.0);
   t.require(s.skin >= 0, "skin", "must be > 0 (or absent: half the mean radius)");
-  s.max_overlap_fraction = t.quantity("max_overlap", dim::none, s.max_overlap_fraction);
+  s.max_overlap_fraction = t.quantity("max_overlap", porelab::dim::none, s.max_overlap_fraction);
   t.require(s.max_overlap_fraction > 0 && s.max_overlap_fraction < 1, "max_overlap", "must be in (0, 1) (fraction of the radius)");
   r.threads = static_cast<int>(t.integer_in("threads", 0, 0, kMaxThreads, "0: all cores"));
   // Density (mass) scaling, as PFC's: masses and inertias x S, so the time step grows by sqrt(S);
   // only for quasi-static tests (the inertial number grows by sqrt(S) at the same loading rate;
   // `porescale accuracy --lab` shows what it costs).  Weight scales too.
-  r.density_scale = t.quantity("density_scale", dim::none, 1.0);
+  r.density_scale = t.quantity("density_scale", porelab::dim::none, 1.0);
   t.require(r.density_scale >= 1 && r.density_scale <= 1e12, "density_scale", "must be in [1, 1e12] (multiplies every material's density; 1: none)");
   s.sort_interval = static_cast<int>(t.integer_in("sort_interval", s.sort_interval, 0, 1'000'000'000, "neighbour builds between re-sorts; 0: never"));
   t.finish();
 }
 
-void read_output(const TomlTable& t, RunControl& r) {
+void read_output(const porelab::TomlTable& t, RunControl& r) {
   r.frames = t.integer_in("frames", r.frames, 0, 1'000'000);
   r.frame_every = t.integer_in("frame_every", 0, 0, kMaxSteps, "steps");
   r.series_every = t.integer_in("series_every", 0, 0, kMaxSteps, "steps");
@@ -65,28 +65,28 @@ void read_output(const TomlTable& t, RunControl& r) {
   t.finish();
 }
 
-void read_material(const TomlTable& t, Simulation& sim, double density_scale) {
+void read_material(const porelab::TomlTable& t, Simulation& sim, double density_scale) {
   Material m;
   m.name = t.string("name");
   t.require(sim.materials().find(m.name) < 0, "name", "a material of this name already exists");
-  m.density = t.quantity("density", dim::density);
+  m.density = t.quantity("density", porelab::dim::density);
   t.require(m.density > 0 && m.density <= 1e5, "density", "must be in (0, 1e5] kg/m^3");
   m.density *= density_scale;
-  m.youngs = t.quantity("youngs", dim::pressure);
+  m.youngs = t.quantity("youngs", porelab::dim::pressure);
   t.require(m.youngs > 0 && m.youngs <= 1e13, "youngs", "must be in (0, 1e13] Pa (Young's modulus; the contact modulus E_c for the linear law)");
-  m.poisson = t.quantity("poisson", dim::none, 0.25);
+  m.poisson = t.quantity("poisson", porelab::dim::none, 0.25);
   t.require(m.poisson >= 0 && m.poisson < 0.5, "poisson", "must be in [0, 0.5)");
-  m.friction = t.quantity("friction", dim::none, 0.5);
+  m.friction = t.quantity("friction", porelab::dim::none, 0.5);
   t.require(m.friction >= 0 && m.friction <= 1e3, "friction", "must be in [0, 1000]");
-  m.restitution = t.quantity("restitution", dim::none, 0.5);
+  m.restitution = t.quantity("restitution", porelab::dim::none, 0.5);
   t.require(m.restitution > 0 && m.restitution <= 1, "restitution", "must be in (0, 1]");
-  m.stiffness_ratio = t.quantity("stiffness_ratio", dim::none, 1.0);
+  m.stiffness_ratio = t.quantity("stiffness_ratio", porelab::dim::none, 1.0);
   t.require(m.stiffness_ratio >= 0 && m.stiffness_ratio <= 1e3, "stiffness_ratio", "must be in [0, 1000] (k_T / k_N, linear law)");
   t.finish();
   sim.materials().add(m);
 }
 
-int material_by_name(const TomlTable& t, const std::string& key, const Simulation& sim) {
+int material_by_name(const porelab::TomlTable& t, const std::string& key, const Simulation& sim) {
   if (!t.has(key)) {
     if (sim.materials().size() == 1) return 0;
     t.fail(key, "required when the scene has more than one material");
@@ -97,35 +97,35 @@ int material_by_name(const TomlTable& t, const std::string& key, const Simulatio
   return m;
 }
 
-Vec3 unit_vector(const TomlTable& t, const std::string& key) {
-  const Vec3 n = t.vector(key, dim::none);
+Vec3 unit_vector(const porelab::TomlTable& t, const std::string& key) {
+  const Vec3 n = t.vector(key, porelab::dim::none);
   t.require(n.norm() > 0, key, "must be a non-zero direction");
   return n.normalized();
 }
 
-void read_wall(const TomlTable& t, Simulation& sim, size_t index) {
+void read_wall(const porelab::TomlTable& t, Simulation& sim, size_t index) {
   const std::string type = t.string("type");
   std::unique_ptr<Wall> wall;
   if (type == "plane") {
-    auto p = std::make_unique<PlaneWall>(t.vector("point", dim::length), unit_vector(t, "normal"));
+    auto p = std::make_unique<PlaneWall>(t.vector("point", porelab::dim::length), unit_vector(t, "normal"));
     if (t.has("size")) {
-      const std::vector<double> size = t.quantities("size", dim::length);
+      const std::vector<double> size = t.quantities("size", porelab::dim::length);
       t.require(size.size() == 2 && size[0] > 0 && size[1] > 0, "size", "expected two positive lengths [along axis, across]");
       const Vec3 axis = unit_vector(t, "axis");
       t.require(std::abs(axis.dot(p->normal())) < 0.999, "axis", "must not be parallel to the normal");
       p->set_rectangle(axis, 0.5 * size[0], 0.5 * size[1]);
     } else if (t.has("disk_radius")) {
-      const double r = t.quantity("disk_radius", dim::length);
+      const double r = t.quantity("disk_radius", porelab::dim::length);
       t.require(r > 0, "disk_radius", "must be > 0");
       p->set_disk(r);
     }
     wall = std::move(p);
   } else if (type == "cylinder") {
-    const double radius = t.quantity("radius", dim::length);
+    const double radius = t.quantity("radius", porelab::dim::length);
     t.require(radius > 0, "radius", "must be > 0");
-    const double length = t.quantity("length", dim::length, 0.0);
+    const double length = t.quantity("length", porelab::dim::length, 0.0);
     t.require(length >= 0, "length", "must be > 0 (or absent: infinite)");
-    wall = std::make_unique<CylinderWall>(t.vector("point", dim::length), unit_vector(t, "axis"), radius,
+    wall = std::make_unique<CylinderWall>(t.vector("point", porelab::dim::length), unit_vector(t, "axis"), radius,
                                           t.boolean("inside", true), 0.5 * length);
   } else {
     t.fail("type", "must be \"plane\" or \"cylinder\"");
@@ -135,11 +135,11 @@ void read_wall(const TomlTable& t, Simulation& sim, size_t index) {
     if (w->name == wall->name) t.fail("name", "another wall has this name");
   wall->material = material_by_name(t, "material", sim);
   if (t.has("velocity")) {
-    wall->velocity = t.vector("velocity", dim::velocity);
+    wall->velocity = t.vector("velocity", porelab::dim::velocity);
     wall->control = WallControl::velocity;
   }
   if (t.has("normal_velocity")) {
-    wall->normal_velocity = t.quantity("normal_velocity", dim::velocity);
+    wall->normal_velocity = t.quantity("normal_velocity", porelab::dim::velocity);
     wall->control = WallControl::velocity;
   }
   if (auto servo = t.optional_table("servo")) {
@@ -148,19 +148,19 @@ void read_wall(const TomlTable& t, Simulation& sim, size_t index) {
     if (servo->has("stress") == servo->has("force"))
       servo->fail("stress", "give exactly one of 'stress' (Pa, stress control) and 'force' (N, force control)");
     if (servo->has("stress")) {
-      s.target_stress = servo->quantity("stress", dim::pressure);
+      s.target_stress = servo->quantity("stress", porelab::dim::pressure);
       servo->require(s.target_stress > 0, "stress", "must be > 0 (compressive)");
     } else {
-      s.target_force = servo->quantity("force", dim::force);
+      s.target_force = servo->quantity("force", porelab::dim::force);
       servo->require(s.target_force > 0, "force", "must be > 0 (compressive)");
     }
-    s.max_velocity = servo->quantity("max_velocity", dim::velocity);
+    s.max_velocity = servo->quantity("max_velocity", porelab::dim::velocity);
     servo->require(s.max_velocity > 0, "max_velocity", "must be > 0");
-    s.gain_factor = servo->quantity("gain_factor", dim::none, s.gain_factor);
-    s.integral_factor = servo->quantity("integral_factor", dim::none, s.integral_factor);
+    s.gain_factor = servo->quantity("gain_factor", porelab::dim::none, s.gain_factor);
+    s.integral_factor = servo->quantity("integral_factor", porelab::dim::none, s.integral_factor);
     servo->require(s.integral_factor >= 0 && s.integral_factor < 0.5, "integral_factor", "must be in [0, 0.5) (0: proportional servo)");
     servo->require(s.gain_factor > 0 && s.gain_factor <= 1, "gain_factor", "must be in (0, 1]");
-    s.gain = servo->quantity("gain", s.target_force > 0 ? Dimension{{0, -1, 1, 0}} : Dimension{{2, -1, 1, 0}}, 0.0);
+    s.gain = servo->quantity("gain", s.target_force > 0 ? porelab::Dimension{{0, -1, 1, 0}} : porelab::Dimension{{2, -1, 1, 0}}, 0.0);
     servo->require(s.gain >= 0, "gain", "must be > 0 (m/(s Pa), or m/(s N) with 'force') or absent for the automatic gain");
     servo->finish();
     wall->control = WallControl::servo;
@@ -186,21 +186,21 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   scene.path = path;
   scene.text = text;
   const toml::value root = porelab::parse_toml(text, path);
-  const TomlTable top(root, path, "");
+  const porelab::TomlTable top(root, path, "");
   read_run(top.table("run"), scene, sim, top.has("test"));
   if (auto out = top.optional_table("output")) read_output(*out, scene.run);
   if (auto g = top.optional_table("gravity")) {
-    sim.settings().gravity = g->vector("acceleration", dim::acceleration);
+    sim.settings().gravity = g->vector("acceleration", porelab::dim::acceleration);
     sim.settings().gravity_on = true;
     g->finish();
   }
   if (auto d = top.optional_table("damping")) {
-    sim.settings().local_damping = d->quantity("local", dim::none);
+    sim.settings().local_damping = d->quantity("local", porelab::dim::none);
     d->require(sim.settings().local_damping >= 0 && sim.settings().local_damping < 1, "local", "must be in [0, 1) (Cundall coefficient)");
     d->finish();
   }
   {
-    const TomlTable c = top.table("contact");
+    const porelab::TomlTable c = top.table("contact");
     const std::string law = c.string("law");
     try {
       sim.set_contact_law(law);

@@ -11,7 +11,7 @@
 //   [[material]] name, density, youngs, poisson, friction, restitution, stiffness_ratio
 //   [particles] source = "lattice" | "random" | "file" | "frame", ...
 //   [[wall]]    type = "plane" | "cylinder", geometry, material, motion or servo
-//   [bonds]     cementation and bond properties (bond/bond_scene.h)
+//   [bonds]     cementation and bond properties (scene/scene_bonds.h)
 //   [test]      a registered virtual lab test, kind = "triaxial" | ... (lab/lab_test.h); with a
 //               test, [run] steps / duration are optional and cap the run's length
 #pragma once
@@ -19,7 +19,7 @@
 #include <memory>
 #include <string>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 
 namespace porescale {
 

@@ -9,18 +9,18 @@
 #include <set>
 #include <unordered_map>
 
-#include "build/packing.h"
+#include "pack/packing.h"
 #include "core/groups.h"
 
 namespace porescale {
 namespace {
 
-const Dimension kTorque{{2, 1, -2, 0}};  // N m
+const porelab::Dimension kTorque{{2, 1, -2, 0}};  // N m
 const char* const kAxis[3] = {"x", "y", "z"};
 
 // One [[group]] as read, before it is applied.
 struct GroupSpec {
-  const TomlTable* table = nullptr;
+  const porelab::TomlTable* table = nullptr;
   std::string name;
   std::vector<uint32_t> members;  // particle indices, ascending
   std::optional<Vec3> velocity, angular_velocity, force, torque;
@@ -36,13 +36,13 @@ bool valid_name(const std::string& name) {
   return true;
 }
 
-std::vector<uint32_t> select_region(const TomlTable& t, const ParticleStore& P) {
-  const TomlTable r = t.table("region");
+std::vector<uint32_t> select_region(const porelab::TomlTable& t, const ParticleStore& P) {
+  const porelab::TomlTable r = t.table("region");
   const std::string type = r.string("type");
   std::vector<uint32_t> out;
   if (type == "sphere") {
-    const Vec3 centre = r.vector("centre", dim::length);
-    const double radius = r.quantity("radius", dim::length);
+    const Vec3 centre = r.vector("centre", porelab::dim::length);
+    const double radius = r.quantity("radius", porelab::dim::length);
     r.require(radius > 0, "radius", "must be > 0");
     r.finish();
     for (size_t p = 0; p < P.size(); ++p)
@@ -52,16 +52,16 @@ std::vector<uint32_t> select_region(const TomlTable& t, const ParticleStore& P) 
   Region region;
   if (type == "box") {
     BoxRegion b;
-    b.lo = r.vector("min", dim::length);
-    b.hi = r.vector("max", dim::length);
+    b.lo = r.vector("min", porelab::dim::length);
+    b.hi = r.vector("max", porelab::dim::length);
     r.require((b.hi - b.lo).minCoeff() >= 0, "max", "no component may be below the one of 'min'");
     region = b;
   } else if (type == "cylinder") {
     CylinderRegion c;
-    c.base = r.vector("base", dim::length);
-    c.radius = r.quantity("radius", dim::length);
+    c.base = r.vector("base", porelab::dim::length);
+    c.radius = r.quantity("radius", porelab::dim::length);
     r.require(c.radius > 0, "radius", "must be > 0");
-    c.height = r.quantity("height", dim::length);
+    c.height = r.quantity("height", porelab::dim::length);
     r.require(c.height > 0, "height", "must be > 0");
     region = c;
   } else {
@@ -73,8 +73,8 @@ std::vector<uint32_t> select_region(const TomlTable& t, const ParticleStore& P) 
   return out;
 }
 
-std::vector<uint32_t> select_ids(const TomlTable& t, const ParticleStore& P) {
-  const std::vector<double> ids = t.quantities("ids", dim::none);
+std::vector<uint32_t> select_ids(const porelab::TomlTable& t, const ParticleStore& P) {
+  const std::vector<double> ids = t.quantities("ids", porelab::dim::none);
   t.require(ids.size() == 2, "ids", "expected [first, last] (particle ids, inclusive)");
   for (double v : ids) t.require(v >= 0 && v == std::floor(v) && v < 9e15, "ids", "expected non-negative integers");
   t.require(ids[0] <= ids[1], "ids", "first must not exceed last");
@@ -85,7 +85,7 @@ std::vector<uint32_t> select_ids(const TomlTable& t, const ParticleStore& P) {
   return out;
 }
 
-std::vector<uint32_t> select_file_group(const TomlTable& t, const ParticleStore& P, const ParticleFileLabels& file) {
+std::vector<uint32_t> select_file_group(const porelab::TomlTable& t, const ParticleStore& P, const ParticleFileLabels& file) {
   const std::string label = t.string("file_group");
   if (file.file.empty()) t.fail("file_group", "needs [particles] source = \"file\" with a group column");
   if (!file.has_group_column) t.fail("file_group", fmt::format("the particle file '{}' has no group column", file.file));
@@ -108,7 +108,7 @@ std::vector<uint32_t> select_file_group(const TomlTable& t, const ParticleStore&
   return out;
 }
 
-GroupSpec read_group(const TomlTable& t, const ParticleStore& P, const ParticleFileLabels& file) {
+GroupSpec read_group(const porelab::TomlTable& t, const ParticleStore& P, const ParticleFileLabels& file) {
   GroupSpec g;
   g.table = &t;
   g.name = t.string("name");
@@ -133,9 +133,9 @@ GroupSpec read_group(const TomlTable& t, const ParticleStore& P, const ParticleF
   }
   if (g.members.empty()) t.fail(g.selection_key, fmt::format("selects no particle (of {})", P.size()));
 
-  if (t.has("velocity")) g.velocity = t.vector("velocity", dim::velocity);
-  if (t.has("angular_velocity")) g.angular_velocity = t.vector("angular_velocity", dim::rate);
-  if (t.has("force")) g.force = t.vector("force", dim::force);
+  if (t.has("velocity")) g.velocity = t.vector("velocity", porelab::dim::velocity);
+  if (t.has("angular_velocity")) g.angular_velocity = t.vector("angular_velocity", porelab::dim::rate);
+  if (t.has("force")) g.force = t.vector("force", porelab::dim::force);
   if (t.has("torque")) g.torque = t.vector("torque", kTorque);
   if (t.has("fixed")) {
     std::string why;
@@ -145,12 +145,12 @@ GroupSpec read_group(const TomlTable& t, const ParticleStore& P, const ParticleF
     if (t.is_table("prescribed_velocity")) {
       const auto sub = t.optional_table("prescribed_velocity");
       for (int c = 0; c < 3; ++c)
-        if (sub->has(kAxis[c])) g.prescribed[c] = sub->quantity(kAxis[c], dim::velocity);
+        if (sub->has(kAxis[c])) g.prescribed[c] = sub->quantity(kAxis[c], porelab::dim::velocity);
       sub->finish();
       if (!(g.prescribed[0] || g.prescribed[1] || g.prescribed[2]))
         t.fail("prescribed_velocity", "name at least one component: { x = ..., y = ..., z = ... }");
     } else {
-      const Vec3 v = t.vector("prescribed_velocity", dim::velocity);
+      const Vec3 v = t.vector("prescribed_velocity", porelab::dim::velocity);
       for (int c = 0; c < 3; ++c) g.prescribed[c] = v[c];
     }
   }
@@ -171,13 +171,13 @@ GroupSpec read_group(const TomlTable& t, const ParticleStore& P, const ParticleF
 
 }  // namespace
 
-void read_group_sections(const std::vector<TomlTable>& tables, Simulation& sim, const ParticleFileLabels& file) {
+void read_group_sections(const std::vector<porelab::TomlTable>& tables, Simulation& sim, const ParticleFileLabels& file) {
   if (tables.empty()) return;
   ParticleStore& P = sim.particles();
   std::vector<GroupSpec> specs;
   specs.reserve(tables.size());
   std::set<std::string> names;
-  for (const TomlTable& t : tables) {
+  for (const porelab::TomlTable& t : tables) {
     specs.push_back(read_group(t, P, file));
     if (!names.insert(specs.back().name).second) t.fail("name", "another [[group]] has this name");
   }
@@ -202,7 +202,7 @@ void read_group_sections(const std::vector<TomlTable>& tables, Simulation& sim, 
   for (size_t k = 0; k < specs.size(); ++k) {
     const GroupSpec& g = specs[k];
     const int bit = groups.add(g.name);
-    const TomlTable& t = *g.table;
+    const porelab::TomlTable& t = *g.table;
     for (uint32_t p : g.members) {
       P.group_bits[p] |= uint32_t{1} << bit;
       for (int c = 0; c < 3; ++c) {

@@ -37,13 +37,13 @@
 #include <string>
 #include <vector>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "scene/scene_particles.h"
-#include "scene/toml_reader.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale {
 
 // Reads every [[group]] of the scene and sets the groups up in sim (particles must exist).
-void read_group_sections(const std::vector<TomlTable>& groups, Simulation& sim, const ParticleFileLabels& file);
+void read_group_sections(const std::vector<porelab::TomlTable>& groups, Simulation& sim, const ParticleFileLabels& file);
 
 }  // namespace porescale

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "build/packing.h"
-#include "build/particle_file.h"
-#include "io/h5.h"
+#include "pack/packing.h"
+#include "pack/particle_file.h"
+#include "porelab/h5.h"
 
 namespace porescale {
 namespace {
@@ -18,7 +18,7 @@ std::string resolve(const std::string& base, const std::string& file) {
   return (std::filesystem::path(base) / file).string();
 }
 
-int scene_material(const TomlTable& t, const Simulation& sim) {
+int scene_material(const porelab::TomlTable& t, const Simulation& sim) {
   if (!t.has("material")) {
     if (sim.materials().size() == 1) return 0;
     t.fail("material", "required when the scene has more than one [[material]]");
@@ -28,31 +28,31 @@ int scene_material(const TomlTable& t, const Simulation& sim) {
   return m;
 }
 
-BoxRegion read_box(const TomlTable& t) {
+BoxRegion read_box(const porelab::TomlTable& t) {
   BoxRegion b;
-  b.lo = t.vector("min", dim::length);
-  b.hi = t.vector("max", dim::length);
+  b.lo = t.vector("min", porelab::dim::length);
+  b.hi = t.vector("max", porelab::dim::length);
   t.require((b.hi - b.lo).minCoeff() > 0, "max", "every component must exceed the one of 'min'");
   return b;
 }
 
-SizeDistribution read_sizes(const TomlTable& t) {
+SizeDistribution read_sizes(const porelab::TomlTable& t) {
   const bool mono = t.has("diameter"), uni = t.has("diameter_min") || t.has("diameter_max"), list = t.has("diameters");
   if (mono + uni + list != 1)
     t.fail("diameter", "give exactly one of 'diameter' (mono), 'diameter_min' + 'diameter_max' (uniform) or 'diameters' + 'fractions'");
   if (mono) {
-    const double d = t.quantity("diameter", dim::length);
+    const double d = t.quantity("diameter", porelab::dim::length);
     t.require(d > 0, "diameter", "must be > 0");
     return SizeDistribution::mono(d);
   }
   if (uni) {
-    const double a = t.quantity("diameter_min", dim::length), b = t.quantity("diameter_max", dim::length);
+    const double a = t.quantity("diameter_min", porelab::dim::length), b = t.quantity("diameter_max", porelab::dim::length);
     t.require(a > 0, "diameter_min", "must be > 0");
     t.require(b >= a, "diameter_max", "must be >= diameter_min");
     return SizeDistribution::uniform(a, b);
   }
-  const std::vector<double> d = t.quantities("diameters", dim::length);
-  const std::vector<double> f = t.quantities("fractions", dim::none);
+  const std::vector<double> d = t.quantities("diameters", porelab::dim::length);
+  const std::vector<double> f = t.quantities("fractions", porelab::dim::none);
   t.require(f.size() == d.size(), "fractions", fmt::format("needs one number fraction per diameter ({})", d.size()));
   for (double x : d) t.require(x > 0, "diameters", "every diameter must be > 0");
   double sum = 0;
@@ -65,7 +65,7 @@ SizeDistribution read_sizes(const TomlTable& t) {
 }
 
 // Rows of an N x C dataset of frame `g`, checked against the frame's particle count.
-std::vector<double> frame_rows(const h5::Group& g, const std::string& name, size_t n, size_t cols) {
+std::vector<double> frame_rows(const porelab::h5::Group& g, const std::string& name, size_t n, size_t cols) {
   std::vector<hsize_t> d;
   std::vector<double> v = g.read<double>(name, &d);
   const bool ok = cols == 1 ? (d.size() == 1 && d[0] == n) : (d.size() == 2 && d[0] == n && d[1] == cols);
@@ -88,15 +88,15 @@ struct FrameState {
 // Reads frame `frame` (negative: from the end) of `file`; false (with s.count set) when the file
 // has no such frame.  Throws Error on an unreadable file or a layout that is not RunWriter's.
 bool read_frame_file(const std::string& file, long frame, FrameState& s) {
-  const h5::File f = h5::File::open(file);
+  const porelab::h5::File f = porelab::h5::File::open(file);
   if (!f.exists("frames")) throw Error("no 'frames' group (not a porescale run.h5?)");
-  const h5::Group frames = f.group("frames");
+  const porelab::h5::Group frames = f.group("frames");
   const std::vector<std::string> names = frames.children();  // zero-padded: name order is frame order
   s.count = static_cast<long>(names.size());
   const long k = frame < 0 ? s.count + frame : frame;
   if (k < 0 || k >= s.count) return false;
   s.name = names[static_cast<size_t>(k)];
-  const h5::Group g = frames.group(s.name);
+  const porelab::h5::Group g = frames.group(s.name);
   const std::vector<double> radius = g.read<double>("radius");
   const size_t n = radius.size();
   const std::vector<double> x = frame_rows(g, "position", n, 3), v = frame_rows(g, "velocity", n, 3),
@@ -126,7 +126,7 @@ bool read_frame_file(const std::string& file, long frame, FrameState& s) {
 
 // The frame's particles with their material indices mapped by name to this scene's materials;
 // every failure names the scene key and the run file.
-FrameState read_frame(const TomlTable& t, const std::string& file, long frame, const MaterialTable& materials) {
+FrameState read_frame(const porelab::TomlTable& t, const std::string& file, long frame, const MaterialTable& materials) {
   FrameState s;
   bool found = false;
   try {
@@ -160,7 +160,7 @@ FrameState read_frame(const TomlTable& t, const std::string& file, long frame, c
 
 }  // namespace
 
-ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir) {
+ParticleFileLabels add_scene_particles(const porelab::TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir) {
   ParticleFileLabels labels;
   const std::string source = t.string("source");
   if (source == "frame") {
@@ -189,7 +189,7 @@ ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint
     P.set_next_id(next_id);
     return labels;
   }
-  const Vec3 velocity = t.vector("velocity", dim::velocity, Vec3::Zero());
+  const Vec3 velocity = t.vector("velocity", porelab::dim::velocity, Vec3::Zero());
   PackingSpec spec;
   ParticleFile particles;
   if (source == "lattice") {
@@ -200,12 +200,12 @@ ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint
     } catch (const Error& e) {
       t.fail("lattice", e.what());
     }
-    const double radius = t.quantity("radius", dim::length);
+    const double radius = t.quantity("radius", porelab::dim::length);
     t.require(radius > 0, "radius", "must be > 0");
     LatticeOptions o;
-    o.spacing = t.quantity("spacing", dim::length, 0.0);
+    o.spacing = t.quantity("spacing", porelab::dim::length, 0.0);
     t.require(o.spacing == 0 || o.spacing >= 2 * radius, "spacing", "must be >= 2 radius (nearest-neighbour distance)");
-    o.jitter = t.quantity("jitter", dim::length, 0.0);
+    o.jitter = t.quantity("jitter", porelab::dim::length, 0.0);
     t.require(o.jitter >= 0, "jitter", "must be >= 0");
     o.seed = seed;
     const BoxRegion box = read_box(t);
@@ -217,10 +217,10 @@ ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint
       region = read_box(t);
     } else if (region_kind == "cylinder") {
       CylinderRegion c;
-      c.base = t.vector("base", dim::length);
-      c.radius = t.quantity("radius", dim::length);
+      c.base = t.vector("base", porelab::dim::length);
+      c.radius = t.quantity("radius", porelab::dim::length);
       t.require(c.radius > 0, "radius", "must be > 0");
-      c.height = t.quantity("height", dim::length);
+      c.height = t.quantity("height", porelab::dim::length);
       t.require(c.height > 0, "height", "must be > 0");
       region = c;
     } else {
@@ -228,7 +228,7 @@ ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint
     }
     const SizeDistribution sizes = read_sizes(t);
     RandomPackingOptions o;
-    o.porosity = t.quantity("porosity", dim::none);
+    o.porosity = t.quantity("porosity", porelab::dim::none);
     t.require(o.porosity > 0 && o.porosity < 1, "porosity", "must be in (0, 1)");
     o.count = t.integer("count", 0);
     t.require(o.count >= 0, "count", "must be > 0 (or absent: from the region volume and porosity)");

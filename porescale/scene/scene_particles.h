@@ -6,7 +6,7 @@
 //                       diameters + fractions (list), porosity, count?
 //   source = "file":    file = "particles.txt": CSV or whitespace, the plain `x y z radius
 //                       [material]` in m or named columns with units in a header
-//                       (build/particle_file.h: position, radius or diameter, material,
+//                       (pack/particle_file.h: position, radius or diameter, material,
 //                       velocity, angular velocity, orientation, fixed, group); velocities,
 //                       orientations and clamps are taken from the file
 //   source = "frame":   file = "run.h5", frame = -1 — a frame of an earlier run (io/output.h
@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "core/simulation.h"
-#include "scene/toml_reader.h"
+#include "engine/simulation.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale {
 
@@ -39,6 +39,6 @@ struct ParticleFileLabels {
   std::vector<std::string> group;  // its `group` value (when the file has the column)
 };
 
-ParticleFileLabels add_scene_particles(const TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir);
+ParticleFileLabels add_scene_particles(const porelab::TomlTable& t, Simulation& sim, uint64_t seed, const std::string& base_dir);
 
 }  // namespace porescale

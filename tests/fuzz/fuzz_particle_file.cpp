@@ -1,6 +1,6 @@
 // Fuzz target: the particle file reader, porescale::read_particle_file, on the input written to a
 // private temporary file.
-#include "build/particle_file.h"
+#include "pack/particle_file.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

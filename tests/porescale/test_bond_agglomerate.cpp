@@ -1,4 +1,4 @@
-// Crushable-grain agglomerates and fragment analysis (bond/agglomerate.h, seed chapter 6, App. A).
+// Crushable-grain agglomerates and fragment analysis (pack/agglomerate.h, seed chapter 6, App. A).
 //
 // 1. HCP agglomerate of diameter D: elementary spheres of diameter D/4, 46 of them (the seed's
 //    count, section 6.2), no two overlapping, every centre within D/2; cemented over touching
@@ -17,8 +17,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "bond/agglomerate.h"
-#include "bond/bond_report.h"
+#include "bond/fragments.h"
+#include "pack/agglomerate.h"
+#include "io/bond_report.h"
 #include "scene/scene.h"
 #include "scratch.h"
 
@@ -72,7 +73,7 @@ TEST(Agglomerate, CoreShellReproducesTableA2) {
   const double D = 300e-6;
   // Table A.2 of the seed: subgrains 18 / 26 / 60, bonds 30 / 35 / 81 for r* = 1 / 2 / 4.  r* = 1
   // cannot have 17 subgrains touching an equal core (kissing number 12): 11 touch it, 6 sit
-  // outside them (bond/agglomerate.h).
+  // outside them (pack/agglomerate.h).
   const double ratios[] = {1.0, 2.0, 4.0};
   const size_t table_subgrains[] = {18, 26, 60}, table_bonds[] = {30, 35, 81};
   const long built_core_bonds[] = {11, 25, 59};

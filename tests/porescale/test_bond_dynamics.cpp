@@ -29,7 +29,7 @@
 #include <random>
 
 #include "bond/bond_model.h"
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 using namespace porescale;

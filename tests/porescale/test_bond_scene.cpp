@@ -1,4 +1,4 @@
-// Bonds from scenes (bond/bond_scene.h), their outputs and checkpoints, and the cement bookkeeping
+// Bonds from scenes (scene/scene_bonds.h), their outputs and checkpoints, and the cement bookkeeping
 // (bond/cement.h).
 //
 // 1. Cementation at start of a simple-cubic lattice with 1% gaps: exactly the 3 n^2 (n-1)
@@ -30,7 +30,8 @@
 #include "bond/bond_model.h"
 #include "bond/cement.h"
 #include "io/checkpoint.h"
-#include "io/h5.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 #include "scratch.h"
@@ -272,7 +273,7 @@ TEST(BondScene, RunWritesBreakRecords) {
   EXPECT_GT(j["bonds"]["porosity_with_cement_1"].get<double>(), 0.0);
   EXPECT_GE(j["bonds"]["fragments"]["count"].get<long>(), 2) << "a crushed block is in pieces";
   EXPECT_LT(j["bonds"]["porosity_with_cement_1"].get<double>(), j["bonds"]["porosity_without_cement_1"].get<double>());
-  const h5::File f = h5::File::open(o.out / "run.h5", h5::File::Mode::read);
+  const porelab::h5::File f = porelab::h5::File::open(o.out / "run.h5", porelab::h5::File::Mode::read);
   EXPECT_EQ(f.group("bond_breaks").read<double>("time").size(), static_cast<size_t>(broken));
   EXPECT_EQ(f.group("bond_breaks").dataset("sigma").string_attribute("unit"), "Pa");
   const auto tensile = f.group("series").read<double>("bonds_broken_tensile_1");
@@ -280,7 +281,7 @@ TEST(BondScene, RunWritesBreakRecords) {
   const auto frames = f.group("frames").children();
   ASSERT_FALSE(frames.empty());
   EXPECT_TRUE(f.group("frames").group(frames.front()).exists("bonds"));
-  const h5::Group last = f.group("frames").group(frames.back()).group("bonds");
+  const porelab::h5::Group last = f.group("frames").group(frames.back()).group("bonds");
   const auto label = last.read<int64_t>("fragment");
   EXPECT_EQ(label.size(), sim.particles().size());
   EXPECT_EQ(*std::max_element(label.begin(), label.end()) + 1, j["bonds"]["fragments"]["count"].get<long>());

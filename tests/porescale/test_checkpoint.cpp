@@ -12,9 +12,10 @@
 #include <filesystem>
 #include <random>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "io/checkpoint.h"
-#include "io/h5.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 #include "wall/wall.h"
 
 using namespace porescale;
@@ -145,7 +146,7 @@ TEST(Checkpoint, GroupInRunFileIsReplacedAndRestored) {
   build_scene(straight);
   straight.initialize();
   const fs::path path = scratch_file("run.h5");
-  h5::File file = h5::File::create(path);
+  porelab::h5::File file = porelab::h5::File::create(path);
   file.create_group("frames");
   straight.run(200);
   write_checkpoint(file, straight);

@@ -30,7 +30,8 @@
 #include <string>
 #include <thread>
 
-#include "io/h5.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 
 #ifndef PORESCALE_EXE
 #error "PORESCALE_EXE (path of the porescale binary) must be defined by tests/CMakeLists.txt"
@@ -115,8 +116,8 @@ struct Frame {
 
 // Frame `k` of DIR/run.h5 (negative: from the end).
 Frame read_frame(const fs::path& dir, int k = -1) {
-  const h5::File f = h5::File::open(dir / "run.h5");
-  const h5::Group frames = f.group("frames");
+  const porelab::h5::File f = porelab::h5::File::open(dir / "run.h5");
+  const porelab::h5::Group frames = f.group("frames");
   const auto names = frames.children();
   Frame fr;
   fr.frames_in_file = static_cast<int>(names.size());
@@ -124,7 +125,7 @@ Frame read_frame(const fs::path& dir, int k = -1) {
     ADD_FAILURE() << dir / "run.h5" << " has no frames";
     return fr;
   }
-  const h5::Group g = frames.group(names.at(static_cast<size_t>(k < 0 ? static_cast<int>(names.size()) + k : k)));
+  const porelab::h5::Group g = frames.group(names.at(static_cast<size_t>(k < 0 ? static_cast<int>(names.size()) + k : k)));
   fr.time = g.double_attribute("time_s");
   fr.step = static_cast<long>(g.int_attribute("step"));
   fr.id = g.read<int64_t>("id");
@@ -275,7 +276,7 @@ TEST(Cli, RunWritesAllOutputs) {
   EXPECT_EQ(last.step, 600);
   EXPECT_EQ(last.id.size(), 64u);
   EXPECT_TRUE(last.finite());
-  EXPECT_EQ(h5::File::open(dir / "out" / "run.h5").string_attribute("scene"), scene);
+  EXPECT_EQ(porelab::h5::File::open(dir / "out" / "run.h5").string_attribute("scene"), scene);
 
   // series.csv: a header with units and one row per series interval (600 / 1000 -> every step)
   std::ifstream csv(dir / "out" / "series.csv");

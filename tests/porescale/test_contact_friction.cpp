@@ -37,7 +37,7 @@
 #include <sstream>
 #include <vector>
 
-#include "run/experiments.h"
+#include "verify/experiments.h"
 
 using namespace porescale;
 

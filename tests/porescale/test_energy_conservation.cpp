@@ -21,7 +21,7 @@
 #include <cmath>
 #include <random>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 using namespace porescale;

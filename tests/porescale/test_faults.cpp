@@ -43,7 +43,8 @@ using porelab_test::SpawnOptions;
 
 namespace {
 
-// 125 spheres falling onto a floor: many frames and checkpoints in a run of about two seconds.
+// 125 spheres falling onto a floor: many frames and checkpoints in a run of about two seconds
+// (the default 30,000 steps).
 std::string scene(long steps = 30000, const std::string& name = "faults") {
   return "[run]\nname = \"" + name + "\"\nsteps = " + std::to_string(steps) + R"(
 seed = 1
@@ -146,14 +147,17 @@ TEST(Faults, KillAtTwentyRandomMomentsLeavesReadableFramesAndARestartableCheckpo
   const double total = straight_run_seconds();
   std::mt19937_64 rng(20261216);
   std::uniform_real_distribution<double> moment(0.15 * total, 0.95 * total);
-  int restarted = 0, frames = 0;
+  // The killed runs are four times longer than the timed one, so that a kill moment drawn from the
+  // timed run's span falls inside the run even when the machine's load changes between the two.
+  int killed = 0, restarted = 0, frames = 0;
   for (int k = 0; k < 20; ++k) {
     const fs::path dir = porelab_test::scratch_dir("kill_" + std::to_string(k));
-    const fs::path sc = write(dir / "scene.toml", scene());
+    const fs::path sc = write(dir / "scene.toml", scene(4 * 30000));
     SpawnOptions o;
     o.kill_after_s = moment(rng);
     const Outcome r = spawn(args({PORESCALE_EXE, "run", sc.string(), "--out", (dir / "out").string(), "--quiet"}), dir, o);
     if (!r.killed) continue;  // finished before the moment: nothing to check
+    ++killed;
     SCOPED_TRACE("killed after " + std::to_string(o.kill_after_s) + " s");
     // "completed" when the kill came after the final summary, while the process was exiting
     const std::string status = status_of(dir / "out");
@@ -167,7 +171,8 @@ TEST(Faults, KillAtTwentyRandomMomentsLeavesReadableFramesAndARestartableCheckpo
     restarted += c.code == 0;
     EXPECT_EQ(status_of(dir / "cont"), "completed");
   }
-  EXPECT_GE(restarted, 15) << "most of the 20 kills must fall inside the run";
+  EXPECT_GE(killed, 15) << "most of the 20 kills must fall inside the run";
+  EXPECT_EQ(restarted, killed) << "every killed run must restart from its last checkpoint";
   EXPECT_GT(frames, 0);
 }
 

@@ -1,4 +1,4 @@
-// Smoke test of the HDF5 wrapper (io/h5.h), as deal.II tests/quick_tests/hdf5.cc: each dataset
+// Smoke test of the HDF5 wrapper (porelab/h5.h), as deal.II tests/quick_tests/hdf5.cc: each dataset
 // type and attribute kind written and read back exactly, an extendible series appended to, and
 // failing calls turned into porescale::Error with the object and the operation in the message,
 // with nothing printed by HDF5 itself.
@@ -8,7 +8,8 @@
 
 #include <filesystem>
 
-#include "io/h5.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 
 using namespace porescale;
 namespace fs = std::filesystem;
@@ -29,10 +30,10 @@ TEST(Hdf5Smoke, DatasetsAndAttributesRoundTrip) {
   const std::vector<uint32_t> u32{0, 4294967295u};
   const std::vector<Vec3> v3{Vec3(1, 2, 3), Vec3(-4, 5e-9, 6)};
   {
-    h5::File f = h5::File::create(path);
+    porelab::h5::File f = porelab::h5::File::create(path);
     f.set_attribute("scene", std::string("[contact]\nlaw = \"hertz_mindlin\"\n"));
     f.set_attribute("gravity_m_per_s2", -9.81);
-    h5::Group g = f.create_group("data");
+    porelab::h5::Group g = f.create_group("data");
     g.write("doubles", d1).set_attribute("unit", std::string("m"));
     g.write("ints", i2, 2, 3);
     g.write("int32", i32);
@@ -42,17 +43,17 @@ TEST(Hdf5Smoke, DatasetsAndAttributesRoundTrip) {
     g.write_strings("names", {"floor", "", "top wall"});
     g.set_attribute("count", int64_t{42});
     g.set_attribute("box", std::vector<double>{0.0, 1.0, 2.0});
-    h5::Dataset s = g.create_series<double>("time_s", 4);
+    porelab::h5::Dataset s = g.create_series<double>("time_s", 4);
     for (int k = 0; k < 10; ++k) s.append(0.1 * k);
     f.flush();
   }
-  const h5::File f = h5::File::open(path);
+  const porelab::h5::File f = porelab::h5::File::open(path);
   EXPECT_EQ(f.string_attribute("scene"), "[contact]\nlaw = \"hertz_mindlin\"\n");
   EXPECT_EQ(f.double_attribute("gravity_m_per_s2"), -9.81);
   EXPECT_TRUE(f.exists("data/doubles"));
   EXPECT_FALSE(f.exists("data/missing"));
   EXPECT_FALSE(f.exists("nothing/here"));
-  const h5::Group g = f.group("data");
+  const porelab::h5::Group g = f.group("data");
   EXPECT_EQ(g.read<double>("doubles"), d1);
   EXPECT_EQ(g.dataset("doubles").string_attribute("unit"), "m");
   std::vector<hsize_t> dims;
@@ -74,24 +75,24 @@ TEST(Hdf5Smoke, DatasetsAndAttributesRoundTrip) {
 TEST(Hdf5Smoke, FailuresThrowErrorsWithContextAndPrintNothing) {
   const fs::path path = scratch_file("errors.h5");
   {
-    h5::File f = h5::File::create(path);
+    porelab::h5::File f = porelab::h5::File::create(path);
     f.create_group("frames");
   }
   testing::internal::CaptureStderr();
   std::string missing_file, missing_dataset, duplicate_group;
   try {
-    h5::File::open(scratch_file("does_not_exist.h5"));
+    porelab::h5::File::open(scratch_file("does_not_exist.h5"));
   } catch (const Error& e) {
     missing_file = e.what();
   }
-  const h5::File f = h5::File::open(path, h5::File::Mode::read);
+  const porelab::h5::File f = porelab::h5::File::open(path, porelab::h5::File::Mode::read);
   try {
     f.group("frames").dataset("position");
   } catch (const Error& e) {
     missing_dataset = e.what();
   }
   try {
-    h5::File rw = h5::File::open(path, h5::File::Mode::read);
+    porelab::h5::File rw = porelab::h5::File::open(path, porelab::h5::File::Mode::read);
     rw.create_group("frames");  // read-only and already present
   } catch (const Error& e) {
     duplicate_group = e.what();

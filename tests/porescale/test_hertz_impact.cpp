@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "contact/hertz_mindlin.h"
-#include "run/experiments.h"
+#include "verify/experiments.h"
 
 using namespace porescale;
 

@@ -38,8 +38,8 @@
 
 #include "bond/bond_law.h"
 #include "bond/bond_model.h"
-#include "build/packing.h"
-#include "core/simulation.h"
+#include "pack/packing.h"
+#include "engine/simulation.h"
 #include "core/types.h"
 #include "lab/analysis.h"
 #include "lab/lattice_elastic.h"

@@ -33,7 +33,7 @@
 #include <numbers>
 #include <string>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "lab/lab_test.h"
 #include "run/runner.h"
 #include "scene/scene.h"

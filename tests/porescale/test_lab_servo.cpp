@@ -13,7 +13,7 @@
 #include <cmath>
 
 #include "bond/bond_model.h"
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 using namespace porescale;

@@ -31,7 +31,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 using namespace porescale;

@@ -1,4 +1,4 @@
-// Packing builders (build/packing.h, build/particle_file.h).
+// Packing builders (pack/packing.h, pack/particle_file.h).
 //  - Lattices against their geometry (Conway & Sloane, Sphere Packings, Lattices and Groups, ch. 1):
 //    nearest-neighbour distance 2R when touching, coordination 6 (simple cubic) and 12 (FCC, HCP),
 //    solid fraction pi/6 and pi/(3 sqrt 2) = 0.7405 over a whole number of lattice periods
@@ -19,8 +19,8 @@
 #include <fstream>
 #include <numbers>
 
-#include "build/packing.h"
-#include "build/particle_file.h"
+#include "pack/packing.h"
+#include "pack/particle_file.h"
 #include "core/groups.h"
 
 using namespace porescale;
@@ -423,7 +423,7 @@ TEST(ParticleFile, WhitespaceCommentsHeaderAndMaterials) {
   EXPECT_EQ(to_packing(g, two).material, (std::vector<int>{1, 1, 2}));
 }
 
-// The named form: columns in any order with units in brackets (build/particle_file.h).
+// The named form: columns in any order with units in brackets (pack/particle_file.h).
 TEST(ParticleFile, NamedColumnsWithUnitsInAnyOrder) {
   const fs::path p = write_text("named.txt",
                                 "# a header with units\n"

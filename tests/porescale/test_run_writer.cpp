@@ -12,8 +12,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/simulation.h"
-#include "io/h5.h"
+#include "engine/simulation.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 #include "io/output.h"
 #include "wall/wall.h"
 
@@ -134,7 +135,7 @@ TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {
   }
   const size_t n = sim.particles().size();
 
-  const h5::File f = h5::File::open(dir / "run.h5");
+  const porelab::h5::File f = porelab::h5::File::open(dir / "run.h5");
   EXPECT_EQ(f.string_attribute("scene"), kScene);
   EXPECT_EQ(f.string_attribute("porelab_version"), PORELAB_VERSION);
   const std::string created = f.string_attribute("created");
@@ -142,20 +143,20 @@ TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {
   EXPECT_EQ(created.back(), 'Z');
   EXPECT_EQ(f.read_strings("materials"), std::vector<std::string>{"glass"});
 
-  const h5::Group series = f.group("series");
+  const porelab::h5::Group series = f.group("series");
   EXPECT_EQ(series.children().size(), columns.size());
   const char* units[] = {"s", "J", "Pa", "m/s"};
   for (size_t c = 0; c < columns.size(); ++c) {
-    const h5::Dataset d = series.dataset(columns[c]);
+    const porelab::h5::Dataset d = series.dataset(columns[c]);
     EXPECT_EQ(d.dims(), std::vector<hsize_t>{6}) << columns[c];
     EXPECT_EQ(d.string_attribute("unit"), units[c]) << columns[c];
   }
   EXPECT_EQ(series.read<double>("time_s")[5], frame_times[2]);
 
-  const h5::Group frames = f.group("frames");
+  const porelab::h5::Group frames = f.group("frames");
   EXPECT_EQ(frames.children(), (std::vector<std::string>{"000000", "000001", "000002"}));
   for (int k = 0; k < 3; ++k) {
-    const h5::Group g = frames.group(RunWriter::frame_name(k));
+    const porelab::h5::Group g = frames.group(RunWriter::frame_name(k));
     EXPECT_EQ(g.double_attribute("time_s"), frame_times[k]);
     EXPECT_EQ(g.int_attribute("step"), frame_steps[k]);
     EXPECT_EQ(g.dataset("position").dims(), (std::vector<hsize_t>{n, 3}));
@@ -167,7 +168,7 @@ TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {
     EXPECT_EQ(g.dataset("material").dims(), (std::vector<hsize_t>{n}));
     EXPECT_EQ(g.dataset("position").string_attribute("unit"), "m");
     EXPECT_EQ(g.dataset("velocity").string_attribute("unit"), "m/s");
-    const h5::Group w = g.group("walls");
+    const porelab::h5::Group w = g.group("walls");
     EXPECT_EQ(w.read_strings("name"), (std::vector<std::string>{"floor", "tube"}));
     EXPECT_EQ(w.read_strings("kind"), (std::vector<std::string>{"plane", "cylinder_inside"}));
     EXPECT_EQ(w.dataset("force").dims(), (std::vector<hsize_t>{2, 3}));
@@ -175,7 +176,7 @@ TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {
     EXPECT_EQ(w.dataset("stress").string_attribute("unit"), "Pa");
   }
   // the last frame holds the final state exactly
-  const h5::Group last = frames.group("000002");
+  const porelab::h5::Group last = frames.group("000002");
   EXPECT_EQ(last.read_vec3("position"), sim.particles().position);
   EXPECT_EQ(last.read<int64_t>("id"), sim.particles().id);
   EXPECT_EQ(last.group("walls").read<double>("stress")[0], sim.walls()[0]->stress);
@@ -226,7 +227,7 @@ TEST(RunWriter, KilledProcessLeavesValidFiles) {
   ASSERT_TRUE(WIFEXITED(status));
   ASSERT_EQ(WEXITSTATUS(status), 0);
 
-  const h5::File f = h5::File::open(dir / "run.h5");
+  const porelab::h5::File f = porelab::h5::File::open(dir / "run.h5");
   EXPECT_EQ(f.group("series").dataset("time_s").dims(), std::vector<hsize_t>{2});
   EXPECT_EQ(f.group("series").read<double>("kinetic_energy_J")[1], 2.0);
   EXPECT_EQ(f.group("frames").children(), (std::vector<std::string>{"000000", "000001"}));

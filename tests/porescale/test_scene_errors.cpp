@@ -18,8 +18,9 @@
 #include <numbers>
 #include <string>
 
-#include "core/simulation.h"
-#include "io/h5.h"
+#include "engine/simulation.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 #include "io/output.h"
 #include "scene/scene.h"
 
@@ -283,7 +284,7 @@ TEST(SceneErrors, ParticleFileMaterials) {
                   {path, "key 'file'", (dir / "five.txt").string(), "line 2", "material 'silt' unknown"});
 }
 
-// [[group]] sections (scene/scene_groups.h) and named particle-file columns (build/particle_file.h):
+// [[group]] sections (scene/scene_groups.h) and named particle-file columns (pack/particle_file.h):
 // each bad input names the file, the line and the key (or the file's line and column).
 TEST(SceneErrors, GroupErrorsNameFileLineAndKey) {
   const auto group_error = [](const std::string& groups, const std::string& line_prefix, std::initializer_list<std::string> words) {
@@ -518,13 +519,13 @@ file = "earlier/run.h5"
 TEST(SceneFrameSource, TakesOverTheFrameByIdWithMaterialsMappedByName) {
   const fs::path dir = scratch_dir("frame_ok");
   write_run(dir / "earlier");
-  const h5::File f = h5::File::open(dir / "earlier" / "run.h5");
+  const porelab::h5::File f = porelab::h5::File::open(dir / "earlier" / "run.h5");
   for (const auto& [frame_line, frame_name] : std::vector<std::pair<std::string, std::string>>{
            {"", "000001"}, {"frame = -1", "000001"}, {"frame = 1", "000001"}, {"frame = 0", "000000"}, {"frame = -2", "000000"}}) {
     SCOPED_TRACE(frame_line.empty() ? "frame absent" : frame_line);
     Simulation sim;
     const Scene scene = load_scene_text(kFrameScene + frame_line + "\n", (dir / "scene.toml").string(), sim);
-    const h5::Group g = f.group("frames/" + frame_name);
+    const porelab::h5::Group g = f.group("frames/" + frame_name);
     const auto id = g.read<int64_t>("id");
     const auto x = g.read_vec3("position"), v = g.read_vec3("velocity"), w = g.read_vec3("angular_velocity");
     const auto q = g.read<double>("orientation");
@@ -584,7 +585,7 @@ TEST(SceneFrameSource, Errors) {
 
   // an HDF5 file that is not a run
   {
-    h5::File other = h5::File::create(dir / "other.h5");
+    porelab::h5::File other = porelab::h5::File::create(dir / "other.h5");
     other.create_group("something");
   }
   const std::string other = edit("file = \"earlier/run.h5\"", "file = \"other.h5\"", kFrameScene);

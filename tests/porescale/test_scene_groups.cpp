@@ -57,8 +57,9 @@
 #include <sstream>
 #include <string>
 
-#include "core/simulation.h"
-#include "io/h5.h"
+#include "engine/simulation.h"
+#include "core/types.h"
+#include "porelab/h5.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 
@@ -529,8 +530,8 @@ RunState run_groups(const fs::path& dir, long steps, int frames, const fs::path&
     std::vector<double>& v = s.by_id[P.id[p]];
     for (int c = 0; c < 3; ++c) v.insert(v.end(), {P.position[p][c], P.velocity[p][c], P.angular_velocity[p][c], P.force[p][c]});
   }
-  const h5::File f = h5::File::open(dir / "out" / "run.h5");
-  const h5::Group series = f.group("series");
+  const porelab::h5::File f = porelab::h5::File::open(dir / "out" / "run.h5");
+  const porelab::h5::Group series = f.group("series");
   s.columns = series.children();
   for (const auto& c : s.columns) s.last_row.push_back(series.read<double>(c).back());
   return s;

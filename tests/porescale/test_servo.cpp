@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <random>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 using namespace porescale;

@@ -19,7 +19,7 @@
 #include <cstring>
 #include <random>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 using namespace porescale;

@@ -1,6 +1,6 @@
 // Validation (label `validate`, run by ./porelab validate): the observed order of the engine's
 // time-integration errors as the time-step safety factor is halved.
-//  - Undamped Hertz gas in a wall box (run/experiments.h): velocity Verlet's energy error is
+//  - Undamped Hertz gas in a wall box (verify/experiments.h): velocity Verlet's energy error is
 //    O(dt^2) (Hairer, Lubich & Wanner 2006, Ch. IX): observed order in [1.6, 2.6] between safety
 //    0.2, 0.1 and 0.05 over the same simulated time.
 //  - Binary Hertz impact: the contact-duration error against Johnson (1985) falls at least at
@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "contact/hertz_mindlin.h"
-#include "run/experiments.h"
+#include "verify/experiments.h"
 
 using namespace porescale;
 

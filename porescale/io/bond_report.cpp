@@ -1,14 +1,14 @@
-#include "bond/bond_report.h"
+#include "io/bond_report.h"
 
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "bond/agglomerate.h"
+#include "bond/fragments.h"
 #include "bond/bond_model.h"
 #include "bond/cement.h"
-#include "core/simulation.h"
+#include "engine/simulation.h"
 
 namespace porescale {
 

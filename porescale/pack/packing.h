@@ -44,6 +44,7 @@
 
 #include "core/material.h"
 #include "core/particles.h"
+#include "core/random.h"
 #include "core/types.h"
 
 namespace porescale {
@@ -60,8 +61,6 @@ struct PackingSpec {
 // of the first one.  Throws Error when a material index is not in `materials`.
 size_t add_to_store(const PackingSpec& spec, ParticleStore& store, const MaterialTable& materials);
 
-// Uniform number in [0, 1) with 53 random bits, the same on every platform.
-inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // ---------------------------------------------------------------------------------------------
 // Size distributions (by number), diameters in m.

@@ -1,7 +1,7 @@
-#include "build/particle_file.h"
+#include "pack/particle_file.h"
 
 #include "core/groups.h"
-#include "core/units.h"
+#include "porelab/units.h"
 #include "porelab/resources.h"
 
 #include <fmt/format.h>
@@ -96,11 +96,11 @@ constexpr KnownColumn kKnown[] = {
 const char* kKnownList = "x, y, z, radius (r) or diameter (d), material, vx, vy, vz, wx, wy, wz, qw, qx, qy, qz (or q0..q3), fixed, group";
 
 // The dimension a column's unit must have; none for orientation, and text columns take no unit.
-bool column_dimension(Kind kind, Dimension& d) {
+bool column_dimension(Kind kind, porelab::Dimension& d) {
   switch (kind) {
-    case Kind::position: case Kind::radius: case Kind::diameter: d = dim::length; return true;
-    case Kind::velocity: d = dim::velocity; return true;
-    case Kind::angular_velocity: d = dim::rate; return true;
+    case Kind::position: case Kind::radius: case Kind::diameter: d = porelab::dim::length; return true;
+    case Kind::velocity: d = porelab::dim::velocity; return true;
+    case Kind::angular_velocity: d = porelab::dim::rate; return true;
     default: return false;
   }
 }
@@ -133,15 +133,15 @@ std::vector<Column> header_columns(const std::vector<std::string_view>& fields, 
         throw fail(fmt::format("header column {} '{}' repeats column '{}'", c + 1, field, other.name));
     }
     if (col.has_unit) {
-      Dimension d;
+      porelab::Dimension d;
       if (!column_dimension(col.kind, d))
         throw fail(fmt::format("header column {} '{}': {} takes no unit", c + 1, fields[c],
                                numeric(col.kind) ? "an orientation quaternion (dimensionless)" : "a text column"));
       try {
-        col.factor = parse_quantity("1 " + std::string(unit), d);
+        col.factor = porelab::parse_quantity("1 " + std::string(unit), d);
       } catch (const std::invalid_argument& e) {
         throw fail(fmt::format("header column {} '{}': unit '{}' is not a {} unit ({})", c + 1, fields[c], unit,
-                               d == dim::length ? "length" : d == dim::velocity ? "velocity" : "rate", e.what()));
+                               d == porelab::dim::length ? "length" : d == porelab::dim::velocity ? "velocity" : "rate", e.what()));
       }
     }
     cols.push_back(std::move(col));

@@ -1,10 +1,10 @@
-#include "run/experiments.h"
+#include "verify/experiments.h"
 
 #include <chrono>
 #include <cmath>
 #include <random>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "wall/wall.h"
 
 namespace porescale {

@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include "build/packing.h"
+#include "pack/packing.h"
 #include "core/material.h"
 #include "core/types.h"
 

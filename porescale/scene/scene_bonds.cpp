@@ -1,4 +1,4 @@
-#include "bond/bond_scene.h"
+#include "scene/scene_bonds.h"
 
 #include <fmt/format.h>
 
@@ -8,10 +8,10 @@
 #include <numbers>
 #include <random>
 
-#include "bond/agglomerate.h"
+#include "pack/agglomerate.h"
 #include "bond/bond_model.h"
 #include "bond/cement.h"
-#include "build/packing.h"
+#include "pack/packing.h"
 
 namespace porescale {
 namespace {
@@ -30,20 +30,20 @@ struct Region {
   }
 };
 
-Region read_region(const TomlTable& t) {
+Region read_region(const porelab::TomlTable& t) {
   Region r;
   if (t.has("lo") || t.has("hi")) {
     r.kind = Region::Kind::box;
-    r.lo = t.vector("lo", dim::length);
-    r.hi = t.vector("hi", dim::length);
+    r.lo = t.vector("lo", porelab::dim::length);
+    r.hi = t.vector("hi", porelab::dim::length);
     t.require((r.hi.array() > r.lo.array()).all(), "hi", "must exceed lo in every component");
   } else {
     r.kind = Region::Kind::layer;
     const std::string axis = t.string("axis");
     t.require(axis == "x" || axis == "y" || axis == "z", "axis", "must be \"x\", \"y\" or \"z\" (or give lo and hi for a box)");
     r.axis = axis[0] - 'x';
-    r.from = t.quantity("from", dim::length);
-    r.to = t.quantity("to", dim::length);
+    r.from = t.quantity("from", porelab::dim::length);
+    r.to = t.quantity("to", porelab::dim::length);
     t.require(r.to > r.from, "to", "must exceed 'from'");
   }
   t.finish();
@@ -58,27 +58,27 @@ struct PropertySet {
 };
 
 // Reads the bond material keys of t, defaults from `base`.
-BondMaterial read_bond_material(const TomlTable& t, const BondMaterial* base) {
+BondMaterial read_bond_material(const porelab::TomlTable& t, const BondMaterial* base) {
   BondMaterial m = base ? *base : BondMaterial{};
-  auto q = [&](const char* key, const Dimension& d, double& value) {
+  auto q = [&](const char* key, const porelab::Dimension& d, double& value) {
     if (base) value = t.quantity(key, d, value);
     else value = t.quantity(key, d);
   };
-  q("youngs", dim::pressure, m.youngs);
+  q("youngs", porelab::dim::pressure, m.youngs);
   t.require(m.youngs > 0, "youngs", "must be > 0 (bond modulus E_b)");
-  m.stiffness_ratio = t.quantity("stiffness_ratio", dim::none, m.stiffness_ratio);
+  m.stiffness_ratio = t.quantity("stiffness_ratio", porelab::dim::none, m.stiffness_ratio);
   t.require(m.stiffness_ratio > 0, "stiffness_ratio", "must be > 0 (bond k_T/k_N)");
-  m.lambda = t.quantity("lambda", dim::none, m.lambda);
+  m.lambda = t.quantity("lambda", porelab::dim::none, m.lambda);
   t.require(m.lambda > 0 && m.lambda <= 1, "lambda", "must be in (0, 1] (R_b = lambda (R_i + R_j)/2)");
-  q("tensile_strength", dim::pressure, m.tensile_strength);
+  q("tensile_strength", porelab::dim::pressure, m.tensile_strength);
   t.require(m.tensile_strength > 0, "tensile_strength", "must be > 0 (sigma_c)");
-  q("shear_strength", dim::pressure, m.shear_strength);
+  q("shear_strength", porelab::dim::pressure, m.shear_strength);
   t.require(m.shear_strength > 0, "shear_strength", "must be > 0 (tau_c)");
-  m.damping = t.quantity("damping", dim::none, m.damping);
+  m.damping = t.quantity("damping", porelab::dim::none, m.damping);
   t.require(m.damping >= 0 && m.damping <= 1, "damping", "must be in [0, 1] (fraction of critical)");
   // moment contributions of the strength check: moment_contribution sets both, each key its own
   const auto fraction = [&](const char* key, double& value, const char* what) {
-    value = t.quantity(key, dim::none, value);
+    value = t.quantity(key, porelab::dim::none, value);
     t.require(value >= 0 && value <= 1, key, fmt::format("must be in [0, 1] ({})", what));
   };
   if (t.has("moment_contribution")) {
@@ -146,7 +146,7 @@ std::vector<uint32_t> make_agglomerates(const Plan& plan, Simulation& sim, std::
   return grain;
 }
 
-// Draws from uniform01 (build/packing.h), not std::*_distribution (implementation-defined), so a
+// Draws from uniform01 (pack/packing.h), not std::*_distribution (implementation-defined), so a
 // seed gives the same strengths on every platform: Box-Muller (normal), inverse CDF (Weibull).
 double draw(std::mt19937_64& rng, const Plan& p, double mean, double std) {
   switch (p.scatter) {
@@ -280,7 +280,7 @@ double planned_omega2(const Plan& plan, const Simulation& sim) {
 
 }  // namespace
 
-void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
+void read_bonds_section(const porelab::TomlTable& t, Simulation& sim, uint64_t seed) {
   auto plan = std::make_shared<Plan>();
   plan->seed = seed;
   const int given = t.has("when") + t.has("time") + t.has("step");
@@ -288,7 +288,7 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
   if (t.has("when")) t.require(t.string("when") == "start", "when", "must be \"start\" (or give 'time' or 'step')");
   if (t.has("time")) {
     plan->when = Plan::When::time;
-    plan->at_time = t.quantity("time", dim::time);
+    plan->at_time = t.quantity("time", porelab::dim::time);
     t.require(plan->at_time >= 0, "time", "must be >= 0");
   }
   if (t.has("step")) {
@@ -296,33 +296,33 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
     plan->at_step = t.integer("step");
     t.require(plan->at_step >= 0, "step", "must be >= 0");
   }
-  plan->gap = t.quantity("gap", dim::length, 0.0);
+  plan->gap = t.quantity("gap", porelab::dim::length, 0.0);
   t.require(plan->gap >= 0, "gap", "must be >= 0 (gap tolerance, m)");
-  plan->gap_fraction = t.quantity("gap_fraction", dim::none, 0.0);
+  plan->gap_fraction = t.quantity("gap_fraction", porelab::dim::none, 0.0);
   t.require(plan->gap_fraction >= 0 && plan->gap_fraction < 1, "gap_fraction", "must be in [0, 1) (of the smaller radius)");
   plan->base.name = "default";
   plan->base.m = read_bond_material(t, nullptr);
   const std::string scatter = t.string("strength_scatter", "none");
   if (scatter == "normal") {
     plan->scatter = Plan::Scatter::normal;
-    plan->tensile_std = t.quantity("tensile_strength_std", dim::pressure);
+    plan->tensile_std = t.quantity("tensile_strength_std", porelab::dim::pressure);
     t.require(plan->tensile_std >= 0, "tensile_strength_std", "must be >= 0");
-    plan->shear_std = t.quantity("shear_strength_std", dim::pressure);
+    plan->shear_std = t.quantity("shear_strength_std", porelab::dim::pressure);
     t.require(plan->shear_std >= 0, "shear_strength_std", "must be >= 0");
   } else if (scatter == "weibull") {
     plan->scatter = Plan::Scatter::weibull;
-    plan->weibull_modulus = t.quantity("weibull_modulus", dim::none);
+    plan->weibull_modulus = t.quantity("weibull_modulus", porelab::dim::none);
     t.require(plan->weibull_modulus > 0, "weibull_modulus", "must be > 0");
   } else {
     t.require(scatter == "none", "strength_scatter", "must be \"none\", \"normal\" or \"weibull\"");
   }
-  plan->soft_fraction = t.quantity("soft_fraction", dim::none, 0.0);
+  plan->soft_fraction = t.quantity("soft_fraction", porelab::dim::none, 0.0);
   t.require(plan->soft_fraction >= 0 && plan->soft_fraction <= 1, "soft_fraction", "must be in [0, 1]");
-  plan->soft_factor = t.quantity("soft_factor", dim::none, 0.5);
+  plan->soft_factor = t.quantity("soft_factor", porelab::dim::none, 0.5);
   t.require(plan->soft_factor > 0, "soft_factor", "must be > 0 (multiplies E_b, sigma_c, tau_c of bonds of soft grains)");
-  const double bulk_volume = t.quantity("bulk_volume", Dimension{{3, 0, 0, 0}}, 0.0);
+  const double bulk_volume = t.quantity("bulk_volume", porelab::Dimension{{3, 0, 0, 0}}, 0.0);
   t.require(bulk_volume >= 0, "bulk_volume", "must be > 0 (sample volume for porosities, m^3; absent: particle bounding box)");
-  plan->remove_fraction = t.quantity("remove_fraction", dim::none, 0.0);
+  plan->remove_fraction = t.quantity("remove_fraction", porelab::dim::none, 0.0);
   t.require(plan->remove_fraction >= 0 && plan->remove_fraction < 1, "remove_fraction", "must be in [0, 1) (V_diss)");
   if (auto r = t.optional_table("remove_region")) plan->remove_region = read_region(*r);
   const std::string agglomerate = t.string("agglomerate", "none");
@@ -330,7 +330,7 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
     plan->agglomerate = Plan::Agglomerate::hcp;
   } else if (agglomerate == "core_shell") {
     plan->agglomerate = Plan::Agglomerate::core_shell;
-    plan->size_ratio = t.quantity("size_ratio", dim::none, plan->size_ratio);
+    plan->size_ratio = t.quantity("size_ratio", porelab::dim::none, plan->size_ratio);
     t.require(plan->size_ratio >= 1, "size_ratio", "must be >= 1 (r*, core over shell subgrain radius)");
   } else {
     t.require(agglomerate == "none", "agglomerate", "must be \"none\", \"hcp\" or \"core_shell\"");
@@ -339,15 +339,15 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
     t.require(plan->when == Plan::When::start, "agglomerate", "needs when = \"start\" (grains are replaced when the scene is built)");
   if (t.has("shear_strength_diameters")) {
     t.require(plan->agglomerate != Plan::Agglomerate::none, "shear_strength_diameters", "only with agglomerate = \"hcp\" or \"core_shell\"");
-    plan->tau_diameters = t.quantities("shear_strength_diameters", dim::length);
-    plan->tau_values = t.quantities("shear_strengths", dim::pressure);
+    plan->tau_diameters = t.quantities("shear_strength_diameters", porelab::dim::length);
+    plan->tau_values = t.quantities("shear_strengths", porelab::dim::pressure);
     t.require(!plan->tau_diameters.empty() && plan->tau_diameters.size() == plan->tau_values.size(), "shear_strengths",
               "needs one strength per entry of 'shear_strength_diameters'");
     for (size_t k = 1; k < plan->tau_diameters.size(); ++k)
       t.require(plan->tau_diameters[k] > plan->tau_diameters[k - 1], "shear_strength_diameters", "must increase");
     for (double v : plan->tau_values) t.require(v > 0, "shear_strengths", "each must be > 0");
   }
-  for (const TomlTable& s : t.tables("set")) {
+  for (const porelab::TomlTable& s : t.tables("set")) {
     PropertySet set;
     set.name = s.string("name", fmt::format("set{}", plan->sets.size() + 1));
     if (s.has("material")) {
@@ -359,10 +359,10 @@ void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed) {
     s.finish();
     plan->sets.push_back(set);
   }
-  for (const TomlTable& s : t.tables("lambda_schedule")) {
+  for (const porelab::TomlTable& s : t.tables("lambda_schedule")) {
     LambdaSchedule ls;
-    ls.times = s.quantities("times", dim::time);
-    ls.lambdas = s.quantities("lambdas", dim::none);
+    ls.times = s.quantities("times", porelab::dim::time);
+    ls.lambdas = s.quantities("lambdas", porelab::dim::none);
     s.require(!ls.times.empty() && ls.times.size() == ls.lambdas.size(), "lambdas", "needs one lambda per entry of 'times' (at least one)");
     for (size_t k = 1; k < ls.times.size(); ++k) s.require(ls.times[k] > ls.times[k - 1], "times", "must increase");
     for (double l : ls.lambdas) s.require(l > 0 && l <= 1, "lambdas", "each must be in (0, 1]");

@@ -1,7 +1,7 @@
 // What a run reports about its bonds (run/runner.cpp): series columns, summary.json block.
 //   series: bonds_1 (intact), bonds_per_particle_1 (2 x intact / particles), bonds_broken_tensile_1,
 //           bonds_broken_shear_1, bonds_broken_both_1 (cumulative counts), bond_energy_J,
-//           fragments_1, fragment_harmonic_mean_diameter_m (D_a, Eq. 6.4, bond/agglomerate.h)
+//           fragments_1, fragment_harmonic_mean_diameter_m (D_a, Eq. 6.4, pack/agglomerate.h)
 //   summary "bonds": made, intact, broken (total, tensile, shear, both), bonds_per_particle,
 //           cementation (time_s, bonds_made, particles, removed_particles, removed_bonds,
 //           lambda_mean), lambda_mean, cement volume (seed Eq. 4.3, bond/cement.h):
@@ -14,7 +14,7 @@
 //           count, largest_particles, harmonic_mean_diameter_m = D_a of seed Eq. 6.4 over the
 //           volume-equivalent fragment diameters, and the size distribution of seed Fig. 6.6:
 //           size_classes_m and volume_percent_passing (%, cumulative by volume);
-//           fragment_distribution in bond/agglomerate.h).
+//           fragment_distribution in pack/agglomerate.h).
 #pragma once
 #include <nlohmann/json_fwd.hpp>
 #include <string>

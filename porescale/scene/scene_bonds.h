@@ -45,12 +45,12 @@
 #include <cstdint>
 #include <string>
 
-#include "core/simulation.h"
-#include "scene/toml_reader.h"
+#include "engine/simulation.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale {
 
 // Reads [bonds] and either cements now (when = "start") or registers the step hook that will.
-void read_bonds_section(const TomlTable& t, Simulation& sim, uint64_t seed);
+void read_bonds_section(const porelab::TomlTable& t, Simulation& sim, uint64_t seed);
 
 }  // namespace porescale

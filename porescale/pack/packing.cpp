@@ -1,4 +1,4 @@
-#include "build/packing.h"
+#include "pack/packing.h"
 
 #include "porelab/resources.h"
 
@@ -10,7 +10,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "core/simulation.h"
+#include "engine/simulation.h"
 #include "porelab/resources.h"
 #include "wall/wall.h"
 
