@@ -15,6 +15,7 @@ add_library(porescale_lib SHARED
   bond/fragments.cpp
   bond/bond_io.cpp
   engine/simulation.cpp
+  engine/schedule.cpp
   pack/packing.cpp
   pack/particle_file.cpp
   pack/agglomerate.cpp
@@ -26,7 +27,8 @@ add_library(porescale_lib SHARED
   lab/cell.cpp
   lab/triaxial.cpp
   lab/lattice_elastic.cpp
-  lab/oedometer.cpp
+  lab/uniaxial_strain.cpp
+  lab/stressed_dissolution.cpp
   scene/scene.cpp
   scene/scene_particles.cpp
   scene/scene_groups.cpp

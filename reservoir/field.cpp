@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "depletion.h"
+#include "porelab/text_file.h"
 #include "porelab/toml_reader.h"
 
 namespace reservoir {
@@ -198,7 +199,7 @@ void read_stress_transfer(const TomlTable& st, Field& f) {
     t.columns["sigma_xx_over_initial"] = w.quantities("sigma_xx_over_initial", dim::none);
     w.finish();
   }
-  // DESIGN.md keeps youngs_Pa in dissolution_weakening and sigma_xx_over_initial in
+  // The table schema (docs/tables.md) keeps youngs_Pa in dissolution_weakening and sigma_xx_over_initial in
   // stressed_dissolution tables: a second file may supply the latter.
   upscale::TableData ts;
   if (st.has("stress_table")) ts = read_table_key(st, "stress_table", f.path, "stress_table_name");
@@ -305,11 +306,7 @@ Field load_field_text(const std::string& text, const std::string& path) {
 }
 
 Field load_field(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw porelab::Error(path + ": cannot open field file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_field_text(ss.str(), path);
+  return load_field_text(porelab::read_text_file(path, "field file"), path);
 }
 
 }  // namespace reservoir

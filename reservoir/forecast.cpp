@@ -2,16 +2,16 @@
 
 #include <fmt/format.h>
 
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
 
+#include "porelab/interrupt.h"
+#include "porelab/series.h"
 #include "porelab/h5.h"
 #include "porelab/output_dir.h"
 #include "svg_plot.h"
@@ -19,73 +19,10 @@
 namespace reservoir {
 namespace {
 
-// SIGINT/SIGTERM during a run: stop after the current output, write everything, status "interrupted".
-std::atomic<bool> stop_requested{false};
-extern "C" void request_stop(int) { stop_requested = true; }
-struct StopOnSignal {
-  using Handler = void (*)(int);
-  Handler old_int, old_term;
-  StopOnSignal() : old_int(std::signal(SIGINT, request_stop)), old_term(std::signal(SIGTERM, request_stop)) {
-    stop_requested = false;
-  }
-  ~StopOnSignal() {
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-  }
-};
+// SIGINT/SIGTERM during a run (porelab/interrupt.h): stop after the current output, write
+// everything, status "interrupted".
 struct Interrupted : std::runtime_error {
   using std::runtime_error::runtime_error;
-};
-
-// A stream that failed (a full disk) ends the run with the file's name and the system's reason.
-void check_stream(const std::ostream& s, const std::filesystem::path& path) {
-  if (!s) throw porelab::Error(fmt::format("cannot write '{}': {}", path.string(), errno ? std::strerror(errno) : "write failed"));
-}
-
-// Columns appended row by row, echoed to a CSV as they come.
-class SeriesWriter {
- public:
-  SeriesWriter(const std::filesystem::path& path, std::vector<std::string> columns) : path_(path), names_(std::move(columns)), out_(path) {
-    if (!out_) throw porelab::Error(path.string() + ": cannot write");
-    out_.precision(12);
-    for (size_t c = 0; c < names_.size(); ++c) out_ << (c ? "," : "") << names_[c];
-    out_ << "\n" << std::flush;
-    check_stream(out_, path_);
-    data_.resize(names_.size());
-  }
-  void row(const std::vector<double>& v) {
-    for (size_t c = 0; c < v.size(); ++c) {
-      out_ << (c ? "," : "") << v[c];
-      data_[c].push_back(v[c]);
-    }
-    out_ << "\n" << std::flush;
-    check_stream(out_, path_);
-  }
-  const std::vector<double>& column(const std::string& name) const {
-    for (size_t c = 0; c < names_.size(); ++c)
-      if (names_[c] == name) return data_[c];
-    throw porelab::Error("no series column " + name);
-  }
-  void write_h5(porelab::h5::Group g) const {
-    for (size_t c = 0; c < names_.size(); ++c) {
-      // The unit is the name's suffix ("rate_m3_per_s" -> "m3_per_s").
-      g.write(names_[c], data_[c]).set_attribute("unit", unit_of(names_[c]));
-    }
-  }
-  static std::string unit_of(const std::string& n) {
-    for (const char* u : {"_m3_per_s", "_kg_per_s", "_Pa", "_kg", "_m3", "_N_per_m", "_yr", "_s", "_m"}) {
-      const std::string s(u);
-      if (n.size() > s.size() && n.compare(n.size() - s.size(), s.size(), s) == 0) return s.substr(1);
-    }
-    return "1";
-  }
-  size_t rows() const { return data_.empty() ? 0 : data_[0].size(); }
-
- private:
-  std::filesystem::path path_;
-  std::vector<std::string> names_;
-  std::ofstream out_;
-  std::vector<std::vector<double>> data_;
 };
 
 }  // namespace
@@ -101,10 +38,10 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   const std::vector<double> times = f.output_times();
   std::string error;
   bool interrupted = false;
-  const StopOnSignal stop_on_signal;
+  const porelab::InterruptGuard interrupt_guard;
   const auto start = std::chrono::steady_clock::now();
 
-  std::unique_ptr<SeriesWriter> series;
+  std::unique_ptr<porelab::SeriesWriter> series;
   std::vector<std::vector<double>> prof_p, prof_s, prof_phi, prof_k, prof_dh;
   std::optional<Depletion> model;
   SolveResult solve;
@@ -112,15 +49,15 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   if (f.depletion) {
     model.emplace(*f.depletion);
     const DepletionSetup& s = model->setup();
-    series = std::make_unique<SeriesWriter>(
+    series = std::make_unique<porelab::SeriesWriter>(
         out / "forecast.csv",
-        std::vector<std::string>{"time_s", "time_yr", "well_rate_kg_per_s", "rate_m3_per_s", "bhp_Pa", "on_pressure_limit",
+        std::vector<std::string>{"time_s", "time_yr", "well_rate_kg_per_s", "rate_m3_per_s", "bhp_Pa", "on_pressure_limit_1",
                                  "cumulative_kg", "cumulative_m3", "influx_kg", "stored_change_kg", "mean_pressure_Pa", "depletion_Pa",
-                                 "well_cell_pressure_Pa", "k_over_k0_well", "k_over_k0_mean", "porosity_well", "porosity_mean",
-                                 "compaction_mean_m", "compaction_max_m", "subsidence_m"});
-    std::ofstream profiles(out / "profiles.csv");
-    profiles.precision(12);
-    profiles << "time_s,cell,position_m,pressure_Pa,effective_stress_Pa,porosity,k_over_k0,compaction_m\n";
+                                 "well_cell_pressure_Pa", "k_over_k0_well_1", "k_over_k0_mean_1", "porosity_well_1", "porosity_mean_1",
+                                 "compaction_mean_m", "compaction_max_m", "subsidence_m"},
+        std::nullopt, /*keep=*/true);
+    porelab::SeriesWriter profiles(out / "profiles.csv", {"time_s", "cell_1", "position_m", "pressure_Pa", "effective_stress_Pa", "porosity_1",
+                                                          "k_over_k0_1", "compaction_m"});
     const Grid& g = s.grid;
     const double vt = g.total_volume();
     auto report = [&](const Snapshot& o) {
@@ -147,16 +84,14 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
         max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) /
                                                       std::max(std::abs(o.produced_kg), std::abs(o.influx_kg)));
       for (size_t i = 0; i < o.pressure_Pa.size(); ++i)
-        profiles << o.time_s << "," << i << "," << g.centre[i] << "," << o.pressure_Pa[i] << "," << o.effective_stress_Pa[i]
-                 << "," << o.porosity[i] << "," << o.k_over_k0[i] << "," << o.compaction_m[i] << "\n";
-      profiles.flush();
-      check_stream(profiles, out / "profiles.csv");
+        profiles.row({o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i], o.porosity[i],
+                      o.k_over_k0[i], o.compaction_m[i]});
       prof_p.push_back(o.pressure_Pa);
       prof_s.push_back(o.effective_stress_Pa);
       prof_phi.push_back(o.porosity);
       prof_k.push_back(o.k_over_k0);
       prof_dh.push_back(o.compaction_m);
-      if (stop_requested) throw Interrupted("interrupted at t = " + std::to_string(o.time_s) + " s");
+      if (porelab::interrupt_requested()) throw Interrupted("interrupted at t = " + std::to_string(o.time_s) + " s");
       if (!quiet && times.size() >= 10 && series->rows() % (times.size() / 10) == 0)
         std::fprintf(stderr, "reservoir: %3.0f%%  t = %.4g yr\n", 100.0 * o.time_s / f.end_s, o.time_s / (365.25 * 86400));
     };
@@ -174,15 +109,15 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   }
 
   // Stress transfer on the same output times.
-  std::unique_ptr<SeriesWriter> stress;
+  std::unique_ptr<porelab::SeriesWriter> stress;
   nlohmann::json st_summary;
   if (f.stress_transfer) {
     const StressTransferConfig& c = *f.stress_transfer;
     const StressTransfer column(c.layers, c.table, c.lambda.initial, c.friction);
-    std::vector<std::string> cols{"time_s", "lambda", "strain_increment", "force_N_per_m"};
+    std::vector<std::string> cols{"time_s", "lambda_1", "strain_increment_1", "force_N_per_m"};
     for (const Layer& l : c.layers)
       for (const char* q : {"_sigma_h_Pa", "_dsigma_h_Pa", "_dcfs_Pa"}) cols.push_back(l.name + q);
-    stress = std::make_unique<SeriesWriter>(out / "stress_transfer.csv", cols);
+    stress = std::make_unique<porelab::SeriesWriter>(out / "stress_transfer.csv", cols, std::nullopt, /*keep=*/true);
     std::vector<double> first_cross(c.layers.size(), -1), max_dcfs(c.layers.size(), -1e300);
     std::vector<double> all{0.0};
     all.insert(all.end(), times.begin(), times.end());
@@ -220,7 +155,8 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   h5.set_attribute("field_text", f.text);
   h5.set_attribute("version", std::string(PORELAB_VERSION));
   if (series) {
-    series->write_h5(h5.create_group("series"));
+    porelab::h5::Group sg = h5.create_group("series");
+    series->write_h5(sg);
     porelab::h5::Group pg = h5.create_group("profiles");
     const auto& centre = model->setup().grid.centre;
     pg.write("position_m", centre).set_attribute("unit", std::string("m"));
@@ -238,18 +174,19 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
       std::vector<double> t_yr = series->column("time_yr"), rate_d;
       for (double q : series->column("rate_m3_per_s")) rate_d.push_back(q * 86400);
       std::vector<PlotPanel> panels{{"rate (m^3/d at reference density)", rate_d},
-                                    {"k/k0 at the well (1)", series->column("k_over_k0_well")},
+                                    {"k/k0 at the well (1)", series->column("k_over_k0_well_1")},
                                     {"mean compaction (m)", series->column("compaction_mean_m")}};
       if (f.subsidence) panels.push_back({"subsidence above the centre (m)", series->column("subsidence_m")});
       write_svg_plot(out / "forecast.svg", f.title.empty() ? f.path : f.title, "time (yr)", t_yr, panels);
     }
   }
   if (stress) {
-    stress->write_h5(h5.create_group("stress_transfer"));
+    porelab::h5::Group tg = h5.create_group("stress_transfer");
+    stress->write_h5(tg);
     if (!series && stress->rows() > 1) {
       std::vector<double> t_yr;
       for (double t : stress->column("time_s")) t_yr.push_back(t / (365.25 * 86400));
-      std::vector<PlotPanel> panels{{"lambda (1)", stress->column("lambda")}};
+      std::vector<PlotPanel> panels{{"lambda (1)", stress->column("lambda_1")}};
       for (const Layer& l : f.stress_transfer->layers) {
         std::vector<double> mpa;
         for (double v : stress->column(l.name + "_dcfs_Pa")) mpa.push_back(v / 1e6);
@@ -278,9 +215,9 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
     summary["final_rate_m3_per_s"] = last("rate_m3_per_s");
     summary["final_bhp_Pa"] = last("bhp_Pa");
     summary["final_mean_pressure_Pa"] = last("mean_pressure_Pa");
-    summary["final_k_over_k0_well"] = last("k_over_k0_well");
-    summary["final_k_over_k0_mean"] = last("k_over_k0_mean");
-    summary["final_porosity_mean"] = last("porosity_mean");
+    summary["final_k_over_k0_well"] = last("k_over_k0_well_1");
+    summary["final_k_over_k0_mean"] = last("k_over_k0_mean_1");
+    summary["final_porosity_mean"] = last("porosity_mean_1");
     summary["final_compaction_mean_m"] = last("compaction_mean_m");
     summary["final_compaction_max_m"] = last("compaction_max_m");
     if (f.subsidence) summary["final_subsidence_m"] = last("subsidence_m");

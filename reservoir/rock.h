@@ -4,7 +4,7 @@
 //
 // Fluid (slightly compressible): rho(p) = rho_ref exp(c_f (p - p_ref))   [kg/m^3, c_f in 1/Pa]
 //
-// Rock, either from a uniaxial_strain table (DESIGN.md schema, interpolated by monotone cubic
+// Rock, either from a uniaxial_strain table (docs/tables.md, interpolated by monotone cubic
 // Hermite in s, permeability in ln k) or closed forms for testing:
 //   porosity      phi(s) = phi_i (1 - c_phi (s - s_i))          c_phi: pore compressibility, 1/Pa
 //   permeability  k(s)   = k_i exp(-gamma (s - s_i))            gamma: stress sensitivity, 1/Pa

@@ -1,4 +1,4 @@
-// One-axis constitutive table (DESIGN.md "Table schema"): values over a strictly increasing axis.
+// One-axis constitutive table (docs/tables.md): values over a strictly increasing axis.
 //
 // Interpolation (chosen per table):
 //   linear          v(x) = v_k + s (v_{k+1} - v_k),  s = (x - x_k)/(x_{k+1} - x_k)

@@ -90,7 +90,7 @@ namespace {
 
 TableData read_h5(const std::filesystem::path& path, const std::string& name) {
   const porelab::h5::File f = porelab::h5::File::open(path);
-  if (!f.exists("tables")) throw TableError(path.string() + ": no group /tables (DESIGN.md table schema)");
+  if (!f.exists("tables")) throw TableError(path.string() + ": no group /tables (docs/tables.md)");
   const porelab::h5::Group tables = f.group("tables");
   std::string n = name;
   if (n.empty()) {

@@ -1,4 +1,4 @@
-// Constitutive tables on disk, in the DESIGN.md "Table schema": one table per HDF5 group
+// Constitutive tables on disk, in the schema of docs/tables.md: one table per HDF5 group
 // `tables/<name>` (1-D datasets over the axis, attribute `kind`, provenance attributes) or one CSV
 // per table (one row per point, SI column names with the unit as suffix, e.g.
 // `effective_stress_Pa`, `permeability_m2`; leading `# key = value` lines carry the attributes).

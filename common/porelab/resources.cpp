@@ -8,6 +8,9 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "porelab/types.h"
 
@@ -79,6 +82,13 @@ void require_memory(double bytes, const std::string& what, const std::string& de
   if (!(bytes <= 0.8 * avail))
     throw Error(fmt::format("{} needs about {:.3g} GiB of memory{}; {:.3g} GiB are available to this process", what, bytes / 1073741824.0,
                             detail.empty() ? "" : " (" + detail + ")", avail / 1073741824.0));
+}
+
+void tune_allocator() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
 }
 
 }  // namespace porelab

@@ -25,4 +25,15 @@ double require_file_size(const std::string& path, double limit_bytes, const std:
 inline constexpr double kBytesPerParticle = 1200.0;
 inline constexpr double kBytesPerBond = 240.0;
 
+// Process-wide allocator settings for the engine's allocation pattern; an executable's main calls
+// it first (a library sets nothing process-wide by itself).
+// Every neighbour rebuild of the DEM engine allocates the new pair list (a few MB) and frees the old one.  glibc
+// serves blocks above 128 kB-32 MB with mmap and returns them with munmap, so each rebuild
+// re-faults its pages and, with two threads, every munmap interrupts the other CPU to flush its
+// TLB (in a VM, an exit per flush): measured on the 10k-sphere settling benchmark, the serial part
+// of the 91 rebuilds took 1.0 s with two threads and 0.29 s with one, against 0.08 / 0.07 s with
+// the blocks kept in the heap.  So blocks up to 32 MB come from the heap, and the heap is not
+// trimmed below 1 GB of free top.
+void tune_allocator();
+
 }  // namespace porelab

@@ -4,7 +4,6 @@
 // --bonded the bonded sample data/bench/bonded8k.toml, beside YADE's analogue (--peers).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <array>
@@ -62,10 +61,9 @@ int bench_bonded(const BenchOptions& o) {
   }
   std::map<int, double> rates;
   for (int t : o.threads) {
-    omp_set_num_threads(t);
     Simulation sim;
     load_scene(scene_path, sim);
-    omp_set_num_threads(t);
+    sim.settings().threads = t;
     sim.initialize();
     const BondModel* b = sim.bond_model();
     const double bonds0 = b ? static_cast<double>(b->size()) : 0.0;
@@ -129,10 +127,9 @@ int bench(const BenchOptions& o) {
   // comparison run minutes apart at most, so that the VM's slow and fast stretches (±30% here)
   // fall on both; the ratio reported is the median over the rounds of each round's ratio.
   auto run_porelab = [&](int t, int round) {
-    omp_set_num_threads(t);
     Simulation sim;
     Scene scene = load_scene(scene_path, sim);
-    omp_set_num_threads(t);  // the scene's own `threads` key must not override the benchmark's
+    sim.settings().threads = t;  // over the scene's own `threads` key
     sim.initialize();
     if (t == o.threads.front() && round == 0)
       fmt::print("{} particles, dt = {:.4g} s = {} x {:.4g} s ({}), skin {:.3g} m\n", sim.particles().size(), sim.dt(), sim.settings().safety,

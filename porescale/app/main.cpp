@@ -8,7 +8,6 @@
 // went unstable, 130 interrupted (SIGINT/SIGTERM; outputs and checkpoint written).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <omp.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
@@ -20,6 +19,8 @@
 
 #include "app/commands.h"
 #include "porelab/cli.h"
+#include "porelab/resources.h"
+#include "porelab/text_file.h"
 #include "app/demo_scene.h"
 #include "engine/simulation.h"
 #include "lab/lab_test.h"
@@ -59,17 +60,9 @@ void print_summary(const std::filesystem::path& summary) {
   fmt::print("summary           {}\n", summary.string());
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(fmt::format("cannot open scene file '{}'", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The scene's text with the --set overrides applied.
 std::string scene_text_with(const std::string& path, const std::vector<std::string>& sets) {
-  std::string text = read_text(path);
+  std::string text = porelab::read_text_file(path, "scene file");
   for (const auto& s : sets) {
     const size_t eq = s.find('=');
     if (eq == std::string::npos) throw Error(fmt::format("--set '{}': expected section.key=value", s));
@@ -81,7 +74,7 @@ std::string scene_text_with(const std::string& path, const std::vector<std::stri
 int run_command(const std::string& scene_path, const std::string& scene_text, const RunOptions& o, int threads) {
   Simulation sim;
   Scene scene = scene_text.empty() ? load_scene(scene_path, sim) : load_scene_text(scene_text, scene_path, sim);
-  if (threads > 0) omp_set_num_threads(threads);
+  if (threads > 0) sim.settings().threads = threads;  // the command line over the scene
   const RunResult r = run_scene(scene, sim, o);
   print_summary(r.summary);
   return r.status == "completed" ? 0 : r.status == "interrupted" ? 130 : 3;
@@ -90,6 +83,7 @@ int run_command(const std::string& scene_path, const std::string& scene_text, co
 }  // namespace
 
 int main(int argc, char** argv) {
+  porelab::tune_allocator();
   CLI::App app{"porescale: pore-scale DEM engine of porelab " PORELAB_VERSION};
   app.require_subcommand(1);
 

@@ -134,7 +134,7 @@ template <bool Exact, bool Damped>
   return ok;
 }
 
-void BondModel::pass(const ParticleStore& p) {
+void BondModel::pass(const ParticleStore& p, int nthreads) {
   const size_t m = size();
   force_j.resize(m);
   torque_i.resize(m);
@@ -170,7 +170,6 @@ void BondModel::pass(const ParticleStore& p) {
   const bool damped = damped_;
   // contiguous ranges of bonds per thread, split by the measured time (per-bond results: the split
   // does not change them)
-  const int nthreads = omp_get_max_threads();
   load_.fit(nthreads);
 #pragma omp parallel reduction(max : redo) num_threads(nthreads)
   {

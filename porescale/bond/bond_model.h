@@ -84,7 +84,7 @@ class BondModel {
   void update_constants(const ParticleStore& p, size_t b);
 
   // Per-bond forces of the intact bonds; marks (and zeroes) bonds over their strength.
-  void pass(const ParticleStore& p);
+  void pass(const ParticleStore& p, int threads = 1);
   // Adds the bond forces on particle p (after pass), in bond order.
   void gather(size_t p, Vec3& force, Vec3& torque) const {
     for (uint32_t e = start_[p]; e < start_[p + 1]; ++e) {

@@ -50,7 +50,7 @@ class ContactLaw {
   // the pair arrays, from which the caller gathers those particles in the same order.  For each particle that is
   // the same sequence of additions on every path, so the sums are bit-identical.
   // Returns the largest overlap / smaller radius.
-  virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque) const = 0;
+  virtual double pair_pass(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque, int threads) const = 0;
   // The threaded pass in pieces, for a step that runs it inside its own parallel region:
   // prepare_pairs (serial: the threads' split, scratch), then pair_share(t) on each thread t of
   // nthreads (> 1).  Same results as pair_pass.

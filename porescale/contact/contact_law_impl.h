@@ -91,8 +91,7 @@ class ContactLawImpl final : public ContactLaw {
     }
   }
 
-  double pair_pass(const ParticleStore& p, PairList& pl, double dt, Vec3* force, Vec3* torque) const override {
-    const int nthreads = omp_get_max_threads();
+  double pair_pass(const ParticleStore& p, PairList& pl, double dt, Vec3* force, Vec3* torque, int nthreads) const override {
     prepare_pairs(p, pl, nthreads);
     if (nthreads == 1) return pair_loop<true>(p, pl, dt, force, torque);
     double worst = 0.0;

@@ -7,19 +7,6 @@
 
 namespace porescale {
 
-double NeighborSearch::max_displacement(const ParticleStore& p) const {
-  if (reference_.size() != p.size()) return INFINITY;
-  double m2 = 0.0;
-  const size_t n = p.size();
-#pragma omp parallel for reduction(max : m2) schedule(static)
-  for (size_t k = 0; k < n; ++k) m2 = std::max(m2, (p.position[k] - reference_[k]).squaredNorm());
-  return std::sqrt(m2);
-}
-
-bool NeighborSearch::needs_rebuild(const ParticleStore& p) const {
-  return max_displacement(p) > 0.5 * skin_;
-}
-
 void NeighborSearch::bin(const ParticleStore& p) {
   const size_t n = p.size();
   Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
@@ -126,7 +113,7 @@ void PairList::partition(const Vec3* x, const double* r, size_t n, int nthreads)
     for (uint32_t k = start[owner_start[t]]; k < start[owner_start[t + 1]]; ++k) reach_end[t] = std::max(reach_end[t], j[k] + 1);
 }
 
-bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order) {
+bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order, int nthreads) {
   const size_t n = p.size();
   bin(p);
   bool sorted = false;
@@ -151,7 +138,6 @@ bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32
 
   // Each thread builds the pairs of a contiguous range of first particles; concatenating the
   // thread buffers in thread order gives a list grouped by i, identical for any thread count.
-  const int nthreads = omp_get_max_threads();
   std::vector<std::vector<uint32_t>> bi(nthreads), bj(nthreads);
   std::vector<std::vector<Vec3>> bh(nthreads);
   std::vector<uint32_t> count(n + 1, 0);

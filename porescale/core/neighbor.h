@@ -66,14 +66,10 @@ class NeighborSearch {
   void set_skin(double s) { skin_ = s; }
   void set_sort_interval(int n) { sort_interval_ = n; }
 
-  // True when the largest displacement since the last build exceeds skin/2.
-  bool needs_rebuild(const ParticleStore& p) const;
-  // Largest displacement since the last build, m.
-  double max_displacement(const ParticleStore& p) const;
-
   // Rebuilds `pairs` (keeping history).  May re-sort the particles; then `order` holds the
-  // permutation applied (new index k = old order[k]) and the return value is true.
-  bool build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order);
+  // permutation applied (new index k = old order[k]) and the return value is true.  threads: of
+  // the build (any count gives the same list).
+  bool build(ParticleStore& p, PairList& pairs, std::vector<uint32_t>& order, int threads = 1);
 
   // State needed to continue bit-identically after a restart.
   const std::vector<Vec3>& reference_positions() const { return reference_; }

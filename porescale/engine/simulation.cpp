@@ -1,37 +1,16 @@
 #include "engine/simulation.h"
 
 #include <fmt/format.h>
-#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <type_traits>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 #include "bond/bond_model.h"
 
 namespace porescale {
-
-namespace {
-// Every neighbour rebuild allocates the new pair list (a few MB) and frees the old one.  glibc
-// serves blocks above 128 kB-32 MB with mmap and returns them with munmap, so each rebuild
-// re-faults its pages and, with two threads, every munmap interrupts the other CPU to flush its
-// TLB (in a VM, an exit per flush): measured on the 10k-sphere settling benchmark, the serial part
-// of the 91 rebuilds took 1.0 s with two threads and 0.29 s with one, against 0.08 / 0.07 s with
-// the blocks kept in the heap.  So blocks up to 32 MB come from the heap, and the heap is not
-// trimmed below 1 GB of free top.
-[[maybe_unused]] const bool allocator_tuned = [] {
-#if defined(__GLIBC__)
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-#endif
-  return true;
-}();
-}  // namespace
 
 Simulation::Simulation() = default;
 Simulation::~Simulation() = default;
@@ -88,16 +67,20 @@ void Simulation::initialize() {
   neighbor_.set_sort_interval(settings_.sort_interval);
   neighbor_.invalidate();
   pairs_ = PairList{};
+  threads_ = threads();
   rebuild();
   compute_forces(0.0, false, INFINITY);  // initial forces; no history increment
   initialized_ = true;
 }
+
+int Simulation::threads() const { return settings_.threads > 0 ? settings_.threads : omp_get_max_threads(); }
 
 void Simulation::resume(double time, long steps, double dt) {
   if (!law_) throw Error("simulation: no contact law set");
   law_->set_limit_damping(settings_.limit_damping);
   law_->set_materials(materials_);
   if (bonds_) bonds_->reindex(particles_);
+  threads_ = threads();
   choose_dof_kernels();
   choose_time_scale();
   dt_ = dt;
@@ -160,7 +143,7 @@ void Simulation::choose_time_scale() {
 
 void Simulation::rebuild() {
   std::vector<uint32_t> order;
-  const bool sorted = neighbor_.build(particles_, pairs_, order);
+  const bool sorted = neighbor_.build(particles_, pairs_, order, threads_);
   const size_t n = particles_.size();
   if (bonds_ && sorted) bonds_->reorder(order);
   box_lo_ = Vec3::Constant(INFINITY);
@@ -381,36 +364,20 @@ void Simulation::run(long steps) {
 
 void Simulation::step(bool untouched) {
   if (!initialized_) initialize();
+  threads_ = threads();
   for (auto& hook : step_hooks_) hook(*this);
-  // (walls first: their motion uses only the last step's wall forces)
+  // walls first: their motion (servo) uses only the last step's wall forces
   const double wall_moved = advance_walls();
   time_ += dt_;
   ++steps_;
-  const double half_skin = 0.5 * neighbor_.skin();
-  const int nthreads = omp_get_max_threads();
-  // One parallel region for the whole step when no neighbour rebuild can be due: each
-  // particle's displacement since the build is at most travel_bound_ after this drift, with a
-  // margin far above rounding, so the test below would find no rebuild either.
-  const bool fuse = untouched && nthreads > 1 && step_hooks_.empty() && !(bonds_ && !bonds_->empty()) &&
-                    travel_bound_ < half_skin * (1.0 - 1e-9) && !(wall_moved > half_skin) && !omp_in_parallel() && !omp_get_dynamic();
-  if (fuse) {
-    ++fused_steps_;
-    fused_forces();
+  // the whole step in one parallel region when nothing can need a rebuild (engine/schedule.cpp)
+  if (untouched && can_fuse(wall_moved)) {
+    fused_step();
     return;
   }
-  double moved2 = 0.0, turn2 = 0.0;
-  // (threads' ranges by measured time, as the gather's: per-particle updates, any split is exact)
-  const size_t n = particles_.size();
-  drift_load_.fit(nthreads);
-#pragma omp parallel reduction(max : moved2, turn2) num_threads(nthreads)
-  {
-    const size_t tid = static_cast<size_t>(omp_get_thread_num());
-    const BusyTimer timer(drift_load_, tid);
-    drift_range(drift_load_.first(tid, n), drift_load_.first(tid + 1, n), moved2, turn2);
-  }
-  drift_load_.adjust();
-  forces_zeroed_ = true;
-  double moved = std::sqrt(moved2);
+  // first half kick, drift and rotation; neighbour list; forces, closing half kick and checks
+  double moved = drift();
+  const double half_skin = 0.5 * neighbor_.skin();
   if (moved > half_skin || wall_moved > half_skin) {
     rebuild();
     moved = 0.0;
@@ -560,7 +527,7 @@ void Simulation::gather_block(size_t p0, size_t p1, int which, bool kick, bool& 
   ParticleStore& P = particles_;
   Vec3* f = P.force.data();
   Vec3* t = P.torque.data();
-  const bool threaded = omp_get_max_threads() > 1;
+  const bool threaded = threads_ > 1;
   const uint32_t* start = pairs_.start.data();
   const uint32_t* js = pairs_.as_j_start.data();
   const uint32_t* jl = pairs_.as_j.data();
@@ -673,42 +640,6 @@ void Simulation::gather_block(size_t p0, size_t p1, int which, bool kick, bool& 
   });
 }
 
-void Simulation::compute_forces(double history_dt, bool kick, double moved) {
-  ParticleStore& P = particles_;
-  const size_t n = P.size();
-  Vec3* f = P.force.data();
-  Vec3* t = P.torque.data();
-  // The pair pass adds straight into force/torque (zeroed here unless the drift already did it);
-  // with threads, boundary particles are gathered from the per-pair results.  Same sums either way.
-  if (!forces_zeroed_) {
-    std::fill(P.force.begin(), P.force.end(), Vec3::Zero());
-    std::fill(P.torque.begin(), P.torque.end(), Vec3::Zero());
-  }
-  forces_zeroed_ = false;
-  double worst = law_->pair_pass(P, pairs_, history_dt, f, t);
-  BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
-  if (bonds) bonds->pass(P);
-  const bool have_walls = !walls_.empty();
-  ensure_wall_slots();
-  bool bad = false;
-  double travel2 = 0.0;
-  // per-particle sums: any split of the particles among the threads gives the same result, so
-  // the split follows the threads' measured times
-  const int nthreads = omp_get_max_threads();
-  gather_load_.fit(nthreads);
-  double worst_wall = 0.0;
-#pragma omp parallel reduction(|| : bad) reduction(max : worst_wall, travel2) num_threads(nthreads)
-  {
-    const size_t tid = static_cast<size_t>(omp_get_thread_num());
-    const BusyTimer timer(gather_load_, tid);
-    const size_t p0 = gather_load_.first(tid, n), p1 = gather_load_.first(tid + 1, n);
-    if (have_walls) worst_wall = wall_contacts(p0, p1, history_dt);
-    gather_range(p0, p1, kGatherAll, kick, bad, travel2);
-  }
-  gather_load_.adjust();
-  finish_forces(std::max(worst, worst_wall), bad, kick ? moved + dt_ * std::sqrt(travel2) : INFINITY);
-}
-
 void Simulation::finish_forces(double worst, bool bad, double travel_bound) {
   if (!walls_.empty()) sum_walls();
   last_overlap_ = worst;
@@ -716,71 +647,6 @@ void Simulation::finish_forces(double worst, bool bad, double travel_bound) {
   if (worst > settings_.max_overlap_fraction) check_overlap(worst);
   if (bonds_ && !bonds_->empty()) bonds_->commit_breaks(particles_, time_);
   if (bad) diagnose_particles();
-}
-
-namespace {
-// Spins until `flag` holds `epoch` (a release store by another thread of the step); returns the
-// seconds waited.
-double wait_for(const std::atomic<long>& flag, long epoch) {
-  if (flag.load(std::memory_order_acquire) == epoch) return 0.0;
-  const double t0 = omp_get_wtime();
-  while (flag.load(std::memory_order_acquire) != epoch) _mm_pause();
-  return omp_get_wtime() - t0;
-}
-}  // namespace
-
-void Simulation::fused_forces() {
-  // The step in one parallel region (no neighbour rebuild, no bonds, no hooks).  Thread t owns
-  // the particles [owner_start[t], owner_start[t+1]) of the pair pass's split for all of it:
-  // drift, its pairs, its particles' walls and gather, so that a particle's data stays with one
-  // thread.  Where threads meet, point-to-point flags instead of barriers: thread t's pairs read
-  // the positions and velocities of higher threads' boundary particles (drifted first and
-  // flagged), and a boundary particle is gathered only after the lower threads' pair shares are
-  // flagged done.  Each thread's busy time (waits excluded) balances the split.  The arithmetic
-  // of every particle and pair is that of the separate passes: results are bit-identical.
-  ParticleStore& P = particles_;
-  const int nthreads = omp_get_max_threads();
-  const size_t nt = static_cast<size_t>(nthreads);
-  law_->prepare_pairs(P, pairs_, nthreads);
-  ensure_wall_slots();
-  if (sync_threads_ != nt) {
-    sync_ = std::make_unique<SyncFlags[]>(2 * nt);
-    sync_threads_ = nt;
-  }
-  const long epoch = ++sync_epoch_;
-  SyncFlags* drifted = sync_.get();
-  SyncFlags* paired = sync_.get() + nt;
-  const uint32_t* own = pairs_.owner_start.data();
-  const uint32_t* bend = pairs_.boundary_end.data();
-  const uint32_t* reach = pairs_.reach_end.data();
-  LoadBalance& load = pairs_.load;
-  const double dt = dt_;
-  const bool have_walls = !walls_.empty();
-  Vec3* f = P.force.data();
-  Vec3* tq = P.torque.data();
-  double moved2 = 0.0, turn2 = 0.0, worst = 0.0, travel2 = 0.0;
-  bool bad = false;
-#pragma omp parallel reduction(max : moved2, turn2, worst, travel2) reduction(|| : bad) num_threads(nthreads)
-  {
-    const size_t t = static_cast<size_t>(omp_get_thread_num());
-    const double begin = omp_get_wtime();
-    double waited = 0.0;
-    const size_t p0 = own[t], p1 = own[t + 1], pb = bend[t];
-    drift_range(p0, pb, moved2, turn2);
-    drifted[t].epoch.store(epoch, std::memory_order_release);
-    drift_range(pb, p1, moved2, turn2);
-    for (size_t u = t + 1; u < nt && own[u] < reach[t]; ++u) waited += wait_for(drifted[u].epoch, epoch);
-    worst = law_->pair_share(P, pairs_, dt, f, tq, t);
-    paired[t].epoch.store(epoch, std::memory_order_release);
-    if (have_walls) worst = std::max(worst, wall_contacts(p0, p1, dt));
-    gather_range(p0, p1, kGatherInner, true, bad, travel2);
-    for (size_t u = 0; u < t; ++u)
-      if (reach[u] > p0) waited += wait_for(paired[u].epoch, epoch);
-    gather_range(p0, pb, kGatherBoundary, true, bad, travel2);
-    load.busy[t] += omp_get_wtime() - begin - waited;
-  }
-  forces_zeroed_ = false;
-  finish_forces(worst, bad, std::sqrt(moved2) + dt * std::sqrt(travel2));
 }
 
 void Simulation::diagnose_particles() const {
@@ -900,6 +766,7 @@ void Simulation::remove_particles(const std::vector<uint8_t>& remove) {
   neighbor_.invalidate();
   travel_bound_ = INFINITY;
   if (initialized_) {
+    threads_ = threads();
     rebuild();
     compute_forces(0.0, false, INFINITY);
   }

@@ -14,8 +14,9 @@
 // Threads: each owns a contiguous, cell-sorted range of particles and the pairs of its particles
 // (PairList::owner_start).  A step that cannot need a rebuild (the travel bound below half the
 // skin) and whose state the caller vouches untouched (run(); step(true)) runs as one parallel
-// region (fused_forces) with point-to-point flags where threads meet; other steps run the drift,
-// pair pass and gather as separate regions.  Both give the same numbers.
+// region (fused_step) with point-to-point flags where threads meet; other steps run the drift,
+// pair pass and gather as separate regions (engine/schedule.cpp).  Both give the same numbers.
+// The thread count is settings().threads (0: OpenMP's default), read once per step.
 //
 // Cundall local damping (PFC "local damping"): each component of the unbalanced force and torque
 // is reduced by alpha |F_c| sign(v_c), alpha in [0, 1) (`local_damping`).
@@ -62,6 +63,7 @@ struct EngineSettings {
   double max_step_travel = 0.25;       // |v| dt / R
   int sort_interval = 25;              // neighbour builds between spatial re-sorts; 0: never
   bool limit_damping = false;          // contacts: F_N >= 0 (ContactLaw::set_limit_damping)
+  int threads = 0;                     // threads of every parallel pass; 0: OpenMP's default
 };
 
 class Simulation {
@@ -95,7 +97,7 @@ class Simulation {
   void resume(double time, long steps, double dt);
   // untouched: the caller vouches that nothing changed the state (particles, walls, settings)
   // since the last step(), so the step may trust the travel bound that step left: with threads,
-  // a step that cannot need a neighbour rebuild then runs in one parallel region (fused_forces).
+  // a step that cannot need a neighbour rebuild then runs in one parallel region (fused_step).
   // Same results either way.
   void step(bool untouched = false);
   // Sets the clock only (used when writing back a saved last good state).
@@ -114,6 +116,9 @@ class Simulation {
   double skin() const { return neighbor_.skin(); }
   long neighbor_builds() const { return neighbor_.builds(); }
   long fused_steps() const { return fused_steps_; }  // steps run as one parallel region
+  // Threads of the passes: settings().threads, or OpenMP's default when that is 0.  Read once at
+  // each entry (initialize, resume, step, remove_particles) and handed to every pass.
+  int threads() const;
   bool initialized() const { return initialized_; }
 
   // Energies, J, and momenta at the current (full) step.
@@ -163,19 +168,28 @@ class Simulation {
  private:
   void rebuild();
   void choose_time_scale();
-  // Servo update and motion of the walls; returns the largest wall motion since the last build.
+  // Servo update (wall/servo.h) and motion of the walls; returns the largest wall motion since
+  // the last build.
   double advance_walls();
+  // --- the thread schedule (engine/schedule.cpp) ---
+  // Whether this step may run as one parallel region (fused_step): threads, no bonds, no hooks,
+  // no rebuild possible (travel bound and wall motion below half the skin).
+  bool can_fuse(double wall_moved) const;
+  // First half kick, drift and rotation of all particles over the threads' ranges; returns the
+  // largest displacement since the last neighbour build, m.
+  double drift();
+  // Forces (pair pass, bonds, walls, gathered per particle) and the closing kick; moved: the largest
+  // displacement since the build (for travel_bound_).
+  void compute_forces(double history_dt, bool kick, double moved);
+  // The threaded step after the walls moved, when no rebuild can be due: one parallel region.
+  void fused_step();
+  // --- what a step computes (engine/simulation.cpp) ---
   // Kick, drift and rotation of particles [p0, p1) (forces and torques zeroed for the scatter);
   // largest squared displacement since the build and (half turn)^2 into moved2, turn2.
   void drift_range(size_t p0, size_t p1, double& moved2, double& turn2);
   template <bool Dof>
   void drift_block(size_t p0, size_t p1, double& moved2, double& turn2);
   void choose_dof_kernels();
-  // Forces (pair pass, bonds, walls, gathered per particle) and the closing kick; moved: the largest
-  // displacement since the build (for travel_bound_).
-  void compute_forces(double history_dt, bool kick, double moved);
-  // The threaded step after the walls moved, when no rebuild can be due: one parallel region.
-  void fused_forces();
   static constexpr int kGatherAll = 0, kGatherInner = 1, kGatherBoundary = 2;
   // Sums the forces of particles [p0, p1) (all, those not on a thread boundary, or only those),
   // adds walls, gravity and local damping, and kicks; bad: a runaway or NaN; travel2: largest
@@ -204,6 +218,7 @@ class Simulation {
   TimeScale time_scale_;
   double dt_ = 0.0, dt_auto_ = 0.0, time_ = 0.0;
   long steps_ = 0;
+  int threads_ = 1;  // threads() at the current entry
   bool initialized_ = false;
   bool forces_zeroed_ = false;  // force/torque cleared by the drift for the one-thread scatter
   double last_overlap_ = 0.0;
@@ -215,7 +230,7 @@ class Simulation {
   // Largest displacement since the last build that the next drift can produce, m (upper bound:
   // displacement now + dt |v + dt/2 F/m|); infinite when unknown.
   double travel_bound_ = INFINITY;
-  // fused_forces' point-to-point flags (per thread: drifted its boundary particles, finished its
+  // fused_step's point-to-point flags (per thread: drifted its boundary particles, finished its
   // pair share), each on its own cache line, holding the number of the fused step
   struct alignas(64) SyncFlags {
     std::atomic<long> epoch{0};

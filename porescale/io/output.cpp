@@ -39,22 +39,6 @@ void set_unit(porelab::h5::Dataset d, const char* unit) { d.set_attribute("unit"
 
 }  // namespace
 
-std::string RunWriter::unit_of(const std::string& column) {
-  const size_t last = column.rfind('_');
-  if (last == std::string::npos || last == 0 || last + 1 == column.size())
-    throw Error(fmt::format("series column '{}': the name must end in its SI unit after '_' (e.g. 'time_s', 'porosity_1')", column));
-  std::string unit = column.substr(last + 1);
-  size_t end = last;
-  // "..._m_per_s" -> "m/s"; "..._kg_per_m3" -> "kg/m3"
-  while (end >= 5 && column.compare(end - 4, 4, "_per") == 0) {
-    const size_t before = column.rfind('_', end - 5);
-    if (before == std::string::npos || before == 0) break;
-    unit = column.substr(before + 1, end - 4 - before - 1) + "/" + unit;
-    end = before;
-  }
-  return unit;
-}
-
 std::string RunWriter::frame_name(int frame) { return fmt::format("{:06d}", frame); }
 
 RunWriter::RunWriter(std::filesystem::path dir, const std::string& scene_text)
@@ -64,8 +48,9 @@ RunWriter::RunWriter(std::filesystem::path dir, const std::string& scene_text)
   file_.set_attribute("created", utc_now());
   file_.create_group("series");
   file_.create_group("frames");
-  csv_.open(dir_ / "series.csv", std::ios::out | std::ios::trunc);
-  if (!csv_) throw Error(fmt::format("output: cannot create '{}'", (dir_ / "series.csv").string()));
+  // series.csv is truncated now (an earlier run's rows must not survive); set_series_columns writes it
+  if (!std::ofstream(dir_ / "series.csv", std::ios::out | std::ios::trunc))
+    throw Error(fmt::format("output: cannot create '{}'", (dir_ / "series.csv").string()));
   file_.flush();
 }
 
@@ -77,42 +62,18 @@ RunWriter::~RunWriter() {
 }
 
 void RunWriter::set_series_columns(std::vector<std::string> names) {
-  if (!columns_.empty()) {
-    if (names == columns_) return;
+  if (series_) {
+    if (names == series_->columns()) return;
     throw Error(fmt::format("output: series columns are already set ({}); they cannot change during a run",
-                            fmt::join(columns_, ", ")));
+                            fmt::join(series_->columns(), ", ")));
   }
-  if (names.empty()) throw Error("output: series columns: at least one column is required");
-  std::set<std::string> seen;
-  for (const auto& n : names) {
-    if (n.find_first_of("/.,\" \t\n") != std::string::npos)
-      throw Error(fmt::format("series column '{}': the name must not contain '/', '.', ',', quotes or blanks", n));
-    if (!seen.insert(n).second) throw Error(fmt::format("series column '{}' is given twice", n));
-    unit_of(n);  // validates the suffix
-  }
-  porelab::h5::Group g = file_.group("series");
-  for (const auto& n : names) {
-    porelab::h5::Dataset d = g.create_series<double>(n);
-    d.set_attribute("unit", unit_of(n));
-    series_.push_back(std::move(d));
-  }
-  columns_ = std::move(names);
-  errno = 0;
-  csv_ << fmt::format("{}\n", fmt::join(columns_, ",")) << std::flush;
-  if (!csv_) throw Error(fmt::format("output: cannot write '{}': {}", (dir_ / "series.csv").string(), errno ? std::strerror(errno) : "write failed"));
+  series_ = std::make_unique<porelab::SeriesWriter>(dir_ / "series.csv", std::move(names), file_.group("series"));
   file_.flush();
 }
 
 void RunWriter::append_series(const std::vector<double>& row) {
-  if (columns_.empty()) throw Error("output: append_series before set_series_columns");
-  if (row.size() != columns_.size())
-    throw Error(fmt::format("output: series row has {} values, but {} columns are declared ({})", row.size(), columns_.size(),
-                            fmt::join(columns_, ", ")));
-  for (size_t c = 0; c < row.size(); ++c) series_[c].append(row[c]);
-  errno = 0;
-  csv_ << fmt::format("{:.17g}\n", fmt::join(row, ",")) << std::flush;
-  if (!csv_) throw Error(fmt::format("output: cannot write '{}': {}", (dir_ / "series.csv").string(), errno ? std::strerror(errno) : "write failed"));
-  ++rows_;
+  if (!series_) throw Error("output: append_series before set_series_columns");
+  series_->row(row);
   file_.flush();
 }
 
@@ -185,7 +146,7 @@ porelab::h5::Group RunWriter::write_frame(const Simulation& sim) {
 }
 
 void RunWriter::flush() {
-  csv_.flush();
+  if (series_) series_->flush();
   file_.flush();
 }
 

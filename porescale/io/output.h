@@ -1,4 +1,4 @@
-// Run output directory (DESIGN.md "Outputs"):
+// Run output directory (docs/reference.md "Input limits and outputs"):
 //   DIR/run.h5      attributes `scene` (scene TOML text), `porelab_version`, `created` (UTC, ISO 8601);
 //                   series/<column>      one extendible 1-D double dataset per column, attribute `unit`;
 //                   frames/NNNNNN/       position (N x 3, m), velocity (N x 3, m/s),
@@ -15,9 +15,8 @@
 //                   ParaView opens the particles over time (radius, velocity, angular_velocity,
 //                   id, material as point attributes).
 //
-// Column names carry their SI unit as suffix after the last '_' ("time_s", "kinetic_energy_J",
-// "wall_top_stress_Pa"); "_per_" joins a compound unit ("wall_speed_m_per_s" -> "m/s", since '/'
-// cannot appear in an HDF5 name); dimensionless quantities end in "_1" ("porosity_1").
+// Column names carry their SI unit as suffix after the last '_' (porelab/series.h: "time_s",
+// "wall_speed_m_per_s" -> "m/s", "porosity_1").
 //
 // Crash safety: every call leaves all three files valid.  run.h5 is flushed (H5Fflush) after
 // each series row and frame, series.csv is flushed per row, and run.xdmf is rewritten through a
@@ -25,11 +24,12 @@
 // leaves files that open; one killed inside a call may lose that call's data.
 #pragma once
 #include <filesystem>
-#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "porelab/h5.h"
+#include "porelab/series.h"
 
 namespace porescale {
 
@@ -54,12 +54,10 @@ class RunWriter {
 
   const std::filesystem::path& dir() const { return dir_; }
   porelab::h5::File& file() { return file_; }
-  const std::vector<std::string>& series_columns() const { return columns_; }
-  long series_rows() const { return rows_; }
+  const std::vector<std::string>& series_columns() const { return series_ ? series_->columns() : no_columns_; }
+  long series_rows() const { return series_ ? series_->rows() : 0; }
   int frames() const { return static_cast<int>(frames_.size()); }
 
-  // SI unit of a column from its suffix; throws Error naming the column when it has none.
-  static std::string unit_of(const std::string& column);
   // "000042"
   static std::string frame_name(int frame);
 
@@ -74,10 +72,8 @@ class RunWriter {
 
   std::filesystem::path dir_;
   porelab::h5::File file_;
-  std::ofstream csv_;
-  std::vector<std::string> columns_;
-  std::vector<porelab::h5::Dataset> series_;
-  long rows_ = 0;
+  std::unique_ptr<porelab::SeriesWriter> series_;
+  const std::vector<std::string> no_columns_;
   std::vector<FrameInfo> frames_;
   bool materials_written_ = false;
 };

@@ -1,11 +1,8 @@
 #include "run/runner.h"
 
 #include <fmt/format.h>
-#include <omp.h>
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <unistd.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -15,6 +12,7 @@
 #include "io/checkpoint.h"
 #include "io/output.h"
 #include "lab/lab_test.h"
+#include "porelab/interrupt.h"
 #include "porelab/output_dir.h"
 
 namespace porescale {
@@ -23,33 +21,6 @@ namespace {
 // An output that could not be written (a full disk, a failing file system): ends the step loop.
 struct OutputFailure : Error {
   using Error::Error;
-};
-
-std::atomic<int> g_stop{0};
-// The first signal asks the step loop to stop cleanly; a second one, with the default action
-// restored, ends the process at once (a run stuck in a long step stays killable with Ctrl-C).
-void on_signal(int sig) {
-  g_stop.store(sig);
-  std::signal(sig, SIG_DFL);
-}
-
-struct SignalGuard {
-  bool active;
-  void (*old_int)(int) = nullptr;
-  void (*old_term)(int) = nullptr;
-  explicit SignalGuard(bool on) : active(on) {
-    g_stop.store(0);
-    if (active) {
-      old_int = std::signal(SIGINT, on_signal);
-      old_term = std::signal(SIGTERM, on_signal);
-    }
-  }
-  ~SignalGuard() {
-    if (active) {
-      std::signal(SIGINT, old_int);
-      std::signal(SIGTERM, old_term);
-    }
-  }
 };
 
 std::vector<std::string> series_columns(const Simulation& sim, const LabTest* test) {
@@ -162,7 +133,7 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
   j["contact_time_scale_s"] = sim.time_scale().time;
   j["safety"] = sim.settings().safety;
   j["skin_m"] = sim.skin();
-  j["threads"] = omp_get_max_threads();
+  j["threads"] = sim.threads();
   j["wall_s"] = res.wall_s;
   j["steps_per_s"] = res.wall_s > 0 ? static_cast<double>(res.steps) / res.wall_s : 0.0;
   j["particle_steps_per_s"] = res.wall_s > 0 ? static_cast<double>(res.steps) * static_cast<double>(sim.particles().size()) / res.wall_s : 0.0;
@@ -217,7 +188,7 @@ std::string format_seconds(double s) {
 
 RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   using clock = std::chrono::steady_clock;
-  SignalGuard guard(options.install_signal_handlers);
+  const porelab::InterruptGuard guard(options.install_signal_handlers);
   std::string initial_error;
   // The checkpoint is read into memory before anything in the output directory is touched (it
   // may be that directory's own checkpoint, which then stays until a new one replaces it).
@@ -314,7 +285,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
         last_good_time = sim.time();
         last_good_step = s;
       }
-      if (g_stop.load()) break;
+      if (porelab::interrupt_requested()) break;
       if (options.progress && (s & 63) == 0) {
         const auto now = clock::now();
         const double el = std::chrono::duration<double>(now - t0).count();
@@ -330,7 +301,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
         }
       }
     }
-    res.status = !initial_error.empty() ? "unstable" : g_stop.load() ? "interrupted" : "completed";
+    res.status = !initial_error.empty() ? "unstable" : porelab::interrupt_requested() ? "interrupted" : "completed";
   } catch (const OutputFailure& e) {
     res.status = "failed";
     error = output_error = e.what();

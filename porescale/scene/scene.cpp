@@ -1,7 +1,6 @@
 #include "scene/scene.h"
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <cmath>
 #include <filesystem>
@@ -15,7 +14,9 @@
 #include "lab/lab_test.h"
 #include "scene/scene_groups.h"
 #include "scene/scene_particles.h"
+#include "porelab/text_file.h"
 #include "porelab/sha256.h"
+#include "porelab/text_file.h"
 #include "porelab/toml_reader.h"
 
 namespace porescale {
@@ -169,17 +170,9 @@ void read_wall(const porelab::TomlTable& t, Simulation& sim, size_t index) {
   sim.add_wall(std::move(wall));
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(fmt::format("cannot open scene file '{}'", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
-Scene load_scene(const std::string& path, Simulation& sim) { return load_scene_text(read_file(path), path, sim); }
+Scene load_scene(const std::string& path, Simulation& sim) { return load_scene_text(porelab::read_text_file(path, "scene file"), path, sim); }
 
 Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim) {
   Scene scene;
@@ -229,7 +222,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
     scene.test->configure(*t, sim, scene.run.seed);
   }
   top.finish();
-  if (scene.run.threads > 0) omp_set_num_threads(scene.run.threads);
+  sim.settings().threads = scene.run.threads;
   return scene;
 }
 

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "porelab/cli.h"
+#include "porelab/text_file.h"
 #include "porelab/types.h"
 
 #include "closed_form_table.h"
@@ -71,11 +72,7 @@ int accuracy(const std::string& csv_path) {
 }
 
 int bench(int cells, double years, const std::string& field_path, const std::string& jacobian) {
-  std::ifstream in(field_path);
-  if (!in) throw porelab::Error(field_path + ": cannot open bench field");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  Field f = load_field_text(ss.str(), field_path);
+  Field f = load_field_text(porelab::read_text_file(field_path, "bench field"), field_path);
   f.depletion->grid.cells = cells;
   f.end_s = years * 365.25 * 86400;
   f.output_interval_s = 365.25 * 86400 / 12;
@@ -130,7 +127,7 @@ int main(int argc, char** argv) {
   b->add_option("--jacobian", jacobian, "analytic (banded), difference_quotient (banded) or dense")
       ->check(CLI::IsMember({"analytic", "difference_quotient", "dense"}))
       ->capture_default_str();
-  auto* table = app.add_subcommand("table", "Write a closed-form table in the DESIGN.md schema (CSV + HDF5)");
+  auto* table = app.add_subcommand("table", "Write a closed-form table in the table schema of docs/tables.md (CSV + HDF5)");
   table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
   table->add_option("--out,-o", out, "Output directory")->capture_default_str();
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "reservoir")) return *rc;

@@ -1,5 +1,5 @@
-// Lab tests on a box cell with fixed lateral walls (lab/oedometer.h): "uniaxial_strain" and
-// "stressed_dissolution".
+// Lab tests on a box cell with fixed lateral walls (lab/box_test.h): "uniaxial_strain"
+// (lab/uniaxial_strain.h) and "stressed_dissolution" (lab/stressed_dissolution.h).
 //  1. Elastic uniaxial strain of a bonded simple-cubic block (4 x 4 x 6 spheres, R = 0.5 mm,
 //     touching, bonds only along the axes, linear contacts E_c = 4 GPa, bonds E_b = 4 GPa,
 //     lambda = 0.8, unbreakable).  Each vertical column is a chain of springs in series: 5

@@ -85,10 +85,9 @@ struct Outcome {
 };
 
 Outcome run(const std::string& text, const std::string& name, int threads = 1, const std::filesystem::path& restart = {}) {
-  omp_set_num_threads(threads);
   Simulation sim;
   Scene scene = load_scene_text(text, "small_triaxial.toml", sim);
-  if (threads > 0) omp_set_num_threads(threads);
+  sim.settings().threads = threads;
   RunOptions o;
   o.out = porelab_test::scratch_dir(name);
   o.progress = false;

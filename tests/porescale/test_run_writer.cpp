@@ -1,4 +1,4 @@
-// RunWriter output layout (DESIGN.md "Outputs"): run.h5 attributes, series datasets with units,
+// RunWriter output layout (docs/reference.md "Input limits and outputs"): run.h5 attributes, series datasets with units,
 // frame datasets with their shapes and times, the wall table, series.csv's header and rows, and a
 // well-formed run.xdmf that references every frame.  A writer whose process dies without closing
 // anything (fork + _exit) must still leave files that open and hold everything written so far.
@@ -97,12 +97,12 @@ std::string xml_problem(const std::string& x) {
 }
 
 TEST(RunWriter, UnitsFromColumnNames) {
-  EXPECT_EQ(RunWriter::unit_of("time_s"), "s");
-  EXPECT_EQ(RunWriter::unit_of("kinetic_energy_J"), "J");
-  EXPECT_EQ(RunWriter::unit_of("wall_floor_stress_Pa"), "Pa");
-  EXPECT_EQ(RunWriter::unit_of("wall_lid_speed_m_per_s"), "m/s");
-  EXPECT_EQ(RunWriter::unit_of("porosity_1"), "1");
-  EXPECT_THROW(RunWriter::unit_of("porosity"), Error);
+  EXPECT_EQ(porelab::series_unit("time_s"), "s");
+  EXPECT_EQ(porelab::series_unit("kinetic_energy_J"), "J");
+  EXPECT_EQ(porelab::series_unit("wall_floor_stress_Pa"), "Pa");
+  EXPECT_EQ(porelab::series_unit("wall_lid_speed_m_per_s"), "m/s");
+  EXPECT_EQ(porelab::series_unit("porosity_1"), "1");
+  EXPECT_THROW(porelab::series_unit("porosity"), porelab::Error);
   EXPECT_EQ(RunWriter::frame_name(42), "000042");
 }
 

@@ -98,7 +98,7 @@ TEST(Forecast, WritesEveryOutputWithUnits) {
   std::ifstream csv(dir / "forecast.csv");
   std::string header;
   std::getline(csv, header);
-  for (const char* col : {"time_s", "rate_m3_per_s", "bhp_Pa", "cumulative_kg", "compaction_mean_m", "subsidence_m", "k_over_k0_well"})
+  for (const char* col : {"time_s", "rate_m3_per_s", "bhp_Pa", "cumulative_kg", "compaction_mean_m", "subsidence_m", "k_over_k0_well_1"})
     EXPECT_NE(header.find(col), std::string::npos) << col;
   int rows = 0;
   for (std::string line; std::getline(csv, line);) ++rows;
@@ -161,7 +161,7 @@ TEST(Field, RockFromRocktabInclude) {
 
 TEST(Field, StressTransferFromTwoTableFiles) {
   // youngs_Pa from a dissolution_weakening file, sigma_xx_over_initial from a stressed_dissolution
-  // file (DESIGN.md): the same column state as the inline table of the Decatur example.
+  // file (docs/tables.md): the same column state as the inline table of the Decatur example.
   const auto dir = scratch("two_tables");
   std::filesystem::create_directories(dir);
   {

@@ -2,7 +2,7 @@
 // them (porosity falls and permeability falls with effective stress everywhere, sampled densely),
 // permeability interpolated in ln k (never below the smaller neighbour), a clear error outside the
 // table's range naming the table and the value unless extrapolation is asked for, and the same
-// table read back from CSV and HDF5 (DESIGN.md schema) giving the same rock.
+// table read back from CSV and HDF5 (docs/tables.md) giving the same rock.
 #include <gtest/gtest.h>
 
 #include "scratch.h"

@@ -1,0 +1,80 @@
+#include "porelab/series.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <cerrno>
+#include <cstring>
+#include <set>
+
+#include "porelab/types.h"
+
+namespace porelab {
+
+std::string series_unit(const std::string& column) {
+  const size_t last = column.rfind('_');
+  if (last == std::string::npos || last == 0 || last + 1 == column.size())
+    throw Error(fmt::format("series column '{}': the name must end in its SI unit after '_' (e.g. 'time_s', 'porosity_1')", column));
+  std::string unit = column.substr(last + 1);
+  size_t end = last;
+  // "..._m_per_s" -> "m/s"; "..._kg_per_m3" -> "kg/m3"
+  while (end >= 5 && column.compare(end - 4, 4, "_per") == 0) {
+    const size_t before = column.rfind('_', end - 5);
+    if (before == std::string::npos || before == 0) break;
+    unit = column.substr(before + 1, end - 4 - before - 1) + "/" + unit;
+    end = before;
+  }
+  return unit;
+}
+
+SeriesWriter::SeriesWriter(std::filesystem::path csv, std::vector<std::string> columns, std::optional<h5::Group> append_to, bool keep)
+    : path_(std::move(csv)), names_(std::move(columns)), keep_(keep) {
+  if (names_.empty()) throw Error(fmt::format("series '{}': at least one column is required", path_.string()));
+  std::set<std::string> seen;
+  for (const auto& n : names_) {
+    if (n.find_first_of("/.,\" \t\n") != std::string::npos)
+      throw Error(fmt::format("series column '{}': the name must not contain '/', '.', ',', quotes or blanks", n));
+    if (!seen.insert(n).second) throw Error(fmt::format("series column '{}' is given twice", n));
+    series_unit(n);  // validates the suffix
+  }
+  if (append_to)
+    for (const auto& n : names_) {
+      h5::Dataset d = append_to->create_series<double>(n);
+      d.set_attribute("unit", series_unit(n));
+      appended_.push_back(std::move(d));
+    }
+  if (keep_) kept_.resize(names_.size());
+  errno = 0;
+  out_.open(path_, std::ios::out | std::ios::trunc);
+  if (!out_) throw Error(fmt::format("output: cannot create '{}': {}", path_.string(), errno ? std::strerror(errno) : "open failed"));
+  out_ << fmt::format("{}\n", fmt::join(names_, ",")) << std::flush;
+  if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
+}
+
+void SeriesWriter::row(const std::vector<double>& v) {
+  if (v.size() != names_.size())
+    throw Error(fmt::format("output: series row has {} values, but {} columns are declared ({})", v.size(), names_.size(),
+                            fmt::join(names_, ", ")));
+  for (size_t c = 0; c < appended_.size(); ++c) appended_[c].append(v[c]);
+  if (keep_)
+    for (size_t c = 0; c < v.size(); ++c) kept_[c].push_back(v[c]);
+  errno = 0;
+  out_ << fmt::format("{:.17g}\n", fmt::join(v, ",")) << std::flush;
+  if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
+  ++rows_;
+}
+
+void SeriesWriter::flush() { out_.flush(); }
+
+const std::vector<double>& SeriesWriter::column(const std::string& name) const {
+  if (keep_)
+    for (size_t c = 0; c < names_.size(); ++c)
+      if (names_[c] == name) return kept_[c];
+  throw Error(fmt::format("series '{}': no kept column '{}'", path_.string(), name));
+}
+
+void SeriesWriter::write_h5(h5::Group& g) const {
+  for (size_t c = 0; c < kept_.size(); ++c) g.write(names_[c], kept_[c]).set_attribute("unit", series_unit(names_[c]));
+}
+
+}  // namespace porelab
