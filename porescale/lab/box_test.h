@@ -30,16 +30,11 @@
 #include "lab/analysis.h"
 #include "lab/cell.h"
 #include "lab/lab_test.h"
+#include "lab/staged_test.h"
 
 namespace porescale::lab {
 
-using nlohmann::json;
 
-inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// NaN is not JSON: null instead.
-inline json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-inline double from_number(const json& j) { return j.is_null() ? kNaN : j.get<double>(); }
 
 inline double solid_volume(const ParticleStore& p) {
   double v = 0.0;
@@ -65,23 +60,9 @@ inline BreakCounts break_counts(const Simulation& sim, size_t first) {
 }
 inline size_t break_record_size(const Simulation& sim) { return sim.bond_model() ? sim.bond_model()->breaks().size() : 0; }
 
-// A test's state fields, listed once (fields(self, f)) and written or read by name.
-struct StateWriter {
-  json& j;
-  void operator()(const char* key, const double& v) const { j[key] = number(v); }
-  template <class T>
-  void operator()(const char* key, const T& v) const { j[key] = v; }
-};
-struct StateReader {
-  const json& j;
-  void operator()(const char* key, double& v) const { v = from_number(j.at(key)); }
-  template <class T>
-  void operator()(const char* key, T& v) const { v = j.at(key).get<T>(); }
-};
-
-// What both tests share: the box cell, its wall material, servo speed limit and equilibrium
-// criterion, and the stage list.
-class BoxTest : public LabTest {
+// What both tests share: the box cell, its wall material and servo speed limit, on the staged
+// base (lab/staged_test.h: stages, equilibrium, named state).
+class BoxTest : public StagedTest {
  protected:
   void configure_cell(const porelab::TomlTable& t, Simulation& sim) {
     const ParticleStore& P = sim.particles();
@@ -115,99 +96,21 @@ class BoxTest : public LabTest {
     return d;
   }
 
-  void begin_stage(const std::string& name, const Simulation& sim) {
-    StageStats s;
-    s.name = name;
-    s.first_step = sim.steps();
-    stages_.push_back(s);
-    eq_.reset();
-    eq_steps_ = 0;
-    row_wanted_ = true;
-  }
-  StageStats& stage() { return stages_.back(); }
-  const StageStats& stage() const { return stages_.back(); }
-
   // One step of an equilibration towards `target`; true once equilibrated (throws after max_steps).
   bool equilibrated(const Simulation& sim, double target, bool lateral) {
-    ++eq_steps_;
-    const bool done = eq_.check(sim, eq_steps_, [&] { return deviation(target, lateral); });
-    if (eq_steps_ % eq_.criterion.check_every == 0 && std::isfinite(eq_.last_kinetic))
-      stage().max_kinetic_ratio = std::max(stage().max_kinetic_ratio, eq_.last_kinetic);
-    if (done) {
-      stage().end = eq_.end();
-      return true;
-    }
-    if (eq_steps_ >= eq_.criterion.max_steps)
-      throw Error(fmt::format("{} test: stage '{}' did not reach equilibrium in {} steps (equilibrium_max_steps): stress deviation {:.3g}, "
-                              "kinetic ratio {:.3g}",
-                              kind(), stage().name, eq_.criterion.max_steps, eq_.last_deviation, eq_.last_kinetic));
-    return false;
+    return StagedTest::equilibrated(sim, [&] { return deviation(target, lateral); });
   }
 
-  // The test's own state fields (besides the stages and the equilibrium streak).
-  virtual void write_fields(json& j) const = 0;
-  virtual void read_fields(const json& j) = 0;
-
-  json common_state() const {
-    json j;
-    json st = json::array();
-    for (const auto& s : stages_) st.push_back(to_json(s));
-    j["stages"] = st;
-    j["eq_streak"] = eq_.streak;
-    j["eq_last_deviation"] = number(eq_.last_deviation);
-    j["eq_last_kinetic"] = number(eq_.last_kinetic);
-    j["eq_steps"] = eq_steps_;
-    j["finished"] = finished_;
-    return j;
-  }
-  void restore_common(const json& j, Simulation& sim) {
-    stages_.clear();
-    for (const auto& s : j.at("stages")) stages_.push_back(stage_from_json(s));
-    eq_.streak = j.at("eq_streak").get<int>();
-    eq_.last_deviation = from_number(j.at("eq_last_deviation"));
-    eq_.last_kinetic = from_number(j.at("eq_last_kinetic"));
-    eq_steps_ = j.at("eq_steps").get<long>();
-    finished_ = j.at("finished").get<bool>();
-    cell_->attach(sim);
-    row_wanted_ = false;
-  }
-  json stage_list() const {
-    json st = json::array();
-    for (const auto& s : stages_) st.push_back(to_json(s));
-    return st;
-  }
-  long equilibration_estimate() const { return 10L * eq_.criterion.check_every * eq_.criterion.hold; }
+  void attach(Simulation& sim) override { cell_->attach(sim); }
+  void update_cell() override { cell_->update(); }
 
  public:
-  bool wants_row() const override { return row_wanted_; }
-  json state() const override {
-    json j = common_state();
-    write_fields(j);
-    return j;
-  }
-  void restore(const json& j, Simulation& sim) override {
-    restore_common(j, sim);
-    read_fields(j);
-  }
   void start(Simulation& sim) override { begin_stage("consolidate", sim); }
-
- protected:
-  // Start of control(): false once finished; the cell's areas follow the walls.
-  bool begin_step() {
-    row_wanted_ = false;
-    if (finished_) return false;
-    cell_->update();
-    return true;
-  }
 
  protected:
   std::unique_ptr<BoxCell> cell_;
   CellMaterials materials_;
   double max_velocity_ = 0.1;
-  Equilibrium eq_;
-  long eq_steps_ = 0;
-  std::vector<StageStats> stages_;
-  bool row_wanted_ = false, finished_ = false;
 };
 
 }  // namespace porescale::lab

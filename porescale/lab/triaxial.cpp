@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <unordered_map>
 
@@ -13,7 +12,6 @@
 namespace porescale::lab {
 namespace {
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 struct Extent {
   Vec3 lo, hi, centre;
@@ -34,13 +32,16 @@ Extent particle_extent(const ParticleStore& P) {
   return e;
 }
 
-nlohmann::json point_json(const TriaxialPoint& q) {
-  return {q.axial_strain, q.radial_strain, q.radial_strain_particles, q.volumetric_strain, q.sigma1, q.sigma3, q.deviatoric,
-          q.segment_deviation, q.kinetic_ratio, q.tensile, q.shear, q.mixed, q.time, q.step, q.wall_s};
+
+}  // namespace
+
+// A curve point in checkpoints: its fields in order.
+void to_json(nlohmann::json& j, const TriaxialPoint& q) {
+  j = {q.axial_strain, q.radial_strain, q.radial_strain_particles, q.volumetric_strain, q.sigma1, q.sigma3, q.deviatoric,
+          q.segment_deviation, q.kinetic_ratio, q.tensile, q.shear, q.mixed, q.time, q.step};
 }
 
-TriaxialPoint point_from(const nlohmann::json& j) {
-  TriaxialPoint q;
+void from_json(const nlohmann::json& j, TriaxialPoint& q) {
   q.axial_strain = j[0];
   q.radial_strain = j[1];
   q.radial_strain_particles = j[2];
@@ -55,11 +56,7 @@ TriaxialPoint point_from(const nlohmann::json& j) {
   q.mixed = j[11];
   q.time = j[12];
   q.step = j[13];
-  q.wall_s = j[14];
-  return q;
 }
-
-}  // namespace
 
 void TriaxialTest::configure(const porelab::TomlTable& t, Simulation& sim, uint64_t) {
   s_.shape = t.string("shape", s_.shape);
@@ -79,14 +76,14 @@ void TriaxialTest::configure(const porelab::TomlTable& t, Simulation& sim, uint6
   t.require(s_.min_axial_strain >= 0 && s_.min_axial_strain < s_.max_axial_strain, "min_axial_strain",
             "must be in [0, max_axial_strain) (the post-peak end criterion applies only beyond it)");
   t.require(s_.end_drop >= 0 && s_.end_drop < 1, "end_drop", "must be in [0, 1) (0: run to max_axial_strain)");
-  s_.servo_max_velocity = t.quantity("servo_max_velocity", porelab::dim::velocity, s_.servo_max_velocity);
-  t.require(s_.servo_max_velocity > 0, "servo_max_velocity", "must be > 0");
+  s_.max_velocity = t.quantity("max_velocity", porelab::dim::velocity, s_.max_velocity);
+  t.require(s_.max_velocity > 0, "max_velocity", "must be > 0 (servo speed limit, m/s)");
   s_.mid_band = t.quantity("mid_band", porelab::dim::none, s_.mid_band);
   t.require(s_.mid_band > 0 && s_.mid_band <= 0.5, "mid_band", "must be in (0, 0.5] (fraction of the height each side of mid-height)");
   s_.record_every = t.integer("record_every", s_.record_every);
   t.require(s_.record_every > 0, "record_every", "must be > 0 (steps)");
   s_.equilibrium = read_equilibrium(t);
-  equilibrium_.criterion = s_.equilibrium;
+  eq_.criterion = s_.equilibrium;
   if (sim.particles().size() == 0) t.fail("kind", "the triaxial test needs particles");
   const CellMaterials materials = cell_materials(t, sim);
   const Extent e = particle_extent(sim.particles());
@@ -131,22 +128,15 @@ void TriaxialTest::configure(const porelab::TomlTable& t, Simulation& sim, uint6
 }
 
 void TriaxialTest::start(Simulation& sim) {
-  stage_ = Stage::consolidate;
-  stage_steps_ = 0;
-  stages_.push_back({"consolidate", sim.steps(), 0, 0.0, {}});
-  equilibrium_.reset();
+  begin_stage("consolidate", sim);
+  row_wanted_ = false;  // the first row comes after the first step
   breaks_seen_ = sim.bond_model() ? sim.bond_model()->breaks().size() : 0;
   // the consolidation's controls, set once: wall controls persist (and a restart restores them)
-  cell_->axial_servo(has_membrane_ ? s_.confining_stress : s_.seating_stress, s_.servo_max_velocity);
-  if (has_membrane_) cell_->lateral_servo(s_.confining_stress, s_.servo_max_velocity);
+  cell_->axial_servo(has_membrane_ ? s_.confining_stress : s_.seating_stress, s_.max_velocity);
+  if (has_membrane_) cell_->lateral_servo(s_.confining_stress, s_.max_velocity);
 }
 
-bool TriaxialTest::control(Simulation& sim) {
-  row_now_ = false;
-  if (stage_ == Stage::done) return false;
-  cell_->update();
-  return true;
-}
+bool TriaxialTest::control(Simulation&) { return begin_step(); }
 
 double TriaxialTest::ring_radial_strain(const Simulation& sim) const {
   if (ring_ids_.empty()) return 0.0;
@@ -166,13 +156,11 @@ double TriaxialTest::ring_radial_strain(const Simulation& sim) const {
 }
 
 void TriaxialTest::begin_shear(const Simulation& sim) {
-  stages_.back().steps = stage_steps_;
-  stages_.back().end = equilibrium_.end();
+  stage().steps = eq_steps_;
+  stage().end = eq_.end();
   // bottom minus top platen stress: the membrane's net axial push on the sample, Pa
-  stages_.back().end["platen_stress_difference_Pa"] = cell_->bottom->stress - cell_->top->stress;
-  stages_.push_back({"shear", sim.steps(), 0, 0.0, {}});
-  stage_ = Stage::shear;
-  stage_steps_ = 0;
+  stage().end["platen_stress_difference_Pa"] = cell_->bottom->stress - cell_->top->stress;
+  begin_stage("shear", sim);
   height0_ = cell_->height();
   size0_ = cell_->lateral_size();
   // the particle ring at mid-height
@@ -195,11 +183,9 @@ void TriaxialTest::begin_shear(const Simulation& sim) {
   tensile_ = shear_ = mixed_ = 0;
   breaks_seen_ = sim.bond_model() ? sim.bond_model()->breaks().size() : 0;
   cell_->axial_velocity(0.5 * s_.axial_strain_rate * height0_);
-  shear_wall_start_ = now_s();
-  wall_before_restart_ = 0.0;
   curve_.clear();
   curve_.push_back(measure(sim));
-  row_now_ = true;
+  row_wanted_ = true;
 }
 
 void TriaxialTest::count_breaks(const Simulation& sim) {
@@ -232,14 +218,12 @@ TriaxialPoint TriaxialTest::measure(const Simulation& sim) const {
   q.mixed = mixed_;
   q.time = sim.time();
   q.step = sim.steps();
-  q.wall_s = wall_before_restart_ + (now_s() - shear_wall_start_);
   return q;
 }
 
 void TriaxialTest::observe(const Simulation& sim) {
-  ++stage_steps_;
-  if (stage_ == Stage::consolidate) {
-    const bool done = equilibrium_.check(sim, stage_steps_, [&] {
+  if (stage_number() == 0) {
+    const bool done = equilibrated(sim, [&] {
       const double target = has_membrane_ ? s_.confining_stress : s_.seating_stress;
       // the platens by their mean (a paired servo: the two differ by the membrane's net axial
       // push, which the servo cannot and should not remove), the membrane by its mean stress; a
@@ -252,23 +236,17 @@ void TriaxialTest::observe(const Simulation& sim) {
       }
       return dev;
     });
-    if (stage_steps_ % equilibrium_.criterion.check_every == 0)
-      stages_.back().max_kinetic_ratio = std::max(stages_.back().max_kinetic_ratio, equilibrium_.last_kinetic);
     if (done) begin_shear(sim);
-    else if (stage_steps_ >= equilibrium_.criterion.max_steps)
-      throw Error(fmt::format("triaxial test: the consolidation to {:g} Pa did not equilibrate in {} steps (stress deviation {:.3g}, "
-                              "kinetic ratio {:.3g}); raise equilibrium_max_steps or check the servo settings",
-                              has_membrane_ ? s_.confining_stress : s_.seating_stress, stage_steps_, equilibrium_.last_deviation,
-                              equilibrium_.last_kinetic));
     return;
   }
-  if (stage_ != Stage::shear) return;
+  ++eq_steps_;
+  if (stage_number() != 1) return;
   count_breaks(sim);
   if (has_membrane_) {
     segment_dev_sum_ += cell_->lateral_deviation(s_.confining_stress);
     ++segment_dev_count_;
   }
-  if (stage_steps_ % s_.record_every != 0) return;
+  if (eq_steps_ % s_.record_every != 0) return;
   TriaxialPoint q = measure(sim);
   segment_dev_sum_ = 0.0;
   segment_dev_count_ = 0;
@@ -286,12 +264,12 @@ void TriaxialTest::observe(const Simulation& sim) {
                          q.deviatoric, 1 - s_.end_drop);
   if (!reason.empty()) {
     end_reason_ = reason;
-    stages_.back().steps = stage_steps_;
-    stages_.back().end = {{"criterion", reason}};
-    stage_ = Stage::done;
+    stage().steps = eq_steps_;
+    stage().end = {{"criterion", reason}};
+    finished_ = true;
     cell_->axial_fixed();
   }
-  row_now_ = true;
+  row_wanted_ = true;
 }
 
 std::vector<std::string> TriaxialTest::series_columns() const {
@@ -301,13 +279,13 @@ std::vector<std::string> TriaxialTest::series_columns() const {
 }
 
 std::vector<double> TriaxialTest::series_row(const Simulation& sim) const {
-  const TriaxialPoint q = stage_ == Stage::consolidate ? TriaxialPoint{} : curve_.empty() ? TriaxialPoint{} : curve_.back();
+  const TriaxialPoint q = stage_number() == 0 ? TriaxialPoint{} : curve_.empty() ? TriaxialPoint{} : curve_.back();
   TriaxialPoint now = q;
-  if (stage_ == Stage::consolidate) {
+  if (stage_number() == 0) {
     now.sigma1 = cell_->axial_stress();
     now.sigma3 = has_membrane_ ? cell_->lateral_stress() : 0.0;
   }
-  return {static_cast<double>(stage_),      now.axial_strain, now.radial_strain, now.radial_strain_particles, now.volumetric_strain,
+  return {static_cast<double>(stage_number()), now.axial_strain, now.radial_strain, now.radial_strain_particles, now.volumetric_strain,
           now.sigma1,                       now.sigma3,       now.deviatoric,    now.segment_deviation,       now.kinetic_ratio,
           static_cast<double>(now.tensile), static_cast<double>(now.shear), static_cast<double>(now.mixed)};
 }
@@ -318,11 +296,9 @@ nlohmann::json TriaxialTest::summary(const Simulation& sim) const {
   j["cell"] = cell_->describe();
   j["confining_stress_Pa"] = s_.confining_stress;
   j["axial_strain_rate_per_s"] = s_.axial_strain_rate;
-  j["complete"] = stage_ == Stage::done;
+  j["complete"] = finished_;
   j["end"] = end_reason_;
-  nlohmann::json st = nlohmann::json::array();
-  for (const auto& x : stages_) st.push_back(to_json(x));
-  j["stages"] = st;
+  j["stages"] = stage_list();
   j["curve_points"] = curve_.size();
   if (curve_.size() < 4) return j;
   TriaxialCurve c;
@@ -359,7 +335,7 @@ nlohmann::json TriaxialTest::summary(const Simulation& sim) const {
       }
     for (const auto& q : curve_)
       if (q.axial_strain >= 1.5 * r.strain_at_peak) {
-        j["wall_s_to_1.5x_strain_at_peak"] = q.wall_s;
+        j["steps_to_1.5x_strain_at_peak"] = q.step - stages_[1].first_step;
         break;
       }
   } catch (const Error& e) {
@@ -399,11 +375,10 @@ nlohmann::json TriaxialTest::summary(const Simulation& sim) const {
 }
 
 std::string TriaxialTest::progress() const {
-  switch (stage_) {
-    case Stage::consolidate:
-      return fmt::format("consolidating (stress deviation {:.2g}, kinetic ratio {:.2g})", equilibrium_.last_deviation,
-                         equilibrium_.last_kinetic);
-    case Stage::shear: {
+  switch (stage_number()) {
+    case 0:
+      return fmt::format("consolidating (stress deviation {:.2g}, kinetic ratio {:.2g})", eq_.last_deviation, eq_.last_kinetic);
+    case 1: {
       const TriaxialPoint q = curve_.empty() ? TriaxialPoint{} : curve_.back();
       return fmt::format("shear eps_a {:.3f}%  q {:.4g} MPa (peak {:.4g})", 100 * q.axial_strain, 1e-6 * q.deviatoric, 1e-6 * peak_);
     }
@@ -416,61 +391,27 @@ long TriaxialTest::expected_steps(const Simulation& sim) const {
   return 20000 + static_cast<long>(strain / s_.axial_strain_rate / sim.dt());
 }
 
-nlohmann::json TriaxialTest::state() const {
-  nlohmann::json j;
-  j["stage"] = static_cast<int>(stage_);
-  j["stage_steps"] = stage_steps_;
-  j["streak"] = equilibrium_.streak;
-  j["last_deviation"] = equilibrium_.last_deviation;
-  j["last_kinetic"] = equilibrium_.last_kinetic;
-  nlohmann::json st = nlohmann::json::array();
-  for (const auto& x : stages_) st.push_back(to_json(x));
-  j["stages"] = st;
-  j["height0"] = height0_;
-  j["size0"] = size0_;
-  j["ring_centre"] = {ring_centre_.x(), ring_centre_.y(), ring_centre_.z()};
-  j["ring_ids"] = ring_ids_;
-  j["ring_rho0"] = ring_rho0_;
-  j["breaks_seen"] = breaks_seen_;
-  j["cracks"] = {tensile_, shear_, mixed_};
-  j["segment_dev"] = {segment_dev_sum_, segment_dev_count_};
-  nlohmann::json cv = nlohmann::json::array();
-  for (const auto& q : curve_) cv.push_back(point_json(q));
-  j["curve"] = cv;
-  j["peak"] = {peak_, strain_at_peak_};
-  j["end"] = end_reason_;
-  j["wall_s"] = curve_.empty() ? 0.0 : curve_.back().wall_s;
-  return j;
+template <class Self, class F>
+void TriaxialTest::fields(Self& s, F&& f) {
+  f("height0", s.height0_);
+  f("size0", s.size0_);
+  f("ring_centre", s.ring_centre_);
+  f("ring_ids", s.ring_ids_);
+  f("ring_rho0", s.ring_rho0_);
+  f("breaks_seen", s.breaks_seen_);
+  f("tensile", s.tensile_);
+  f("shear", s.shear_);
+  f("mixed", s.mixed_);
+  f("segment_dev_sum", s.segment_dev_sum_);
+  f("segment_dev_count", s.segment_dev_count_);
+  f("curve", s.curve_);
+  f("peak", s.peak_);
+  f("strain_at_peak", s.strain_at_peak_);
+  f("end", s.end_reason_);
 }
 
-void TriaxialTest::restore(const nlohmann::json& j, Simulation& sim) {
-  cell_->attach(sim);
-  stage_ = static_cast<Stage>(j.at("stage").get<int>());
-  stage_steps_ = j.at("stage_steps");
-  equilibrium_.streak = j.at("streak");
-  equilibrium_.last_deviation = j.at("last_deviation");
-  equilibrium_.last_kinetic = j.at("last_kinetic");
-  stages_.clear();
-  for (const auto& x : j.at("stages")) stages_.push_back(stage_from_json(x));
-  height0_ = j.at("height0");
-  size0_ = j.at("size0");
-  ring_centre_ = Vec3(j.at("ring_centre")[0], j.at("ring_centre")[1], j.at("ring_centre")[2]);
-  ring_ids_ = j.at("ring_ids").get<std::vector<int64_t>>();
-  ring_rho0_ = j.at("ring_rho0").get<std::vector<double>>();
-  breaks_seen_ = j.at("breaks_seen");
-  tensile_ = j.at("cracks")[0];
-  shear_ = j.at("cracks")[1];
-  mixed_ = j.at("cracks")[2];
-  segment_dev_sum_ = j.at("segment_dev")[0];
-  segment_dev_count_ = j.at("segment_dev")[1];
-  curve_.clear();
-  for (const auto& q : j.at("curve")) curve_.push_back(point_from(q));
-  peak_ = j.at("peak")[0];
-  strain_at_peak_ = j.at("peak")[1];
-  end_reason_ = j.at("end");
-  wall_before_restart_ = j.at("wall_s");
-  shear_wall_start_ = now_s();
-}
+void TriaxialTest::write_fields(nlohmann::json& j) const { fields(*this, StateWriter{j}); }
+void TriaxialTest::read_fields(const nlohmann::json& j) { fields(*this, StateReader{j}); }
 
 static const bool registered = [] {
   LabTestRegistry::instance().add("triaxial", [] { return std::make_unique<TriaxialTest>(); });

@@ -15,7 +15,7 @@
 //   end_strain_ratio = 2.0        # end once eps_a >= ratio x strain at peak and q has dropped
 //   end_drop = 0.2                #   below (1 - end_drop) x peak (0: run to max_axial_strain)
 //   min_axial_strain = 0.002      #   and eps_a >= this (start-of-shear transients are no peak)
-//   servo_max_velocity = "0.5 m/s"
+//   max_velocity = "0.5 m/s"      # servo speed limit of platens and membrane (as box cells)
 //   wall_material = "name"        # default: a frictionless copy of the first material (lubricated)
 //   platen_material = "name"      # the platens' own (default wall_material), e.g. rough platens
 //   lateral_material = "name"     # the membrane's own (default wall_material)
@@ -50,6 +50,7 @@
 
 #include "lab/cell.h"
 #include "lab/lab_test.h"
+#include "lab/staged_test.h"
 
 namespace porescale::lab {
 
@@ -62,7 +63,7 @@ struct TriaxialSettings {
   double end_strain_ratio = 2.0;
   double end_drop = 0.2;
   double min_axial_strain = 0.002;    // the post-peak end criterion applies only beyond it
-  double servo_max_velocity = 0.5;    // m/s
+  double max_velocity = 0.5;          // m/s, the servo speed limit
   double mid_band = 0.1;              // fraction of H0 each side of mid-height
   long record_every = 100;
   int segments_theta = 10, segments_z = 12;
@@ -78,10 +79,9 @@ struct TriaxialPoint {
   long tensile = 0, shear = 0, mixed = 0;          // broken bonds since the start of shear
   double time = 0;
   long step = 0;
-  double wall_s = 0;  // since the start of shear (benchmark only; not part of any result)
 };
 
-class TriaxialTest final : public LabTest {
+class TriaxialTest final : public StagedTest {
  public:
   const char* kind() const override { return "triaxial"; }
   void configure(const porelab::TomlTable& t, Simulation& sim, uint64_t seed) override;
@@ -90,18 +90,24 @@ class TriaxialTest final : public LabTest {
   void observe(const Simulation& sim) override;
   std::vector<std::string> series_columns() const override;
   std::vector<double> series_row(const Simulation& sim) const override;
-  bool wants_row() const override { return row_now_; }
   nlohmann::json summary(const Simulation& sim) const override;
   std::string progress() const override;
   long expected_steps(const Simulation& sim) const override;
-  nlohmann::json state() const override;
-  void restore(const nlohmann::json& state, Simulation& sim) override;
 
   const std::vector<TriaxialPoint>& curve() const { return curve_; }
   const TriaxialSettings& settings() const { return s_; }
 
+ protected:
+  void attach(Simulation& sim) override { cell_->attach(sim); }
+  void update_cell() override { cell_->update(); }
+  void write_fields(nlohmann::json& j) const override;
+  void read_fields(const nlohmann::json& j) override;
+
  private:
-  enum class Stage { consolidate, shear, done };
+  // 0 consolidate, 1 shear, 2 done (the series column test_stage_1)
+  int stage_number() const { return finished_ ? 2 : static_cast<int>(stages_.size()) - 1; }
+  template <class Self, class F>
+  static void fields(Self& s, F&& f);
   void begin_shear(const Simulation& sim);
   TriaxialPoint measure(const Simulation& sim) const;
   void count_breaks(const Simulation& sim);
@@ -109,10 +115,6 @@ class TriaxialTest final : public LabTest {
 
   TriaxialSettings s_;
   std::unique_ptr<Cell> cell_;
-  Stage stage_ = Stage::consolidate;
-  Equilibrium equilibrium_;
-  std::vector<StageStats> stages_;
-  long stage_steps_ = 0;
   // shear reference
   double height0_ = 0, size0_ = 0, mean_diameter_ = 0, density_ = 0;
   Vec3 ring_centre_ = Vec3::Zero();
@@ -124,11 +126,7 @@ class TriaxialTest final : public LabTest {
   long segment_dev_count_ = 0;
   std::vector<TriaxialPoint> curve_;
   double peak_ = 0, strain_at_peak_ = 0;
-  double wall_to_post_peak_ = -1;  // s from the start of shear to 1.5 x strain at peak
-  double shear_wall_start_ = 0;    // steady clock, s
-  double wall_before_restart_ = 0;
   std::string end_reason_;
-  bool row_now_ = false;
   bool has_membrane_ = false;
 };
 
