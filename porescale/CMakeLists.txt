@@ -11,7 +11,7 @@ add_library(porescale_lib SHARED
   contact/linear.cpp
   contact/hertz_mindlin.cpp
   bond/bond_model.cpp
-  bond/cement.cpp
+  bond/dissolution.cpp
   bond/fragments.cpp
   bond/bond_io.cpp
   engine/simulation.cpp

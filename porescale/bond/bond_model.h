@@ -82,6 +82,11 @@ class BondModel {
   // Recomputes the derived constants (after values changed, e.g. a lambda schedule).
   void update_constants(const ParticleStore& p);
   void update_constants(const ParticleStore& p, size_t b);
+  // Bond b's lambda (seed Eq. 2.56), its constants re-derived (bond/dissolution.h).
+  void set_lambda(const ParticleStore& p, size_t b, double lambda) {
+    values[b].lambda = lambda;
+    update_constants(p, b);
+  }
 
   // Per-bond forces of the intact bonds; marks (and zeroes) bonds over their strength.
   void pass(const ParticleStore& p, int threads = 1);

@@ -1,4 +1,4 @@
-// Cement volume and dissolution bookkeeping of the bonded-particle model.
+// Cement volume of the bonded-particle model (its dissolution: bond/dissolution.h).
 //
 // Cement volume fraction, seed Eq. 4.3 (a bond is split into two halves, each sized in proportion
 // to its particle with coefficient lambda; each particle carries N_contact/N_particle bonds):
@@ -10,8 +10,6 @@
 // (the seed quotes 39% / 24%).
 #pragma once
 #include <cmath>
-#include <cstdint>
-#include <vector>
 
 namespace porescale {
 
@@ -30,11 +28,5 @@ inline double cement_volume(double lambda, double bonds_per_particle_ratio, doub
 inline double porosity_with_cement(double grain_porosity, double cement_fraction) {
   return 1.0 - (1.0 - grain_porosity) / (1.0 - cement_fraction);
 }
-
-// Random removal of round(fraction x candidates) particles among the flagged candidates (seeded,
-// partial Fisher-Yates over the candidates sorted by stable id, so the storage order does not
-// matter): returns the removal flags by index.  Same seed and candidates -> same set.
-std::vector<uint8_t> choose_removed(const std::vector<int64_t>& ids, const std::vector<uint8_t>& candidate, double fraction,
-                                    uint64_t seed);
 
 }  // namespace porescale

@@ -14,6 +14,7 @@
 
 #include "bond/fragments.h"
 #include "bond/bond_model.h"
+#include "bond/dissolution.h"
 #include "pack/packing.h"
 #include "lab/box_test.h"
 
@@ -111,11 +112,7 @@ class StressedDissolutionTest final : public BoxTest {
                                             static_cast<long long>(dissolution_steps_)));
         }
       } else {
-        removal_order_ = sim.particles().id;
-        std::sort(removal_order_.begin(), removal_order_.end());
-        std::mt19937_64 rng(seed_ ^ 0x6a09e667f3bcc909ULL);
-        for (size_t k = removal_order_.size(); k > 1; --k)  // Fisher-Yates with uniform01 (same on every platform)
-          std::swap(removal_order_[k - 1], removal_order_[std::min(k - 1, static_cast<size_t>(uniform01(rng) * static_cast<double>(k)))]);
+        removal_order_ = removal_order(sim.particles().id, seed_ ^ 0x6a09e667f3bcc909ULL);
       }
       points_.push_back(point(sim));
       row_wanted_ = true;
@@ -234,10 +231,7 @@ class StressedDissolutionTest final : public BoxTest {
   void apply_lambda(Simulation& sim, double f) {
     f = std::min(f, 1.0);
     if (f == applied_fraction_) return;
-    BondModel& b = sim.bonds();
-    const double scale = (1.0 - f) / (1.0 - applied_fraction_);
-    for (auto& v : b.values) v.lambda = f >= 1.0 ? lambda_to_ : lambda_to_ + (v.lambda - lambda_to_) * scale;
-    b.update_constants(sim.particles());
+    dissolve_cement_linearly(sim.bonds(), sim.particles(), lambda_to_, applied_fraction_, f);
     applied_fraction_ = f;
   }
 
@@ -245,11 +239,7 @@ class StressedDissolutionTest final : public BoxTest {
   void remove_to(Simulation& sim, double fraction) {
     const long goal = std::lround(fraction * static_cast<double>(particles0_));
     if (goal <= removed_) return;
-    const std::unordered_set<int64_t> ids(removal_order_.begin() + removed_, removal_order_.begin() + goal);
-    const ParticleStore& P = sim.particles();
-    std::vector<uint8_t> flag(P.size(), 0);
-    for (size_t k = 0; k < P.size(); ++k) flag[k] = ids.count(P.id[k]) ? 1 : 0;
-    sim.remove_particles(flag);
+    sim.remove_particles(removal_flags(sim.particles().id, removal_order_, static_cast<size_t>(removed_), static_cast<size_t>(goal)));
     removed_ = goal;
   }
 

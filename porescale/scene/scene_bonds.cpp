@@ -11,6 +11,7 @@
 #include "pack/agglomerate.h"
 #include "bond/bond_model.h"
 #include "bond/cement.h"
+#include "bond/dissolution.h"
 #include "pack/packing.h"
 
 namespace porescale {
@@ -245,8 +246,7 @@ void apply_schedules(const Plan& plan, Simulation& sim) {
       if (s.set >= 0 && bonds.values[b].set != s.set) continue;
       if (s.region.kind != Region::Kind::all && !s.region.contains(0.5 * (P.position[bonds.i[b]] + P.position[bonds.j[b]]))) continue;
       if (bonds.values[b].lambda == lambda) continue;
-      bonds.values[b].lambda = lambda;
-      bonds.update_constants(P, b);
+      bonds.set_lambda(P, b, lambda);
     }
   }
 }

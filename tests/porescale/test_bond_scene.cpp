@@ -29,6 +29,7 @@
 
 #include "bond/bond_model.h"
 #include "bond/cement.h"
+#include "bond/dissolution.h"
 #include "io/checkpoint.h"
 #include "core/types.h"
 #include "porelab/h5.h"
