@@ -184,39 +184,34 @@ std::string format_seconds(double s) {
   return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
 }
 
-}  // namespace
-
-RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
-  using clock = std::chrono::steady_clock;
-  const porelab::InterruptGuard guard(options.install_signal_handlers);
-  std::string initial_error;
-  // The checkpoint is read into memory before anything in the output directory is touched (it
-  // may be that directory's own checkpoint, which then stays until a new one replaces it).
-  std::filesystem::path restart_file;
+// Restores the checkpoint a restart names, or initializes the scene and starts its lab test.
+// Returns the error of a scene already unstable at the start (spheres overlapping beyond
+// max_overlap: there is no good state, but the outputs are still written, the initial state as the
+// only frame, before the error is rethrown); "" otherwise.
+std::string prepare(Scene& scene, Simulation& sim, const RunOptions& options) {
   if (!options.restart.empty()) {
-    restart_file = checkpoint_of(options.restart);
     restore(scene, sim, options);
-  } else {
-    try {
-      initialize_scene(scene, sim);
-    } catch (const InstabilityError& e) {
-      // already unstable at the start (e.g. spheres overlapping beyond max_overlap): there is no
-      // good state, but the outputs are still written (the initial state as the only frame, for
-      // inspection; summary status "unstable") before the error is rethrown
-      initial_error = e.what();
-    }
-    if (scene.test && initial_error.empty()) scene.test->start(sim);
+    return "";
   }
-  LabTest* test = scene.test.get();
-  finalize_run_control(scene.run, sim, test ? test->expected_steps(sim) : 0);
-  const RunControl& rc = scene.run;
-  long target = rc.steps;
-  if (!options.restart.empty() && options.extra_steps >= 0) target = sim.steps() + options.extra_steps;
+  try {
+    initialize_scene(scene, sim);
+  } catch (const InstabilityError& e) {
+    return e.what();
+  }
+  if (scene.test) scene.test->start(sim);
+  return "";
+}
 
-  const porelab::OutputDir claim(options.out, kOutputs, options.overwrite, {restart_file});
-  RunResult res;
-  res.summary = options.out / "summary.json";
-  {
+// A run directory's files: claimed (OutputDir) before anything is written, summary.json saying
+// "running" until the run ends, run.h5 / series.csv / run.xdmf (RunWriter), checkpoint.h5.
+class RunOutputs {
+ public:
+  RunOutputs(const Scene& scene, const Simulation& sim, const RunOptions& options, const std::filesystem::path& restart_file,
+             const LabTest* test)
+      : claim_(options.out, kOutputs, options.overwrite, {restart_file}),
+        dir_(options.out),
+        test_(test),
+        identity_(scene_identity(scene.text, scene.path)) {
     // until the run ends, the summary says it is running (a killed run leaves it so)
     nlohmann::json j;
     j["status"] = "running";
@@ -226,99 +221,149 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     j["pid"] = static_cast<long>(::getpid());
     j["steps"] = sim.steps();
     if (!restart_file.empty()) j["restart"] = restart_file.string();
-    write_json(res.summary, j);
+    write_json(summary(), j);
+    writer_ = std::make_unique<RunWriter>(options.out, scene.text);
+    writer_->set_series_columns(series_columns(sim, test));
   }
-  RunWriter writer(options.out, scene.text);
-  writer.set_series_columns(series_columns(sim, test));
-  const std::string identity = scene_identity(scene.text, scene.path);
-  auto write_checkpoint_now = [&] {
-    write_checkpoint(options.out / "checkpoint.h5", sim, [&](porelab::h5::Group& c) {
-      c.set_attribute(kSceneHash, identity);
-      if (test) c.set_attribute(kLabState, test->state().dump());
-    });
-  };
+  std::filesystem::path summary() const { return dir_ / "summary.json"; }
+  std::filesystem::path run_file() const { return dir_ / "run.h5"; }
+
+  void row(const Simulation& sim) { writer_->append_series(series_row(sim, test_)); }
   // a frame, with the intact bonds and the break record so far when the scene has bonds
-  auto write_frame = [&] {
-    porelab::h5::Group frame = writer.write_frame(sim);
+  void frame(const Simulation& sim) {
+    porelab::h5::Group frame = writer_->write_frame(sim);
     if (const BondModel* b = sim.bond_model()) {
       write_bond_frame(frame, *b, sim.particles());
-      write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
-      writer.flush();
+      breaks(sim);
+      writer_->flush();
     }
-  };
-  writer.append_series(series_row(sim, test));
-  if (rc.frame_every > 0 || !initial_error.empty()) write_frame();
+  }
+  void breaks(const Simulation& sim) {
+    if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer_->file(), "bond_breaks", b->breaks());
+  }
+  void checkpoint(const Simulation& sim) {
+    write_checkpoint(dir_ / "checkpoint.h5", sim, [&](porelab::h5::Group& c) {
+      c.set_attribute(kSceneHash, identity_);
+      if (test_) c.set_attribute(kLabState, test_->state().dump());
+    });
+  }
+  void flush() { writer_->flush(); }
 
+ private:
+  const porelab::OutputDir claim_;
+  std::filesystem::path dir_;
+  const LabTest* test_;
+  std::string identity_;
+  std::unique_ptr<RunWriter> writer_;
+};
+
+// The progress line on stderr (runs longer than 3 s, at most once a second).
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool on) : on_(on), t0_(clock::now()), last_(t0_) {}
+  double elapsed_s() const { return std::chrono::duration<double>(clock::now() - t0_).count(); }
+  void update(const Simulation& sim, const LabTest* test, long steps_run, long target) {
+    if (!on_ || (sim.steps() & 63) != 0) return;
+    const auto now = clock::now();
+    const double el = std::chrono::duration<double>(now - t0_).count();
+    if (el <= 3.0 || std::chrono::duration<double>(now - last_).count() <= 1.0) return;
+    const double rate = static_cast<double>(steps_run) / el;
+    const long s = sim.steps();
+    if (test)
+      fmt::print(stderr, "\r{}  step {}  t = {:.4g} s  {:.0f} steps/s   ", test->progress(), s, sim.time(), rate);
+    else
+      fmt::print(stderr, "\r{:5.1f}%  t = {:.4g} s  {:.0f} steps/s  ETA {}   ", 100.0 * s / std::max(1L, target), sim.time(), rate,
+                 format_seconds(static_cast<double>(target - s) / rate));
+    last_ = now;
+    printed_ = true;
+  }
+  ~ProgressLine() {
+    if (printed_) fmt::print(stderr, "\n");
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  bool on_, printed_ = false;
+  clock::time_point t0_, last_;
+};
+
+}  // namespace
+
+RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
+  const porelab::InterruptGuard guard(options.install_signal_handlers);
+  // The checkpoint is read into memory before anything in the output directory is touched (it
+  // may be that directory's own checkpoint, which then stays until a new one replaces it).
+  const std::filesystem::path restart_file = options.restart.empty() ? std::filesystem::path() : checkpoint_of(options.restart);
+  const std::string initial_error = prepare(scene, sim, options);
+  LabTest* test = scene.test.get();
+  finalize_run_control(scene.run, sim, test ? test->expected_steps(sim) : 0);
+  const RunControl& rc = scene.run;
+  long target = rc.steps;
+  if (!options.restart.empty() && options.extra_steps >= 0) target = sim.steps() + options.extra_steps;
+
+  RunOutputs out(scene, sim, options, restart_file, test);
+  RunResult res;
+  res.summary = out.summary();
+  out.row(sim);
+  if (rc.frame_every > 0 || !initial_error.empty()) out.frame(sim);
+
+  // the last good state, restored when the run goes unstable
   ParticleStore last_good = sim.particles();
   double last_good_time = sim.time();
   long last_good_step = sim.steps();
   const long snapshot_every = 100;
 
-  const auto t0 = clock::now();
-  auto last_print = t0;
-  bool printed = false;
   std::string error = initial_error, output_error;  // output_error: an output that could not be written
   bool test_done = false;
   long last_row_step = sim.steps();
-  try {
-    while (initial_error.empty() && sim.steps() < target) {
-      if (test && !test->control(sim)) {
-        test_done = true;
-        break;
-      }
-      sim.step(/*untouched=*/!test);  // (between steps this loop only reads, unless a lab test controls)
-      if (test) test->observe(sim);
-      ++res.steps;
-      const long s = sim.steps();
-      try {
-        if (s % rc.series_every == 0 || s == target || (test && test->wants_row())) {
-          writer.append_series(series_row(sim, test));
-          last_row_step = s;
+  {
+    ProgressLine progress(options.progress);
+    try {
+      while (initial_error.empty() && sim.steps() < target) {
+        if (test && !test->control(sim)) {
+          test_done = true;
+          break;
         }
-        if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) write_frame();
-        if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) write_checkpoint_now();
-      } catch (const Error& e) {
-        throw OutputFailure(e.what());
-      }
-      if (s % snapshot_every == 0) {
-        last_good = sim.particles();
-        last_good_time = sim.time();
-        last_good_step = s;
-      }
-      if (porelab::interrupt_requested()) break;
-      if (options.progress && (s & 63) == 0) {
-        const auto now = clock::now();
-        const double el = std::chrono::duration<double>(now - t0).count();
-        if (el > 3.0 && std::chrono::duration<double>(now - last_print).count() > 1.0) {
-          const double rate = static_cast<double>(res.steps) / el;
-          if (test)
-            fmt::print(stderr, "\r{}  step {}  t = {:.4g} s  {:.0f} steps/s   ", test->progress(), s, sim.time(), rate);
-          else
-            fmt::print(stderr, "\r{:5.1f}%  t = {:.4g} s  {:.0f} steps/s  ETA {}   ", 100.0 * s / std::max(1L, target), sim.time(), rate,
-                       format_seconds(static_cast<double>(target - s) / rate));
-          last_print = now;
-          printed = true;
+        sim.step(/*untouched=*/!test);  // (between steps this loop only reads, unless a lab test controls)
+        if (test) test->observe(sim);
+        ++res.steps;
+        const long s = sim.steps();
+        try {
+          if (s % rc.series_every == 0 || s == target || (test && test->wants_row())) {
+            out.row(sim);
+            last_row_step = s;
+          }
+          if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) out.frame(sim);
+          if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) out.checkpoint(sim);
+        } catch (const Error& e) {
+          throw OutputFailure(e.what());
         }
+        if (s % snapshot_every == 0) {
+          last_good = sim.particles();
+          last_good_time = sim.time();
+          last_good_step = s;
+        }
+        if (porelab::interrupt_requested()) break;
+        progress.update(sim, test, res.steps, target);
       }
+      res.status = !initial_error.empty() ? "unstable" : porelab::interrupt_requested() ? "interrupted" : "completed";
+    } catch (const OutputFailure& e) {
+      res.status = "failed";
+      error = output_error = e.what();
+    } catch (const InstabilityError& e) {
+      res.status = "unstable";
+      error = e.what();
+      sim.particles() = last_good;
+      if (BondModel* b = sim.bond_model()) b->reindex(sim.particles());  // the snapshot may predate a re-sort
+      sim.set_clock(last_good_time, last_good_step);
+    } catch (const Error& e) {
+      // a lab test that cannot go on (a stage that does not equilibrate): the state is good, the
+      // outputs are written with status "failed" and the error, then it is rethrown
+      res.status = "failed";
+      error = e.what();
     }
-    res.status = !initial_error.empty() ? "unstable" : porelab::interrupt_requested() ? "interrupted" : "completed";
-  } catch (const OutputFailure& e) {
-    res.status = "failed";
-    error = output_error = e.what();
-  } catch (const InstabilityError& e) {
-    res.status = "unstable";
-    error = e.what();
-    sim.particles() = last_good;
-    if (BondModel* b = sim.bond_model()) b->reindex(sim.particles());  // the snapshot may predate a re-sort
-    sim.set_clock(last_good_time, last_good_step);
-  } catch (const Error& e) {
-    // a lab test that cannot go on (a stage that does not equilibrate): the state is good, the
-    // outputs are written with status "failed" and the error, then it is rethrown
-    res.status = "failed";
-    error = e.what();
+    res.wall_s = progress.elapsed_s();
   }
-  if (printed) fmt::print(stderr, "\n");
-  res.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
   // The final outputs.  One that cannot be written (a full disk) fails the run: the summary
   // still gets a last try, the checkpoint too (a small file), and the write error is reported.
   auto attempt = [&](const auto& write) {
@@ -329,24 +374,25 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     }
   };
   attempt([&] {
-    if (test_done && rc.frame_every > 0 && sim.steps() % rc.frame_every != 0) write_frame();  // the test's final state
-    if (test_done && last_row_step != sim.steps()) writer.append_series(series_row(sim, test));
-    if (res.status != "completed" && initial_error.empty()) write_frame();  // the last (good) state
-    if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer.file(), "bond_breaks", b->breaks());
+    if (test_done && rc.frame_every > 0 && sim.steps() % rc.frame_every != 0) out.frame(sim);  // the test's final state
+    if (test_done && last_row_step != sim.steps()) out.row(sim);
+    if (res.status != "completed" && initial_error.empty()) out.frame(sim);  // the last (good) state
+    out.breaks(sim);
   });
-  if (res.status != "unstable") attempt(write_checkpoint_now);  // also "failed": a good state to inspect or continue
-  attempt([&] { writer.flush(); });
+  if (res.status != "unstable") attempt([&] { out.checkpoint(sim); });  // also "failed": a good state to inspect or continue
+  attempt([&] { out.flush(); });
   if (!output_error.empty()) {
     res.status = "failed";
     if (error.empty()) error = output_error;
   }
   write_json(res.summary, summary_json(scene, sim, res, error));
+  const std::string run_file = out.run_file().string();
   if (!output_error.empty())
     throw Error(output_error + fmt::format(" (the run stopped at t = {:.6g} s; the frames and the checkpoint written before are intact)", sim.time()));
   if (!initial_error.empty())
-    throw InstabilityError(error + fmt::format(" (at the start, no step taken; the initial state is written to {})", (options.out / "run.h5").string()));
-  if (res.status == "failed") throw Error(error + fmt::format(" (state at t = {:.6g} s written to {})", sim.time(), (options.out / "run.h5").string()));
-  if (res.status == "unstable") throw InstabilityError(error + fmt::format(" (last good state, t = {:.6g} s, written to {})", last_good_time, (options.out / "run.h5").string()));
+    throw InstabilityError(error + fmt::format(" (at the start, no step taken; the initial state is written to {})", run_file));
+  if (res.status == "failed") throw Error(error + fmt::format(" (state at t = {:.6g} s written to {})", sim.time(), run_file));
+  if (res.status == "unstable") throw InstabilityError(error + fmt::format(" (last good state, t = {:.6g} s, written to {})", last_good_time, run_file));
   return res;
 }
 
