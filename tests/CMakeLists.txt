@@ -17,7 +17,8 @@ function(porelab_test name source)
   endif()
   # ctest -j2 runs two tests at once on the 2-core CI machine: one OpenMP thread each unless a
   # test asks for more itself (test_threads), and passive waiting so oversubscribed threads do not spin.
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_NUM_THREADS=1"
+                       ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:passive"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
