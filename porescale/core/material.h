@@ -1,7 +1,7 @@
 // Material (species) parameters, kept apart from per-contact state (tangential history lives with
 // the contact).  Units: density kg/m^3, youngs Pa, poisson -, friction -, restitution -.
 // Which fields a contact law reads is stated in its header; validation happens where materials are
-// read from a scene (io/scene.cpp), so a Material here is already checked.
+// read from a scene (scene/scene.cpp), so a Material here is already checked.
 #pragma once
 #include <string>
 #include <vector>
