@@ -76,17 +76,21 @@ void add_groups(Simulation& sim) {
   P.zero_clamped_velocities();
 }
 
-State run(const std::string& law, bool cylinder, int threads, bool resplit = false, bool fused = false, bool groups = false) {
-  omp_set_num_threads(threads);
+// via_setting: OpenMP's default stays at one thread and the engine is given `threads` through
+// EngineSettings::threads (as a scene's [run] threads or --threads do).
+State run(const std::string& law, bool cylinder, int threads, bool resplit = false, bool fused = false, bool groups = false,
+          bool via_setting = false) {
+  omp_set_num_threads(via_setting ? 1 : threads);
   int used = 0;
 #pragma omp parallel
   {
 #pragma omp single
     used = omp_get_num_threads();
   }
-  EXPECT_EQ(used, threads) << "OpenMP did not give the requested thread count";
+  EXPECT_EQ(used, via_setting ? 1 : threads) << "OpenMP did not give the requested thread count";
 
   Simulation sim;
+  if (via_setting) sim.settings().threads = threads;
   Material m;
   m.name = "sand";
   m.density = 2650;
@@ -210,5 +214,17 @@ TEST(Threads, FusedStepHertzBoxBitIdentical) { compare("hertz_mindlin", false, f
 TEST(Threads, FusedStepLinearCylinderBitIdentical) { compare("linear", true, false, true); }
 TEST(Threads, FusedStepRandomSplitsBitIdentical) { compare("hertz_mindlin", false, true, true); }
 // Groups: clamped and prescribed degrees of freedom, external loads (core/groups.h), separate and fused.
+// The thread count is the engine's setting, not OpenMP's process-wide default: two threads by
+// settings().threads (with OpenMP at one) fuse their steps and give the serial numbers.
+TEST(Threads, EngineSettingChoosesTheThreadCount) {
+  const int before = omp_get_max_threads();
+  const State serial = run("hertz_mindlin", false, 1);
+  const State set = run("hertz_mindlin", false, 2, false, true, false, /*via_setting=*/true);
+  omp_set_num_threads(before);
+  EXPECT_GT(set.fused, 0) << "two threads from the setting run fused steps";
+  ASSERT_EQ(serial.values.size(), set.values.size());
+  for (size_t k = 0; k < serial.values.size(); ++k) ASSERT_EQ(serial.values[k], set.values[k]) << k;
+}
+
 TEST(Threads, GroupsLinearCylinderBitIdentical) { compare("linear", true, false, false, true); }
 TEST(Threads, FusedStepGroupsHertzBoxBitIdentical) { compare("hertz_mindlin", false, true, true, true); }
