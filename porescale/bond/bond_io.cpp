@@ -42,52 +42,49 @@ void write_bond_state(porelab::h5::Group& g, const BondModel& b) {
   g.set_attribute("removed_bonds", static_cast<int64_t>(b.report.removed_bonds));
   g.set_attribute("cementation_lambda_mean", b.report.lambda_mean);
   g.set_attribute("bulk_volume_m3", b.report.bulk_volume);
-  g.write("i", b.i);
-  g.write("j", b.j);
-  g.write("id_i", b.id_i);
-  g.write("id_j", b.id_j);
-  g.write("arm_i", b.arm_i);
-  g.write("arm_j", b.arm_j);
-  g.write("q_ref_wxyz", b.q_ref);
-  g.write("length", b.length);
-  g.write("youngs", column<double>(b.values, [](const BondValues& v) { return v.youngs; }));
-  g.write("shear_modulus", column<double>(b.values, [](const BondValues& v) { return v.shear_modulus; }));
-  g.write("lambda", column<double>(b.values, [](const BondValues& v) { return v.lambda; }));
-  g.write("tensile_strength", column<double>(b.values, [](const BondValues& v) { return v.tensile_strength; }));
-  g.write("shear_strength", column<double>(b.values, [](const BondValues& v) { return v.shear_strength; }));
-  g.write("damping", column<double>(b.values, [](const BondValues& v) { return v.damping; }));
-  g.write("set", column<int32_t>(b.values, [](const BondValues& v) { return v.set; }));
-  g.write("bending_contribution", column<double>(b.values, [](const BondValues& v) { return v.bending_contribution; }));
-  g.write("twist_contribution", column<double>(b.values, [](const BondValues& v) { return v.twist_contribution; }));
+  g.write("i", b.i());
+  g.write("j", b.j());
+  g.write("id_i", b.id_i());
+  g.write("id_j", b.id_j());
+  g.write("arm_i", b.arm_i());
+  g.write("arm_j", b.arm_j());
+  g.write("q_ref_wxyz", b.q_ref());
+  g.write("length", b.length());
+  g.write("youngs", column<double>(b.values(), [](const BondValues& v) { return v.youngs; }));
+  g.write("shear_modulus", column<double>(b.values(), [](const BondValues& v) { return v.shear_modulus; }));
+  g.write("lambda", column<double>(b.values(), [](const BondValues& v) { return v.lambda; }));
+  g.write("tensile_strength", column<double>(b.values(), [](const BondValues& v) { return v.tensile_strength; }));
+  g.write("shear_strength", column<double>(b.values(), [](const BondValues& v) { return v.shear_strength; }));
+  g.write("damping", column<double>(b.values(), [](const BondValues& v) { return v.damping; }));
+  g.write("set", column<int32_t>(b.values(), [](const BondValues& v) { return v.set; }));
+  g.write("bending_contribution", column<double>(b.values(), [](const BondValues& v) { return v.bending_contribution; }));
+  g.write("twist_contribution", column<double>(b.values(), [](const BondValues& v) { return v.twist_contribution; }));
   write_bond_breaks(g, "breaks", b.breaks());
 }
 
 void read_bond_state(const porelab::h5::Group& g, const ParticleStore& p, BondModel& out) {
   const size_t n = static_cast<size_t>(g.int_attribute("count"));
   BondModel b;
-  b.i = rows<uint32_t>(g, "i", n);
-  b.j = rows<uint32_t>(g, "j", n);
-  for (size_t k = 0; k < n; ++k)
-    if (b.i[k] >= p.size() || b.j[k] >= p.size())
-      throw Error(fmt::format("checkpoint: '{}' bond {} joins particle indices {} and {}, only {} particles", g.where(), k, b.i[k], b.j[k], p.size()));
-  b.id_i = rows<int64_t>(g, "id_i", n);
-  b.id_j = rows<int64_t>(g, "id_j", n);
-  b.arm_i = vec_rows(g, "arm_i", n);
-  b.arm_j = vec_rows(g, "arm_j", n);
+  BondModel::Arrays a;
+  a.i = rows<uint32_t>(g, "i", n);
+  a.j = rows<uint32_t>(g, "j", n);
+  a.id_i = rows<int64_t>(g, "id_i", n);
+  a.id_j = rows<int64_t>(g, "id_j", n);
+  a.arm_i = vec_rows(g, "arm_i", n);
+  a.arm_j = vec_rows(g, "arm_j", n);
   {
     const std::vector<double> q = rows<double>(g, "q_ref_wxyz", 4 * n);
-    b.q_ref.resize(n);
-    for (size_t k = 0; k < n; ++k) b.q_ref[k] = Quat(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]);
+    a.q_ref.resize(n);
+    for (size_t k = 0; k < n; ++k) a.q_ref[k] = Quat(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]);
   }
-  b.length = rows<double>(g, "length", n);
+  a.length = rows<double>(g, "length", n);
   const auto E = rows<double>(g, "youngs", n), G = rows<double>(g, "shear_modulus", n), L = rows<double>(g, "lambda", n),
              S = rows<double>(g, "tensile_strength", n), T = rows<double>(g, "shear_strength", n), D = rows<double>(g, "damping", n);
   const auto set = rows<int32_t>(g, "set", n);
   const auto beta_b = rows<double>(g, "bending_contribution", n), beta_t = rows<double>(g, "twist_contribution", n);
-  b.values.resize(n);
-  for (size_t k = 0; k < n; ++k) b.values[k] = BondValues{E[k], G[k], L[k], S[k], T[k], D[k], set[k], beta_b[k], beta_t[k]};
-  b.constants.resize(n);
-  b.update_constants(p);
+  a.values.resize(n);
+  for (size_t k = 0; k < n; ++k) a.values[k] = BondValues{E[k], G[k], L[k], S[k], T[k], D[k], set[k], beta_b[k], beta_t[k]};
+  b.restore(std::move(a), p, fmt::format("checkpoint: '{}'", g.where()));
   // break records
   const porelab::h5::Group br = g.group("breaks");
   const auto time = br.read<double>("time");
@@ -105,7 +102,6 @@ void read_bond_state(const porelab::h5::Group& g, const ParticleStore& p, BondMo
   b.report.removed_bonds = g.int_attribute("removed_bonds");
   b.report.lambda_mean = g.double_attribute("cementation_lambda_mean");
   b.report.bulk_volume = g.double_attribute("bulk_volume_m3");
-  b.build_layout(p.size());
   out = std::move(b);
 }
 
@@ -139,9 +135,9 @@ void write_bond_breaks(porelab::h5::Group& parent, const std::string& name, cons
 
 void write_bond_frame(porelab::h5::Group& frame, const BondModel& bonds, const ParticleStore& p) {
   porelab::h5::Group g = frame.create_group("bonds");
-  unit(g.write("id_i", bonds.id_i), "1");
-  unit(g.write("id_j", bonds.id_j), "1");
-  std::vector<double> s(bonds.sigma), t(bonds.tau);
+  unit(g.write("id_i", bonds.id_i()), "1");
+  unit(g.write("id_j", bonds.id_j()), "1");
+  std::vector<double> s(bonds.sigma()), t(bonds.tau());
   s.resize(bonds.size(), 0.0);
   t.resize(bonds.size(), 0.0);
   unit(g.write("sigma", s), "Pa");

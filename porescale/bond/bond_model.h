@@ -41,21 +41,42 @@ struct BondValues {
 
 class BondModel {
  public:
-  // --- store (structure of arrays; index b) ---
-  std::vector<uint32_t> i, j;          // particle indices
-  std::vector<int64_t> id_i, id_j;     // stable particle ids
-  std::vector<Vec3> arm_i, arm_j;      // BondReference, body frames, m
-  std::vector<Quat> q_ref;
-  std::vector<double> length;          // L0, m
-  std::vector<BondValues> values;
-  std::vector<BondConstants> constants;  // derived from values, length, radii and masses
-  // pass outputs
-  std::vector<Vec3> force_j, torque_i, torque_j;
-  std::vector<double> sigma, tau;
-  std::vector<uint8_t> broken;
+  // --- store (structure of arrays; index b), read-only from outside: bonds change through add,
+  // cement, set_lambda, restore, the pass and commit_breaks, reorder, remove_particles and
+  // reindex, which keep the derived constants, the ids and the per-particle layout in step ---
+  const std::vector<uint32_t>& i() const { return s_.i; }  // particle indices
+  const std::vector<uint32_t>& j() const { return s_.j; }
+  const std::vector<int64_t>& id_i() const { return s_.id_i; }  // stable particle ids
+  const std::vector<int64_t>& id_j() const { return s_.id_j; }
+  const std::vector<Vec3>& arm_i() const { return s_.arm_i; }  // BondReference, body frames, m
+  const std::vector<Vec3>& arm_j() const { return s_.arm_j; }
+  const std::vector<Quat>& q_ref() const { return s_.q_ref; }
+  const std::vector<double>& length() const { return s_.length; }  // L0, m
+  const std::vector<BondValues>& values() const { return s_.values; }
+  const std::vector<BondConstants>& constants() const { return constants_; }  // derived from values, length, radii, masses
+  // pass outputs (per bond): force on j, torques on i and j, stresses, broken in this pass (0 or 1)
+  const std::vector<Vec3>& force_j() const { return force_j_; }
+  const std::vector<Vec3>& torque_i() const { return torque_i_; }
+  const std::vector<Vec3>& torque_j() const { return torque_j_; }
+  const std::vector<double>& sigma() const { return sigma_; }
+  const std::vector<double>& tau() const { return tau_; }
+  const std::vector<uint8_t>& broken() const { return broken_; }
 
-  size_t size() const { return i.size(); }
-  bool empty() const { return i.empty(); }
+  // A whole store (a checkpoint): every array of one length, indices below p.size(), ids those of
+  // the indexed particles; the constants and the layout are derived here.  Throws Error naming
+  // `where` and the bond otherwise.
+  struct Arrays {
+    std::vector<uint32_t> i, j;
+    std::vector<int64_t> id_i, id_j;
+    std::vector<Vec3> arm_i, arm_j;
+    std::vector<Quat> q_ref;
+    std::vector<double> length;
+    std::vector<BondValues> values;
+  };
+  void restore(Arrays a, const ParticleStore& p, const std::string& where);
+
+  size_t size() const { return s_.i.size(); }
+  bool empty() const { return s_.i.empty(); }
 
   // Bonds particles a and b of `p` in their current state.
   void add(const ParticleStore& p, uint32_t a, uint32_t b, const BondValues& v);
@@ -79,27 +100,32 @@ class BondModel {
     double bulk_volume = NAN;    // m^3, the scene's sample volume for porosities (NaN: bounding box)
   } report;
   double lambda_mean() const;    // of the intact bonds (NaN without bonds)
-  // Recomputes the derived constants (after values changed, e.g. a lambda schedule).
+  // Recomputes the derived constants (after the particles' masses or radii changed).
   void update_constants(const ParticleStore& p);
-  void update_constants(const ParticleStore& p, size_t b);
   // Bond b's lambda (seed Eq. 2.56), its constants re-derived (bond/dissolution.h).
   void set_lambda(const ParticleStore& p, size_t b, double lambda) {
-    values[b].lambda = lambda;
+    s_.values[b].lambda = lambda;
     update_constants(p, b);
   }
 
   // Per-bond forces of the intact bonds; marks (and zeroes) bonds over their strength.
   void pass(const ParticleStore& p, int threads = 1);
+  // The same pass in pieces, for a caller's own parallel region (Simulation's fused step):
+  // begin_pass (serial), pass_share(p, t) on each thread t of `threads` (true: some bond of the
+  // share needs the exact redo), then, once every share is done, finish_pass (serial).
+  void begin_pass(int threads);
+  bool pass_share(const ParticleStore& p, size_t thread);
+  void finish_pass(const ParticleStore& p, bool redo);
   // Adds the bond forces on particle p (after pass), in bond order.
   void gather(size_t p, Vec3& force, Vec3& torque) const {
     for (uint32_t e = start_[p]; e < start_[p + 1]; ++e) {
       const uint32_t k = entry_[e] >> 1;
       if (entry_[e] & 1u) {
-        force += force_j[k];
-        torque += torque_j[k];
+        force += force_j_[k];
+        torque += torque_j_[k];
       } else {
-        force -= force_j[k];
-        torque += torque_i[k];
+        force -= force_j_[k];
+        torque += torque_i_[k];
       }
     }
   }
@@ -132,9 +158,17 @@ class BondModel {
   double bonds_per_particle(size_t particles) const { return particles ? 2.0 * static_cast<double>(size()) / static_cast<double>(particles) : 0.0; }
 
  private:
+  void update_constants(const ParticleStore& p, size_t b);
   void erase_flagged(const std::vector<uint8_t>& drop);
   // Keeps bonds from[0], from[1], ... in that order (every per-bond array; pass outputs cleared).
   void select(const std::vector<uint32_t>& from);
+  bool pass_range(const ParticleStore& p, size_t b0, size_t b1);  // bonds [b0, b1); true: a redo is due
+  Arrays s_;  // the store
+  std::vector<BondConstants> constants_;
+  std::vector<Vec3> force_j_, torque_i_, torque_j_;
+  std::vector<double> sigma_, tau_;
+  std::vector<uint8_t> broken_;
+  std::vector<uint8_t> exact_due_;  // pass scratch: bonds turned beyond the kernel's series, redone exactly
   LoadBalance load_;  // threads' ranges of the pass (performance only)
   bool damped_ = false;  // some bond has damping constants (set by update_constants; erasing bonds keeps it)
   std::vector<uint32_t> start_, entry_;

@@ -12,10 +12,9 @@ namespace porescale {
 void dissolve_cement_linearly(BondModel& bonds, const ParticleStore& p, double lambda_to, double from, double to) {
   const double scale = (1.0 - to) / (1.0 - from);
   for (size_t b = 0; b < bonds.size(); ++b) {
-    const double l = bonds.values[b].lambda;
-    bonds.values[b].lambda = to >= 1.0 ? lambda_to : lambda_to + (l - lambda_to) * scale;
+    const double l = bonds.values()[b].lambda;
+    bonds.set_lambda(p, b, to >= 1.0 ? lambda_to : lambda_to + (l - lambda_to) * scale);
   }
-  bonds.update_constants(p);
 }
 
 std::vector<uint8_t> choose_removed(const std::vector<int64_t>& ids, const std::vector<uint8_t>& candidate, double fraction,

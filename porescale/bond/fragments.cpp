@@ -15,7 +15,7 @@ FragmentAnalysis fragments(size_t particles, const BondModel& bonds) {
     return a;
   };
   for (size_t b = 0; b < bonds.size(); ++b) {
-    const uint32_t x = find(bonds.i[b]), y = find(bonds.j[b]);
+    const uint32_t x = find(bonds.i()[b]), y = find(bonds.j()[b]);
     if (x != y) parent[std::max(x, y)] = std::min(x, y);
   }
   FragmentAnalysis f;

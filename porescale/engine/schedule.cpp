@@ -6,9 +6,10 @@
 // time, core/load_balance.h: per-particle updates, so any split is exact), neighbour rebuild
 // when due, the contact law's pair pass (each thread the pairs of its own cell-sorted slab of
 // particles, PairList::owner_start), the bond pass, then the gather (walls, sums, closing kick)
-// over the particle ranges.  Fused step (a step that cannot need a rebuild, with no bonds and no
-// step hooks, with threads): all of it in one parallel region with point-to-point flags where
-// the threads' slabs meet.  Both give the same numbers, bit for bit.
+// over the particle ranges.  Fused step (a step that cannot need a rebuild, with threads): all of
+// it in one parallel region with point-to-point flags where the threads' slabs meet, and, with
+// bonds, two barriers around the bond share (a bond reads two particles anywhere in the sample).
+// Both give the same numbers, bit for bit.
 #include <immintrin.h>
 #include <omp.h>
 
@@ -25,8 +26,8 @@ bool Simulation::can_fuse(double wall_moved) const {
   // each particle's displacement since the build is at most travel_bound_ after this drift, with a
   // margin far above rounding, so the drift's own test would find no rebuild either
   const double half_skin = 0.5 * neighbor_.skin();
-  return threads_ > 1 && step_hooks_.empty() && !(bonds_ && !bonds_->empty()) && travel_bound_ < half_skin * (1.0 - 1e-9) &&
-         !(wall_moved > half_skin) && !omp_in_parallel() && !omp_get_dynamic();
+  return settings_.fuse_steps && threads_ > 1 && travel_bound_ < half_skin * (1.0 - 1e-9) && !(wall_moved > half_skin) &&
+         !omp_in_parallel() && !omp_get_dynamic();
 }
 
 double Simulation::drift() {
@@ -94,14 +95,17 @@ double wait_for(const std::atomic<long>& flag, long epoch) {
 
 void Simulation::fused_step() {
   ++fused_steps_;
-  // The step in one parallel region (no neighbour rebuild, no bonds, no hooks).  Thread t owns
-  // the particles [owner_start[t], owner_start[t+1]) of the pair pass's split for all of it:
-  // drift, its pairs, its particles' walls and gather, so that a particle's data stays with one
-  // thread.  Where threads meet, point-to-point flags instead of barriers: thread t's pairs read
-  // the positions and velocities of higher threads' boundary particles (drifted first and
-  // flagged), and a boundary particle is gathered only after the lower threads' pair shares are
-  // flagged done.  Each thread's busy time (waits excluded) balances the split.  The arithmetic
-  // of every particle and pair is that of the separate passes: results are bit-identical.
+  // The step in one parallel region (no neighbour rebuild).  Thread t owns the particles
+  // [owner_start[t], owner_start[t+1]) of the pair pass's split for all of it: drift, its pairs,
+  // its particles' walls and gather, so that a particle's data stays with one thread.  Where
+  // threads meet, point-to-point flags instead of barriers: thread t's pairs read the positions
+  // and velocities of higher threads' boundary particles (drifted first and flagged), and a
+  // boundary particle is gathered only after the lower threads' pair shares are flagged done.
+  // Bonds: after the pair share, a barrier (every particle drifted), the thread's share of the
+  // bonds (their own split, BondModel::pass_share), a barrier, the serial redo of the bonds beyond
+  // the kernel's series, then the gather.  Each thread's busy time (waits and bonds excluded)
+  // balances the particle split.  The arithmetic of every particle, pair and bond is that of the
+  // separate passes: results are bit-identical.
   ParticleStore& P = particles_;
   const int nthreads = threads_;
   const size_t nt = static_cast<size_t>(nthreads);
@@ -120,6 +124,9 @@ void Simulation::fused_step() {
   LoadBalance& load = pairs_.load;
   const double dt = dt_;
   const bool have_walls = !walls_.empty();
+  BondModel* bonds = bonds_ && !bonds_->empty() ? bonds_.get() : nullptr;
+  if (bonds) bonds->begin_pass(nthreads);
+  std::atomic<bool> redo{false};
   Vec3* f = P.force.data();
   Vec3* tq = P.torque.data();
   double moved2 = 0.0, turn2 = 0.0, worst = 0.0, travel2 = 0.0;
@@ -136,6 +143,20 @@ void Simulation::fused_step() {
     for (size_t u = t + 1; u < nt && own[u] < reach[t]; ++u) waited += wait_for(drifted[u].epoch, epoch);
     worst = law_->pair_share(P, pairs_, dt, f, tq, t);
     paired[t].epoch.store(epoch, std::memory_order_release);
+    if (bonds) {
+      const auto barrier = [&waited] {
+        const double t0 = omp_get_wtime();
+#pragma omp barrier
+        waited += omp_get_wtime() - t0;
+      };
+      barrier();
+      const double b0 = omp_get_wtime();
+      if (bonds->pass_share(P, t)) redo.store(true, std::memory_order_relaxed);
+      waited += omp_get_wtime() - b0;  // (timed for the bonds' own split)
+      barrier();
+      if (t == 0) bonds->finish_pass(P, redo.load(std::memory_order_relaxed));
+      barrier();
+    }
     if (have_walls) worst = std::max(worst, wall_contacts(p0, p1, dt));
     gather_range(p0, p1, kGatherInner, true, bad, travel2);
     for (size_t u = 0; u < t; ++u)

@@ -114,6 +114,7 @@ void Simulation::choose_dof_kernels() {
 }
 
 ParticleGroups& Simulation::groups() {
+  travel_bound_ = INFINITY;
   if (!groups_) groups_ = std::make_unique<ParticleGroups>();
   return *groups_;
 }
@@ -359,10 +360,10 @@ double Simulation::advance_walls() {
 }
 
 void Simulation::run(long steps) {
-  for (long s = 0; s < steps; ++s) step(s > 0);
+  for (long s = 0; s < steps; ++s) step();
 }
 
-void Simulation::step(bool untouched) {
+void Simulation::step() {
   if (!initialized_) initialize();
   threads_ = threads();
   for (auto& hook : step_hooks_) hook(*this);
@@ -371,7 +372,7 @@ void Simulation::step(bool untouched) {
   time_ += dt_;
   ++steps_;
   // the whole step in one parallel region when nothing can need a rebuild (engine/schedule.cpp)
-  if (untouched && can_fuse(wall_moved)) {
+  if (can_fuse(wall_moved)) {
     fused_step();
     return;
   }

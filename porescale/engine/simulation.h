@@ -13,10 +13,20 @@
 // runs agree bit for bit.
 // Threads: each owns a contiguous, cell-sorted range of particles and the pairs of its particles
 // (PairList::owner_start).  A step that cannot need a rebuild (the travel bound below half the
-// skin) and whose state the caller vouches untouched (run(); step(true)) runs as one parallel
-// region (fused_step) with point-to-point flags where threads meet; other steps run the drift,
-// pair pass and gather as separate regions (engine/schedule.cpp).  Both give the same numbers.
-// The thread count is settings().threads (0: OpenMP's default), read once per step.
+// skin) runs as one parallel region (fused_step) with point-to-point flags where threads meet;
+// other steps run the drift, pair pass, bond pass and gather as separate regions
+// (engine/schedule.cpp).  Both give the same numbers.  The thread count is settings().threads
+// (0: OpenMP's default), read once per step.
+//
+// What may change between steps (the contract the travel bound relies on): the engine keeps, from
+// each step, a bound on how far any particle can have moved since the neighbour build after the
+// next drift.  Whoever changes the particles' state (positions, velocities, forces, masses,
+// clamps) does it through the mutable accessors particles(), groups(), pairs(), neighbor() or
+// remove_particles(), and each of those drops the bound, so that the next step runs the separate
+// passes and checks the actual displacements.  Controls read during the step (walls' velocities,
+// servo targets, spans and areas; bond values, cementation, bond removal; gravity and damping)
+// may change freely: step hooks (add_step_hook) and lab tests set those between steps and keep
+// the steps fused.  Reading through a const Simulation (or std::as_const) keeps the bound.
 //
 // Cundall local damping (PFC "local damping"): each component of the unbalanced force and torque
 // is reduced by alpha |F_c| sign(v_c), alpha in [0, 1) (`local_damping`).
@@ -64,6 +74,7 @@ struct EngineSettings {
   int sort_interval = 25;              // neighbour builds between spatial re-sorts; 0: never
   bool limit_damping = false;          // contacts: F_N >= 0 (ContactLaw::set_limit_damping)
   int threads = 0;                     // threads of every parallel pass; 0: OpenMP's default
+  bool fuse_steps = true;              // one parallel region per step where allowed (false: separate passes; same numbers)
 };
 
 class Simulation {
@@ -75,7 +86,11 @@ class Simulation {
 
   MaterialTable& materials() { return materials_; }
   const MaterialTable& materials() const { return materials_; }
-  ParticleStore& particles() { return particles_; }
+  // mutable access drops the travel bound (see "What may change between steps" above)
+  ParticleStore& particles() {
+    travel_bound_ = INFINITY;
+    return particles_;
+  }
   const ParticleStore& particles() const { return particles_; }
   EngineSettings& settings() { return settings_; }
   const EngineSettings& settings() const { return settings_; }
@@ -95,18 +110,15 @@ class Simulation {
   // Marks a restored state (particles with forces, pairs, neighbour reference, walls) as ready
   // without recomputing anything, so a restart continues bit-identically.
   void resume(double time, long steps, double dt);
-  // untouched: the caller vouches that nothing changed the state (particles, walls, settings)
-  // since the last step(), so the step may trust the travel bound that step left: with threads,
-  // a step that cannot need a neighbour rebuild then runs in one parallel region (fused_step).
-  // Same results either way.
-  void step(bool untouched = false);
+  // One step: hooks, walls, then (with threads, fuse_steps, and a travel bound that rules out a
+  // neighbour rebuild) one parallel region (fused_step), otherwise the separate passes.
+  void step();
   // Sets the clock only (used when writing back a saved last good state).
   void set_clock(double time, long steps) {
     time_ = time;
     steps_ = steps;
   }
-  // `steps` steps (all but the first untouched: nothing outside the engine runs between them).
-  void run(long steps);
+  void run(long steps);  // `steps` steps
 
   double time() const { return time_; }
   long steps() const { return steps_; }
@@ -142,7 +154,8 @@ class Simulation {
   double bond_energy() const;                // J
   // Bond stiffness still to come (a scheduled cementation), rad^2/s^2: added to the time-step bound.
   void set_planned_bond_omega2(double w2) { planned_bond_omega2_ = w2; }
-  // Called at the start of every step, before the kick (cementation, lambda schedules, removal).
+  // Called at the start of every step, before the kick (cementation, lambda schedules, removal):
+  // a hook that changes only controls keeps the step fused (see above).
   void add_step_hook(std::function<void(Simulation&)> hook) { step_hooks_.push_back(std::move(hook)); }
   // --- particle groups (core/groups.h): none unless groups() is called; cost nothing without ---
   // The names of the groups whose members, clamps and loads ParticleStore holds; created on first
@@ -150,14 +163,22 @@ class Simulation {
   // checkpoint) take effect: initialize() and resume() choose the step's per-degree-of-freedom
   // kernels when there are groups, external loads or a clamp of some but not all of a particle's
   // degrees of freedom.
-  ParticleGroups& groups();
+  ParticleGroups& groups();  // drops the travel bound (clamps and prescribed motion change the drift)
   const ParticleGroups* particle_groups() const { return groups_.get(); }
   // Removes the flagged particles (and their bonds) and recomputes pairs and forces.
   void remove_particles(const std::vector<uint8_t>& remove);
 
-  PairList& pairs() { return pairs_; }
+  PairList& pairs() {
+    travel_bound_ = INFINITY;
+    return pairs_;
+  }
   const PairList& pairs() const { return pairs_; }
-  NeighborSearch& neighbor() { return neighbor_; }
+  // the pair pass's thread split balance (performance data only: keeps the travel bound)
+  LoadBalance& pair_load() { return pairs_.load; }
+  NeighborSearch& neighbor() {
+    travel_bound_ = INFINITY;
+    return neighbor_;
+  }
   const NeighborSearch& neighbor() const { return neighbor_; }
   // Bounding box of the particles (position +- radius) at the last neighbour build, m: the area
   // of infinite walls.  Part of the restart state (io/checkpoint.cpp).
@@ -172,8 +193,8 @@ class Simulation {
   // the last build.
   double advance_walls();
   // --- the thread schedule (engine/schedule.cpp) ---
-  // Whether this step may run as one parallel region (fused_step): threads, no bonds, no hooks,
-  // no rebuild possible (travel bound and wall motion below half the skin).
+  // Whether this step may run as one parallel region (fused_step): threads, fuse_steps, no
+  // rebuild possible (travel bound and wall motion below half the skin).
   bool can_fuse(double wall_moved) const;
   // First half kick, drift and rotation of all particles over the threads' ranges; returns the
   // largest displacement since the last neighbour build, m.

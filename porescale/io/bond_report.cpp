@@ -53,7 +53,7 @@ nlohmann::json bond_summary(const Simulation& sim) {
   {
     // the strength check's moment contributions (bond/bond_law.h), means over the intact bonds
     double sb = 0, st = 0;
-    for (const auto& v : b.values) {
+    for (const auto& v : b.values()) {
       sb += v.bending_contribution;
       st += v.twist_contribution;
     }

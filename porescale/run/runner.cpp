@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "bond/bond_io.h"
 #include "io/bond_report.h"
@@ -308,7 +309,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   if (rc.frame_every > 0 || !initial_error.empty()) out.frame(sim);
 
   // the last good state, restored when the run goes unstable
-  ParticleStore last_good = sim.particles();
+  ParticleStore last_good = std::as_const(sim).particles();
   double last_good_time = sim.time();
   long last_good_step = sim.steps();
   const long snapshot_every = 100;
@@ -324,7 +325,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
           test_done = true;
           break;
         }
-        sim.step(/*untouched=*/!test);  // (between steps this loop only reads, unless a lab test controls)
+        sim.step();  // (this loop reads through const access, so threaded steps stay fused)
         if (test) test->observe(sim);
         ++res.steps;
         const long s = sim.steps();
@@ -339,7 +340,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
           throw OutputFailure(e.what());
         }
         if (s % snapshot_every == 0) {
-          last_good = sim.particles();
+          last_good = std::as_const(sim).particles();
           last_good_time = sim.time();
           last_good_step = s;
         }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "pack/agglomerate.h"
 #include "bond/bond_model.h"
@@ -239,13 +240,13 @@ void cement_now(const Plan& plan, Simulation& sim) {
 
 void apply_schedules(const Plan& plan, Simulation& sim) {
   BondModel& bonds = sim.bonds();
-  const ParticleStore& P = sim.particles();
+  const ParticleStore& P = std::as_const(sim).particles();  // (read only: the steps stay fused)
   for (const LambdaSchedule& s : plan.schedules) {
     const double lambda = s.at(sim.time());
     for (size_t b = 0; b < bonds.size(); ++b) {
-      if (s.set >= 0 && bonds.values[b].set != s.set) continue;
-      if (s.region.kind != Region::Kind::all && !s.region.contains(0.5 * (P.position[bonds.i[b]] + P.position[bonds.j[b]]))) continue;
-      if (bonds.values[b].lambda == lambda) continue;
+      if (s.set >= 0 && bonds.values()[b].set != s.set) continue;
+      if (s.region.kind != Region::Kind::all && !s.region.contains(0.5 * (P.position[bonds.i()[b]] + P.position[bonds.j()[b]]))) continue;
+      if (bonds.values()[b].lambda == lambda) continue;
       bonds.set_lambda(P, b, lambda);
     }
   }

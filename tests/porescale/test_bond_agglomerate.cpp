@@ -81,7 +81,7 @@ TEST(Agglomerate, CoreShellReproducesTableA2) {
     const double ratio = ratios[row];
     Built g(core_shell_agglomerate(Vec3::Zero(), D, ratio, 0));
     long core_bonds = 0;
-    for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i[b] == 0 || g.bonds.j[b] == 0;
+    for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i()[b] == 0 || g.bonds.j()[b] == 0;
     double extent = 0;
     for (size_t k = 0; k < g.p.size(); ++k) extent = std::max(extent, g.p.position[k].norm() + g.p.radius[k]);
     // the smallest gap of an unbonded pair, in shell radii: cementation with any gap_fraction
@@ -89,7 +89,7 @@ TEST(Agglomerate, CoreShellReproducesTableA2) {
     const double r = g.p.radius[1];
     double unbonded_gap = INFINITY;
     std::set<std::pair<uint32_t, uint32_t>> bonded;
-    for (size_t b = 0; b < g.bonds.size(); ++b) bonded.insert({std::min(g.bonds.i[b], g.bonds.j[b]), std::max(g.bonds.i[b], g.bonds.j[b])});
+    for (size_t b = 0; b < g.bonds.size(); ++b) bonded.insert({std::min(g.bonds.i()[b], g.bonds.j()[b]), std::max(g.bonds.i()[b], g.bonds.j()[b])});
     for (uint32_t a = 0; a < g.p.size(); ++a)
       for (uint32_t b = a + 1; b < g.p.size(); ++b)
         if (!bonded.count({a, b}))
@@ -108,7 +108,7 @@ TEST(Agglomerate, CoreShellReproducesTableA2) {
   // any other r*: as many shell subgrains as a Fibonacci spiral keeps apart, all touching the core
   Built g(core_shell_agglomerate(Vec3::Zero(), D, 3.0, 0));
   long core_bonds = 0;
-  for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i[b] == 0 || g.bonds.j[b] == 0;
+  for (size_t b = 0; b < g.bonds.size(); ++b) core_bonds += g.bonds.i()[b] == 0 || g.bonds.j()[b] == 0;
   EXPECT_EQ(core_bonds, static_cast<long>(g.p.size()) - 1);
   EXPECT_LT(g.worst_overlap(), 1e-9);
 }
@@ -215,8 +215,8 @@ TEST(Agglomerate, SceneReplacesGrainsByAgglomerates) {
   EXPECT_EQ(f.count(), 3u);
   std::map<uint32_t, std::set<double>> tau, youngs;
   for (size_t k = 0; k < b.size(); ++k) {
-    tau[f.label[b.i[k]]].insert(b.values[k].shear_strength / (b.values[k].youngs / 4e9));
-    youngs[f.label[b.i[k]]].insert(b.values[k].youngs);
+    tau[f.label[b.i()[k]]].insert(b.values()[k].shear_strength / (b.values()[k].youngs / 4e9));
+    youngs[f.label[b.i()[k]]].insert(b.values()[k].youngs);
   }
   const double expected[] = {190e6, 155e6, 120e6};
   int soft = 0;

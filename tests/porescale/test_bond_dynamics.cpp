@@ -257,9 +257,12 @@ TEST(BondedStructures, DampingRatioGivesLogarithmicDecrement) {
 
 namespace {
 
-std::vector<double> crushed_block_state(int threads, long& breaks, long& touching, bool& resorted) {
+// fuse: EngineSettings::fuse_steps (with two threads most steps then run as one parallel region,
+// the bond share between two barriers); fused: the steps that did.
+std::vector<double> crushed_block_state(int threads, long& breaks, long& touching, bool& resorted, bool fuse, long& fused) {
   omp_set_num_threads(threads);
   Simulation sim;
+  sim.settings().fuse_steps = fuse;
   sim.materials().add(sand(1e9));
   sim.set_contact_law("hertz_mindlin");
   sim.settings().sort_interval = 2;
@@ -291,6 +294,7 @@ std::vector<double> crushed_block_state(int threads, long& breaks, long& touchin
     touching += sim.touching_pairs();
   }
   breaks = static_cast<long>(sim.bond_model()->breaks().size());
+  fused = sim.fused_steps();
   const auto& P = sim.particles();
   std::vector<double> out(13 * P.size());
   resorted = false;
@@ -315,20 +319,31 @@ std::vector<double> crushed_block_state(int threads, long& breaks, long& touchin
 
 TEST(BondedStructures, OneAndTwoThreadsBitIdentical) {
   const int before = omp_get_max_threads();
-  long breaks1, breaks2, touching1, touching2;
+  long breaks1, breaks2, breaks3, touching1, touching2, touching3, fused1, fused2, fused3;
   bool resorted;
-  const std::vector<double> a = crushed_block_state(1, breaks1, touching1, resorted);
-  const std::vector<double> b = crushed_block_state(2, breaks2, touching2, resorted);
+  const std::vector<double> a = crushed_block_state(1, breaks1, touching1, resorted, true, fused1);
+  const std::vector<double> b = crushed_block_state(2, breaks2, touching2, resorted, true, fused2);
+  const std::vector<double> c = crushed_block_state(2, breaks3, touching3, resorted, false, fused3);
   omp_set_num_threads(before);
-  std::printf("crushed block: %ld bonds broke, mean touching pairs %.0f, re-sorted %d\n", breaks1, touching1 / 1500.0, resorted);
+  std::printf("crushed block: %ld bonds broke, mean touching pairs %.0f, re-sorted %d, %ld of 1500 steps fused with 2 threads\n", breaks1,
+              touching1 / 1500.0, resorted, fused2);
   EXPECT_GT(breaks1, 10) << "the scene must break bonds";
   EXPECT_GT(touching1, 0);
   EXPECT_TRUE(resorted);
+  EXPECT_EQ(fused1, 0) << "one thread never fuses";
+  EXPECT_GT(fused2, 1000) << "bonded steps run as one parallel region";
+  EXPECT_EQ(fused3, 0) << "fuse_steps = false: separate passes";
   EXPECT_EQ(breaks1, breaks2);
+  EXPECT_EQ(breaks1, breaks3);
   ASSERT_EQ(a.size(), b.size());
-  size_t differing = 0;
-  for (size_t k = 0; k < a.size(); ++k) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
-  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ between 1 and 2 threads";
+  ASSERT_EQ(a.size(), c.size());
+  size_t differing = 0, differing_separate = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+    differing_separate += std::memcmp(&a[k], &c[k], sizeof(double)) != 0;
+  }
+  EXPECT_EQ(differing, 0u) << differing << " of " << a.size() << " values differ between 1 and 2 threads (fused steps)";
+  EXPECT_EQ(differing_separate, 0u) << differing_separate << " of " << a.size() << " values differ between 1 and 2 threads (separate passes)";
 }
 
 // 6. Re-sort: when the particles are renumbered (the neighbour search's spatial re-sort) the
@@ -372,10 +387,10 @@ TEST(BondedStructures, BondsFollowTheParticlesReSortAndKeepTheirForces) {
   q.permute(order);
   bonds.reorder(order);
   for (size_t b = 0; b < bonds.size(); ++b) {
-    EXPECT_EQ(q.id[bonds.i[b]], bonds.id_i[b]);
-    EXPECT_EQ(q.id[bonds.j[b]], bonds.id_j[b]);
+    EXPECT_EQ(q.id[bonds.i()[b]], bonds.id_i()[b]);
+    EXPECT_EQ(q.id[bonds.j()[b]], bonds.id_j()[b]);
     if (b > 0) {
-      EXPECT_LT(std::minmax(bonds.i[b - 1], bonds.j[b - 1]), std::minmax(bonds.i[b], bonds.j[b])) << "bond " << b;
+      EXPECT_LT(std::minmax(bonds.i()[b - 1], bonds.j()[b - 1]), std::minmax(bonds.i()[b], bonds.j()[b])) << "bond " << b;
     }
   }
   const std::vector<Vec3> after = per_id(q, bonds);

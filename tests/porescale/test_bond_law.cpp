@@ -63,10 +63,10 @@ struct Pair {
   }
   BondResponse response() const {
     BondResponse out;
-    const BondReference ref{bonds.arm_i[0], bonds.arm_j[0], bonds.q_ref[0], bonds.length[0]};
+    const BondReference ref{bonds.arm_i()[0], bonds.arm_j()[0], bonds.q_ref()[0], bonds.length()[0]};
     const BondKinematics s{p.position[0], p.position[1], p.velocity[0], p.velocity[1],
                            p.angular_velocity[0], p.angular_velocity[1], p.orientation[0], p.orientation[1]};
-    bond_response(bonds.constants[0], ref, s, out);
+    bond_response(bonds.constants()[0], ref, s, out);
     return out;
   }
 };
@@ -284,7 +284,7 @@ TEST(BondLaw, RigidRotationOfClusterCarriesNoLoad) {
   const size_t made = bonds.cement(p0, 0.3e-3, [](uint32_t, uint32_t) { return Pair::values(); });
   ASSERT_GE(made, 54u) << "lattice neighbours must be bonded";
   double fbreak = INFINITY, mbreak = INFINITY;
-  for (const auto& c : bonds.constants) {
+  for (const auto& c : bonds.constants()) {
     fbreak = std::min(fbreak, kSigma * c.area);
     mbreak = std::min(mbreak, kSigma * c.inertia / c.radius);
   }
@@ -302,8 +302,8 @@ TEST(BondLaw, RigidRotationOfClusterCarriesNoLoad) {
       bonds.pass(p);
       double fworst = 0, mworst = 0;
       for (size_t b = 0; b < bonds.size(); ++b) {
-        fworst = std::max(fworst, bonds.force_j[b].norm());
-        mworst = std::max({mworst, bonds.torque_i[b].norm(), bonds.torque_j[b].norm()});
+        fworst = std::max(fworst, bonds.force_j()[b].norm());
+        mworst = std::max({mworst, bonds.torque_i()[b].norm(), bonds.torque_j()[b].norm()});
       }
       std::printf("rotation %5.1f deg: max bond force %.2e of breaking force, max torque %.2e of breaking moment\n", degrees,
                   fworst / fbreak, mworst / mbreak);

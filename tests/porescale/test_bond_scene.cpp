@@ -77,9 +77,9 @@ TEST(BondScene, CementsNearestNeighboursAtStart) {
   EXPECT_DOUBLE_EQ(b.bonds_per_particle(sim.particles().size()), 2.0 * 3 * n * n * (n - 1) / (n * n * n));
   size_t top = 0;
   for (size_t k = 0; k < b.size(); ++k) {
-    const double z = 0.5 * (sim.particles().position[b.i[k]].z() + sim.particles().position[b.j[k]].z());
-    EXPECT_EQ(b.values[k].youngs, z >= 0.9e-3 ? 8e9 : 4e9);
-    EXPECT_DOUBLE_EQ(b.values[k].lambda, 0.8);
+    const double z = 0.5 * (sim.particles().position[b.i()[k]].z() + sim.particles().position[b.j()[k]].z());
+    EXPECT_EQ(b.values()[k].youngs, z >= 0.9e-3 ? 8e9 : 4e9);
+    EXPECT_DOUBLE_EQ(b.values()[k].lambda, 0.8);
     top += z >= 0.9e-3;
   }
   EXPECT_GT(top, 0u);
@@ -96,15 +96,15 @@ TEST(BondScene, MomentContributionReachesEveryBondAndItsSet) {
   const BondModel& b = *sim.bond_model();
   size_t top = 0;
   for (size_t k = 0; k < b.size(); ++k) {
-    const double z = 0.5 * (sim.particles().position[b.i[k]].z() + sim.particles().position[b.j[k]].z());
+    const double z = 0.5 * (sim.particles().position[b.i()[k]].z() + sim.particles().position[b.j()[k]].z());
     const double beta_b = z >= 0.9e-3 ? 0.0 : 0.2, beta_t = 0.2;
     top += z >= 0.9e-3;
-    const BondConstants& c = b.constants[k];
-    EXPECT_EQ(b.values[k].bending_contribution, beta_b);
-    EXPECT_EQ(b.values[k].twist_contribution, beta_t);
+    const BondConstants& c = b.constants()[k];
+    EXPECT_EQ(b.values()[k].bending_contribution, beta_b);
+    EXPECT_EQ(b.values()[k].twist_contribution, beta_t);
     EXPECT_NEAR(c.bending_stress, beta_b * c.radius / c.inertia, 1e-12 * c.radius / c.inertia);
     EXPECT_NEAR(c.twist_stress, beta_t * c.radius / (2 * c.inertia), 1e-12 * c.radius / c.inertia);
-    EXPECT_EQ(c.k_b, 4e9 * c.inertia / b.length[k]);  // stiffness unaffected
+    EXPECT_EQ(c.k_b, 4e9 * c.inertia / b.length()[k]);  // stiffness unaffected
   }
   EXPECT_GT(top, 0u);
 }
@@ -228,7 +228,7 @@ TEST(Cement, SceneRemovalDeletesGrainsAndTheirBonds) {
   EXPECT_GT(b.report.removed_bonds, 0);
   EXPECT_EQ(static_cast<long>(b.size()) + b.report.removed_bonds, 3 * 36 * 5);
   std::set<int64_t> alive(sim.particles().id.begin(), sim.particles().id.end());
-  for (size_t k = 0; k < b.size(); ++k) EXPECT_TRUE(alive.count(b.id_i[k]) && alive.count(b.id_j[k]));
+  for (size_t k = 0; k < b.size(); ++k) EXPECT_TRUE(alive.count(b.id_i()[k]) && alive.count(b.id_j()[k]));
   Simulation again;
   load_scene_text(lattice_scene("remove_fraction = 0.1\nremove_region = {axis = \"z\", from = \"-1 mm\", to = \"0.5 mm\"}\n"), "cement.toml", again);
   EXPECT_EQ(again.particles().id, sim.particles().id) << "same seed, same removed set";
@@ -246,9 +246,9 @@ TEST(Cement, LambdaScheduleDissolvesCement) {
   const BondModel& b = *sim.bond_model();
   size_t changed = 0;
   for (size_t k = 0; k < b.size(); ++k) {
-    const double z = 0.5 * (sim.particles().position[b.i[k]].z() + sim.particles().position[b.j[k]].z());
+    const double z = 0.5 * (sim.particles().position[b.i()[k]].z() + sim.particles().position[b.j()[k]].z());
     const double expected = z <= 0.3e-3 ? 0.8 - 0.4 * t / 10e-6 : 0.8;
-    EXPECT_NEAR(b.values[k].lambda, expected, 1e-12);
+    EXPECT_NEAR(b.values()[k].lambda, expected, 1e-12);
     changed += z <= 0.3e-3;
   }
   EXPECT_GT(changed, 0u);

@@ -217,7 +217,7 @@ struct LatticeBlock {
     const double mid = R + 0.5 * (cells[axis] - 0.5) * a;
     long crossing = 0;
     for (size_t k = 0; k < m.size(); ++k)
-      if ((p.position[m.i[k]][axis] - mid) * (p.position[m.j[k]][axis] - mid) < 0.0) ++crossing;
+      if ((p.position[m.i()[k]][axis] - mid) * (p.position[m.j()[k]][axis] - mid) < 0.0) ++crossing;
     return static_cast<double>(crossing) * a * a / 8.0;
   }
   double lattice_extent_section(int axis) const { return cells[(axis + 1) % 3] * a * cells[(axis + 2) % 3] * a; }
@@ -269,8 +269,8 @@ struct LatticeBlock {
     for (size_t i = 0; i < p.size(); ++i) count += in[i] = interior(i);
     Mat3 sigma = Mat3::Zero();
     for (size_t k = 0; k < m.size(); ++k) {
-      const double w = 0.5 * (in[m.i[k]] + in[m.j[k]]);
-      if (w > 0.0) sigma -= w * m.force_j[k] * (p.position[m.j[k]] - p.position[m.i[k]]).transpose();
+      const double w = 0.5 * (in[m.i()[k]] + in[m.j()[k]]);
+      if (w > 0.0) sigma -= w * m.force_j()[k] * (p.position[m.j()[k]] - p.position[m.i()[k]]).transpose();
     }
     return sigma / (static_cast<double>(count) * L * L * L / std::numbers::sqrt2);
   }

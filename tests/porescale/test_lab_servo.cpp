@@ -84,8 +84,7 @@ TEST(LabServo, BondedBlockHoldsStressWhileDissolving) {
     const double mean = window_mean(window, [&](long q) {
       if (q % 50 != 0) return;
       const double lambda = 0.8 - 0.4 * static_cast<double>(part * window + q) / static_cast<double>(stage);
-      for (auto& b : bonds.values) b.lambda = lambda;
-      bonds.update_constants(sim.particles());
+      for (size_t b = 0; b < bonds.size(); ++b) bonds.set_lambda(sim.particles(), b, lambda);
     });
     worst = std::max(worst, std::abs(mean / target - 1.0));
   }

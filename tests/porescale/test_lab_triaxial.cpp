@@ -82,6 +82,7 @@ struct Outcome {
   nlohmann::json summary;
   std::vector<lab::TriaxialPoint> curve;
   std::vector<double> radii;
+  long fused = 0;  // steps run as one parallel region
 };
 
 Outcome run(const std::string& text, const std::string& name, int threads = 1, const std::filesystem::path& restart = {}) {
@@ -101,6 +102,7 @@ Outcome run(const std::string& text, const std::string& name, int threads = 1, c
   out.curve = t->curve();
   for (const auto& w : sim.walls())
     if (auto* c = dynamic_cast<const CylinderWall*>(w.get())) out.radii.push_back(c->radius());
+  out.fused = sim.fused_steps();
   return out;
 }
 
@@ -170,6 +172,9 @@ TEST(LabTriaxial, ReproducibleThreadIndependentAndRestartable) {
   const Outcome a = run(text, "a", 1), b = run(text, "b", 1), c = run(text, "c", 2);
   EXPECT_EQ(a.summary.dump(), b.summary.dump()) << "same scene, same summary";
   EXPECT_TRUE(same_curve(a.curve, c.curve)) << "1 and 2 threads differ";
+  // the test's controls (servo targets, membrane spans) leave the steps fused
+  EXPECT_EQ(a.fused, 0);
+  EXPECT_GT(c.fused, c.curve.back().step / 2) << "a lab test's steps run as one parallel region";
   // a checkpoint mid-shear, then continue
   const std::string part = override_scene_text(text, "output.checkpoint_every", "1500");
   std::string stopped = override_scene_text(part, "run.steps", "4500");

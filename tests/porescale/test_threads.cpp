@@ -43,8 +43,9 @@ void add_wall(Simulation& sim, std::unique_ptr<Wall> w, const std::string& name)
   sim.add_wall(std::move(w));
 }
 
-// fused: steps after the first are marked untouched (the loop between them only reads, and pokes
-// the load balancer, which is performance data), so that most run as one parallel region.
+// fused: EngineSettings::fuse_steps (the loop between steps only reads through const access and
+// pokes the load balancer, which is performance data), so that most steps run as one parallel
+// region; otherwise every step runs the separate passes.
 // groups: every 5th particle clamped in z and rotation, every 7th driven at a prescribed x
 // velocity, every 11th pushed by an external force and torque, every 13th not integrated at all
 // (core/groups.h), so the per-degree-of-freedom kernels run; the interaction forces are compared too.
@@ -104,6 +105,7 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
   sim.settings().gravity_on = true;
   sim.settings().gravity = Vec3(0, 0, -9.81);
   sim.settings().sort_interval = 3;
+  sim.settings().fuse_steps = fused;
   if (cylinder) sim.settings().local_damping = 0.1;
 
   const double half = 0.5 * kSide * kSpacing;
@@ -139,15 +141,16 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
   std::uniform_real_distribution<double> share(0.05, 1.0);
   long resplits = 0;
   for (int step = 0; step < 2000; ++step) {
-    PairList& pl = sim.pairs();
+    const Simulation& reader = sim;
+    const PairList& pl = reader.pairs();
     const std::vector<uint32_t> split_before = pl.owner_start;
-    if (resplit && step % 7 == 3 && pl.partitioned(sim.particles().size(), threads)) {
+    if (resplit && step % 7 == 3 && pl.partitioned(reader.particles().size(), threads)) {
       // as if the threads had been busy for random times: the next pair pass re-balances
-      pl.load.busy = {share(split_rng), share(split_rng)};
-      pl.load.calls = pl.load.every - 1;
+      sim.pair_load().busy = {share(split_rng), share(split_rng)};
+      sim.pair_load().calls = sim.pair_load().every - 1;
     }
-    sim.step(/*untouched=*/fused && step > 0);
-    resplits += resplit && step % 7 == 3 && sim.pairs().owner_start != split_before;
+    sim.step();
+    resplits += resplit && step % 7 == 3 && reader.pairs().owner_start != split_before;
     s.touching += sim.touching_pairs();
     for (const auto& w : sim.walls()) s.wall_contacts += w->contacts;
   }
