@@ -68,6 +68,7 @@ porelab_test(test_rock_table reservoir/test_rock_table.cpp LIBS porelab::reservo
 porelab_test(test_stress_transfer reservoir/test_stress_transfer.cpp LIBS porelab::reservoir)
 porelab_test(test_field reservoir/test_field.cpp LIBS porelab::reservoir)
 target_compile_definitions(test_field PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_definitions(test_scene_groups PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 porelab_test(validate_lab_seed porescale/validate_lab_seed.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json LABEL validate)
 target_compile_definitions(validate_lab_seed PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data" PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 # not a test: prints the seed-reproduction tables from what validate_lab_seed wrote (./porelab validate runs it)
@@ -83,6 +84,15 @@ add_test(NAME Layers.IncludesPointDown COMMAND bash ${PROJECT_SOURCE_DIR}/tools/
 add_test(NAME Layers.CheckerRefusesUpwardIncludes COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_layers.sh
                                                           ${CMAKE_CURRENT_SOURCE_DIR}/data/layers_upward)
 set_tests_properties(Layers.IncludesPointDown Layers.CheckerRefusesUpwardIncludes PROPERTIES LABELS fast)
+
+# The key references (docs/scene-keys.md, docs/field-keys.md) are what the readers record while
+# reading data/ now (tools/key_reference.sh); the check must refuse a stale page.
+add_test(NAME Docs.KeyReferenceUpToDate COMMAND bash ${PROJECT_SOURCE_DIR}/tools/key_reference.sh ${PROJECT_BINARY_DIR} --check)
+add_test(NAME Docs.KeyReferenceCheckRefusesAStalePage COMMAND bash ${PROJECT_SOURCE_DIR}/tools/key_reference.sh ${PROJECT_BINARY_DIR}
+                                                               --check ${CMAKE_CURRENT_SOURCE_DIR}/data/keys_stale)
+set_tests_properties(Docs.KeyReferenceUpToDate Docs.KeyReferenceCheckRefusesAStalePage PROPERTIES LABELS fast)
+set_tests_properties(Docs.KeyReferenceCheckRefusesAStalePage PROPERTIES
+                     PASS_REGULAR_EXPRESSION "scene-keys.md differs from what the readers accept now.*\n.*field-keys.md differs")
 set_tests_properties(Layers.CheckerRefusesUpwardIncludes PROPERTIES
                      PASS_REGULAR_EXPRESSION "core/upward.h -> engine/simulation.h.*\nupward include: reservoir/reach.cpp -> core/particles.h"
                      FAIL_REGULAR_EXPRESSION "every edge points down")

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <sstream>
+
+#include "porelab/key_catalogue.h"
 
 namespace porelab {
 
@@ -72,8 +75,32 @@ TomlTable::TomlTable(const toml::value& v, std::string file, std::string where)
   if (!v.is_table()) throw Error(fmt::format("{}:{}: {} must be a table", file_, v.location().line(), where_));
 }
 
+struct TomlTable::Quiet {
+  explicit Quiet(const TomlTable& t) : t_(t) { ++t_.quiet_; }
+  ~Quiet() { --t_.quiet_; }
+  const TomlTable& t_;
+};
+
+std::string TomlTable::section() const { return catalogue_section_.empty() ? catalogue_section(where_) : catalogue_section_; }
+
+void TomlTable::document_default(const std::string& key, const std::string& text) const {
+  if (KeyCatalogue* c = KeyCatalogue::active()) c->document_default(section(), key, text);
+}
+
+void TomlTable::note(const std::string& key, const char* kind, const std::string& unit, const std::string* fallback) const {
+  if (quiet_) return;
+  if (KeyCatalogue* c = KeyCatalogue::active()) c->note(section(), key, kind, unit, fallback);
+}
+
+void TomlTable::require(bool ok, const std::string& key, const std::string& constraint) const {
+  if (KeyCatalogue* c = KeyCatalogue::active()) c->constraint(section(), key, constraint);
+  if (!ok) fail(key, constraint);
+}
+
 bool TomlTable::has(const std::string& key) const {
   used_.insert(key);
+  if (!quiet_)
+    if (KeyCatalogue* c = KeyCatalogue::active()) c->tested(section(), key);
   return v_->as_table().count(key) > 0;
 }
 
@@ -102,6 +129,7 @@ std::string one_line(const toml::value& v) {
 }  // namespace
 
 void TomlTable::fail(const std::string& key, const std::string& constraint) const {
+  if (KeyCatalogue* c = KeyCatalogue::active()) c->constraint(section(), key, constraint);
   const auto& t = v_->as_table();
   auto it = t.find(key);
   const std::string where = where_.empty() ? std::string("top level") : where_;
@@ -124,16 +152,28 @@ double TomlTable::to_quantity(const toml::value& v, const std::string& key, cons
   fail(key, fmt::format("expected a number in {} or a string with units", si_unit(d)));
 }
 
+namespace {
+std::string unit_of(const Dimension& d) { return d == dim::none ? "1" : si_unit(d); }
+std::string default_text(double x, const Dimension& d) { return d == dim::none ? fmt::format("{:g}", x) : fmt::format("{:g} {}", x, si_unit(d)); }
+}  // namespace
+
 double TomlTable::quantity(const std::string& key, const Dimension& d) const {
+  note(key, "quantity", unit_of(d), nullptr);
+  const Quiet q(*this);
   const double x = to_quantity(get(key), key, d);
   if (!std::isfinite(x)) fail(key, "must be finite");
   return x;
 }
 double TomlTable::quantity(const std::string& key, const Dimension& d, double fallback) const {
+  const std::string text = default_text(fallback, d);
+  note(key, "quantity", unit_of(d), &text);
+  const Quiet q(*this);
   return has(key) ? quantity(key, d) : fallback;
 }
 
 std::vector<double> TomlTable::quantities(const std::string& key, const Dimension& d) const {
+  note(key, "array of quantities", unit_of(d), nullptr);
+  const Quiet q(*this);
   const toml::value& v = get(key);
   if (!v.is_array()) fail(key, fmt::format("expected an array of quantities in {}", si_unit(d)));
   std::vector<double> out;
@@ -145,39 +185,68 @@ std::vector<double> TomlTable::quantities(const std::string& key, const Dimensio
 }
 
 Vec3 TomlTable::vector(const std::string& key, const Dimension& d) const {
+  note(key, "vector [x, y, z]", unit_of(d), nullptr);
+  const Quiet quiet(*this);
   const std::vector<double> q = quantities(key, d);
   if (q.size() != 3) fail(key, "expected 3 components [x, y, z]");
   return Vec3(q[0], q[1], q[2]);
 }
 Vec3 TomlTable::vector(const std::string& key, const Dimension& d, const Vec3& fallback) const {
+  const std::string text = fmt::format("[{:g}, {:g}, {:g}]{}", fallback.x(), fallback.y(), fallback.z(), d == dim::none ? "" : " " + si_unit(d));
+  note(key, "vector [x, y, z]", unit_of(d), &text);
+  const Quiet q(*this);
   return has(key) ? vector(key, d) : fallback;
 }
 
 std::string TomlTable::string(const std::string& key) const {
+  note(key, "string", "", nullptr);
+  const Quiet q(*this);
   const toml::value& v = get(key);
   if (!v.is_string()) fail(key, "expected a string");
   return v.as_string().str;
 }
 std::string TomlTable::string(const std::string& key, const std::string& fallback) const {
+  const std::string text = "\"" + fallback + "\"";
+  note(key, "string", "", &text);
+  const Quiet q(*this);
   return has(key) ? string(key) : fallback;
 }
 
 long TomlTable::integer(const std::string& key) const {
+  note(key, "integer", "", nullptr);
+  const Quiet q(*this);
   const toml::value& v = get(key);
   if (!v.is_integer()) fail(key, "expected an integer");
   return static_cast<long>(v.as_integer());
 }
-long TomlTable::integer(const std::string& key, long fallback) const { return has(key) ? integer(key) : fallback; }
+long TomlTable::integer(const std::string& key, long fallback) const {
+  const std::string text = std::to_string(fallback);
+  note(key, "integer", "", &text);
+  const Quiet q(*this);
+  return has(key) ? integer(key) : fallback;
+}
 long TomlTable::integer_in(const std::string& key, long lo, long hi, const std::string& meaning) const {
+  note(key, "integer", "", nullptr);
+  const std::string constraint = fmt::format("must be in [{}, {}]{}", lo, hi, meaning.empty() ? "" : " (" + meaning + ")");
+  if (KeyCatalogue* c = KeyCatalogue::active()) c->constraint(section(), key, constraint);
+  const Quiet q(*this);
   const long x = integer(key);
-  if (x < lo || x > hi) fail(key, fmt::format("must be in [{}, {}]{}", lo, hi, meaning.empty() ? "" : " (" + meaning + ")"));
+  if (x < lo || x > hi) fail(key, constraint);
   return x;
 }
 long TomlTable::integer_in(const std::string& key, long fallback, long lo, long hi, const std::string& meaning) const {
+  const std::string text = std::to_string(fallback);
+  note(key, "integer", "", &text);
+  if (KeyCatalogue* c = KeyCatalogue::active())
+    c->constraint(section(), key, fmt::format("must be in [{}, {}]{}", lo, hi, meaning.empty() ? "" : " (" + meaning + ")"));
+  const Quiet q(*this);
   return has(key) ? integer_in(key, lo, hi, meaning) : fallback;
 }
 
 bool TomlTable::boolean(const std::string& key, bool fallback) const {
+  const std::string text = fallback ? "true" : "false";
+  note(key, "boolean", "", &text);
+  const Quiet q(*this);
   if (!has(key)) return fallback;
   const toml::value& v = get(key);
   if (!v.is_boolean()) fail(key, "expected true or false");
@@ -185,17 +254,25 @@ bool TomlTable::boolean(const std::string& key, bool fallback) const {
 }
 
 TomlTable TomlTable::table(const std::string& key) const {
+  note(key, "table", "", nullptr);
+  const Quiet q(*this);
   const toml::value& v = get(key);
   if (!v.is_table()) fail(key, "expected a table");
   return TomlTable(v, file_, where_.empty() ? "[" + key + "]" : where_ + "." + key);
 }
 
 std::optional<TomlTable> TomlTable::optional_table(const std::string& key) const {
+  const std::string text = "none";
+  note(key, "table", "", &text);
+  const Quiet q(*this);
   if (!has(key)) return std::nullopt;
   return table(key);
 }
 
 std::vector<TomlTable> TomlTable::tables(const std::string& key) const {
+  const std::string text = "none";
+  note(key, "array of tables", "", &text);
+  const Quiet q(*this);
   std::vector<TomlTable> out;
   if (!has(key)) return out;
   const toml::value& v = get(key);
@@ -209,6 +286,11 @@ std::vector<TomlTable> TomlTable::tables(const std::string& key) const {
 }
 
 void TomlTable::finish() const {
+  if (KeyCatalogue* c = KeyCatalogue::active()) {
+    const std::string name = std::filesystem::path(file_).filename().string(), here = section();
+    for (const auto& [k, value] : v_->as_table())
+      if (!catalogue_before_.count(k)) c->present(here, k, name);
+  }
   for (const auto& [k, v] : v_->as_table()) {
     if (used_.count(k)) continue;
     std::string allowed;

@@ -51,19 +51,34 @@ class TomlTable {
 
   // Throws Error "<file>:<line>: <section> key '<key>' = <value>: <constraint>".
   [[noreturn]] void fail(const std::string& key, const std::string& constraint) const;
-  void require(bool ok, const std::string& key, const std::string& constraint) const {
-    if (!ok) fail(key, constraint);
-  }
+  void require(bool ok, const std::string& key, const std::string& constraint) const;
   // Unknown keys are errors listing the allowed ones.
   void finish() const;
 
+  // For the key reference (porelab/key_catalogue.h) only; messages are unchanged:
+  // the section's name in the reference (e.g. "[test] kind = \"triaxial\"" for a lab test's keys);
+  void set_catalogue_section(std::string name) {
+    catalogue_section_ = std::move(name);
+    catalogue_before_ = used_;  // (keys read before stay in the first section)
+  }
+  // what the reader falls back to when `key` is absent, where that depends on the scene
+  // (e.g. "the particles' extent"); shown instead of the value a file happened to give.
+  void document_default(const std::string& key, const std::string& text) const;
+
  private:
   const toml::value& get(const std::string& key) const;
+  // The key reference (porelab/key_catalogue.h), while one records: a lookup of `key`.
+  void note(const std::string& key, const char* kind, const std::string& unit, const std::string* fallback) const;
+  struct Quiet;  // a fallback accessor's inner lookup is not noted again
   double to_quantity(const toml::value& v, const std::string& key, const Dimension& d) const;
 
   const toml::value* v_;
   std::string file_, where_;
   mutable std::set<std::string> used_;
+  mutable int quiet_ = 0;
+  std::string catalogue_section_;  // empty: from where_
+  std::set<std::string> catalogue_before_;
+  std::string section() const;
 };
 
 }  // namespace porelab

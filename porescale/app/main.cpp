@@ -19,6 +19,7 @@
 
 #include "app/commands.h"
 #include "porelab/cli.h"
+#include "porelab/key_catalogue.h"
 #include "porelab/resources.h"
 #include "porelab/text_file.h"
 #include "app/demo_scene.h"
@@ -111,6 +112,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> check_sets;
   check->add_option("--set", check_sets, "Override a scene key: section.key=value; repeatable");
 
+  std::vector<std::string> key_files;
+  std::string keys_out;
+  auto* keys = app.add_subcommand("keys", "Print the scene-key reference (Markdown) recorded from the reader while it reads the given scenes");
+  keys->add_option("scenes", key_files, "Scene files (TOML) to read")->required()->check(CLI::ExistingFile);
+  keys->add_option("--out,-o", keys_out, "Write the page to this file instead of standard output");
+
   app::BenchOptions bo;
   auto* bench = app.add_subcommand("bench", "Throughput benchmark (particle-steps/s) on data/bench scenes");
   bench->add_option("--scene", bo.scene, "Benchmark scene (default data/bench/packing10k.toml)");
@@ -162,6 +169,27 @@ int main(int argc, char** argv) {
         fmt::print("  lab test '{}': runs until the test ends\n", scene.test->kind());
       else
         fmt::print("  steps {} (t_end = {:.6g} s)\n", scene.run.steps, static_cast<double>(scene.run.steps) * sim.dt());
+      return 0;
+    }
+    if (*keys) {
+      const std::string page = porelab::key_reference(
+          "Scene keys",
+          "Every section and key of a porescale scene that the scene reader looks up, as recorded from the reader itself "
+          "(`porescale keys`) while it read the scenes listed at the end; `./porelab keys` regenerates this page, and the test "
+          "`Docs.KeyReferenceUpToDate` fails when it no longer matches the reader. Unknown keys are refused with the allowed ones "
+          "listed. A `[test]` table's keys depend on its `kind`; the lab tests are described in physics.md.",
+          key_files, [](const std::string& f) {
+            Simulation sim;
+            Scene scene = load_scene(f, sim);
+            initialize_scene(scene, sim);
+            finalize_run_control(scene.run, sim);
+          });
+      if (keys_out.empty()) fmt::print("{}", page);
+      else {
+        std::ofstream o(keys_out);
+        o << page;
+        if (!o.flush()) throw Error(fmt::format("--out '{}': cannot write the page", keys_out));
+      }
       return 0;
     }
     if (*bench) return app::bench(bo);

@@ -1,4 +1,4 @@
-// Run output directory (docs/reference.md "Input limits and outputs"):
+// Run output directory (docs/outputs.md):
 //   DIR/run.h5      attributes `scene` (scene TOML text), `porelab_version`, `created` (UTC, ISO 8601);
 //                   series/<column>      one extendible 1-D double dataset per column, attribute `unit`;
 //                   frames/NNNNNN/       position (N x 3, m), velocity (N x 3, m/s),

@@ -89,6 +89,9 @@ void TriaxialTest::configure(const porelab::TomlTable& t, Simulation& sim, uint6
   const Extent e = particle_extent(sim.particles());
   has_membrane_ = s_.confining_stress > 0.0;
   if (s_.shape == "cylinder") {
+    t.document_default("radius", "the largest distance of a particle's surface from the axis");
+    t.document_default("height", "the particles' extent along the axis");
+    t.document_default("centre", "the centre of the particles' extent");
     const double radius = t.quantity("radius", porelab::dim::length, e.radius);
     t.require(radius > 0, "radius", "must be > 0");
     const double height = t.quantity("height", porelab::dim::length, e.hi.z() - e.lo.z());

@@ -1,4 +1,4 @@
-// Running a scene: the step loop with its outputs (docs/reference.md "Input limits and outputs").  Writes DIR/run.h5,
+// Running a scene: the step loop with its outputs (docs/outputs.md).  Writes DIR/run.h5,
 // DIR/series.csv, DIR/run.xdmf and DIR/summary.json; prints a progress line to stderr for runs
 // longer than a few seconds; ends cleanly on Ctrl-C (SIGINT/SIGTERM) with the last frame and a
 // checkpoint written (a second signal ends the process at once); on an instability writes the last

@@ -131,6 +131,7 @@ void read_wall(const porelab::TomlTable& t, Simulation& sim, size_t index) {
   } else {
     t.fail("type", "must be \"plane\" or \"cylinder\"");
   }
+  t.document_default("name", "\"wall<N>\" (N: the wall's index in the scene)");
   wall->name = t.string("name", fmt::format("wall{}", index));
   for (const auto& w : sim.walls())
     if (w->name == wall->name) t.fail("name", "another wall has this name");
@@ -214,6 +215,7 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   read_group_sections(top.tables("group"), sim, labels);
   if (auto t = top.optional_table("test")) {
     const std::string kind = t->string("kind");
+    t->set_catalogue_section(fmt::format("[test] kind = \"{}\"", kind));
     try {
       scene.test = LabTestRegistry::instance().create(kind);
     } catch (const Error& e) {

@@ -1,4 +1,4 @@
-// Scenes (docs/reference.md): a TOML file whose sections name the physics.  load_scene parses
+// Scenes (docs/scene-keys.md): a TOML file whose sections name the physics.  load_scene parses
 // and validates every key (unknown, missing, wrong unit, out of range: an Error naming file, line,
 // key and constraint) and builds the Simulation; only what the scene names is built.
 //

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "porelab/cli.h"
+#include "porelab/key_catalogue.h"
 #include "porelab/text_file.h"
 #include "porelab/types.h"
 
@@ -114,6 +115,11 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in --out (else refused)");
   auto* check = app.add_subcommand("check", "Validate a field file");
   check->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
+  std::vector<std::string> key_files;
+  std::string keys_out;
+  auto* keys = app.add_subcommand("keys", "Print the field-key reference (Markdown) recorded from the reader while it reads the given fields");
+  keys->add_option("fields", key_files, "Field files (TOML) to read")->required()->check(CLI::ExistingFile);
+  keys->add_option("--out,-o", keys_out, "Write the page to this file instead of standard output");
   auto* acc = app.add_subcommand("accuracy", "Error vs cells and CVODE rtol against the analytic solutions (table + CSV)");
   acc->add_option("--csv", csv, "CSV file")->capture_default_str();
   int cells = 1000;
@@ -150,6 +156,22 @@ int main(int argc, char** argv) {
       const Field f = load_field(field_path);
       fmt::print("{}: valid ({} outputs{}{})\n", field_path, f.output_times().size(), f.depletion ? ", depletion" : "",
                  f.stress_transfer ? ", stress transfer" : "");
+      return 0;
+    }
+    if (*keys) {
+      const std::string page = porelab::key_reference(
+          "Field keys",
+          "Every section and key of a reservoir field file that the field reader looks up, as recorded from the reader itself "
+          "(`reservoir keys`) while it read the fields listed at the end; `./porelab keys` regenerates this page, and the test "
+          "`Docs.KeyReferenceUpToDate` fails when it no longer matches the reader. Unknown keys are refused with the allowed ones "
+          "listed. The model behind the keys is described in reservoir.md, the tables a field reads in tables.md.",
+          key_files, [](const std::string& f) { (void)load_field(f); });
+      if (keys_out.empty()) fmt::print("{}", page);
+      else {
+        std::ofstream o(keys_out);
+        o << page;
+        if (!o.flush()) throw std::runtime_error(fmt::format("--out '{}': cannot write the page", keys_out));
+      }
       return 0;
     }
     if (*acc) return accuracy(csv);

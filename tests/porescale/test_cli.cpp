@@ -1,4 +1,4 @@
-// The `porescale` command end to end (app/main.cpp, run/runner.h, docs/reference.md "Input limits and outputs" and
+// The `porescale` command end to end (app/main.cpp, run/runner.h, docs/outputs.md and
 // "Numerical contract"), driving the built binary on tiny scenes (a few to 64 spheres):
 //   check    a valid scene exits 0 and prints OK; a bad one exits 2 with the message on stderr
 //   run      writes run.h5, run.xdmf, series.csv and summary.json (status, modules, particles)

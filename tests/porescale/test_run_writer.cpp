@@ -1,4 +1,4 @@
-// RunWriter output layout (docs/reference.md "Input limits and outputs"): run.h5 attributes, series datasets with units,
+// RunWriter output layout (docs/outputs.md): run.h5 attributes, series datasets with units,
 // frame datasets with their shapes and times, the wall table, series.csv's header and rows, and a
 // well-formed run.xdmf that references every frame.  A writer whose process dies without closing
 // anything (fork + _exit) must still leave files that open and hold everything written so far.

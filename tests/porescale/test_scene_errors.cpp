@@ -1,4 +1,4 @@
-// Scene validation (docs/reference.md): a bad scene is an Error naming the file, the key (with
+// Scene validation (docs/scene-keys.md, docs/outputs.md): a bad scene is an Error naming the file, the key (with
 // its section, and the line where the scene has one) and the broken constraint — never a silent
 // default.  Each case edits one line of a valid base scene and checks the message for the file
 // name, the key and the constraint words.  Then the positive side: the base scene builds with

@@ -278,63 +278,13 @@ namespace {
 constexpr int kBonds = 20;
 constexpr double kSpacing = 2.2e-3, kBondYoungs = 1e9, kBondRatio = 1.0, kTipForce = 1e-4;
 
-std::string cantilever_scene(const std::string& file, long steps) {
-  return R"([run]
-name = "cantilever"
-steps = )" + std::to_string(steps) + R"(
-
-[output]
-frames = 0
-
-[damping]
-local = 0.7
-
-[contact]
-law = "linear"
-
-[[material]]
-name = "grain"
-density = "2500 kg/m^3"
-youngs = "1 GPa"
-
-[particles]
-source = "file"
-file = ")" + file + R"("
-
-[bonds]
-when = "start"
-gap = "0.25 mm"
-youngs = "1 GPa"
-stiffness_ratio = 1.0
-lambda = 1.0
-tensile_strength = "1 TPa"
-shear_strength = "1 TPa"
-
-[[group]]
-name = "clamp"
-file_group = "clamp"
-fixed = "xyzr"
-
-[[group]]
-name = "tip"
-file_group = "tip"
-force = [0, "-0.1 mN", 0]
-)";
-}
-
 }  // namespace
 
 TEST(SceneGroups, BondedCantileverMatchesEulerBernoulli) {
   omp_set_num_threads(1);
   const fs::path dir = scratch_dir("cantilever");
-  {
-    std::ostringstream f;
-    f << "x[mm] y[mm] z[mm] radius[mm] group\n";
-    for (int k = 0; k <= kBonds; ++k) f << k * 2.2 << " 0 0 1 " << (k == 0 ? "clamp" : k == kBonds ? "tip" : "beam") << "\n";
-    write_text(dir / "chain.txt", f.str());
-  }
-  const std::string path = (dir / "cantilever.toml").string();
-  write_text(path, cantilever_scene("chain.txt", 200000));
+  // the example scene of data/ (its chain file: k * 2.2 mm along x, radius 1 mm, groups clamp / beam / tip)
+  const std::string path = std::string(PORELAB_DATA_DIR) + "/scenes/cantilever_groups.toml";
   Simulation sim;
   Scene scene = load_scene(path, sim);
   RunOptions options;

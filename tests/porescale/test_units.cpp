@@ -1,4 +1,4 @@
-// Quantities with units (porelab/units.h, docs/reference.md): the forms a scene uses parse to the
+// Quantities with units (porelab/units.h, docs/outputs.md): the forms a scene uses parse to the
 // SI value with the right dimension, to a relative tolerance of 1e-12 (the conversion factors are
 // exact decimal constants; only the double products round).  A wrong dimension, an unknown
 // symbol or a malformed expression throws std::invalid_argument whose message quotes the input
