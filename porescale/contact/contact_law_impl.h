@@ -13,6 +13,7 @@
 #endif
 
 #include "contact/contact_law.h"
+#include "contact/granular_law.h"
 #include "core/neighbor.h"
 
 namespace porescale {
@@ -258,24 +259,18 @@ class ContactLawImpl final : public ContactLaw {
     const double vx = V[i3] - V[j3] - (cy * nz - cz * ny);
     const double vy = V[i3 + 1] - V[j3 + 1] - (cz * nx - cx * nz);
     const double vz = V[i3 + 2] - V[j3 + 2] - (cx * ny - cy * nx);
-    const ContactCoefficients cc = Kernel::coefficients(prm, overlap, ri * rj / rs, rs, mi * mj / (mi + mj));
     double hx = H[k3], hy = H[k3 + 1], hz = H[k3 + 2];
-    double fx, fy, fz, tx, ty, tz, fn;
-    bool sliding;
-    contact_force(cc, overlap, dt, nx, ny, nz, vx, vy, vz, hx, hy, hz, fx, fy, fz, tx, ty, tz, fn, sliding);
+    double f[3], ti[3], tj[3], fn;
+    contact_tail<Kernel>(prm, overlap, ri * rj / rs, rs, mi * mj / (mi + mj), dt, nx, ny, nz, vx, vy, vz, W[i3] - W[j3], W[i3 + 1] - W[j3 + 1],
+                         W[i3 + 2] - W[j3 + 2], ai, aj, hx, hy, hz, f, ti, tj, fn);
     H[k3] = hx;
     H[k3 + 1] = hy;
     H[k3 + 2] = hz;
-    const double qx = ny * tz - nz * ty, qy = nz * tx - nx * tz, qz = nx * ty - ny * tx;  // n x F_T
-    o[0] = fx;
-    o[s] = fy;
-    o[2 * s] = fz;
-    o[3 * s] = -ai * qx;
-    o[4 * s] = -ai * qy;
-    o[5 * s] = -ai * qz;
-    o[6 * s] = -aj * qx;
-    o[7 * s] = -aj * qy;
-    o[8 * s] = -aj * qz;
+    for (int c = 0; c < 3; ++c) {
+      o[c * s] = f[c];
+      o[(3 + c) * s] = ti[c];
+      o[(6 + c) * s] = tj[c];
+    }
     return overlap / std::min(ri, rj);
   }
 
@@ -332,29 +327,42 @@ class ContactLawImpl final : public ContactLaw {
     const double wx = W[q3], wy = W[q3 + 1], wz = W[q3 + 2];
     const double cx = wy * nz - wz * ny, cy = wz * nx - wx * nz, cz = wx * ny - wy * nx;
     const double vx = (V[q3] - a * cx) - b.vsx[c], vy = (V[q3 + 1] - a * cy) - b.vsy[c], vz = (V[q3 + 2] - a * cz) - b.vsz[c];
-    const ContactCoefficients cc = Kernel::coefficients(prm, overlap, rq, 2.0 * rq, mass[q]);
     double hx = H[q3], hy = H[q3 + 1], hz = H[q3 + 2];
-    double fx, fy, fz, tx, ty, tz, fn;
-    bool sliding;
-    contact_force(cc, overlap, dt, nx, ny, nz, vx, vy, vz, hx, hy, hz, fx, fy, fz, tx, ty, tz, fn, sliding);
+    double f[3], ti[3], tj[3], fn;
+    const ContactCoefficients cc =
+        contact_tail<Kernel>(prm, overlap, rq, 2.0 * rq, mass[q], dt, nx, ny, nz, vx, vy, vz, wx, wy, wz, a, 0.0, hx, hy, hz, f, ti, tj, fn);
     H[q3] = hx;
     H[q3 + 1] = hy;
     H[q3 + 2] = hz;
-    const double qx = ny * tz - nz * ty, qy = nz * tx - nx * tz, qz = nx * ty - ny * tx;  // n x F_T
-    b.fx[c] = fx;
-    b.fy[c] = fy;
-    b.fz[c] = fz;
-    b.tx[c] = -a * qx;
-    b.ty[c] = -a * qy;
-    b.tz[c] = -a * qz;
+    b.fx[c] = f[0];
+    b.fy[c] = f[1];
+    b.fz[c] = f[2];
+    b.tx[c] = ti[0];
+    b.ty[c] = ti[1];
+    b.tz[c] = ti[2];
     b.normal[c] = fn;
     // a wall displacement ds in one step changes this contact's force by (k_N + d_N/dt) ds
     b.stiffness[c] = cc.s_n + (dt > 0.0 ? cc.d_n / dt : 0.0);
     return overlap / rq;
   }
 
+  // The law's own time scale where it has one (has_own_time_scale: defined in its .cpp, e.g. the
+  // Rayleigh time of Hertz), otherwise generic_time_scale.
   TimeScale time_scale(const ParticleStore& p, const MaterialTable& materials, const std::vector<int>& wall_materials,
-                       double max_overlap_fraction) const override;
+                       double max_overlap_fraction) const override {
+    if constexpr (has_own_time_scale<Kernel>) return own_time_scale(p, materials, wall_materials, max_overlap_fraction);
+    else return generic_time_scale(p, materials, wall_materials, max_overlap_fraction);
+  }
+  TimeScale own_time_scale(const ParticleStore& p, const MaterialTable& materials, const std::vector<int>& wall_materials,
+                           double max_overlap_fraction) const;
+  // Any composition: the half period pi / omega of the stiffest mode (normal, k_N/m*, and
+  // tangential-rotational, k_T (1/m* + R_i^2/I_i + R_j^2/I_j)) at the largest overlap the run
+  // accepts, over the smallest and largest sphere of every material pair and the walls, shortened
+  // by the dashpot (explicit Verlet on a damped oscillator is stable for omega dt < 2 (sqrt(1 +
+  // zeta^2) - zeta), zeta = Damping::ratio).
+  // `label` names the law in TimeScale::limit (default: its registered name).
+  TimeScale generic_time_scale(const ParticleStore& p, const MaterialTable& mats, const std::vector<int>& wall_materials,
+                               double max_overlap_fraction, const char* label = Kernel::name) const;
 
  private:
   int n_ = 0;
@@ -375,5 +383,60 @@ struct MaterialExtremes {
     }
   }
 };
+
+// Two spheres of radii ra (material a) and rb (material b), or a sphere and a wall (infinite mass
+// and radius), as the time scales consider them: masses, m*, R*, R_i + R_j and the rotational
+// factor 1/m* + R_i^2/I_i + R_j^2/I_j of the tangential-rotational mode.
+struct ContactBodies {
+  double m_a, m_b, m_eff, r_eff, r_sum, rot;
+  ContactBodies(const MaterialTable& mats, int a, int b, double ra, double rb, bool wall)
+      : m_a(mats[a].density * 4.0 / 3.0 * M_PI * ra * ra * ra),
+        m_b(wall ? INFINITY : mats[b].density * 4.0 / 3.0 * M_PI * rb * rb * rb),
+        m_eff(wall ? m_a : m_a * m_b / (m_a + m_b)),
+        r_eff(wall ? ra : ra * rb / (ra + rb)),
+        r_sum(wall ? 2.0 * ra : ra + rb),
+        rot(1.0 / m_eff + 2.5 / m_a + (wall ? 0.0 : 2.5 / m_b)) {}
+};
+
+template <class Kernel>
+TimeScale ContactLawImpl<Kernel>::generic_time_scale(const ParticleStore& p, const MaterialTable& mats, const std::vector<int>& wall_materials,
+                                                     double max_overlap_fraction, const char* label) const {
+  const MaterialExtremes ex(p, mats.size());
+  TimeScale ts;
+  ts.time = INFINITY;
+  ts.limit = "no contacts possible";
+  for (int a = 0; a < mats.size(); ++a) {
+    if (!ex.present[a]) continue;
+    const auto consider = [&](int b, double rb, bool wall) {
+      const double ra = ex.r_min[a];
+      const ContactBodies k(mats, a, b, ra, rb, wall);
+      const Params& q = params(a, b);
+      const ContactCoefficients c = Kernel::coefficients(q, max_overlap_fraction * ra, k.r_eff, k.r_sum, k.m_eff);
+      const double w2 = std::max(c.s_n / k.m_eff, c.k_t * k.rot);
+      const double zeta = Kernel::damping_model::ratio(q.damping);
+      const double t = M_PI / std::sqrt(w2) * (std::sqrt(1.0 + zeta * zeta) - zeta);
+      if (t < ts.time) {
+        ts.time = t;
+        ts.limit = fmt::format("{} stiffness at overlap {:.3g} R, material '{}' (R = {:.4g} m)", label, max_overlap_fraction, mats[a].name, ra);
+      }
+    };
+    for (int b = 0; b < mats.size(); ++b)
+      if (ex.present[b]) {
+        consider(b, ex.r_min[b], false);
+        consider(b, ex.r_max[b], false);
+      }
+    for (int wm : wall_materials) consider(wm, 0.0, true);
+  }
+  return ts;
+}
+
+// Registers the composition `Law` (a GranularLaw with a `name`) in the contact-law registry;
+// a sub-model's header or .cpp does this for the compositions it offers:
+//   static const bool registered = register_granular_law<MyLaw>();
+template <class Law>
+bool register_granular_law() {
+  ContactLawRegistry::instance().add(Law::name, [] { return std::make_unique<ContactLawImpl<Law>>(); });
+  return true;
+}
 
 }  // namespace porescale

@@ -10,20 +10,16 @@ namespace porescale {
 // omega dt < 2 (sqrt(1 + zeta^2) - zeta), so T = (pi / omega)(sqrt(1 + zeta^2) - zeta) keeps every
 // safety factor <= 0.5 inside the stability limit.
 template <>
-TimeScale ContactLawImpl<LinearSpringDashpot>::time_scale(const ParticleStore& p, const MaterialTable& mats,
+TimeScale ContactLawImpl<LinearSpringDashpot>::own_time_scale(const ParticleStore& p, const MaterialTable& mats,
                                                           const std::vector<int>& wall_materials, double) const {
   const MaterialExtremes ex(p, mats.size());
   double w2max = 0.0;
   std::string limit = "no contacts possible";
   auto consider = [&](int a, int b, double ra, double rb, bool wall) {
-    const double rho_a = mats[a].density, rho_b = mats[b].density;
-    const double ma = rho_a * 4.0 / 3.0 * M_PI * ra * ra * ra;
-    const double mb = wall ? INFINITY : rho_b * 4.0 / 3.0 * M_PI * rb * rb * rb;
-    const double m_eff = wall ? ma : ma * mb / (ma + mb);
-    const double rot = 1.0 / m_eff + 2.5 / ma + (wall ? 0.0 : 2.5 / mb);  // 1/m* + R^2/I per body
-    const double zeta = params(a, b).damping_ratio;
+    const ContactBodies k(mats, a, b, ra, rb, wall);
+    const double zeta = params(a, b).damping.damping_ratio;
     const double damp = std::sqrt(1.0 + zeta * zeta) - zeta;
-    const double w2 = LinearSpringDashpot::omega2(params(a, b), wall ? 2.0 * ra : ra + rb, m_eff, rot) / (damp * damp);
+    const double w2 = LinearSpringDashpot::omega2(params(a, b), k.r_sum, k.m_eff, k.rot) / (damp * damp);
     if (w2 > w2max) {
       w2max = w2;
       limit = fmt::format("linear contact {} '{}' (R = {:.4g} m) - {} (R = {:.4g} m)", wall ? "wall" : "pair",
@@ -45,10 +41,6 @@ TimeScale ContactLawImpl<LinearSpringDashpot>::time_scale(const ParticleStore& p
   return ts;
 }
 
-static const bool registered = [] {
-  ContactLawRegistry::instance().add(LinearSpringDashpot::name,
-                                     [] { return std::make_unique<ContactLawImpl<LinearSpringDashpot>>(); });
-  return true;
-}();
+static const bool registered = register_granular_law<LinearSpringDashpot>();
 
 }  // namespace porescale
