@@ -1,15 +1,16 @@
 # porescale: the pore-scale DEM engine (library) and the `porescale` command.
 # Shared library so that the static registrars of contact laws (and later bonds, lab tests) always
 # run: a static archive would let the linker drop the translation units nobody names.
+# Contact laws and their sub-models register themselves: every contact/*.cpp is built, so a new
+# sub-model (e.g. a rolling resistance) is one new file there.
+file(GLOB PORESCALE_CONTACT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/contact/*.cpp)
 add_library(porescale_lib SHARED
+  ${PORESCALE_CONTACT_SOURCES}
   core/particles.cpp
   core/neighbor.cpp
   core/groups.cpp
   wall/wall.cpp
   wall/servo.cpp
-  contact/contact_law.cpp
-  contact/linear.cpp
-  contact/hertz_mindlin.cpp
   bond/bond_model.cpp
   bond/dissolution.cpp
   bond/fragments.cpp

@@ -26,6 +26,7 @@ porelab_test(test_hertz_impact porescale/test_hertz_impact.cpp LIBS porelab::por
 porelab_test(test_force_derivative porescale/test_force_derivative.cpp LIBS porelab::porescale)
 porelab_test(test_energy_conservation porescale/test_energy_conservation.cpp LIBS porelab::porescale)
 porelab_test(test_friction_incline porescale/test_friction_incline.cpp LIBS porelab::porescale)
+porelab_test(test_rolling_resistance porescale/test_rolling_resistance.cpp LIBS porelab::porescale)
 porelab_test(test_oblique_impact porescale/test_oblique_impact.cpp LIBS porelab::porescale)
 porelab_test(test_contact_friction porescale/test_contact_friction.cpp LIBS porelab::porescale)
 target_compile_definitions(test_contact_friction PRIVATE PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -87,6 +87,10 @@ void TomlTable::document_default(const std::string& key, const std::string& text
   if (KeyCatalogue* c = KeyCatalogue::active()) c->document_default(section(), key, text);
 }
 
+void TomlTable::document_constraint(const std::string& key, const std::string& text) const {
+  if (KeyCatalogue* c = KeyCatalogue::active()) c->constraint(section(), key, text);
+}
+
 void TomlTable::note(const std::string& key, const char* kind, const std::string& unit, const std::string* fallback) const {
   if (quiet_) return;
   if (KeyCatalogue* c = KeyCatalogue::active()) c->note(section(), key, kind, unit, fallback);

@@ -64,6 +64,8 @@ class TomlTable {
   // what the reader falls back to when `key` is absent, where that depends on the scene
   // (e.g. "the particles' extent"); shown instead of the value a file happened to give.
   void document_default(const std::string& key, const std::string& text) const;
+  // a constraint the reader checks elsewhere (e.g. a registry lookup), in words for the reference.
+  void document_constraint(const std::string& key, const std::string& text) const;
 
  private:
   const toml::value& get(const std::string& key) const;

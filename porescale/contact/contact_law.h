@@ -29,6 +29,8 @@ class ContactLaw {
   virtual const char* name() const = 0;
   // Mixes the parameters of every material pair; call after set_limit_damping.
   virtual void set_materials(const MaterialTable& materials) = 0;
+  // The [[material]] coefficients its sub-models read (Material::model), beyond the common ones.
+  virtual std::vector<MaterialKey> material_keys() const = 0;
   // Normal force floor.  false (default, as LIGGGHTS and LAMMPS): F_N = k delta - d v_n may turn
   // attractive just before separation (the dashpot pulling), which keeps the restitution exactly e;
   // true (LAMMPS `limit_damping`, LIGGGHTS `limitForce on`): F_N >= 0, so friction in a sliding

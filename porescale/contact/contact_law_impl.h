@@ -24,10 +24,15 @@ class ContactLawImpl final : public ContactLaw {
   using Params = typename Kernel::Params;
 
   const char* name() const override { return Kernel::name; }
+  std::vector<MaterialKey> material_keys() const override { return Kernel::material_keys(); }
 
-  void set_materials(const MaterialTable& m) override {
-    n_ = m.size();
+  void set_materials(const MaterialTable& table) override {
+    n_ = table.size();
     params_.resize(static_cast<size_t>(n_) * n_);
+    // a sub-model coefficient that a material does not give takes its MaterialKey default
+    std::vector<Material> m = table.all();
+    for (Material& x : m)
+      for (const MaterialKey& k : material_keys()) x.model.try_emplace(k.key, k.fallback);
     for (int a = 0; a < n_; ++a)
       for (int b = 0; b < n_; ++b) {
         params_[a * n_ + b] = Kernel::mix(m[a], m[b]);

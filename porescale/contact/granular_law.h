@@ -14,6 +14,7 @@
 // Units: SI throughout (m, kg, s, N, N m).
 #pragma once
 #include <memory>
+#include <vector>
 
 #include "contact/contact.h"
 #include "contact/damping.h"
@@ -54,6 +55,22 @@ struct GranularLaw {
     p.rolling = Rolling::mix(a, b);
     p.twisting = Twisting::mix(a, b);
     return p;
+  }
+
+  // The [[material]] coefficients of the sub-models that declare some (static material_keys()).
+  static std::vector<MaterialKey> material_keys() {
+    std::vector<MaterialKey> keys;
+    const auto add = [&keys](auto model) {
+      using M = decltype(model);
+      if constexpr (requires { M::material_keys(); })
+        for (const MaterialKey& k : M::material_keys()) keys.push_back(k);
+    };
+    add(Normal{});
+    add(Damping{});
+    add(Tangential{});
+    add(Rolling{});
+    add(Twisting{});
+    return keys;
   }
 
   [[gnu::always_inline]] static inline ContactCoefficients coefficients(const Params& p, double overlap, double r_eff, double r_sum,

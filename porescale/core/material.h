@@ -3,12 +3,25 @@
 // Which fields a contact law reads is stated in its header; validation happens where materials are
 // read from a scene (scene/scene.cpp), so a Material here is already checked.
 #pragma once
+#include <fmt/format.h>
+
+#include <map>
 #include <string>
 #include <vector>
 
 #include "core/types.h"
 
 namespace porescale {
+
+// A dimensionless material coefficient that a contact sub-model adds to the scene's [[material]]
+// (e.g. a rolling-resistance coefficient, contact/rolling.h): key, default, allowed range [lo, hi]
+// and meaning.  The scene reader reads the keys of the scene's contact law (ContactLaw::
+// material_keys) into Material::model.
+struct MaterialKey {
+  std::string key;
+  double fallback = 0.0, lo = 0.0, hi = 0.0;
+  std::string meaning;
+};
 
 struct Material {
   std::string name;
@@ -18,6 +31,14 @@ struct Material {
   double friction = 0.5;       // Coulomb coefficient mu, Eq. 2.52
   double restitution = 0.5;    // normal coefficient of restitution e in (0, 1]
   double stiffness_ratio = 1.0;  // linear law: k_T / k_N
+  std::map<std::string, double> model;  // sub-model coefficients by MaterialKey::key
+
+  // A sub-model's coefficient; throws Error naming the material and the key when it was not read.
+  double coefficient(const std::string& key) const {
+    const auto it = model.find(key);
+    if (it == model.end()) throw Error(fmt::format("material '{}' has no coefficient '{}' (the contact law reads it)", name, key));
+    return it->second;
+  }
 };
 
 class MaterialTable {

@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <filesystem>
@@ -83,6 +84,12 @@ void read_material(const porelab::TomlTable& t, Simulation& sim, double density_
   t.require(m.restitution > 0 && m.restitution <= 1, "restitution", "must be in (0, 1]");
   m.stiffness_ratio = t.quantity("stiffness_ratio", porelab::dim::none, 1.0);
   t.require(m.stiffness_ratio >= 0 && m.stiffness_ratio <= 1e3, "stiffness_ratio", "must be in [0, 1000] (k_T / k_N, linear law)");
+  // the contact law's own coefficients ([contact] is read first)
+  for (const MaterialKey& k : sim.contact_law().material_keys()) {
+    const double v = t.quantity(k.key, porelab::dim::none, k.fallback);
+    t.require(v >= k.lo && v <= k.hi, k.key, fmt::format("must be in [{:g}, {:g}] ({}; law '{}')", k.lo, k.hi, k.meaning, sim.contact_law().name()));
+    m.model[k.key] = v;
+  }
   t.finish();
   sim.materials().add(m);
 }
@@ -196,6 +203,8 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   {
     const porelab::TomlTable c = top.table("contact");
     const std::string law = c.string("law");
+    const std::vector<std::string> laws = ContactLawRegistry::instance().names();
+    c.document_constraint("law", fmt::format("one of {}", fmt::join(laws, ", ")));
     try {
       sim.set_contact_law(law);
     } catch (const Error& e) {
@@ -215,6 +224,8 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   read_group_sections(top.tables("group"), sim, labels);
   if (auto t = top.optional_table("test")) {
     const std::string kind = t->string("kind");
+    const std::vector<std::string> kinds = LabTestRegistry::instance().kinds();
+    t->document_constraint("kind", fmt::format("one of {}", fmt::join(kinds, ", ")));
     t->set_catalogue_section(fmt::format("[test] kind = \"{}\"", kind));
     try {
       scene.test = LabTestRegistry::instance().create(kind);

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fit.h"
 #include "engine/simulation.h"
 #include "wall/wall.h"
 
@@ -25,19 +26,6 @@ constexpr double kG = 9.81, kRadius = 1e-3;
 struct Rates {
   double acceleration, spin_rate;  // m/s^2 down the slope, rad/s^2 about the rolling axis
 };
-
-// Slope of the least-squares line through (t, y).
-double fitted_slope(const std::vector<double>& t, const std::vector<double>& y) {
-  double st = 0, sy = 0;
-  for (size_t k = 0; k < t.size(); ++k) { st += t[k]; sy += y[k]; }
-  const double mt = st / t.size(), my = sy / t.size();
-  double num = 0, den = 0;
-  for (size_t k = 0; k < t.size(); ++k) {
-    num += (t[k] - mt) * (y[k] - my);
-    den += (t[k] - mt) * (t[k] - mt);
-  }
-  return num / den;
-}
 
 Rates roll_down(const std::string& law, double theta_deg, double friction) {
   const double theta = theta_deg * std::numbers::pi / 180.0;
@@ -79,7 +67,7 @@ Rates roll_down(const std::string& law, double theta_deg, double friction) {
     }
   }
   EXPECT_GT(sim.walls()[0]->contacts, 0) << "sphere left the incline";
-  return {fitted_slope(t, v), fitted_slope(t, w)};
+  return {porelab_test::fitted_slope(t, v), porelab_test::fitted_slope(t, w)};
 }
 
 }  // namespace
