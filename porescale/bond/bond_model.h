@@ -100,8 +100,6 @@ class BondModel {
     double bulk_volume = NAN;    // m^3, the scene's sample volume for porosities (NaN: bounding box)
   } report;
   double lambda_mean() const;    // of the intact bonds (NaN without bonds)
-  // Recomputes the derived constants (after the particles' masses or radii changed).
-  void update_constants(const ParticleStore& p);
   // Bond b's lambda (seed Eq. 2.56), its constants re-derived (bond/dissolution.h).
   void set_lambda(const ParticleStore& p, size_t b, double lambda) {
     s_.values[b].lambda = lambda;
@@ -158,6 +156,8 @@ class BondModel {
   double bonds_per_particle(size_t particles) const { return particles ? 2.0 * static_cast<double>(size()) / static_cast<double>(particles) : 0.0; }
 
  private:
+  // Re-derives the constants of every bond / of bond b from its values, length and particles.
+  void update_constants(const ParticleStore& p);
   void update_constants(const ParticleStore& p, size_t b);
   void erase_flagged(const std::vector<uint8_t>& drop);
   // Keeps bonds from[0], from[1], ... in that order (every per-bond array; pass outputs cleared).

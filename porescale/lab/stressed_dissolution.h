@@ -6,7 +6,7 @@
 //                sigma_xx0, sigma_yy0 and the reference height H_0 are recorded (point 0)
 //   dissolve     either cement dissolution: every bond's lambda falls linearly from its value at
 //                the start to lambda_to over dissolution_steps (applied every lambda_every steps,
-//                BondModel::update_constants); at each of lambda_points (the schedule's lambda)
+//                BondModel::set_lambda); at each of lambda_points (the schedule's lambda)
 //                the dissolution pauses and the sample is held to equilibrium and recorded;
 //                or grain dissolution: at each cumulative V_diss of remove_fractions,
 //                round(V_diss N_0) - (removed so far) particles are removed (a seeded random order
