@@ -8,7 +8,7 @@
 // particles, PairList::owner_start), the bond pass, then the gather (walls, sums, closing kick)
 // over the particle ranges.  Fused step (a step that cannot need a rebuild, with threads): all of
 // it in one parallel region with point-to-point flags where the threads' slabs meet, and, with
-// bonds, two barriers around the bond share (a bond reads two particles anywhere in the sample).
+// bonds, barriers around the bond share and its serial redo (a bond reads two particles anywhere).
 // Both give the same numbers, bit for bit.
 #include <immintrin.h>
 #include <omp.h>
@@ -103,7 +103,7 @@ void Simulation::fused_step() {
   // boundary particle is gathered only after the lower threads' pair shares are flagged done.
   // Bonds: after the pair share, a barrier (every particle drifted), the thread's share of the
   // bonds (their own split, BondModel::pass_share), a barrier, the serial redo of the bonds beyond
-  // the kernel's series, then the gather.  Each thread's busy time (waits and bonds excluded)
+  // the kernel's series, a barrier, then the gather.  Each thread's busy time (waits and bonds excluded)
   // balances the particle split.  The arithmetic of every particle, pair and bond is that of the
   // separate passes: results are bit-identical.
   ParticleStore& P = particles_;
