@@ -14,7 +14,6 @@
 #include "porelab/series.h"
 #include "porelab/h5.h"
 #include "porelab/output_dir.h"
-#include "svg_plot.h"
 
 namespace reservoir {
 namespace {
@@ -153,7 +152,7 @@ std::unique_ptr<porelab::SeriesWriter> run_stress_transfer(const Field& f, const
   return stress;
 }
 
-// forecast.h5 (series, profiles, stress transfer) and forecast.svg.
+// forecast.h5 (series, profiles, stress transfer).
 void write_forecast_files(const Field& f, const std::filesystem::path& out, const DepletionRun& d, const porelab::SeriesWriter* stress) {
   porelab::h5::File h5 = porelab::h5::File::create(out / "forecast.h5");
   h5.set_attribute("field_text", f.text);
@@ -174,30 +173,10 @@ void write_forecast_files(const Field& f, const std::filesystem::path& out, cons
     write2d("porosity", d.prof_phi, "1");
     write2d("k_over_k0", d.prof_k, "1");
     write2d("compaction_m", d.prof_dh, "m");
-    if (series->rows() > 1) {
-      std::vector<double> t_yr = series->column("time_yr"), rate_d;
-      for (double q : series->column("rate_m3_per_s")) rate_d.push_back(q * 86400);
-      std::vector<PlotPanel> panels{{"rate (m^3/d at reference density)", rate_d},
-                                    {"k/k0 at the well (1)", series->column("k_over_k0_well_1")},
-                                    {"mean compaction (m)", series->column("compaction_mean_m")}};
-      if (f.subsidence) panels.push_back({"subsidence above the centre (m)", series->column("subsidence_m")});
-      write_svg_plot(out / "forecast.svg", f.title.empty() ? f.path : f.title, "time (yr)", t_yr, panels);
-    }
   }
   if (stress) {
     porelab::h5::Group tg = h5.create_group("stress_transfer");
     stress->write_h5(tg);
-    if (!d.series && stress->rows() > 1) {
-      std::vector<double> t_yr;
-      for (double t : stress->column("time_s")) t_yr.push_back(t / (365.25 * 86400));
-      std::vector<PlotPanel> panels{{"lambda (1)", stress->column("lambda_1")}};
-      for (const Layer& l : f.stress_transfer->layers) {
-        std::vector<double> mpa;
-        for (double v : stress->column(l.name + "_dcfs_Pa")) mpa.push_back(v / 1e6);
-        panels.push_back({l.name + " dCFS (MPa)", mpa});
-      }
-      write_svg_plot(out / "forecast.svg", f.title.empty() ? f.path : f.title, "time (yr)", t_yr, panels);
-    }
   }
   h5.close();
 }
@@ -242,7 +221,7 @@ void summarise_depletion(const Field& f, const DepletionRun& d, nlohmann::json& 
 }  // namespace
 
 nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bool quiet, bool overwrite) {
-  const porelab::OutputDir claim(out, {"forecast.csv", "forecast.h5", "forecast.svg", "profiles.csv", "stress_transfer.csv", "summary.json", "rocktab.inc"}, overwrite);
+  const porelab::OutputDir claim(out, {"forecast.csv", "forecast.h5", "profiles.csv", "stress_transfer.csv", "summary.json", "rocktab.inc"}, overwrite);
   porelab::write_file_atomic(out / "summary.json", nlohmann::json{{"status", "running"}, {"field", f.path}}.dump(2) + "\n");
   nlohmann::json summary;
   summary["field"] = f.path;
@@ -262,7 +241,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
     summary["stress_transfer"] = st_summary;
   }
 
-  // HDF5, plot, ROCKTAB and summary: written whether or not the run finished.
+  // HDF5, ROCKTAB and summary: written whether or not the run finished.
   write_forecast_files(f, out, depletion, stress.get());
   if (f.export_rocktab && f.depletion)
     upscale::write_rocktab(*f.rock_table, f.depletion->vertical_stress_Pa, f.depletion->biot,

@@ -6,11 +6,10 @@
 //   stress_transfer.csv per layer sigma_h_Pa, dsigma_h_Pa, dcfs_Pa, and the column force (with [stress_transfer])
 //   forecast.h5         the same: series/<column> and profiles/<quantity> (times x cells), unit attributes,
 //                       the field text and version as attributes
-//   forecast.svg        rate, k/k0 at the well and compaction versus time
 //   rocktab.inc         ECLIPSE/OPM ROCKTAB of the rock table (with [export] rocktab = true)
 //   summary.json        headline numbers, CVODE counts, wall time, status ("ok" or "failed" + error)
 // CSV rows are written as they are computed, so a failing run leaves valid files up to its last
-// good output; the HDF5 file, plot and summary are written in both cases.  SIGINT/SIGTERM stop the
+// good output; the HDF5 file and summary are written in both cases (`porelab plot DIR` draws them).  SIGINT/SIGTERM stop the
 // run after the current output with everything written (status "interrupted").
 #pragma once
 #include <filesystem>

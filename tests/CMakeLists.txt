@@ -97,3 +97,22 @@ set_tests_properties(Docs.KeyReferenceCheckRefusesAStalePage PROPERTIES
 set_tests_properties(Layers.CheckerRefusesUpwardIncludes PROPERTIES
                      PASS_REGULAR_EXPRESSION "core/upward.h -> engine/simulation.h.*\nupward include: reservoir/reach.cpp -> core/particles.h"
                      FAIL_REGULAR_EXPRESSION "every edge points down")
+
+# Figures: `porelab plot` (tools/plot) on the outputs of small lab, oedometer, dissolution and
+# reservoir runs, read back from the SVG text; run.xdmf of a bonded run with breaks checked against
+# run.h5 and opened in ParaView's readers where pvpython is installed.  Debian's python3 with
+# python3-matplotlib and python3-h5py (./porelab installs them).
+find_program(PORELAB_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(PORELAB_PYTHON3 python3)
+find_program(PORELAB_PVPYTHON pvpython)
+set(plot_work ${PROJECT_BINARY_DIR}/plot_tests)
+set(plot_test ${PORELAB_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plot/test_plot.py --bin $<TARGET_FILE_DIR:porescale_app> --work ${plot_work})
+add_test(NAME Plot.Runs COMMAND ${plot_test} --case runs)
+set_tests_properties(Plot.Runs PROPERTIES FIXTURES_SETUP plot_runs LABELS fast ENVIRONMENT "OMP_NUM_THREADS=1")
+foreach(c triaxial oedometer dissolution forecast stress_transfer table accuracy bench unknown)
+  add_test(NAME Plot.${c} COMMAND ${plot_test} --case ${c})
+  set_tests_properties(Plot.${c} PROPERTIES FIXTURES_REQUIRED plot_runs LABELS fast)
+endforeach()
+add_test(NAME Xdmf.BondedRunOpensInParaView COMMAND ${PORELAB_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plot/check_xdmf.py ${plot_work}/triaxial
+                                                    --expect particles,bonds,walls,cracks --pvpython ${PORELAB_PVPYTHON})
+set_tests_properties(Xdmf.BondedRunOpensInParaView PROPERTIES FIXTURES_REQUIRED plot_runs LABELS fast)

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -59,6 +60,9 @@ void print_summary(const std::filesystem::path& summary) {
     if (t.contains("end")) fmt::print("test end               {}\n", t["end"].get<std::string>());
   }
   fmt::print("summary           {}\n", summary.string());
+  const std::string dir = std::filesystem::absolute(summary.parent_path()).lexically_normal().string();
+  fmt::print("plot              ./porelab plot {}\n", dir);
+  fmt::print("paraview          pvpython tools/paraview_run.py {}\n", dir);
 }
 
 // The scene's text with the --set overrides applied.

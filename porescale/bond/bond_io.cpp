@@ -142,6 +142,15 @@ void write_bond_frame(porelab::h5::Group& frame, const BondModel& bonds, const P
   t.resize(bonds.size(), 0.0);
   unit(g.write("sigma", s), "Pa");
   unit(g.write("tau", t), "Pa");
+  std::vector<int64_t> ends(2 * bonds.size());
+  std::vector<double> lambda(bonds.size());
+  for (size_t b = 0; b < bonds.size(); ++b) {
+    ends[2 * b] = bonds.i()[b];
+    ends[2 * b + 1] = bonds.j()[b];
+    lambda[b] = bonds.values()[b].lambda;
+  }
+  unit(g.write("connectivity", ends, bonds.size(), 2), "1");
+  unit(g.write("lambda", lambda), "1");
   const FragmentAnalysis f = fragments(p.size(), bonds);
   const std::vector<double> diameters = fragment_diameters(f, p);
   std::vector<int64_t> label(f.label.begin(), f.label.end());

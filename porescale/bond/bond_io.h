@@ -7,7 +7,8 @@
 //   write_bond_breaks: the break records, one row per broken bond, in group `name`:
 //     time (s), midpoint (N x 3, m), id_i, id_j (int64), mode (int32: 1 tensile, 2 shear,
 //     3 both; attribute `modes`), sigma, tau (Pa, at break); every dataset has a `unit`.
-//   write_bond_frame: the intact bonds of a frame: id_i, id_j, sigma (Pa), tau (Pa), and per
+//   write_bond_frame: the intact bonds of a frame: id_i, id_j, connectivity (B x 2, int64: the two
+//     particles' indices in the frame's order), sigma (Pa), tau (Pa), lambda (-), and per
 //     particle (frame order) `fragment`, its fragment over the intact bonds (pack/agglomerate.h), and
 //     `fragment_diameter` (m, volume-equivalent diameter of that fragment); the fragment size
 //     distribution (seed Fig. 6.6, pack/agglomerate.h fragment_distribution):

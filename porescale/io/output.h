@@ -3,17 +3,29 @@
 //                   series/<column>      one extendible 1-D double dataset per column, attribute `unit`;
 //                   frames/NNNNNN/       position (N x 3, m), velocity (N x 3, m/s),
 //                                        angular_velocity (N x 3, rad/s), orientation (N x 4, w x y z),
-//                                        radius (N, m), id (N, int64), material (N, int32);
+//                                        radius (N, m), id (N, int64), material (N, int32),
+//                                        displacement (N x 3, m, since the run's first frame, by id),
+//                                        vertex (N, int64, 0..N-1: the XDMF topology);
 //                                        attributes time_s, step; every dataset has a `unit`;
 //                   frames/NNNNNN/walls/ one row per wall: name, kind, point (m; plane point or
 //                                        cylinder axis point), radius (m; NaN for planes),
 //                                        force (W x 3, N), normal_force (N), stress (Pa),
-//                                        displacement (m), normal_velocity (m/s), contacts;
+//                                        displacement (m), normal_velocity (m/s), contacts; and the
+//                                        surfaces as triangles: surface_nodes (M x 3, m),
+//                                        surface_triangles (T x 3), per triangle surface_wall (row),
+//                                        surface_stress (Pa), surface_displacement (m) (Wall::surface);
+//                   frames/NNNNNN/bonds/ the intact bonds (bond/bond_io.h write_bond_frame);
+//                   frames/NNNNNN/cracks/ the broken bonds up to this frame (write_bond_breaks) and
+//                                        vertex (0..K-1);
+//                   bond_breaks/         every broken bond of the run (write_bond_breaks);
 //                   materials            names of the material indices used by frames/*/material.
 //   DIR/series.csv  the same series; header row = column names.
-//   DIR/run.xdmf    XDMF 3 temporal collection of Polyvertex grids over the frames in run.h5, so
-//                   ParaView opens the particles over time (radius, velocity, angular_velocity,
-//                   id, material as point attributes).
+//   DIR/run.xdmf    XDMF 3: four temporal collections over the frames, shown by ParaView as
+//                   blocks: `particles` (polyvertices: radius, velocity, angular_velocity,
+//                   displacement, id, material), `bonds` (two-node polylines: sigma, tau, lambda),
+//                   `walls` (triangles: wall, stress, displacement) and `cracks` (the broken bonds
+//                   so far at their midpoints: time, mode, sigma, tau; from the first break on);
+//                   tools/paraview_run.py opens it with colours set.
 //
 // Column names carry their SI unit as suffix after the last '_' (porelab/series.h: "time_s",
 // "wall_speed_m_per_s" -> "m/s", "porosity_1").
@@ -26,8 +38,10 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
+#include "core/types.h"
 #include "porelab/h5.h"
 #include "porelab/series.h"
 
@@ -47,9 +61,9 @@ class RunWriter {
   void set_series_columns(std::vector<std::string> names_with_units);
   // One value per declared column, in order.
   void append_series(const std::vector<double>& row);
-  // Writes frames/NNNNNN for the current state and rewrites run.xdmf; returns the frame's group
-  // (open) so that callers can add bond or fluid datasets to it (then call flush()).
-  porelab::h5::Group write_frame(const Simulation& sim);
+  // Writes frames/NNNNNN for the current state (particles, walls and their surfaces, bonds and
+  // the broken bonds so far when the scene has bonds), flushes, then rewrites run.xdmf.
+  void write_frame(const Simulation& sim);
   void flush();
 
   const std::filesystem::path& dir() const { return dir_; }
@@ -67,7 +81,10 @@ class RunWriter {
     double time;
     long step;
     size_t particles;
+    size_t bonds = 0, cracks = 0, wall_triangles = 0, wall_nodes = 0;
   };
+  // frames/NNNNNN/walls; returns the surface triangles written (their nodes in `surface_nodes`)
+  size_t write_walls(porelab::h5::Group& frame, const Simulation& sim, size_t& surface_nodes);
   void write_xdmf() const;
 
   std::filesystem::path dir_;
@@ -76,6 +93,7 @@ class RunWriter {
   const std::vector<std::string> no_columns_;
   std::vector<FrameInfo> frames_;
   bool materials_written_ = false;
+  std::unordered_map<int64_t, Vec3> first_position_;  // by particle id, at the first frame
 };
 
 }  // namespace porescale

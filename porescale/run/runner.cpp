@@ -230,11 +230,10 @@ class RunOutputs {
   std::filesystem::path run_file() const { return dir_ / "run.h5"; }
 
   void row(const Simulation& sim) { writer_->append_series(series_row(sim, test_)); }
-  // a frame, with the intact bonds and the break record so far when the scene has bonds
+  // a frame (with the intact and broken bonds when the scene has bonds), then the break record
   void frame(const Simulation& sim) {
-    porelab::h5::Group frame = writer_->write_frame(sim);
-    if (const BondModel* b = sim.bond_model()) {
-      write_bond_frame(frame, *b, sim.particles());
+    writer_->write_frame(sim);
+    if (sim.bond_model()) {
       breaks(sim);
       writer_->flush();
     }

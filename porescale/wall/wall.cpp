@@ -4,6 +4,35 @@
 #include <cmath>
 
 namespace porescale {
+namespace {
+
+// A unit vector normal to n.
+Vec3 any_normal_to(const Vec3& n) {
+  const Vec3 t = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  return (t - t.dot(n) * n).normalized();
+}
+
+// The extent [lo, hi] of the box's corners projected on the unit direction e (from origin o).
+void project_box(const Vec3& lo, const Vec3& hi, const Vec3& o, const Vec3& e, double& a, double& b) {
+  a = INFINITY;
+  b = -INFINITY;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 x((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+    const double s = (x - o).dot(e);
+    a = std::min(a, s);
+    b = std::max(b, s);
+  }
+}
+
+constexpr int kCircleSegments = 48;
+
+}  // namespace
+
+void SurfaceMesh::add_quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const auto n = static_cast<int64_t>(nodes.size());
+  nodes.insert(nodes.end(), {a, b, c, d});
+  triangles.insert(triangles.end(), {n, n + 1, n + 2, n, n + 2, n + 3});
+}
 
 void Wall::contact_geometry(const Vec3* x, const WallBatch& b, size_t c0, size_t c1) const {
   for (size_t c = c0; c < c1; ++c) {
@@ -183,6 +212,56 @@ double CylinderWall::area(const Vec3& lo, const Vec3& hi) const {
     length = e.cwiseProduct(axis_.cwiseAbs()).norm();
   }
   return 2.0 * M_PI * radius_ * length;
+}
+
+size_t PlaneWall::surface(const Vec3& lo, const Vec3& hi, SurfaceMesh& mesh) const {
+  const size_t before = mesh.size();
+  if (bound_ == Bound::disk) {
+    const Vec3 u = any_normal_to(normal_), v = normal_.cross(u);
+    const auto centre = static_cast<int64_t>(mesh.nodes.size());
+    mesh.nodes.push_back(point_);
+    for (int k = 0; k < kCircleSegments; ++k) {
+      const double th = 2.0 * M_PI * k / kCircleSegments;
+      mesh.nodes.push_back(point_ + disk_ * (std::cos(th) * u + std::sin(th) * v));
+      mesh.triangles.insert(mesh.triangles.end(), {centre, centre + 1 + k, centre + 1 + (k + 1) % kCircleSegments});
+    }
+    return mesh.size() - before;
+  }
+  Vec3 u = u_, v = v_;
+  double u0 = -half_u_, u1 = half_u_, v0 = -half_v_, v1 = half_v_;
+  if (bound_ == Bound::none) {
+    u = any_normal_to(normal_);
+    v = normal_.cross(u);
+    project_box(lo, hi, point_, u, u0, u1);
+    project_box(lo, hi, point_, v, v0, v1);
+  }
+  mesh.add_quad(point_ + u0 * u + v0 * v, point_ + u1 * u + v0 * v, point_ + u1 * u + v1 * v, point_ + u0 * u + v1 * v);
+  return mesh.size() - before;
+}
+
+size_t CylinderWall::surface(const Vec3& lo, const Vec3& hi, SurfaceMesh& mesh) const {
+  const size_t before = mesh.size();
+  Vec3 e1 = e1_, e2 = e2_;
+  double th0 = theta_lo_, th1 = theta_hi_, s0 = span_lo_, s1 = span_hi_;
+  if (!segment_) {
+    e1 = any_normal_to(axis_);
+    e2 = axis_.cross(e1);
+    th0 = 0.0;
+    th1 = 2.0 * M_PI;
+    if (half_length_ > 0.0) {
+      s0 = -half_length_;
+      s1 = half_length_;
+    } else {
+      project_box(lo, hi, point_, axis_, s0, s1);
+    }
+  }
+  const int pieces = std::max(1, static_cast<int>(std::ceil((th1 - th0) / (2.0 * M_PI / kCircleSegments) - 1e-9)));
+  auto at = [&](double th, double s) { return point_ + s * axis_ + radius_ * (std::cos(th) * e1 + std::sin(th) * e2); };
+  for (int k = 0; k < pieces; ++k) {
+    const double a = th0 + (th1 - th0) * k / pieces, b = th0 + (th1 - th0) * (k + 1) / pieces;
+    mesh.add_quad(at(a, s0), at(b, s0), at(b, s1), at(a, s1));
+  }
+  return mesh.size() - before;
 }
 
 }  // namespace porescale

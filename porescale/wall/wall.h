@@ -19,6 +19,14 @@ namespace porescale {
 
 enum class WallControl { fixed, velocity, servo };
 
+// A wall drawn as triangles (for pictures: run.xdmf), nodes in m; triangles index nodes.
+struct SurfaceMesh {
+  std::vector<Vec3> nodes;
+  std::vector<int64_t> triangles;  // 3 node indices per triangle
+  size_t size() const { return triangles.size() / 3; }
+  void add_quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);  // a b c d in order around
+};
+
 class Wall {
  public:
   virtual ~Wall() = default;
@@ -47,6 +55,10 @@ class Wall {
   virtual void advance(double s, const Vec3& d) = 0;
   // Unit direction of the wall's "towards the particles" motion, for plane walls; zero otherwise.
   virtual Vec3 approach_direction() const { return Vec3::Zero(); }
+  // Appends the surface as triangles: a finite wall as it is, an infinite one over the box
+  // [lo, hi] (the particles' extent with a margin): a plane as the rectangle that covers the box's
+  // projection, a cylinder over the box's extent along its axis.  Returns the triangles added.
+  virtual size_t surface(const Vec3& lo, const Vec3& hi, SurfaceMesh& mesh) const = 0;
 
   // Configuration
   std::string name;
@@ -88,6 +100,7 @@ class PlaneWall final : public Wall {
   double area(const Vec3& lo, const Vec3& hi) const override;
   void advance(double s, const Vec3& d) override { point_ += s * normal_ + d; }
   Vec3 approach_direction() const override { return normal_; }
+  size_t surface(const Vec3& lo, const Vec3& hi, SurfaceMesh& mesh) const override;
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }
   void set_point(const Vec3& p) { point_ = p; }  // restart: the moved surface
@@ -118,6 +131,7 @@ class CylinderWall final : public Wall {
   Vec3 surface_velocity(const Vec3& x) const override;
   double area(const Vec3& lo, const Vec3& hi) const override;
   bool selects(const Vec3& x, double radius) const override;
+  size_t surface(const Vec3& lo, const Vec3& hi, SurfaceMesh& mesh) const override;
   void advance(double s, const Vec3& d) override {
     radius_ += inside_ ? -s : s;
     point_ += d;

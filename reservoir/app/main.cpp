@@ -1,5 +1,5 @@
 // reservoir: depletion, compaction, permeability-decline and stress-transfer forecasts.
-//   reservoir run FIELD.toml --out DIR     forecast.csv/.h5/.svg, profiles.csv, summary.json (forecast.h)
+//   reservoir run FIELD.toml --out DIR     forecast.csv/.h5, profiles.csv, summary.json (forecast.h)
 //   reservoir check FIELD.toml             validate a field file
 //   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions
 //   reservoir bench [--cells N] [--years Y] [--jacobian analytic|difference_quotient|dense]
@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -107,7 +108,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string field_path, out = "out/reservoir", csv = "accuracy.csv", which;
   bool quiet = false;
-  auto* run = app.add_subcommand("run", "Run a field: writes DIR/forecast.csv, .h5, .svg, profiles.csv, summary.json");
+  auto* run = app.add_subcommand("run", "Run a field: writes DIR/forecast.csv, .h5, profiles.csv, summary.json (./porelab plot DIR draws them)");
   run->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out,-o", out, "Output directory")->capture_default_str();
   run->add_flag("--quiet,-q", quiet, "No progress lines");
@@ -150,6 +151,7 @@ int main(int argc, char** argv) {
         return 130;
       }
       fmt::print("outputs             {}\n", out);
+      fmt::print("plot                ./porelab plot {}\n", std::filesystem::absolute(out).lexically_normal().string());
       return 0;
     }
     if (*check) {

@@ -93,8 +93,9 @@ TEST(Forecast, WritesEveryOutputWithUnits) {
   const nlohmann::json s = run_forecast(f, dir, true);
   EXPECT_EQ(s["status"], "ok");
   EXPECT_LT(s["mass_balance_relative_error"].get<double>(), 1e-8);
-  for (const char* name : {"forecast.csv", "profiles.csv", "forecast.h5", "forecast.svg", "summary.json", "rocktab.inc"})
+  for (const char* name : {"forecast.csv", "profiles.csv", "forecast.h5", "summary.json", "rocktab.inc"})
     EXPECT_TRUE(std::filesystem::exists(dir / name)) << name;
+  EXPECT_FALSE(std::filesystem::exists(dir / "forecast.svg"));  // figures come from `porelab plot`
   std::ifstream csv(dir / "forecast.csv");
   std::string header;
   std::getline(csv, header);
