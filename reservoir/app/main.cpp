@@ -55,20 +55,22 @@ void print_forecast(const nlohmann::json& j) {
 
 int accuracy(const std::string& csv_path) {
   std::ofstream csv(csv_path);
-  csv << "case,cells,rtol,relative_error,wall_s,steps,rhs_evals,newton_iters,jac_evals\n";
+  // the CSV layout of `porescale accuracy` (knob, its value, the metric), so `porelab plot` draws both
+  csv << "knob,value,metric,relative_error_1,wall_s,cells_1,rtol_1,steps_1,rhs_evals_1,newton_iters_1,jac_evals_1\n";
   fmt::print("{:8s} {:>6s} {:>8s} {:>12s} {:>9s} {:>7s} {:>8s} {:>7s} {:>5s}\n", "case", "cells", "rtol", "rel. error", "wall s",
              "steps", "rhs", "newton", "jac");
-  auto row = [&](const char* name, int cells, double rtol, const verification::CaseResult& r) {
+  auto row = [&](const char* name, bool by_cells, int cells, double rtol, const verification::CaseResult& r) {
     const auto& s = r.solve.stats;
     fmt::print("{:8s} {:6d} {:8.0e} {:12.4e} {:9.4f} {:7d} {:8d} {:7d} {:5d}\n", name, cells, rtol, r.error, r.solve.wall_s, s.steps,
                s.rhs_evals, s.newton_iters, s.jac_evals);
-    csv << fmt::format("{},{},{:g},{:.6e},{:.6f},{},{},{},{}\n", name, cells, rtol, r.error, r.solve.wall_s, s.steps, s.rhs_evals,
-                       s.newton_iters, s.jac_evals);
+    csv << fmt::format("{},{},{} pressure vs analytic,{:.6e},{:.6f},{},{:g},{},{},{},{}\n", by_cells ? "cells" : "rtol",
+                       by_cells ? fmt::format("{}", cells) : fmt::format("{:g}", rtol), name, r.error, r.solve.wall_s, cells, rtol, s.steps,
+                       s.rhs_evals, s.newton_iters, s.jac_evals);
   };
-  for (int n : {25, 50, 100, 200, 400}) row("linear", n, 1e-10, verification::run_linear(n, 1e-10));
-  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("linear", 400, rtol, verification::run_linear(400, rtol));
-  for (int n : {50, 100, 200, 400, 800}) row("radial", n, 1e-10, verification::run_radial(n, 1e-10));
-  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("radial", 800, rtol, verification::run_radial(800, rtol));
+  for (int n : {25, 50, 100, 200, 400}) row("linear", true, n, 1e-10, verification::run_linear(n, 1e-10));
+  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("linear", false, 400, rtol, verification::run_linear(400, rtol));
+  for (int n : {50, 100, 200, 400, 800}) row("radial", true, n, 1e-10, verification::run_radial(n, 1e-10));
+  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("radial", false, 800, rtol, verification::run_radial(800, rtol));
   fmt::print("csv: {}\n", csv_path);
   return 0;
 }

@@ -111,6 +111,8 @@ def case_runs(args):
         print(f"ok {name}")
     run_ok([porescale, "accuracy", "--quick", "--csv", os.path.join(args.work, "accuracy.csv")])
     print("ok accuracy.csv")
+    run_ok([reservoir, "accuracy", "--csv", os.path.join(args.work, "reservoir_accuracy.csv")])
+    print("ok reservoir_accuracy.csv")
 
 
 AXIAL = "axial strain εₐ (%)"
@@ -191,18 +193,20 @@ def case_table(args):
 
 
 def case_accuracy(args):
-    path = os.path.join(args.work, "accuracy.csv")
-    check(os.path.isfile(path), f"{path} is missing: run the 'runs' case first")
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.DictReader(f))
-    lines = []
-    for r in rows:
-        name = f"{r['knob']}: {r['metric']}"
-        if float(r["relative_error_1"]) != 0 and name not in lines:
-            lines.append(name)
-    check(lines, f"{path} has no row with a non-zero error")
-    plot(args, os.path.join(args.work, "plots", "accuracy"), [path],
-         {"accuracy": ["wall time (s)", "|relative error| (–)"] + lines})
+    """porescale's and the reservoir's accuracy CSVs (one layout: knob, value, metric, ...)."""
+    for name in ("accuracy", "reservoir_accuracy"):
+        path = os.path.join(args.work, name + ".csv")
+        check(os.path.isfile(path), f"{path} is missing: run the 'runs' case first")
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+        lines = []
+        for r in rows:
+            line = f"{r['knob']}: {r['metric']}"
+            if float(r["relative_error_1"]) != 0 and line not in lines:
+                lines.append(line)
+        check(lines, f"{path} has no row with a non-zero error")
+        plot(args, os.path.join(args.work, "plots", name), [path],
+             {"accuracy": ["wall time (s)", "|relative error| (–)"] + lines})
 
 
 def case_bench(args):
