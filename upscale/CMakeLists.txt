@@ -4,3 +4,21 @@ set_target_properties(upscale_lib PROPERTIES OUTPUT_NAME upscale)
 target_include_directories(upscale_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(upscale_lib PUBLIC porelab::common)
 add_library(porelab::upscale ALIAS upscale_lib)
+
+# The sweep runner (upscale run): porescale's scene/ and run/ entry points, so it is a library of
+# its own and upscale_lib (linked by the reservoir) stays free of porescale.
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE PORELAB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE porelab_git_rc ERROR_QUIET)
+if(NOT porelab_git_rc EQUAL 0 OR PORELAB_GIT_COMMIT STREQUAL "")
+  set(PORELAB_GIT_COMMIT "unknown")
+endif()
+add_library(upscale_sweep_lib SHARED sweep/sweep_file.cpp sweep/sweep_tables.cpp sweep/sweep_runner.cpp)
+set_target_properties(upscale_sweep_lib PROPERTIES OUTPUT_NAME upscale_sweep)
+target_include_directories(upscale_sweep_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(upscale_sweep_lib PUBLIC porelab::upscale porelab::porescale nlohmann_json::nlohmann_json fmt::fmt toml11::toml11)
+set_source_files_properties(sweep/sweep_runner.cpp PROPERTIES COMPILE_DEFINITIONS PORELAB_COMMIT="${PORELAB_GIT_COMMIT}")
+add_library(porelab::upscale_sweep ALIAS upscale_sweep_lib)
+
+add_executable(upscale_app app/main.cpp)
+set_target_properties(upscale_app PROPERTIES OUTPUT_NAME upscale)
+target_link_libraries(upscale_app PRIVATE upscale_sweep_lib CLI11::CLI11)

@@ -146,14 +146,22 @@ void write_table_csv(const TableData& t, const std::filesystem::path& path) {
   if (!out) throw TableError(path.string() + ": cannot write: " + (errno ? std::strerror(errno) : "write failed"));
 }
 
-void write_table_h5(const TableData& t, const std::filesystem::path& path) {
+void write_table_h5(const TableData& t, const std::filesystem::path& path) { write_tables_h5({t}, path); }
+
+void write_tables_h5(const std::vector<TableData>& tables, const std::filesystem::path& path) {
+  for (size_t a = 0; a < tables.size(); ++a)
+    for (size_t b = a + 1; b < tables.size(); ++b)
+      if (tables[a].name == tables[b].name) throw TableError(path.string() + ": two tables named '" + tables[a].name + "'");
   porelab::TempPath tmp(path);
   porelab::h5::File f = porelab::h5::File::create(tmp.path());
-  porelab::h5::Group g = f.create_group("tables").create_group(t.name);
-  for (const auto& [k, v] : t.attributes) g.set_attribute(k, v);
-  if (!t.column_order.empty()) g.set_attribute("axis", t.column_order[0]);
-  for (const auto& c : t.column_order) g.write(c, t.column(c));
-  g.seal();
+  porelab::h5::Group group = f.create_group("tables");
+  for (const TableData& t : tables) {
+    porelab::h5::Group g = group.create_group(t.name);
+    for (const auto& [k, v] : t.attributes) g.set_attribute(k, v);
+    if (!t.column_order.empty()) g.set_attribute("axis", t.column_order[0]);
+    for (const auto& c : t.column_order) g.write(c, t.column(c));
+    g.seal();
+  }
   f.close();
   tmp.commit();
 }

@@ -31,6 +31,8 @@ struct TableData {
 TableData read_table(const std::filesystem::path& path, const std::string& name = "");
 void write_table_csv(const TableData& t, const std::filesystem::path& path);
 void write_table_h5(const TableData& t, const std::filesystem::path& path);  // creates the file
+// Several tables in one file (groups tables/<name>, names unique), written atomically.
+void write_tables_h5(const std::vector<TableData>& tables, const std::filesystem::path& path);
 
 // ROCKTAB include file from a uniaxial_strain table (pv_multiplier, trans_multiplier columns, or
 // porosity/permeability normalised at the initial effective stress).  Rows in increasing pressure.

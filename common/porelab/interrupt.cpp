@@ -16,8 +16,10 @@ extern "C" void on_signal(int sig) {
 }  // namespace
 
 InterruptGuard::InterruptGuard(bool active) : active_(active) {
-  g_signal.store(0);
+  // only a guard that installs the handlers starts afresh; an inactive one (a run inside a caller's
+  // own loop, e.g. one point of a sweep) leaves the caller's flag as it is
   if (active_) {
+    g_signal.store(0);
     old_int_ = std::signal(SIGINT, on_signal);
     old_term_ = std::signal(SIGTERM, on_signal);
   }

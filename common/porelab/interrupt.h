@@ -9,7 +9,9 @@ namespace porelab {
 
 class InterruptGuard {
  public:
-  explicit InterruptGuard(bool active = true);  // inactive: installs nothing (a library caller's own loop)
+  // Active: installs the handlers and clears the flag.  Inactive: installs nothing and leaves the
+  // flag alone (a library caller's own loop polls it, e.g. a sweep running several runs at once).
+  explicit InterruptGuard(bool active = true);
   ~InterruptGuard();
   InterruptGuard(const InterruptGuard&) = delete;
   InterruptGuard& operator=(const InterruptGuard&) = delete;

@@ -34,6 +34,9 @@ class OutputDir {
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text);
 
+// The date-time "YYYY-MM-DDThh:mm:ssZ" (UTC) of now, as outputs record it.
+std::string utc_now();
+
 // fsync of a file or a directory by name (a directory after a rename in it).
 void sync_path(const std::filesystem::path& path);
 

@@ -29,15 +29,6 @@ porelab::h5::File create_run_file(const std::filesystem::path& dir) {
   return porelab::h5::File::create(dir / "run.h5");
 }
 
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 void set_unit(porelab::h5::Dataset d, const char* unit) { d.set_attribute("unit", std::string(unit)); }
 
 }  // namespace
@@ -48,7 +39,7 @@ RunWriter::RunWriter(std::filesystem::path dir, const std::string& scene_text)
     : dir_(std::move(dir)), file_(create_run_file(dir_)) {
   file_.set_attribute("scene", scene_text);
   file_.set_attribute("porelab_version", std::string(PORELAB_VERSION));
-  file_.set_attribute("created", utc_now());
+  file_.set_attribute("created", porelab::utc_now());
   file_.create_group("series");
   file_.create_group("frames");
   // series.csv is truncated now (an earlier run's rows must not survive); set_series_columns writes it

@@ -1,0 +1,269 @@
+// `upscale run` on real sweeps of a tiny oedometer (tests/data/upscale/oedometer_tiny.toml, about
+// 80 spheres, 1-3 s a point): table rows equal the mean of the replicates' summaries; a sweep
+// killed (SIGKILL) after its first point resumes without rerunning it and ends with the tables of
+// an uninterrupted sweep; bad sweep files exit 2 naming file, line and key and leave no output
+// directory; a point whose consolidation cannot equilibrate exits 3 naming it, and the table of
+// the other point equals that point's summary exactly.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "expect_uniaxial_rows.h"
+#include "sweep/sweep_file.h"
+#include "sweep/sweep_runner.h"
+#include "table_io.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kData = PORELAB_TEST_DATA_DIR "/upscale";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("porelab_test_sweep_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+json read_json(const fs::path& p) { return json::parse(slurp(p)); }
+
+struct Child {
+  pid_t pid = -1;
+  fs::path err;
+};
+
+// upscale ARGS with stdout and stderr into files beside `log`.
+Child start(const std::vector<std::string>& args, const fs::path& log) {
+  Child c;
+  c.err = log.string() + ".err";
+  c.pid = ::fork();
+  if (c.pid == 0) {
+    const std::string out = log.string() + ".out";
+    if (!std::freopen(out.c_str(), "w", stdout) || !std::freopen(c.err.c_str(), "w", stderr)) ::_exit(127);
+    std::vector<char*> argv{const_cast<char*>(UPSCALE_EXE)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(UPSCALE_EXE, argv.data());
+    ::_exit(127);
+  }
+  return c;
+}
+
+int wait_for(const Child& c) {
+  int status = 0;
+  ::waitpid(c.pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int run_upscale(const std::vector<std::string>& args, const fs::path& log, std::string* err = nullptr) {
+  const Child c = start(args, log);
+  const int rc = wait_for(c);
+  if (err) *err = slurp(c.err);
+  return rc;
+}
+
+// Columns and every attribute but the creation date of DIR/<name>.csv, and the HDF5 columns.
+void expect_same_table(const fs::path& a_dir, const fs::path& b_dir, const std::string& name) {
+  SCOPED_TRACE(name);
+  upscale::TableData a = upscale::read_table(a_dir / (name + ".csv")), b = upscale::read_table(b_dir / (name + ".csv"));
+  a.attributes.erase("created");
+  b.attributes.erase("created");
+  EXPECT_EQ(a.attributes, b.attributes);
+  EXPECT_EQ(a.column_order, b.column_order);
+  EXPECT_EQ(a.columns, b.columns);
+  const upscale::TableData ah = upscale::read_table(a_dir / "tables.h5", name), bh = upscale::read_table(b_dir / "tables.h5", name);
+  EXPECT_EQ(ah.columns, bh.columns);
+  EXPECT_EQ(ah.columns, a.columns);
+}
+
+struct FileId {
+  ino_t inode;
+  timespec mtime;
+};
+FileId file_id(const fs::path& p) {
+  struct stat st {};
+  EXPECT_EQ(::stat(p.c_str(), &st), 0) << p;
+  return {st.st_ino, st.st_mtim};
+}
+
+}  // namespace
+
+// Two replicates, run in-process: each row is the mean (and sample std) of the two summaries.
+TEST(Sweep, ReplicateTableRowsAreTheMeansOfTheSummaries) {
+  const fs::path out = fresh_dir("replicates");
+  upscale::sweep::Sweep sweep = upscale::sweep::read_sweep(kData / "oedometer_replicates.toml");
+  ASSERT_EQ(sweep.points.size(), 2u);
+  EXPECT_EQ(sweep.points[0].seed, 12);
+  EXPECT_EQ(sweep.points[1].seed, 13);
+  upscale::sweep::check_points_load(sweep);
+  upscale::sweep::RunnerOptions o;
+  o.out = out;
+  o.threads = 1;
+  const upscale::sweep::SweepOutcome r = upscale::sweep::SweepRunner(sweep, o).run();
+  ASSERT_TRUE(r.failed.empty()) << r.failed[0];
+  ASSERT_FALSE(r.interrupted);
+  ASSERT_TRUE(r.table_errors.empty()) << r.table_errors[0];
+  EXPECT_EQ(r.tables, (std::vector<std::string>{"uniaxial_strain", "uniaxial_strain_unloading"}));
+
+  const json s0 = read_json(out / "points/0000/summary.json")["test"], s1 = read_json(out / "points/0001/summary.json")["test"];
+  const upscale::TableData t = upscale::read_table(out / "uniaxial_strain.csv");
+  const upscale::TableData h = upscale::read_table(out / "tables.h5", "uniaxial_strain");
+  EXPECT_EQ(h.columns, t.columns);  // 17 significant digits: the CSV reads back exactly
+  const size_t rows = s0["load_points"].size();
+  ASSERT_GE(rows, 3u);  // seated + two load steps
+  ASSERT_EQ(t.column("porosity").size(), rows);
+  const std::vector<std::pair<std::string, std::string>> columns = {{"porosity", "porosity_eq62_1"}, {"strain_zz", "eps_zz_1"},
+                                                                    {"permeability_m2", "permeability_m2"}, {"k_over_k0", "k_over_k0_1"},
+                                                                    {"k0_ratio", "K0_1"}, {"grain_size_m", "D_a_m"}};
+  for (size_t row = 0; row < rows; ++row) {
+    const json &a = s0["load_points"][row], &b = s1["load_points"][row];
+    EXPECT_EQ(t.column("effective_stress_Pa")[row], a["sigma_target_Pa"].get<double>());
+    for (const auto& [column, key] : columns) {
+      const double x = a[key].get<double>(), y = b[key].get<double>();
+      const double mean = (x + y) / 2.0;
+      EXPECT_EQ(t.column(column)[row], mean) << column << " row " << row;
+      EXPECT_DOUBLE_EQ(t.column(column + "_std")[row], std::sqrt((x - mean) * (x - mean) + (y - mean) * (y - mean))) << column;
+    }
+    const double broken = (a["broken_tensile_1"].get<double>() + a["broken_shear_1"].get<double>() + b["broken_tensile_1"].get<double>() +
+                           b["broken_shear_1"].get<double>()) / 2.0;
+    EXPECT_EQ(t.column("broken_bonds")[row], broken);
+    EXPECT_EQ(t.column("pv_multiplier")[row], t.column("porosity")[row] / t.column("porosity")[0]);
+  }
+  EXPECT_EQ(t.attributes.at("replicates"), "2");
+  EXPECT_EQ(t.attributes.at("point_sha256"), sweep.points[0].scene_sha256 + "," + sweep.points[1].scene_sha256);
+  const upscale::TableData u = upscale::read_table(out / "uniaxial_strain_unloading.csv");
+  EXPECT_EQ(u.column("effective_stress_Pa").size(), s0["unload_points"].size());
+
+  const json m = read_json(out / "manifest.json");
+  EXPECT_EQ(m["sweep_text"].get<std::string>(), sweep.text);
+  for (const char* k : {"sweep_path", "porelab_version", "commit", "started", "points"}) EXPECT_TRUE(m.contains(k)) << k;
+  ASSERT_EQ(m["points"].size(), 2u);
+  for (const auto& p : m["points"]) {
+    EXPECT_EQ(p["status"], "completed");
+    for (const char* k : {"index", "values", "replicate", "seed", "scene_text", "scene_sha256", "message", "wall_s"}) EXPECT_TRUE(p.contains(k)) << k;
+  }
+  fs::remove_all(out);
+}
+
+// Killed after its first point, the sweep resumes: the finished point is not run again, and the
+// tables equal those of a sweep that was never interrupted.
+TEST(Sweep, ResumeAfterKillKeepsFinishedPointsAndGivesTheSameTables) {
+  const fs::path ref = fresh_dir("reference"), out = fresh_dir("killed");
+  const std::string sweep = (kData / "oedometer_replicates.toml").string();
+  ASSERT_EQ(run_upscale({"run", sweep, "--out", ref.string(), "--threads", "1"}, ref.string() + ".log"), 0);
+
+  const Child c = start({"run", sweep, "--out", out.string(), "--threads", "1"}, out.string() + ".log");
+  bool first_done = false;
+  for (int k = 0; k < 6000 && !first_done; ++k) {  // up to 60 s
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    try {
+      first_done = read_json(out / "manifest.json")["points"][0]["status"] == "completed";
+    } catch (const std::exception&) {
+    }
+  }
+  ASSERT_TRUE(first_done) << "the first point never completed";
+  ::kill(c.pid, SIGKILL);
+  wait_for(c);
+  const json killed = read_json(out / "manifest.json");
+  ASSERT_NE(killed["points"][1]["status"], "completed") << "the sweep ended before it was killed; no resume to test";
+  EXPECT_FALSE(fs::exists(out / "tables.h5"));
+  const FileId before = file_id(out / "points/0000/summary.json");
+
+  std::string err;
+  ASSERT_EQ(run_upscale({"run", sweep, "--out", out.string(), "--threads", "1"}, out.string() + ".resume.log", &err), 0) << err;
+  const FileId after = file_id(out / "points/0000/summary.json");
+  EXPECT_EQ(before.inode, after.inode) << "the finished point was run again";
+  EXPECT_EQ(before.mtime.tv_sec, after.mtime.tv_sec);
+  EXPECT_EQ(before.mtime.tv_nsec, after.mtime.tv_nsec);
+  const json m = read_json(out / "manifest.json");
+  EXPECT_EQ(m["points"][1]["status"], "completed");
+  EXPECT_EQ(m["resumed"].size(), 1u);
+  for (const char* t : {"uniaxial_strain", "uniaxial_strain_unloading"}) expect_same_table(ref, out, t);
+
+  // Another sweep into the same directory is refused without --overwrite.
+  const fs::path other = fresh_dir("other.toml");
+  std::ofstream(other) << "[sweep]\nscene = \"" << (kData / "oedometer_tiny.toml").string() << "\"\n[axes]\n\"test.unload_to\" = [\"4 MPa\"]\n";
+  EXPECT_EQ(run_upscale({"run", other.string(), "--out", out.string()}, out.string() + ".other.log", &err), 2);
+  EXPECT_NE(err.find("another sweep"), std::string::npos) << err;
+  fs::remove_all(ref.parent_path());
+}
+
+// Bad sweep files: exit 2, the message names the file, the line and the key, and --out is not created.
+TEST(Sweep, BadSweepFilesExitTwoNamingFileLineAndKey) {
+  const fs::path dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  const std::string scene = (kData / "oedometer_tiny.toml").string();
+  struct Case {
+    std::string name, body, line, key, why;
+  };
+  const std::vector<Case> cases = {
+      {"unknown_key", "[sweep]\nscene = \"" + scene + "\"\ncolour = \"red\"\n", ":3:", "colour", "unknown key"},
+      {"wrong_unit", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"test.max_stress\" = [\"10 MPa\", \"12 m\"]\n", ":4:", "test.max_stress",
+       "dimension m"},
+      {"empty_axis", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"test.max_stress\" = []\n", ":4:", "test.max_stress", "empty"},
+      {"missing_scene", "[sweep]\nscene = \"no_such_scene.toml\"\n", ":2:", "scene", "cannot open"},
+      {"table_kind", "[sweep]\nscene = \"" + scene + "\"\ntables = [\"triaxial_strength\"]\n", ":3:", "tables", "needs a base test of kind 'triaxial'"},
+      {"duplicate_values", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"test.max_stress\" = [\"10 MPa\", 1e7]\n", ":4:", "test.max_stress",
+       "same point"},
+      {"non_monotone", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"test.max_stress\" = [\"10 MPa\", \"20 MPa\", \"15 MPa\"]\n", ":4:",
+       "test.max_stress", "strictly increasing or strictly decreasing"},
+      {"unknown_scene_key", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"nosuch.key\" = [1]\n", ":4:", "nosuch.key", "no [nosuch] section"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path file = dir / (c.name + ".toml"), out = dir / ("out_" + c.name);
+    std::ofstream(file) << c.body;
+    std::string err;
+    EXPECT_EQ(run_upscale({"run", file.string(), "--out", out.string()}, dir / c.name, &err), 2) << err;
+    EXPECT_NE(err.find("upscale: error: " + file.string() + c.line), std::string::npos) << err;
+    EXPECT_NE(err.find(c.key), std::string::npos) << err;
+    EXPECT_NE(err.find(c.why), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out)) << "a bad sweep created its output directory";
+  }
+  fs::remove_all(dir.parent_path());
+}
+
+// A point whose consolidation cannot equilibrate in 400 steps fails: exit 3 naming it, and the
+// other point's table is built; with one replicate its rows are that run's summary values exactly.
+TEST(Sweep, FailedPointExitsThreeAndTheTableComesFromTheRest) {
+  const fs::path out = fresh_dir("failed");
+  std::string err;
+  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_fails.toml").string(), "--out", out.string(), "--threads", "1"}, out.string() + ".log", &err),
+            3)
+      << err;
+  EXPECT_NE(err.find("point 0001"), std::string::npos) << err;
+  EXPECT_NE(err.find("did not reach equilibrium"), std::string::npos) << err;
+  const json m = read_json(out / "manifest.json");
+  EXPECT_EQ(m["points"][0]["status"], "completed");
+  EXPECT_EQ(m["points"][1]["status"], "failed");
+  EXPECT_NE(m["points"][1]["message"].get<std::string>().find("equilibrium"), std::string::npos);
+
+  const std::string name = "uniaxial_strain_test.equilibrium_max_steps_100000";
+  ASSERT_TRUE(fs::exists(out / (name + ".csv"))) << err;
+  EXPECT_FALSE(fs::exists(out / "uniaxial_strain_test.equilibrium_max_steps_400.csv"));
+  const upscale::TableData t = upscale::read_table(out / "tables.h5", name);
+  const upscale::TableData csv = upscale::read_table(out / (name + ".csv"));
+  EXPECT_EQ(csv.attributes.at("sweep_values"), "test.equilibrium_max_steps = 100000");
+  EXPECT_EQ(csv.attributes.at("replicates"), "1");
+  const json lp = read_json(out / "points/0000/summary.json")["test"]["load_points"];
+  expect_rows_equal_load_points(t, lp);
+  fs::remove_all(out.parent_path());
+}

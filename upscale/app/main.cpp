@@ -1,0 +1,67 @@
+// upscale: virtual-lab sweeps of porescale scenes into constitutive tables (docs/tables.md).
+//   upscale run SWEEP.toml --out DIR [--jobs K] [--threads T] [--overwrite] [--progress]
+// Sweep files: upscale/sweep/sweep_file.h; DIR layout and resume: upscale/sweep/sweep_runner.h;
+// tables: upscale/sweep/sweep_tables.h.
+// Exit status: 0 every point completed and every table written; 2 bad input (the message names
+// file, line and key), a DIR that cannot be used, or a table that cannot be built; 3 one or more
+// points failed (named on stderr; the tables are built from the others); 130 interrupted
+// (rerun the same command to resume).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <string>
+
+#include "porelab/cli.h"
+#include "porelab/types.h"
+#include "sweep/sweep_file.h"
+#include "sweep/sweep_runner.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"upscale: virtual-lab sweeps to constitutive tables, porelab " PORELAB_VERSION};
+  app.require_subcommand(1);
+  std::string sweep_path, out;
+  upscale::sweep::RunnerOptions o;
+  bool progress = false;
+  auto* run = app.add_subcommand("run", "Run a sweep of lab scenes: writes DIR/manifest.json, DIR/points/NNNN/, DIR/tables.h5 and DIR/<table>.csv");
+  run->add_option("sweep", sweep_path, "Sweep file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out,-o", out, "Output directory (an earlier run of the same sweep there is resumed)")->required();
+  run->add_option("--jobs,-j", o.jobs, "Points run at once")->check(CLI::Range(1, 256))->capture_default_str();
+  run->add_option("--threads,-t", o.threads, "Engine threads per point (default: the scene's [run] threads, else cores / jobs)")
+      ->check(CLI::Range(1, 4096));
+  run->add_flag("--overwrite", o.overwrite, "Replace the outputs of another (or the same) sweep in --out instead of refusing (resuming)");
+  run->add_flag("--progress", progress, "Progress line on stderr even when it is not a terminal");
+  if (const auto rc = porelab::parse_command_line(app, argc, argv, "upscale")) return *rc;
+  try {
+    o.out = out;
+    o.progress = progress || ::isatty(STDERR_FILENO);
+    upscale::sweep::Sweep sweep = upscale::sweep::read_sweep(sweep_path);
+    upscale::sweep::check_points_load(sweep);
+    upscale::sweep::SweepRunner runner(std::move(sweep), o);
+    const upscale::sweep::SweepOutcome r = runner.run();
+    for (const auto& f : r.failed) fmt::print(stderr, "upscale: failed: {}\n", f);
+    if (r.interrupted) {
+      fmt::print(stderr, "upscale: interrupted: {} of {} points completed; run the same command again to resume\n", r.completed, r.points);
+      return 130;
+    }
+    for (const auto& e : r.table_errors) fmt::print(stderr, "upscale: error: {}\n", e);
+    fmt::print("points            {} completed{} of {}{}\n", r.completed, r.kept ? fmt::format(" ({} from an earlier run)", r.kept) : "",
+               r.points, r.failed.empty() ? "" : fmt::format(", {} failed", r.failed.size()));
+    for (const auto& t : r.tables) fmt::print("table             {}/{}.csv (and tables.h5)\n", out, t);
+    fmt::print("manifest          {}/manifest.json\n", out);
+    if (!r.failed.empty()) {
+      std::string names;
+      for (const auto& f : r.failed) names += (names.empty() ? "" : ", ") + f.substr(0, f.find(' ', 6));
+      fmt::print(stderr, "upscale: {} of {} points failed ({}); the tables are built from the others\n", r.failed.size(), r.points, names);
+      return 3;
+    }
+    return r.table_errors.empty() ? 0 : 2;
+  } catch (const porelab::Error& e) {
+    fmt::print(stderr, "upscale: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "upscale: error: {}\n", e.what());
+    return 2;
+  }
+}

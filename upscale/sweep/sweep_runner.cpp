@@ -1,0 +1,355 @@
+#include "sweep/sweep_runner.h"
+
+#include <fmt/format.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <ctime>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <thread>
+
+#include "porelab/h5.h"
+#include "porelab/interrupt.h"
+#include "porelab/output_dir.h"
+#include "porelab/sha256.h"
+#include "porelab/types.h"
+#include "run/runner.h"
+#include "scene/scene.h"
+#include "sweep/sweep_tables.h"
+#include "table_io.h"
+
+#ifndef PORELAB_COMMIT
+#define PORELAB_COMMIT "unknown"
+#endif
+
+namespace upscale::sweep {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using porelab::Error;
+
+namespace {
+
+constexpr const char* kManifest = "manifest.json";
+constexpr const char* kTablesFile = "tables.h5";
+
+std::string point_dir(size_t index) { return fmt::format("points/{:04d}", index); }
+
+struct PointState {
+  std::string status = "pending", message;
+  double wall_s = 0.0;
+};
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw Error(fmt::format("cannot open '{}'", p.string()));
+  return json::parse(in);
+}
+
+// A point finished by an earlier invocation: its manifest status, its summary and the scene its
+// run.h5 holds all say so.
+bool finished_earlier(const fs::path& dir, const Point& p, const json& old_point) {
+  try {
+    if (old_point.value("status", "") != "completed") return false;
+    const json summary = read_json(dir / point_dir(p.index) / "summary.json");
+    if (summary.value("status", "") != "completed") return false;
+    const porelab::h5::File f = porelab::h5::File::open(dir / point_dir(p.index) / "run.h5");
+    return porelab::sha256_hex(f.string_attribute("scene")) == p.scene_sha256;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+std::string format_seconds(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 60) return fmt::format("{:.0f}s", s);
+  if (s < 3600) return fmt::format("{:.0f}m{:02.0f}s", std::floor(s / 60), std::fmod(s, 60));
+  return fmt::format("{:.0f}h{:02.0f}m", std::floor(s / 3600), std::fmod(s / 60, 60));
+}
+
+
+}  // namespace
+
+SweepRunner::SweepRunner(Sweep sweep, RunnerOptions options) : sweep_(std::move(sweep)), options_(std::move(options)) {
+  options_.jobs = std::max(1, options_.jobs);
+}
+
+SweepOutcome SweepRunner::run() {
+  const porelab::InterruptGuard guard(true);
+  const fs::path dir = options_.out;
+  const porelab::OutputDir claim(dir, {}, false);  // the lock; what is there is judged below
+  const size_t n = sweep_.points.size();
+
+  // An earlier manifest: the same sweep is resumed, another one is refused unless overwrite.
+  json old;
+  bool have_old = false, same = false;
+  if (fs::exists(dir / kManifest)) {
+    have_old = true;
+    try {
+      old = read_json(dir / kManifest);
+      same = old.is_object() && old.contains("points") && old["points"].is_array() && old["points"].size() == n;
+      for (size_t i = 0; same && i < n; ++i) same = old["points"][i].value("scene_sha256", "") == sweep_.points[i].scene_sha256;
+    } catch (const std::exception&) {
+      old = json();
+    }
+  }
+  if (have_old && !same && !options_.overwrite)
+    throw Error(fmt::format("output directory '{}' holds the manifest of another sweep ({}); give --overwrite to replace it, or choose "
+                            "another --out",
+                            dir.string(), old.is_object() ? fmt::format("'{}' from {}", old.value("name", "?"), old.value("sweep_path", "?")) : "unreadable"));
+  if (!have_old && fs::exists(dir / "points") && !options_.overwrite)
+    throw Error(fmt::format("output directory '{}' holds points/ but no {}; give --overwrite to replace it, or choose another --out",
+                            dir.string(), kManifest));
+  // Tables are written again at the end; an overwrite also removes the earlier points.
+  if (old.is_object() && old.contains("table_files") && old["table_files"].is_array())
+    for (const auto& f : old["table_files"])
+      if (f.is_string() && fs::path(f.get<std::string>()).filename() == f.get<std::string>()) fs::remove(dir / f.get<std::string>());
+  fs::remove(dir / kTablesFile);
+  const bool resume = same && !options_.overwrite;
+  if (!resume) {
+    fs::remove_all(dir / "points");
+    fs::remove(dir / kManifest);
+  }
+  fs::create_directories(dir / "points");
+
+  std::vector<PointState> state(n);
+  SweepOutcome outcome;
+  outcome.points = n;
+  for (size_t i = 0; resume && i < n; ++i)
+    if (finished_earlier(dir, sweep_.points[i], old["points"][i])) {
+      state[i].status = "completed";
+      state[i].wall_s = old["points"][i].value("wall_s", 0.0);
+      ++outcome.kept;
+    }
+
+  json manifest;
+  manifest["format"] = "porelab upscale sweep manifest 1";
+  manifest["name"] = sweep_.name;
+  manifest["sweep_path"] = sweep_.path.string();
+  manifest["sweep_text"] = sweep_.text;
+  manifest["scene_path"] = sweep_.scene_path.string();
+  manifest["test_kind"] = sweep_.test_kind;
+  manifest["porelab_version"] = PORELAB_VERSION;
+  manifest["commit"] = PORELAB_COMMIT;
+  manifest["started"] = resume ? old.value("started", porelab::utc_now()) : porelab::utc_now();
+  manifest["resumed"] = resume && old.contains("resumed") ? old["resumed"] : json::array();
+  if (resume) manifest["resumed"].push_back(porelab::utc_now());
+  manifest["replicates"] = sweep_.replicates;
+  manifest["tables"] = sweep_.tables;
+  manifest["axes"] = json::array();
+  for (const auto& a : sweep_.axes) {
+    json values = json::array();
+    for (const auto& v : a.values) values.push_back(v.written);
+    manifest["axes"].push_back({{"key", a.key}, {"values", values}});
+  }
+  std::mutex mutex;
+  // Writes the manifest with the points' states (the caller holds `mutex`).
+  auto write_manifest = [&] {
+    json points = json::array();
+    for (size_t i = 0; i < n; ++i) {
+      const Point& p = sweep_.points[i];
+      json values = json::object();
+      for (size_t a = 0; a < sweep_.axes.size(); ++a) values[sweep_.axes[a].key] = sweep_.axes[a].values[p.value[a]].written;
+      points.push_back({{"index", p.index},
+                        {"dir", point_dir(p.index)},
+                        {"values", values},
+                        {"replicate", p.replicate},
+                        {"seed", p.seed},
+                        {"scene_text", p.scene_text},
+                        {"scene_sha256", p.scene_sha256},
+                        {"status", state[i].status},
+                        {"message", state[i].message},
+                        {"wall_s", state[i].wall_s}});
+    }
+    manifest["points"] = std::move(points);
+    porelab::write_file_atomic(dir / kManifest, manifest.dump(1) + "\n");
+  };
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    write_manifest();
+  }
+
+  // Engine threads per point.
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int share = options_.threads > 0 ? options_.threads : std::max(1, hardware / options_.jobs);
+  std::atomic<bool> stop{false};
+  auto run_point = [&](const Point& p, PointState& result) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      // The packing a scene builds while loading runs on this thread's OpenMP default, so that
+      // default is the point's share too (several points at once must not oversubscribe).
+      omp_set_num_threads(share);
+      porescale::Simulation sim;
+      porescale::Scene scene = porescale::load_scene_text(p.scene_text, sweep_.scene_path.string(), sim);
+      if (options_.threads > 0) sim.settings().threads = options_.threads;
+      else if (sim.settings().threads <= 0) sim.settings().threads = share;
+      if (stop) {  // Ctrl-C while the packing was built
+        result.status = "interrupted";
+        result.message = "interrupted before the run started";
+        result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return;
+      }
+      porescale::RunOptions o;
+      o.out = dir / point_dir(p.index);
+      o.overwrite = true;  // the sweep's own directory: a half-written earlier attempt is replaced
+      o.progress = false;
+      o.install_signal_handlers = false;
+      const porescale::RunResult r = porescale::run_scene(scene, sim, o);
+      result.status = r.status == "completed" ? "completed" : r.status == "interrupted" ? "interrupted" : "failed";
+      result.message = r.status == "completed" ? "" : "run ended with status " + r.status;
+    } catch (const porescale::InstabilityError& e) {
+      result.status = "failed";
+      result.message = std::string("unstable: ") + e.what();
+    } catch (const std::exception& e) {
+      result.status = "failed";
+      result.message = e.what();
+    }
+    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  std::deque<size_t> queue;
+  for (size_t i = 0; i < n; ++i)
+    if (state[i].status != "completed") queue.push_back(i);
+  std::condition_variable changed;
+  std::set<size_t> running;
+  int alive = options_.jobs;
+  std::string manifest_error;
+  double wall_done = 0.0;
+  size_t done_here = 0;
+  auto worker = [&] {
+    for (;;) {
+      size_t i = 0;
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (stop || porelab::interrupt_requested() || queue.empty()) {
+          --alive;
+          changed.notify_all();
+          return;
+        }
+        i = queue.front();
+        queue.pop_front();
+        state[i].status = "running";
+        state[i].message.clear();
+        running.insert(i);
+        try {
+          write_manifest();
+        } catch (const std::exception& e) {
+          if (manifest_error.empty()) manifest_error = e.what();
+          stop = true;
+        }
+      }
+      PointState result;
+      run_point(sweep_.points[i], result);
+      const std::lock_guard<std::mutex> lock(mutex);
+      state[i] = result;
+      running.erase(i);
+      if (result.status != "interrupted") {
+        wall_done += result.wall_s;
+        ++done_here;
+      }
+      try {
+        write_manifest();
+      } catch (const std::exception& e) {
+        if (manifest_error.empty()) manifest_error = e.what();
+        stop = true;
+      }
+      changed.notify_all();
+    }
+  };
+
+  std::vector<std::thread> workers;
+  for (int k = 0; k < options_.jobs; ++k) workers.emplace_back(worker);
+  auto last_print = std::chrono::steady_clock::now();
+  bool printed = false;
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mutex);
+    changed.wait_for(lock, std::chrono::milliseconds(20));
+    if (porelab::interrupt_signal()) stop = true;
+    const auto now = std::chrono::steady_clock::now();
+    if (options_.progress && (alive == 0 || now - last_print > std::chrono::seconds(1))) {
+      size_t completed = 0, failed = 0;
+      for (const auto& s : state) {
+        completed += s.status == "completed";
+        failed += s.status == "failed";
+      }
+      const size_t left = queue.size() + running.size();
+      const double eta = done_here ? wall_done / static_cast<double>(done_here) * static_cast<double>(left) / options_.jobs : NAN;
+      std::string names;
+      for (const size_t i : running) names += fmt::format(" {:04d}", i);
+      fmt::print(stderr, "\rupscale: {}/{} points done{}, ETA {}{}{}   ", completed + failed, n,
+                 failed ? fmt::format(" ({} failed)", failed) : "", format_seconds(left ? eta : 0.0), names.empty() ? "" : ", running",
+                 names);
+      last_print = now;
+      printed = true;
+    }
+    if (alive == 0) break;
+  }
+  for (auto& w : workers) w.join();
+  if (printed) fmt::print(stderr, "\n");
+  if (!manifest_error.empty()) throw Error(manifest_error);
+
+  for (size_t i = 0; i < n; ++i) {
+    if (state[i].status == "completed") ++outcome.completed;
+    if (state[i].status == "failed")
+      outcome.failed.push_back(fmt::format("point {:04d} ({}): {}", i, sweep_.describe(sweep_.points[i]), state[i].message));
+  }
+  outcome.interrupted = porelab::interrupt_signal() != 0 || outcome.completed + outcome.failed.size() < n;
+  if (outcome.interrupted) return outcome;
+
+  // The tables from the completed points.
+  std::vector<PointSummary> finished;
+  for (size_t i = 0; i < n; ++i) {
+    if (state[i].status != "completed") continue;
+    const Point& p = sweep_.points[i];
+    const json summary = read_json(dir / point_dir(i) / "summary.json");
+    finished.push_back({p.index, p.value, p.replicate, p.scene_sha256, summary.value("test", json::object())});
+  }
+  SweepInfo info;
+  info.name = sweep_.name;
+  info.text = sweep_.text;
+  info.porelab_version = PORELAB_VERSION;
+  info.commit = PORELAB_COMMIT;
+  info.created = porelab::utc_now();
+  info.replicates = sweep_.replicates;
+  for (const auto& a : sweep_.axes) {
+    info.axis_keys.push_back(a.key);
+    info.axis_values.emplace_back();
+    for (const auto& v : a.values) info.axis_values.back().push_back(v.toml);
+  }
+  std::vector<TableData> tables;
+  for (const auto& kind : sweep_.tables) {
+    try {
+      for (auto& t : build_tables(info, kind, finished)) tables.push_back(std::move(t));
+    } catch (const TableError& e) {
+      outcome.table_errors.push_back(fmt::format("table {}: {}", kind, e.what()));
+    }
+  }
+  json files = json::array();
+  if (!tables.empty()) {
+    write_tables_h5(tables, dir / kTablesFile);
+    files.push_back(kTablesFile);
+    for (const auto& t : tables) {
+      write_table_csv(t, dir / (t.name + ".csv"));
+      files.push_back(t.name + ".csv");
+      outcome.tables.push_back(t.name);
+    }
+  }
+  manifest["table_files"] = files;
+  manifest["table_errors"] = outcome.table_errors;
+  manifest["finished"] = porelab::utc_now();
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    write_manifest();
+  }
+  return outcome;
+}
+
+}  // namespace upscale::sweep

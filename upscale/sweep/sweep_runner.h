@@ -1,0 +1,60 @@
+// Running a sweep (sweep/sweep_file.h) in-process through porescale's scene and run entry points,
+// `jobs` points at once (one std::thread each) with `threads` engine threads per point, then
+// building its tables (sweep/sweep_tables.h).
+//
+// DIR layout:
+//   DIR/manifest.json   the sweep (its text and path), porelab version, commit, start date and
+//                       every point: index, dir, values (as written), replicate, seed, scene_text,
+//                       scene_sha256, status (pending | running | completed | failed |
+//                       interrupted), message, wall_s; rewritten atomically on every change
+//   DIR/points/NNNN/    the point's porescale run (summary.json, run.h5, series.csv, ...)
+//   DIR/tables.h5       every table (groups tables/<name>), DIR/<name>.csv one file per table
+// DIR is claimed with porelab::OutputDir (a second sweep into it is refused).  A DIR holding the
+// manifest of the same sweep (same point hashes, in order) is resumed: a point whose manifest
+// status is completed and whose summary.json says completed, with the run.h5 scene text hashing
+// to the point's hash, is kept; every other point is run again (its directory overwritten).  A
+// DIR holding another sweep's manifest, or points/ without a manifest, is refused unless
+// `overwrite` (which removes the earlier points, tables and manifest; other files stay).
+// Ctrl-C (SIGINT/SIGTERM; one porelab::InterruptGuard for the sweep): no new point starts, the
+// running points stop after their current step with status interrupted, no tables are written;
+// rerunning resumes.  A point that throws (unstable, a stage that never equilibrates) is failed
+// with its message; the tables are built from the others.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sweep/sweep_file.h"
+
+namespace upscale::sweep {
+
+struct RunnerOptions {
+  std::filesystem::path out;
+  int jobs = 1;       // points at once
+  int threads = 0;    // engine threads per point (0: the scene's [run] threads, else cores / jobs);
+                      // the packing a scene builds uses this (or cores / jobs) too
+  bool overwrite = false;
+  bool progress = false;  // a progress line on stderr
+};
+
+struct SweepOutcome {
+  size_t points = 0, completed = 0, kept = 0;  // kept: completed by an earlier invocation
+  std::vector<std::string> failed;       // "point 0003 (values): message"
+  bool interrupted = false;
+  std::vector<std::string> tables;       // names of the tables written
+  std::vector<std::string> table_errors; // tables that could not be built, and why
+};
+
+class SweepRunner {
+ public:
+  SweepRunner(Sweep sweep, RunnerOptions options);
+  // Claims DIR, runs the points, writes the tables.  Throws porelab::Error when DIR cannot be
+  // used (another sweep's outputs, in use, unwritable).
+  SweepOutcome run();
+
+ private:
+  Sweep sweep_;
+  RunnerOptions options_;
+};
+
+}  // namespace upscale::sweep

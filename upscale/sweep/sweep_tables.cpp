@@ -1,0 +1,349 @@
+#include "sweep/sweep_tables.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numbers>
+
+namespace upscale::sweep {
+
+namespace {
+
+using nlohmann::json;
+
+std::string point_name(const PointSummary& p) { return fmt::format("point {:04d}", p.index); }
+
+// A finite number at obj[key]; `where` names it for the message.
+double number(const json& obj, const char* key, const std::string& where) {
+  if (!obj.is_object() || !obj.contains(key) || !obj[key].is_number())
+    throw TableError(fmt::format("{}: summary test has no number '{}'", where, key));
+  const double x = obj[key].get<double>();
+  if (!std::isfinite(x)) throw TableError(fmt::format("{}: summary test '{}' is not finite", where, key));
+  return x;
+}
+
+const json& records(const PointSummary& p, const char* key) {
+  if (!p.test.contains(key) || !p.test[key].is_array() || p.test[key].empty())
+    throw TableError(fmt::format("{}: summary test has no '{}' (did the test finish?)", point_name(p), key));
+  return p.test[key];
+}
+
+bool agree(double a, double b, double rel) { return a == b || std::abs(a - b) <= rel * std::max(std::abs(a), std::abs(b)); }
+
+// A column read from each record: value(record, where).
+struct Column {
+  std::string name;
+  std::function<double(const json&, const std::string&)> value;
+};
+
+Column from(const std::string& name, const char* key) {
+  return {name, [key](const json& r, const std::string& where) { return number(r, key, where); }};
+}
+
+// Rows from per-replicate record lists of equal length: the axis (checked to agree across
+// replicates within `axis_tolerance`, first replicate's value kept), then each column's mean and,
+// after all means, the _std columns.
+TableData table_from_records(const std::string& name, const std::vector<PointSummary>& reps,
+                             const std::vector<std::vector<const json*>>& recs, const Column& axis, double axis_tolerance,
+                             const std::vector<Column>& columns) {
+  TableData t;
+  t.name = name;
+  t.source = name;
+  const size_t rows = recs[0].size();
+  for (size_t k = 1; k < recs.size(); ++k)
+    if (recs[k].size() != rows)
+      throw TableError(fmt::format("table '{}': {} has {} rows but {} has {} (replicates must record the same points)", name,
+                                   point_name(reps[k]), recs[k].size(), point_name(reps[0]), rows));
+  t.column_order.push_back(axis.name);
+  for (const auto& c : columns) t.column_order.push_back(c.name);
+  for (const auto& c : columns) t.column_order.push_back(c.name + "_std");
+  for (const auto& c : t.column_order) t.columns[c];
+  for (size_t r = 0; r < rows; ++r) {
+    const std::string where0 = fmt::format("{} row {}", point_name(reps[0]), r);
+    const double x = axis.value(*recs[0][r], where0);
+    for (size_t k = 1; k < recs.size(); ++k) {
+      const double xk = axis.value(*recs[k][r], fmt::format("{} row {}", point_name(reps[k]), r));
+      if (!agree(x, xk, axis_tolerance))
+        throw TableError(fmt::format("table '{}': the replicates' {} differ at row {}: {} in {}, {} in {} (replicates must record the same points)",
+                                     name, axis.name, r, x, point_name(reps[0]), xk, point_name(reps[k])));
+    }
+    t.columns[axis.name].push_back(x);
+    for (const auto& c : columns) {
+      std::vector<double> v;
+      for (size_t k = 0; k < recs.size(); ++k) v.push_back(c.value(*recs[k][r], fmt::format("{} row {}", point_name(reps[k]), r)));
+      const MeanStd m = mean_std(v);
+      t.columns[c.name].push_back(m.mean);
+      t.columns[c.name + "_std"].push_back(m.std);
+    }
+  }
+  t.attributes["replicates"] = std::to_string(reps.size());
+  return t;
+}
+
+std::string g17(double x) { return fmt::format("{}", x); }  // shortest text that reads back exactly
+
+// The part of a table name from an axis key or value: letters, digits, '.', '+', '-'; the rest '_'.
+std::string name_part(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    const bool keep = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-';
+    if (keep) out += c;
+    else if (!out.empty() && out.back() != '_') out += '_';
+  }
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out;
+}
+
+}  // namespace
+
+MeanStd mean_std(const std::vector<double>& v) {
+  if (v.empty()) throw TableError("mean of no values");
+  double sum = 0.0;
+  for (const double x : v) sum += x;
+  MeanStd m;
+  m.mean = sum / static_cast<double>(v.size());
+  if (v.size() > 1) {
+    double ss = 0.0;
+    for (const double x : v) ss += (x - m.mean) * (x - m.mean);
+    m.std = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  }
+  return m;
+}
+
+MohrCoulombFit fit_mohr_coulomb(const std::vector<double>& s3, const std::vector<double>& s1) {
+  if (s3.size() != s1.size() || s3.size() < 2) throw TableError("Mohr-Coulomb fit: needs >= 2 (sigma_3, sigma_1) pairs");
+  const double n = static_cast<double>(s3.size());
+  double mx = 0, my = 0;
+  for (size_t k = 0; k < s3.size(); ++k) {
+    mx += s3[k] / n;
+    my += s1[k] / n;
+  }
+  double sxx = 0, sxy = 0, syy = 0;
+  for (size_t k = 0; k < s3.size(); ++k) {
+    sxx += (s3[k] - mx) * (s3[k] - mx);
+    sxy += (s3[k] - mx) * (s1[k] - my);
+    syy += (s1[k] - my) * (s1[k] - my);
+  }
+  if (sxx <= 0) throw TableError("Mohr-Coulomb fit: needs >= 2 distinct confinements");
+  MohrCoulombFit f;
+  f.q = sxy / sxx;
+  f.ucs_Pa = my - f.q * mx;
+  f.r2 = syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
+  if (f.q <= 0) throw TableError(fmt::format("Mohr-Coulomb fit: slope q = {:.6g} <= 0 (peak strength falls with confinement)", f.q));
+  f.friction_angle_deg = std::asin((f.q - 1) / (f.q + 1)) * 180.0 / std::numbers::pi;
+  f.cohesion_Pa = f.ucs_Pa / (2.0 * std::sqrt(f.q));
+  return f;
+}
+
+void check_increasing_axis(const TableData& t) {
+  if (t.column_order.empty()) throw TableError(fmt::format("table '{}' has no columns", t.name));
+  const std::string& axis = t.column_order[0];
+  const auto& x = t.column(axis);
+  for (size_t r = 1; r < x.size(); ++r)
+    if (!(x[r] > x[r - 1]))
+      throw TableError(fmt::format("table '{}': axis {} is not strictly increasing: row {} = {} after row {} = {} (docs/tables.md needs strictly "
+                                   "increasing, unique axis values)",
+                                   t.name, axis, r, x[r], r - 1, x[r - 1]));
+}
+
+TableData uniaxial_strain_table(const std::string& name, const std::vector<PointSummary>& reps, bool unloading) {
+  if (reps.empty()) throw TableError(fmt::format("table '{}': no finished point", name));
+  std::vector<std::vector<const json*>> recs;
+  for (const auto& p : reps) {
+    std::vector<const json*> r;
+    for (const auto& rec : records(p, unloading ? "unload_points" : "load_points")) r.push_back(&rec);
+    if (unloading) std::reverse(r.begin(), r.end());  // unloading lowers the stress: rows in increasing stress
+    recs.push_back(std::move(r));
+  }
+  const std::vector<Column> columns = {
+      from("porosity", "porosity_eq62_1"),
+      from("strain_zz", "eps_zz_1"),
+      from("permeability_m2", "permeability_m2"),
+      from("k_over_k0", "k_over_k0_1"),
+      from("k0_ratio", "K0_1"),
+      from("grain_size_m", "D_a_m"),
+      {"broken_bonds", [](const json& r, const std::string& w) { return number(r, "broken_tensile_1", w) + number(r, "broken_shear_1", w); }},
+  };
+  TableData t = table_from_records(name, reps, recs, from("effective_stress_Pa", "sigma_target_Pa"), 0.0, columns);
+  // Multipliers against the loading's first row (the seated state), from the mean columns.
+  double phi0 = 0, k0 = 0, s0 = 0;
+  {
+    std::vector<double> phi, k;
+    for (const auto& p : reps) {
+      const json& first = records(p, "load_points")[0];
+      phi.push_back(number(first, "porosity_eq62_1", point_name(p) + " load point 0"));
+      k.push_back(number(first, "permeability_m2", point_name(p) + " load point 0"));
+      s0 = number(first, "sigma_target_Pa", point_name(p) + " load point 0");
+    }
+    phi0 = mean_std(phi).mean;
+    k0 = mean_std(k).mean;
+  }
+  if (!(phi0 > 0) || !(k0 > 0)) throw TableError(fmt::format("table '{}': the reference porosity and permeability must be > 0", name));
+  const auto std_begin = t.column_order.begin() + 1 + static_cast<long>(columns.size());
+  t.column_order.insert(std_begin, {"pv_multiplier", "trans_multiplier"});
+  for (const double phi : t.columns["porosity"]) t.columns["pv_multiplier"].push_back(phi / phi0);
+  for (const double k : t.columns["permeability_m2"]) t.columns["trans_multiplier"].push_back(k / k0);
+  t.attributes["reference_effective_stress_Pa"] = g17(s0);
+  check_increasing_axis(t);
+  return t;
+}
+
+TableData stressed_dissolution_table(const std::string& name, const std::vector<PointSummary>& reps) {
+  if (reps.empty()) throw TableError(fmt::format("table '{}': no finished point", name));
+  const json& first = records(reps[0], "points")[0];
+  const bool lambda = first.contains("lambda_1");
+  std::vector<std::vector<const json*>> recs;
+  for (const auto& p : reps) {
+    std::vector<const json*> r;
+    for (const auto& rec : records(p, "points")) r.push_back(&rec);
+    if (lambda) std::reverse(r.begin(), r.end());  // the test lowers lambda: rows in increasing lambda
+    recs.push_back(std::move(r));
+  }
+  const Column axis = lambda ? from("lambda", "lambda_1") : from("removed_fraction", "V_diss_1");
+  TableData t = table_from_records(name, reps, recs, axis, 1e-9,
+                                   {from("strain_zz", "eps_zz_1"), from("sigma_xx_over_initial", "sigma_xx_over_sigma_xx0_1")});
+  check_increasing_axis(t);
+  return t;
+}
+
+TableData triaxial_strength_table(const std::string& name, const std::vector<std::vector<PointSummary>>& rows_in) {
+  if (rows_in.empty()) throw TableError(fmt::format("table '{}': no finished point", name));
+  const std::vector<Column> columns = {from("peak_Pa", "peak_Pa"),           from("residual_Pa", "residual_Pa"),
+                                       from("youngs_Pa", "youngs_Pa"),       from("poisson", "poisson"),
+                                       from("strain_at_peak", "strain_at_peak"), from("BI_p", "BI_p")};
+  TableData t;
+  t.name = name;
+  t.source = name;
+  t.column_order.push_back("sigma3_Pa");
+  for (const auto& c : columns) t.column_order.push_back(c.name);
+  for (const auto& c : columns) t.column_order.push_back(c.name + "_std");
+  for (const auto& c : t.column_order) t.columns[c];
+  // rows in increasing confinement
+  std::vector<std::pair<double, const std::vector<PointSummary>*>> rows;
+  for (const auto& reps : rows_in) {
+    if (reps.empty()) continue;
+    const double s3 = number(reps[0].test, "confining_stress_Pa", point_name(reps[0]));
+    for (const auto& p : reps)
+      if (number(p.test, "confining_stress_Pa", point_name(p)) != s3)
+        throw TableError(fmt::format("table '{}': the replicates' confining stresses differ: {} in {}, {} in {}", name, s3,
+                                     point_name(reps[0]), number(p.test, "confining_stress_Pa", point_name(p)), point_name(p)));
+    rows.push_back({s3, &reps});
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string counts;
+  for (const auto& [s3, reps] : rows) {
+    t.columns["sigma3_Pa"].push_back(s3);
+    for (const auto& c : columns) {
+      std::vector<double> v;
+      for (const auto& p : *reps) v.push_back(c.value(p.test, point_name(p)));
+      const MeanStd m = mean_std(v);
+      t.columns[c.name].push_back(m.mean);
+      t.columns[c.name + "_std"].push_back(m.std);
+    }
+    counts += (counts.empty() ? "" : ",") + std::to_string(reps->size());
+  }
+  check_increasing_axis(t);
+  // one count when every row has the same number of replicates, else one per row
+  bool uniform = true;
+  for (const auto& [s3, reps] : rows) uniform = uniform && reps->size() == rows[0].second->size();
+  t.attributes["replicates"] = uniform ? std::to_string(rows[0].second->size()) : counts;
+  if (rows.size() >= 2) {
+    std::vector<double> s1;
+    for (size_t r = 0; r < rows.size(); ++r) s1.push_back(t.columns["peak_Pa"][r] + t.columns["sigma3_Pa"][r]);
+    const MohrCoulombFit f = fit_mohr_coulomb(t.columns["sigma3_Pa"], s1);
+    t.attributes["ucs_Pa"] = g17(f.ucs_Pa);
+    t.attributes["cohesion_Pa"] = g17(f.cohesion_Pa);
+    t.attributes["friction_angle_deg"] = g17(f.friction_angle_deg);
+    t.attributes["mohr_coulomb_r2"] = g17(f.r2);
+    t.attributes["mohr_coulomb"] = "least-squares line sigma_1 = ucs_Pa + q sigma_3 through the mean peaks (sigma_1 = peak_Pa + sigma3_Pa), "
+                                   "q = (1 + sin phi)/(1 - sin phi), cohesion = ucs / (2 sqrt q)";
+  } else {
+    t.attributes["mohr_coulomb"] = "no fit: fewer than 2 confinements";
+  }
+  return t;
+}
+
+std::vector<TableData> build_tables(const SweepInfo& sweep, const std::string& kind, const std::vector<PointSummary>& finished) {
+  // The table's own axis among the sweep axes (triaxial_strength: test.confining_stress).
+  long own = -1;
+  if (kind == "triaxial_strength")
+    for (size_t a = 0; a < sweep.axis_keys.size(); ++a)
+      if (sweep.axis_keys[a] == "test.confining_stress") own = static_cast<long>(a);
+  // Group the points by the values of the other axes (in point order).
+  std::vector<std::vector<size_t>> keys;
+  std::vector<std::vector<PointSummary>> groups;
+  for (const auto& p : finished) {
+    std::vector<size_t> key = p.value;
+    if (own >= 0) key.erase(key.begin() + own);
+    auto it = std::find(keys.begin(), keys.end(), key);
+    if (it == keys.end()) {
+      keys.push_back(key);
+      groups.emplace_back();
+      it = keys.end() - 1;
+    }
+    groups[static_cast<size_t>(it - keys.begin())].push_back(p);
+  }
+  std::vector<TableData> out;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::string suffix, values;
+    for (size_t a = 0, k = 0; a < sweep.axis_keys.size(); ++a) {
+      if (static_cast<long>(a) == own) continue;
+      const std::string& v = sweep.axis_values[a][keys[g][k++]];
+      suffix += "_" + name_part(sweep.axis_keys[a]) + "_" + name_part(v);
+      values += fmt::format("{}{} = {}", values.empty() ? "" : "; ", sweep.axis_keys[a], v);
+    }
+    std::vector<TableData> made;
+    const auto& pts = groups[g];
+    if (kind == "uniaxial_strain") {
+      made.push_back(uniaxial_strain_table(kind + suffix, pts, false));
+      bool unloads = true;
+      for (const auto& p : pts) unloads = unloads && p.test.contains("unload_points") && !p.test["unload_points"].empty();
+      if (unloads) made.push_back(uniaxial_strain_table(kind + "_unloading" + suffix, pts, true));
+    } else if (kind == "stressed_dissolution") {
+      made.push_back(stressed_dissolution_table(kind + suffix, pts));
+    } else if (kind == "triaxial_strength") {
+      std::vector<std::vector<PointSummary>> rows;
+      std::vector<size_t> row_value;
+      for (const auto& p : pts) {
+        const size_t v = own >= 0 ? p.value[static_cast<size_t>(own)] : 0;
+        auto it = std::find(row_value.begin(), row_value.end(), v);
+        if (it == row_value.end()) {
+          row_value.push_back(v);
+          rows.emplace_back();
+          it = row_value.end() - 1;
+        }
+        rows[static_cast<size_t>(it - row_value.begin())].push_back(p);
+      }
+      made.push_back(triaxial_strength_table(kind + suffix, rows));
+    } else {
+      throw TableError(fmt::format("unknown table kind '{}'", kind));
+    }
+    for (auto& t : made) {
+      std::string hashes;
+      for (const auto& p : pts) hashes += (hashes.empty() ? "" : ",") + p.scene_sha256;
+      t.attributes["kind"] = kind;
+      t.attributes["axis"] = t.column_order[0];
+      t.attributes["provenance"] = fmt::format("porescale sweep {}: {} points, {} replicates", sweep.name, pts.size(), sweep.replicates);
+      t.attributes["sweep"] = json(sweep.text).dump();
+      t.attributes["point_sha256"] = hashes;
+      t.attributes["porelab_version"] = sweep.porelab_version;
+      t.attributes["version"] = sweep.porelab_version;
+      t.attributes["commit"] = sweep.commit;
+      t.attributes["created"] = sweep.created;
+      t.attributes["stress_convention"] = "compression positive" + std::string(kind == "uniaxial_strain" ? "; effective_stress_Pa is the vertical effective stress" : "");
+      if (!values.empty()) t.attributes["sweep_values"] = values;
+      t.source = t.name;
+      out.push_back(std::move(t));
+    }
+  }
+  // names unique (distinct values can share a name part: "2 MPa" and "2_MPa")
+  for (size_t a = 0; a < out.size(); ++a)
+    for (size_t b = a + 1; b < out.size(); ++b)
+      if (out[a].name == out[b].name) out[b].name += fmt::format("_{}", b);
+  return out;
+}
+
+}  // namespace upscale::sweep
