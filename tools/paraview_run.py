@@ -75,9 +75,9 @@ def main():
     lut = simple.GetColorTransferFunction("displacement")
     lut.ApplyPreset("Viridis (matplotlib)", True)
     pd.SetScalarBarVisibility(view, True)
-    _label(simple.GetScalarBar(lut, view), "displacement (m)")
+    _label(simple.GetScalarBar(lut, view), "displacement (m)", "Lower Center")
     has_cracks = _has_block(reader, t, "cracks")
-    pd.Opacity = 0.25 if has_cracks else 1.0
+    pd.Opacity = 0.15 if has_cracks else 1.0
     if a.no_particles:
         simple.Hide(particles, view)
 
@@ -108,23 +108,31 @@ def main():
         mlut.Annotations = sum(([str(k), name] for k, (name, _) in MODES.items()), [])
         mlut.IndexedColors = sum((list(rgb) for _, (_, rgb) in MODES.items()), [])
         cd.SetScalarBarVisibility(view, True)
-        _label(simple.GetScalarBar(mlut, view), "broken bonds by mode")
+        _label(simple.GetScalarBar(mlut, view), "broken bonds by mode", "Upper Right Corner")
 
     view.CameraPosition = [1, -1.6, 0.9]
     view.CameraFocalPoint = [0, 0, 0]
     view.CameraViewUp = [0, 0, 1]
     view.ResetCamera(False)
+    view.GetActiveCamera().Dolly(1.25)
     simple.Render(view)
     if a.screenshot:
         w, h = (int(v) for v in a.size.lower().split("x"))
-        simple.SaveScreenshot(a.screenshot, view, ImageResolution=[w, h], TransparentBackground=0)
+        view.ViewSize = [w, h]
+        simple.SaveScreenshot(a.screenshot, view, ImageResolution=[w, h], TransparentBackground=0, FontScaling="Do not scale fonts")
         print(f"wrote {a.screenshot} (t = {t:.6g} s)")
 
 
-def _label(bar, title):
+def _label(bar, title, where):
     bar.Title = title
     bar.ComponentTitle = ""
     bar.TitleColor = bar.LabelColor = [0.1, 0.1, 0.1]
+    bar.TitleFontSize = 16
+    bar.LabelFontSize = 14
+    bar.ScalarBarLength = 0.3
+    bar.WindowLocation = where
+    if where == "Lower Center":
+        bar.Orientation = "Horizontal"
 
 
 def _has_block(reader, t, name):
