@@ -118,5 +118,6 @@ add_test(NAME Xdmf.BondedRunOpensInParaView COMMAND ${PORELAB_PYTHON3} ${CMAKE_C
 set_tests_properties(Xdmf.BondedRunOpensInParaView PROPERTIES FIXTURES_REQUIRED plot_runs LABELS fast)
 porelab_test(test_sweep_tables upscale/test_sweep_tables.cpp LIBS porelab::upscale_sweep)
 porelab_test(test_sweep upscale/test_sweep.cpp LIBS porelab::upscale_sweep)
-target_compile_definitions(test_sweep PRIVATE UPSCALE_EXE="$<TARGET_FILE:upscale_app>" PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(test_sweep upscale_app)
+target_compile_definitions(test_sweep PRIVATE UPSCALE_EXE="$<TARGET_FILE:upscale_app>" RESERVOIR_EXE="$<TARGET_FILE:reservoir_app>"
+                           PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(test_sweep upscale_app reservoir_app)

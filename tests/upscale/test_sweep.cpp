@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -265,5 +266,51 @@ TEST(Sweep, FailedPointExitsThreeAndTheTableComesFromTheRest) {
   EXPECT_EQ(csv.attributes.at("replicates"), "1");
   const json lp = read_json(out / "points/0000/summary.json")["test"]["load_points"];
   expect_rows_equal_load_points(t, lp);
+  fs::remove_all(out.parent_path());
+}
+
+// The reservoir reads a sweep's table directly ([rock] table = DIR/tables.h5, table_name) and runs
+// on it; a table of another kind, or a field whose stresses leave the table's axis, is refused
+// before anything runs, the message naming the table.
+TEST(Sweep, ReservoirRunsOnTheSweepTableAndRefusesAnotherKindOrRange) {
+  const fs::path out = fresh_dir("reservoir");
+  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_replicates.toml").string(), "--out", (out / "sweep").string()}, out.string() + "_sweep"), 0);
+  auto field = [&](const std::string& table, const std::string& name, const std::string& effective) {
+    return "title = \"on a sweep table\"\n[grid]\ngeometry = \"radial\"\ncells = 30\nwell_radius = \"0.1 m\"\nouter_radius = \"200 m\"\n"
+           "thickness = \"10 m\"\n[fluid]\nviscosity = \"1 cP\"\ncompressibility = \"1.5e-9 1/Pa\"\ndensity = \"800 kg/m^3\"\n"
+           "[rock]\ntable = \"" + table + "\"\n" + (name.empty() ? "" : "table_name = \"" + name + "\"\n") +
+           "biot = 1.0\n[initial]\npressure = \"10 MPa\"\nvertical_effective_stress = \"" + effective + "\"\n"
+           "[well]\ncontrol = \"rate\"\nrate = \"50 m^3/d\"\nbhp_limit = \"6 MPa\"\n[outer_boundary]\ntype = \"closed\"\n"
+           "[schedule]\nend = \"1 yr\"\noutput_interval = \"1 month\"\n";
+  };
+  auto reservoir = [&](const std::string& text, const std::string& name, std::string& err) {
+    const fs::path f = out / (name + ".toml");
+    std::ofstream(f) << text;
+    const std::string cmd = std::string(RESERVOIR_EXE) + " run " + f.string() + " --out " + (out / name).string() + " > " +
+                            (out / (name + ".out")).string() + " 2> " + (out / (name + ".err")).string();
+    const int status = std::system(cmd.c_str());
+    err = slurp(out / (name + ".err"));
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  const std::string h5 = (out / "sweep" / "tables.h5").string();
+  std::string err;
+  ASSERT_EQ(reservoir(field(h5, "uniaxial_strain", "5 MPa"), "ok", err), 0) << err;
+  const json s = read_json(out / "ok" / "summary.json");
+  EXPECT_EQ(s["status"], "ok");
+  EXPECT_GT(s["cumulative_m3"].get<double>(), 0.0);
+  EXPECT_LT(s["final_k_over_k0_well"].get<double>(), 1.0);  // the table's permeability falls with stress
+
+  // another kind: the table's CSV with its kind changed
+  std::string csv = slurp(out / "sweep" / "uniaxial_strain.csv");
+  csv.replace(csv.find("# kind = uniaxial_strain"), std::string("# kind = uniaxial_strain").size(), "# kind = triaxial_strength");
+  std::ofstream(out / "other_kind.csv") << csv;
+  EXPECT_EQ(reservoir(field((out / "other_kind.csv").string(), "", "5 MPa"), "kind", err), 2) << err;
+  EXPECT_NE(err.find("kind 'triaxial_strength', expected uniaxial_strain"), std::string::npos) << err;
+  EXPECT_NE(err.find("other_kind.csv"), std::string::npos) << err;
+
+  // the initial effective stress outside the table's axis [0.5, 10] MPa
+  EXPECT_EQ(reservoir(field(h5, "uniaxial_strain", "20 MPa"), "range", err), 2) << err;
+  EXPECT_NE(err.find("tables.h5"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(out / "range" / "forecast.csv"));
   fs::remove_all(out.parent_path());
 }
