@@ -4,7 +4,6 @@
 //   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions
 //   reservoir bench [--cells N] [--years Y] [--jacobian analytic|difference_quotient|dense]
 //                                          1,000 cells, 30 years, monthly output of the Ewing Bank field
-//   reservoir table ewing-bank --out DIR   writes the closed-form Ewing Bank table (CSV + HDF5)
 // Exit status: 0 done, 2 bad input, 3 the solver failed (outputs written, summary status "failed"),
 // 130 interrupted by SIGINT/SIGTERM (outputs written, status "interrupted").
 #include <fmt/format.h>
@@ -21,7 +20,6 @@
 #include "porelab/text_file.h"
 #include "porelab/types.h"
 
-#include "closed_form_table.h"
 #include "forecast.h"
 #include "verification.h"
 
@@ -108,7 +106,7 @@ int bench(int cells, double years, const std::string& field_path, const std::str
 int main(int argc, char** argv) {
   CLI::App app{"reservoir: depletion / compaction / stress-transfer forecasts of porelab " PORELAB_VERSION};
   app.require_subcommand(1);
-  std::string field_path, out = "out/reservoir", csv = "accuracy.csv", which;
+  std::string field_path, out = "out/reservoir", csv = "accuracy.csv";
   bool quiet = false;
   auto* run = app.add_subcommand("run", "Run a field: writes DIR/forecast.csv, .h5, profiles.csv, summary.json (./porelab plot DIR draws them)");
   run->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
@@ -136,9 +134,6 @@ int main(int argc, char** argv) {
   b->add_option("--jacobian", jacobian, "analytic (banded), difference_quotient (banded) or dense")
       ->check(CLI::IsMember({"analytic", "difference_quotient", "dense"}))
       ->capture_default_str();
-  auto* table = app.add_subcommand("table", "Write a closed-form table in the table schema of docs/tables.md (CSV + HDF5)");
-  table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
-  table->add_option("--out,-o", out, "Output directory")->capture_default_str();
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "reservoir")) return *rc;
   try {
     if (*run) {
@@ -180,14 +175,6 @@ int main(int argc, char** argv) {
     }
     if (*acc) return accuracy(csv);
     if (*b) return bench(cells, years, bench_field, jacobian);
-    if (*table) {
-      std::filesystem::create_directories(out);
-      const upscale::TableData t = ewing_bank_closed_form_table();
-      upscale::write_table_csv(t, std::filesystem::path(out) / (t.name + ".csv"));
-      upscale::write_table_h5(t, std::filesystem::path(out) / (t.name + ".h5"));
-      fmt::print("wrote {}/{}.csv and .h5\n", out, t.name);
-      return 0;
-    }
   } catch (const std::exception& e) {
     std::cerr << "reservoir: " << e.what() << "\n";
     return 2;

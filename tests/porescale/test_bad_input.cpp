@@ -1,6 +1,6 @@
 // The bad-input catalogue (tests/data/bad_input/catalogue.toml): over 100 bad scenes, fields,
 // particle files, tables, ROCKTAB files and command lines, each run through the built
-// `porescale` or `reservoir` binary.  Every case asserts the exit status (2 for bad input, 3 for
+// `porescale`, `reservoir` or `upscale` binary.  Every case asserts the exit status (2 for bad input, 3 for
 // a run found unstable), that no signal ended the program, that it finished within 60 s, and
 // that stderr names the file, key or line and the broken constraint (each `expect` string,
 // case-insensitive).  Every child runs with OMP_NUM_THREADS=1 and a private scratch directory.
@@ -18,8 +18,8 @@
 #include "scratch.h"
 #include "spawn.h"
 
-#if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE) || !defined(PORELAB_TEST_DATA_DIR)
-#error "tests/CMakeLists.txt defines PORESCALE_EXE, RESERVOIR_EXE and PORELAB_TEST_DATA_DIR"
+#if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE) || !defined(UPSCALE_EXE) || !defined(PORELAB_TEST_DATA_DIR)
+#error "tests/CMakeLists.txt defines PORESCALE_EXE, RESERVOIR_EXE, UPSCALE_EXE and PORELAB_TEST_DATA_DIR"
 #endif
 
 namespace fs = std::filesystem;
@@ -110,6 +110,7 @@ TEST_P(BadInput, ExitsWithItsCodeAndNamesTheProblem) {
   ASSERT_FALSE(argv.empty());
   if (argv[0] == "porescale") argv[0] = PORESCALE_EXE;
   else if (argv[0] == "reservoir") argv[0] = RESERVOIR_EXE;
+  else if (argv[0] == "upscale") argv[0] = UPSCALE_EXE;
   else FAIL() << "unknown program " << argv[0];
 
   const porelab_test::Outcome r = porelab_test::spawn(argv, dir);

@@ -32,8 +32,8 @@
 #include "scratch.h"
 #include "spawn.h"
 
-#if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE)
-#error "tests/CMakeLists.txt defines PORESCALE_EXE and RESERVOIR_EXE"
+#if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE) || !defined(UPSCALE_EXE)
+#error "tests/CMakeLists.txt defines PORESCALE_EXE, RESERVOIR_EXE and UPSCALE_EXE"
 #endif
 
 namespace fs = std::filesystem;
@@ -322,7 +322,7 @@ TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {
   const fs::path dir = porelab_test::scratch_dir("damage");
   const fs::path sc = write(dir / "scene.toml", scene(500));
   ASSERT_EQ(spawn(args({PORESCALE_EXE, "run", sc.string(), "--out", (dir / "out").string(), "--quiet"}), dir).code, 0);
-  ASSERT_EQ(spawn(args({RESERVOIR_EXE, "table", "ewing-bank", "--out", (dir / "table").string()}), dir).code, 0);
+  ASSERT_EQ(spawn(args({UPSCALE_EXE, "table", "ewing-bank", "--out", (dir / "table").string()}), dir).code, 0);
   const std::string checkpoint = porelab_test::read_file(dir / "out" / "checkpoint.h5");
   const std::string table = porelab_test::read_file(dir / "table" / "ewing_bank_closed_form.h5");
   write(dir / "field.toml", field_text(20, "table = \"damaged.h5\"", "1 yr", "1 month"));

@@ -22,7 +22,7 @@ inline DepletionSetup ewing_table_setup(Geometry geometry, int cells) {
   s.fluid.reference_pressure = 50e6;
   s.initial_pressure_Pa = 50e6;
   s.vertical_stress_Pa = 76e6;
-  s.rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
+  s.rock = Rock::from_table(upscale::ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
   return s;
 }
 

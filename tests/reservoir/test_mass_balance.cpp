@@ -107,7 +107,7 @@ TEST(SolverFailure, TooMuchWorkNamesCallAndTime) {
 
 TEST(SolverFailure, LeavingTheTableSaysWhichTable) {
   // BHP 20 MPa drives the effective stress to 56 MPa; a table that stops at 40 MPa cannot follow.
-  upscale::TableData t = ewing_bank_closed_form_table();
+  upscale::TableData t = upscale::ewing_bank_closed_form_table();
   for (auto& [name, col] : t.columns) col.resize(15);  // 5 .. 40 MPa
   DepletionSetup s = ewing_table_setup(Geometry::radial, 40);
   s.rock = Rock::from_table(t, 26e6, std::nullopt, false);

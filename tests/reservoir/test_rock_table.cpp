@@ -57,7 +57,7 @@ TEST(RockTable, ExactAtNodesMonotoneBetween) {
 }
 
 TEST(RockTable, DerivativesMatchDifferences) {
-  const Rock rock = Rock::from_table(ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
+  const Rock rock = Rock::from_table(upscale::ewing_bank_closed_form_table(), 26e6, std::nullopt, false);
   for (double x : {12.3e6, 26e6 + 1, 37.1e6, 51e6}) {
     const double h = 1e3;
     const double dphi = (rock.porosity(x + h) - rock.porosity(x - h)) / (2 * h);
@@ -102,7 +102,7 @@ TEST(RockTable, KindAndColumnsAreChecked) {
 
 TEST(RockTable, CsvAndHdf5RoundTrip) {
   const auto dir = porelab_test::scratch_dir("porelab_test_rock_table");
-  const upscale::TableData t = ewing_bank_closed_form_table();
+  const upscale::TableData t = upscale::ewing_bank_closed_form_table();
   upscale::write_table_csv(t, dir / "t.csv");
   upscale::write_table_h5(t, dir / "t.h5");
   const upscale::TableData a = upscale::read_table(dir / "t.csv"), b = upscale::read_table(dir / "t.h5");
@@ -118,7 +118,7 @@ TEST(RockTable, CsvAndHdf5RoundTrip) {
 
 TEST(RockTable, CompactionFromStrainOrFromPorosityEq62) {
   // With strain_zz: e = (eps(s) - eps(s_i)) / (1 - eps(s_i)).
-  const upscale::TableData t = ewing_bank_closed_form_table();
+  const upscale::TableData t = upscale::ewing_bank_closed_form_table();
   const Rock with_strain = Rock::from_table(t, 25e6, std::nullopt, false);
   const auto& eps = t.column("strain_zz");
   EXPECT_NEAR(with_strain.compaction_strain(40e6), (eps[14] - eps[8]) / (1 - eps[8]), 1e-15);  // nodes 40 and 25 MPa
@@ -136,7 +136,7 @@ TEST(RockTable, CompactionFromStrainOrFromPorosityEq62) {
 
 TEST(RockTable, RocktabExportIsIncreasingInPressure) {
   const auto dir = porelab_test::scratch_dir("porelab_test_rocktab");
-  const upscale::TableData t = ewing_bank_closed_form_table();
+  const upscale::TableData t = upscale::ewing_bank_closed_form_table();
   upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "rocktab.inc");
   std::ifstream in(dir / "rocktab.inc");
   std::vector<std::array<double, 3>> rows;
@@ -165,7 +165,7 @@ TEST(RockTable, RocktabRoundTrip) {
   // Export the Ewing Bank table as ROCKTAB and read it back: the same porosity and permeability at
   // the nodes (10 significant digits in the file).
   const auto dir = porelab_test::scratch_dir("porelab_test_rocktab_in");
-  const upscale::TableData t = ewing_bank_closed_form_table();
+  const upscale::TableData t = upscale::ewing_bank_closed_form_table();
   upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "rocktab.inc");
   const double phi_ref = t.column("porosity")[0] / t.column("pv_multiplier")[0];
   const double k_ref = t.column("permeability_m2")[0] / t.column("trans_multiplier")[0];

@@ -1,5 +1,6 @@
 // upscale: virtual-lab sweeps of porescale scenes into constitutive tables (docs/tables.md).
 //   upscale run SWEEP.toml --out DIR [--jobs K] [--threads T] [--overwrite] [--progress]
+//   upscale table ewing-bank --out DIR   the closed-form Ewing Bank table (closed_form_table.h), CSV + HDF5
 // Sweep files: upscale/sweep/sweep_file.h; DIR layout and resume: upscale/sweep/sweep_runner.h;
 // tables: upscale/sweep/sweep_tables.h.
 // Exit status: 0 every point completed and every table written; 2 bad input (the message names
@@ -11,12 +12,15 @@
 
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <filesystem>
 #include <string>
 
+#include "closed_form_table.h"
 #include "porelab/cli.h"
 #include "porelab/types.h"
 #include "sweep/sweep_file.h"
 #include "sweep/sweep_runner.h"
+#include "table_io.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"upscale: virtual-lab sweeps to constitutive tables, porelab " PORELAB_VERSION};
@@ -32,8 +36,20 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   run->add_flag("--overwrite", o.overwrite, "Replace the outputs of another (or the same) sweep in --out instead of refusing (resuming)");
   run->add_flag("--progress", progress, "Progress line on stderr even when it is not a terminal");
+  std::string which, table_out = "data/tables";
+  auto* table = app.add_subcommand("table", "Write a closed-form table in the table schema of docs/tables.md (CSV + HDF5)");
+  table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
+  table->add_option("--out,-o", table_out, "Output directory")->capture_default_str();
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "upscale")) return *rc;
   try {
+    if (*table) {
+      std::filesystem::create_directories(table_out);
+      const upscale::TableData t = upscale::ewing_bank_closed_form_table();
+      upscale::write_table_csv(t, std::filesystem::path(table_out) / (t.name + ".csv"));
+      upscale::write_table_h5(t, std::filesystem::path(table_out) / (t.name + ".h5"));
+      fmt::print("wrote {}/{}.csv and .h5\n", table_out, t.name);
+      return 0;
+    }
     o.out = out;
     o.progress = progress || ::isatty(STDERR_FILENO);
     upscale::sweep::Sweep sweep = upscale::sweep::read_sweep(sweep_path);

@@ -1,5 +1,5 @@
 // The Ewing Bank Block 873 worked example's uniaxial_strain table, DERIVED FROM A CLOSED FORM
-// (labelled so in the table's attributes) until upscale tables from porescale runs exist:
+// (labelled so in the table's attributes), the second table source besides the sweeps of porescale runs:
 //   strain   eps(s) = s/M + de_c (c(s) - c(0)),  c(s) = 1/(1 + exp(-(s - s_c)/w))   (grain crushing onset)
 //   porosity seed Eq. 6.2: phi = (phi_0 - eps)/(1 - eps)
 //   perm.    seed Eq. 6.3 (Kozeny-Carman) k = D_a^2/150 phi^3/(1 - phi)^2, with the harmonic grain
@@ -11,6 +11,6 @@
 #pragma once
 #include "table_io.h"
 
-namespace reservoir {
-upscale::TableData ewing_bank_closed_form_table();
+namespace upscale {
+TableData ewing_bank_closed_form_table();
 }

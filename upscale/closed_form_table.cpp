@@ -2,9 +2,9 @@
 
 #include <cmath>
 
-namespace reservoir {
+namespace upscale {
 
-upscale::TableData ewing_bank_closed_form_table() {
+TableData ewing_bank_closed_form_table() {
   const double M = 1.2e9, s_c = 38e6, w = 4e6, de_c = 0.035, phi_0 = 0.40, D_0 = 25e-6, f_D = 0.5, s_ref = 26e6;
   auto crush = [&](double s) { return 1 / (1 + std::exp(-(s - s_c) / w)); };
   auto strain = [&](double s) { return s / M + de_c * (crush(s) - crush(0)); };
@@ -13,13 +13,13 @@ upscale::TableData ewing_bank_closed_form_table() {
     const double phi = porosity(s), d = D_0 * (1 - f_D * crush(s));
     return d * d / 150 * phi * phi * phi / ((1 - phi) * (1 - phi));
   };
-  upscale::TableData t;
+  TableData t;
   t.name = "ewing_bank_closed_form";
   t.attributes["kind"] = "uniaxial_strain";
   t.attributes["provenance"] =
       "DERIVED FROM A CLOSED FORM, not from porescale runs: eps = s/M + de_c (c(s) - c(0)), c = logistic((s - s_c)/w), "
       "phi by seed Eq. 6.2, k by Kozeny-Carman seed Eq. 6.3 with D_a = D_0 (1 - f_D c); M = 1.2 GPa, s_c = 38 MPa, w = 4 MPa, "
-      "de_c = 0.035, phi_0 = 0.40, D_0 = 25 um, f_D = 0.5 (reservoir/app/closed_form_table.h)";
+      "de_c = 0.035, phi_0 = 0.40, D_0 = 25 um, f_D = 0.5 (upscale/closed_form_table.h)";
   t.attributes["stress_convention"] = "compression positive; effective_stress_Pa is the vertical effective stress";
   t.attributes["reference_effective_stress_Pa"] = "26e6";
   t.attributes["replicates"] = "0";
@@ -38,4 +38,4 @@ upscale::TableData ewing_bank_closed_form_table() {
   return t;
 }
 
-}  // namespace reservoir
+}  // namespace upscale
