@@ -314,3 +314,29 @@ TEST(Sweep, ReservoirRunsOnTheSweepTableAndRefusesAnotherKindOrRange) {
   EXPECT_FALSE(fs::exists(out / "range" / "forecast.csv"));
   fs::remove_all(out.parent_path());
 }
+
+// `upscale export` writes a sweep table as a ROCKTAB include whose multipliers are 1 at the given
+// initial effective stress; read back, it gives the table's porosity at each row's pressure.
+TEST(Sweep, ExportWritesARocktabOfTheSweepTable) {
+  const fs::path out = fresh_dir("export");
+  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_replicates.toml").string(), "--out", (out / "sweep").string()}, out.string() + "_sweep"), 0);
+  const fs::path rocktab = out / "rocktab.inc";
+  std::string err;
+  ASSERT_EQ(run_upscale({"export", (out / "sweep" / "tables.h5").string(), "--table", "uniaxial_strain", "--rocktab", rocktab.string(),
+                         "--overburden", "15 MPa", "--biot", "1", "--initial-effective-stress", "5 MPa"},
+                        out.string() + "_export", &err),
+            0)
+      << err;
+  const upscale::TableData t = upscale::read_table(out / "sweep" / "tables.h5", "uniaxial_strain");
+  const std::vector<double>& s = t.column("effective_stress_Pa");
+  ASSERT_EQ(s[1], 5e6);  // the seated row, then 5 and 10 MPa
+  const double phi_ref = t.column("porosity")[1], k_ref = t.column("permeability_m2")[1];
+  const upscale::TableData back = upscale::read_rocktab(rocktab, 15e6, 1.0, phi_ref, k_ref);
+  ASSERT_EQ(back.column("effective_stress_Pa").size(), s.size());
+  for (size_t r = 0; r < s.size(); ++r) {
+    EXPECT_NEAR(back.column("effective_stress_Pa")[r], s[r], 1e-3 * 1e5) << r;  // ROCKTAB pressures in bar, 10 digits
+    EXPECT_NEAR(back.column("porosity")[r] / t.column("porosity")[r], 1.0, 1e-9) << r;
+    EXPECT_NEAR(back.column("permeability_m2")[r] / t.column("permeability_m2")[r], 1.0, 1e-9) << r;
+  }
+  fs::remove_all(out.parent_path());
+}

@@ -1,6 +1,9 @@
 // upscale: virtual-lab sweeps of porescale scenes into constitutive tables (docs/tables.md).
 //   upscale run SWEEP.toml --out DIR [--jobs K] [--threads T] [--overwrite] [--progress]
 //   upscale table ewing-bank --out DIR   the closed-form Ewing Bank table (closed_form_table.h), CSV + HDF5
+//   upscale export TABLES [--table NAME] --rocktab FILE --overburden P --biot A [--initial-effective-stress S]
+//                  an ECLIPSE/OPM ROCKTAB include (METRIC) of a uniaxial_strain table (table_io.h write_rocktab);
+//                  with S the multipliers are 1 at S, else the table's own multipliers
 // Sweep files: upscale/sweep/sweep_file.h; DIR layout and resume: upscale/sweep/sweep_runner.h;
 // tables: upscale/sweep/sweep_tables.h.
 // Exit status: 0 every point completed and every table written; 2 bad input (the message names
@@ -18,6 +21,7 @@
 #include "closed_form_table.h"
 #include "porelab/cli.h"
 #include "porelab/types.h"
+#include "porelab/units.h"
 #include "sweep/sweep_file.h"
 #include "sweep/sweep_runner.h"
 #include "table_io.h"
@@ -40,8 +44,41 @@ int main(int argc, char** argv) {
   auto* table = app.add_subcommand("table", "Write a closed-form table in the table schema of docs/tables.md (CSV + HDF5)");
   table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));
   table->add_option("--out,-o", table_out, "Output directory")->capture_default_str();
+  std::string tables_path, table_name, rocktab, overburden, initial;
+  double biot = 1.0;
+  auto* exp = app.add_subcommand("export", "Write a uniaxial_strain table as an ECLIPSE/OPM ROCKTAB include (METRIC, absolute pressure)");
+  exp->add_option("tables", tables_path, "Table file (.h5 or .csv)")->required()->check(CLI::ExistingFile);
+  exp->add_option("--table", table_name, "Table name in an HDF5 file with several (default: its only table)");
+  exp->add_option("--rocktab", rocktab, "ROCKTAB include to write")->required();
+  exp->add_option("--overburden", overburden, "Vertical (overburden) stress, e.g. \"76 MPa\"")->required();
+  exp->add_option("--biot", biot, "Biot coefficient alpha: p = (sigma_v - sigma'_v) / alpha")->check(CLI::Range(1e-6, 1.0))->capture_default_str();
+  exp->add_option("--initial-effective-stress", initial, "Vertical effective stress where the multipliers are 1 (default: the table's own multipliers)");
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "upscale")) return *rc;
   try {
+    if (*exp) {
+      auto stress = [](const std::string& option, const std::string& text) {
+        try {
+          const double v = porelab::parse_quantity(text, porelab::dim::pressure);
+          if (!(v > 0)) throw porelab::Error("must be > 0");
+          return v;
+        } catch (const std::exception& e) {
+          throw porelab::Error(fmt::format("{} '{}': {}", option, text, e.what()));
+        }
+      };
+      const double sigma_v = stress("--overburden", overburden);
+      upscale::TableData t = upscale::read_table(tables_path, table_name);
+      if (t.kind() != "uniaxial_strain")
+        throw porelab::Error(fmt::format("{}: kind '{}', a ROCKTAB needs a uniaxial_strain table", t.source, t.kind()));
+      double s_i = 0.0;
+      if (!initial.empty()) {
+        s_i = stress("--initial-effective-stress", initial);
+        t.columns.erase("pv_multiplier");  // normalised at s_i from porosity and permeability instead
+        t.columns.erase("trans_multiplier");
+      }
+      upscale::write_rocktab(t, sigma_v, biot, s_i, rocktab);
+      fmt::print("wrote {} ({} rows of {}, overburden {:g} Pa, biot {:g})\n", rocktab, t.column("effective_stress_Pa").size(), t.source, sigma_v, biot);
+      return 0;
+    }
     if (*table) {
       std::filesystem::create_directories(table_out);
       const upscale::TableData t = upscale::ewing_bank_closed_form_table();
@@ -74,6 +111,9 @@ int main(int argc, char** argv) {
     }
     return r.table_errors.empty() ? 0 : 2;
   } catch (const porelab::Error& e) {
+    fmt::print(stderr, "upscale: error: {}\n", e.what());
+    return 2;
+  } catch (const upscale::TableError& e) {
     fmt::print(stderr, "upscale: error: {}\n", e.what());
     return 2;
   } catch (const std::exception& e) {
