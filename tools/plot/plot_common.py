@@ -5,6 +5,7 @@ import csv
 import json
 import math
 import os
+import textwrap
 
 import h5py
 import matplotlib
@@ -293,7 +294,8 @@ def curve_label(run_label, item, runs):
 
 def new_figure(nrows, ncols, title, size=(4.6, 3.5)):
     fig, axes = plt.subplots(nrows, ncols, figsize=(size[0] * ncols, size[1] * nrows + 0.5), squeeze=False)
-    fig.suptitle(title)
+    width_chars = int(11 * size[0] * ncols)  # about 11 characters per inch of figure at the title's size
+    fig.suptitle(textwrap.fill(title, width=max(40, width_chars)))
     return fig, list(axes.flat)
 
 
