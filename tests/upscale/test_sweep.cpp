@@ -274,7 +274,7 @@ TEST(Sweep, FailedPointExitsThreeAndTheTableComesFromTheRest) {
 // before anything runs, the message naming the table.
 TEST(Sweep, ReservoirRunsOnTheSweepTableAndRefusesAnotherKindOrRange) {
   const fs::path out = fresh_dir("reservoir");
-  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_replicates.toml").string(), "--out", (out / "sweep").string()}, out.string() + "_sweep"), 0);
+  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_replicates.toml").string(), "--out", (out / "sweep").string(), "--threads", "1"}, out.string() + "_sweep"), 0);
   auto field = [&](const std::string& table, const std::string& name, const std::string& effective) {
     return "title = \"on a sweep table\"\n[grid]\ngeometry = \"radial\"\ncells = 30\nwell_radius = \"0.1 m\"\nouter_radius = \"200 m\"\n"
            "thickness = \"10 m\"\n[fluid]\nviscosity = \"1 cP\"\ncompressibility = \"1.5e-9 1/Pa\"\ndensity = \"800 kg/m^3\"\n"
@@ -319,7 +319,7 @@ TEST(Sweep, ReservoirRunsOnTheSweepTableAndRefusesAnotherKindOrRange) {
 // initial effective stress; read back, it gives the table's porosity at each row's pressure.
 TEST(Sweep, ExportWritesARocktabOfTheSweepTable) {
   const fs::path out = fresh_dir("export");
-  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_replicates.toml").string(), "--out", (out / "sweep").string()}, out.string() + "_sweep"), 0);
+  ASSERT_EQ(run_upscale({"run", (kData / "oedometer_replicates.toml").string(), "--out", (out / "sweep").string(), "--threads", "1"}, out.string() + "_sweep"), 0);
   const fs::path rocktab = out / "rocktab.inc";
   std::string err;
   ASSERT_EQ(run_upscale({"export", (out / "sweep" / "tables.h5").string(), "--table", "uniaxial_strain", "--rocktab", rocktab.string(),
