@@ -7,16 +7,16 @@ add_library(porelab::upscale ALIAS upscale_lib)
 
 # The sweep runner (upscale run): porescale's scene/ and run/ entry points, so it is a library of
 # its own and upscale_lib (linked by the reservoir) stays free of porescale.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE PORELAB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE porelab_git_rc ERROR_QUIET)
-if(NOT porelab_git_rc EQUAL 0 OR PORELAB_GIT_COMMIT STREQUAL "")
-  set(PORELAB_GIT_COMMIT "unknown")
-endif()
+# porelab_commit.h (PORELAB_COMMIT), brought up to date by every build
+add_custom_target(porelab_commit COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/porelab_commit.h
+                                         -P ${PROJECT_SOURCE_DIR}/cmake/write_commit.cmake
+                  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/porelab_commit.h)
 add_library(upscale_sweep_lib SHARED sweep/sweep_file.cpp sweep/sweep_tables.cpp sweep/sweep_runner.cpp)
 set_target_properties(upscale_sweep_lib PROPERTIES OUTPUT_NAME upscale_sweep)
 target_include_directories(upscale_sweep_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(upscale_sweep_lib PUBLIC porelab::upscale porelab::porescale nlohmann_json::nlohmann_json fmt::fmt toml11::toml11)
-set_source_files_properties(sweep/sweep_runner.cpp PROPERTIES COMPILE_DEFINITIONS PORELAB_COMMIT="${PORELAB_GIT_COMMIT}")
+target_include_directories(upscale_sweep_lib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(upscale_sweep_lib porelab_commit)
 add_library(porelab::upscale_sweep ALIAS upscale_sweep_lib)
 
 add_executable(upscale_app app/main.cpp)

@@ -25,10 +25,8 @@
 #include "scene/scene.h"
 #include "sweep/sweep_tables.h"
 #include "table_io.h"
+#include "porelab_commit.h"  // PORELAB_COMMIT, written by every build (cmake/write_commit.cmake)
 
-#ifndef PORELAB_COMMIT
-#define PORELAB_COMMIT "unknown"
-#endif
 
 namespace upscale::sweep {
 
