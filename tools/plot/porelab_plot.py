@@ -257,6 +257,9 @@ def main(argv=None):
     except PlotError as e:
         print(f"porelab plot: error: {e.path}: {e.why}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader of stdout went away (e.g. `| head`): the figures are written
+        sys.stdout = None
+        return 0
     except Exception as e:  # an input this tool did not foresee: still one line, no traceback
         print(f"porelab plot: error: {current}: cannot plot ({type(e).__name__}: {e})", file=sys.stderr)
         return 2
