@@ -246,8 +246,10 @@ def plot_oedometer(runs, out):
             if log:
                 log_axis(ax, "y")
     handles, labels = axes[0].get_legend_handles_labels()
-    keys = [proxy("loading"), proxy("unloading", linestyle="--"), proxy("recorded, loading", marker="o", linestyle="none"),
-            proxy("recorded, unloading", marker="s", linestyle="none", fill=False)]
+    keys = [proxy("loading"), proxy("recorded, loading", marker="o", linestyle="none")]
+    if any(branch_masks(run)[1].any() for run in runs):  # the unloading entries only where a run unloads
+        keys[1:1] = [proxy("unloading", linestyle="--")]
+        keys.append(proxy("recorded, unloading", marker="s", linestyle="none", fill=False))
     axes[0].legend(handles + keys, labels + [k.get_label() for k in keys])
     for ax in axes[1:]:
         legend(ax)
