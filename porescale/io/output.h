@@ -17,7 +17,7 @@
 //                   frames/NNNNNN/bonds/ the intact bonds (bond/bond_io.h write_bond_frame);
 //                   frames/NNNNNN/cracks/ the broken bonds up to this frame (write_bond_breaks) and
 //                                        vertex (0..K-1);
-//                   bond_breaks/         every broken bond of the run (write_bond_breaks);
+//                   bond_breaks/         every broken bond of the run, written at its end (write_bond_breaks);
 //                   materials            names of the material indices used by frames/*/material.
 //   DIR/series.csv  the same series; header row = column names.
 //   DIR/run.xdmf    XDMF 3: four temporal collections over the frames, shown by ParaView as

@@ -230,14 +230,9 @@ class RunOutputs {
   std::filesystem::path run_file() const { return dir_ / "run.h5"; }
 
   void row(const Simulation& sim) { writer_->append_series(series_row(sim, test_)); }
-  // a frame (with the intact and broken bonds when the scene has bonds), then the break record
-  void frame(const Simulation& sim) {
-    writer_->write_frame(sim);
-    if (sim.bond_model()) {
-      breaks(sim);
-      writer_->flush();
-    }
-  }
+  // a frame, with the intact bonds and the broken ones so far when the scene has bonds (the run's
+  // whole break record, bond_breaks, is written once at the end: breaks())
+  void frame(const Simulation& sim) { writer_->write_frame(sim); }
   void breaks(const Simulation& sim) {
     if (const BondModel* b = sim.bond_model()) write_bond_breaks(writer_->file(), "bond_breaks", b->breaks());
   }
