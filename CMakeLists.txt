@@ -27,6 +27,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(MPI COMPONENTS C)   # optional: upscale run over MPI ranks (OpenMPI, libopenmpi-dev)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # No fused multiply-add contraction: the one-thread scatter and the threaded gather must round

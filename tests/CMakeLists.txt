@@ -122,3 +122,6 @@ porelab_test(test_sweep upscale/test_sweep.cpp LIBS porelab::upscale_sweep)
 target_compile_definitions(test_sweep PRIVATE UPSCALE_EXE="$<TARGET_FILE:upscale_app>" RESERVOIR_EXE="$<TARGET_FILE:reservoir_app>"
                            PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_sweep upscale_app reservoir_app)
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  target_compile_definitions(test_sweep PRIVATE PORELAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

@@ -12,6 +12,7 @@
 #include <random>
 #include <unordered_set>
 
+#include "bond/cement.h"
 #include "bond/fragments.h"
 #include "bond/bond_model.h"
 #include "pack/packing.h"
@@ -149,7 +150,16 @@ class UniaxialStrainTest final : public BoxTest {
       return;
     }
     if (name == "unload") {
-      if (rate_ > 0 && target_ > unload_to_) return;
+      if (rate_ > 0) {
+        // the report stresses below max_stress, passed on the way down (the unloading branch)
+        while (next_report_ > 0 && target_ <= report_[next_report_ - 1]) {
+          const double s = report_[--next_report_];
+          if (s >= max_stress_ || s <= unload_to_) continue;
+          unload_points_.push_back(point(sim, "ramp"));
+          row_wanted_ = true;
+        }
+        if (target_ > unload_to_) return;
+      }
       if (!equilibrated(sim, unload_to_, false)) return;
       unload_points_.push_back(point(sim, "equilibrium"));
       row_wanted_ = true;
@@ -197,6 +207,11 @@ class UniaxialStrainTest final : public BoxTest {
                                    : fragments_ ? "measured: 1 - sum(sphere volumes) / (pi / (3 sqrt 2)) / box volume"
                                                 : "measured: 1 - sum(sphere volumes) / box volume";
     j["porosity0_1"] = number(porosity0_);
+    j["cement_volume_fraction_1"] = cement_fraction(sim);
+    j["porosity_with_cement_mapping"] =
+        fragments_ ? "porosity_with_cement = porosity_eq62: the grain volume already counts each agglomerate's HCP cells (cement-filled)"
+                   : "seed Eq. 4.3: porosity_with_cement = 1 - (1 - porosity_eq62) / (1 - V_c), V_c = cement_volume_fraction_1 at "
+                     "cementation (lambda, bonds / particles)";
     j["height0_m"] = number(height0_);
     j["D_a0_m"] = number(grain_size0_);
     j["permeability0_m2"] = number(permeability0_);
@@ -271,6 +286,14 @@ class UniaxialStrainTest final : public BoxTest {
     m.breaks = break_counts(sim, breaks0_);
     return m;
   }
+  // Cement share of the solid at cementation, seed Eq. 4.3 (bond/cement.h); 0 without bonds.
+  // Broken cement stays in the sample as solid, so the value at cementation holds throughout.
+  static double cement_fraction(const Simulation& sim) {
+    const BondModel* b = sim.bond_model();
+    if (!b || b->report.particles <= 0 || !std::isfinite(b->report.lambda_mean)) return 0.0;
+    return cement_volume_fraction(b->report.lambda_mean, static_cast<double>(b->report.bonds_made) / static_cast<double>(b->report.particles));
+  }
+
   json point(const Simulation& sim, const char* what) const {
     const Measure m = measure(sim);
     return {{"at", what},
@@ -284,6 +307,7 @@ class UniaxialStrainTest final : public BoxTest {
             {"eps_zz_1", number(m.eps_zz)},
             {"porosity_eq62_1", number(m.porosity_eq62)},
             {"porosity_measured_1", m.porosity_measured},
+            {"porosity_with_cement_1", number(fragments_ ? m.porosity_eq62 : porosity_with_cement(m.porosity_eq62, cement_fraction(sim)))},
             {"K0_1", number(m.k0)},
             {"broken_tensile_1", m.breaks.tensile},
             {"broken_shear_1", m.breaks.shear},

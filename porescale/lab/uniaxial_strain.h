@@ -6,7 +6,8 @@
 //                  sigma_target(t) = seating_stress + stress_rate (t - t_load)  (capped at max_stress)
 //                or on each of `stresses` in turn, each held to equilibrium; ends at max_stress
 //                and equilibrium
-//   unload       (optional, unload_to) the same ramp (or one step) down, held to equilibrium
+//   unload       (optional, unload_to) the same ramp (or one step) down, held to equilibrium;
+//                a ramp records a point at each report stress below max_stress on the way down
 //   Measured, compression positive:
 //     sigma_v = (N_top + N_bottom) / (2 L_x L_y),  sigma_h = (sigma_xx + sigma_yy) / 2,  Pa
 //     eps_zz = (H_0 - H) / H_0, H the platen distance, H_0 at the start of loading
@@ -22,6 +23,9 @@
 //       subtracted).  Without agglomerates it equals Eq. 6.2 (an identity with fixed lateral walls
 //       and constant solid volume); with agglomerates it counts the intra-agglomerate voids as
 //       pore space, so compare the seed's curves with porosity_eq62.
+//     porosity_with_cement (rock porosity, seed Eq. 4.3): 1 - (1 - phi) / (1 - V_c) with phi from
+//       Eq. 6.2 and V_c the cement share of the solid at cementation (bond/cement.h; 0 without
+//       bonds); with grain_size = "fragments" it is phi itself (the HCP cells hold the cement)
 //     K0 = sigma_h / sigma_v (-), and K0_incremental = d sigma_h / d sigma_v over the loading
 //     D_a, seed Eq. 6.4: harmonic mean size, m: of the sphere diameters (grain_size =
 //       "particles", number fractions), or of the volume-equivalent fragment diameters over intact

@@ -64,6 +64,21 @@ SizeDistribution read_sizes(const porelab::TomlTable& t) {
   return SizeDistribution::discrete(d, f);
 }
 
+// The distribution with every diameter times `factor`.
+SizeDistribution scaled(const SizeDistribution& s, double factor) {
+  switch (s.kind()) {
+    case SizeDistribution::Kind::mono:
+      return SizeDistribution::mono(factor * s.min_diameter());
+    case SizeDistribution::Kind::uniform:
+      return SizeDistribution::uniform(factor * s.min_diameter(), factor * s.max_diameter());
+    case SizeDistribution::Kind::discrete:
+      break;
+  }
+  std::vector<double> d = s.diameters();
+  for (auto& x : d) x *= factor;
+  return SizeDistribution::discrete(d, s.fractions());
+}
+
 // Rows of an N x C dataset of frame `g`, checked against the frame's particle count.
 std::vector<double> frame_rows(const porelab::h5::Group& g, const std::string& name, size_t n, size_t cols) {
   std::vector<hsize_t> d;
@@ -226,12 +241,21 @@ ParticleFileLabels add_scene_particles(const porelab::TomlTable& t, Simulation& 
     } else {
       t.fail("region", "must be \"box\" or \"cylinder\"");
     }
-    const SizeDistribution sizes = read_sizes(t);
+    SizeDistribution sizes = read_sizes(t);
+    // Agglomerates built on these spheres reach past them (an HCP agglomerate of lattice size D
+    // reaches 1.25 D/2, pack/agglomerate.h): the packer places envelopes of envelope_scale x the
+    // diameter, the spheres keep the given diameter (times the packer's common radius scale).
+    const double envelope = t.quantity("envelope_scale", porelab::dim::none, 1.0);
+    t.require(envelope >= 1.0 && envelope <= 4.0, "envelope_scale", "must be in [1, 4]");
+    if (envelope != 1.0) sizes = scaled(sizes, envelope);
     RandomPackingOptions o;
     o.porosity = t.quantity("porosity", porelab::dim::none);
     t.require(o.porosity > 0 && o.porosity < 1, "porosity", "must be in (0, 1)");
     o.count = t.integer("count", 0);
     t.require(o.count >= 0, "count", "must be > 0 (or absent: from the region volume and porosity)");
+    o.initial_solid_fraction = t.quantity("initial_solid_fraction", porelab::dim::none, o.initial_solid_fraction);
+    t.require(o.initial_solid_fraction > 0 && o.initial_solid_fraction <= 0.35, "initial_solid_fraction",
+              "must be in (0, 0.35] (random sequential insertion jams near 0.38)");
     o.seed = seed;
     o.material = scene_material(t, sim);
     try {
@@ -239,6 +263,7 @@ ParticleFileLabels add_scene_particles(const porelab::TomlTable& t, Simulation& 
     } catch (const Error& e) {
       t.fail("porosity", e.what());
     }
+    for (auto& r : spec.radius) r /= envelope;
   } else if (source == "file") {
     const std::string file = resolve(base_dir, t.string("file"));
     try {

@@ -24,7 +24,8 @@
 //     rises; a restart from a checkpoint taken mid-dissolution ends with the same summary numbers
 //     as the uninterrupted run (bit-identical), and the same scene twice gives identical summaries.
 //  4. A ramp with unloading (the same block): points at the 9 report stresses, unloading back along
-//     the loading line (elastic, within 1%), and a restart split on the ramp ends bit-identically.
+//     the loading line (elastic, within 1%) with points at the report stresses on the way down, and
+//     restarts split on the loading and on the unloading ramp end bit-identically.
 //  5. Scene key errors name the key.
 #include <gtest/gtest.h>
 
@@ -230,12 +231,20 @@ TEST(UniaxialStrain, RampRestartsBitIdentically) {
   const json full = run(ramp, porelab_test::scratch_dir("ramp_full"));
   ASSERT_TRUE(full["completed"].get<bool>());
   ASSERT_EQ(full["load_points"].size(), 11u);  // seated, 9 on the ramp, the end of loading
-  ASSERT_EQ(full["unload_points"].size(), 1u);
-  // unloading is elastic here: back to the strain of 0.5 MPa on the loading line
+  // on the way down: the report stresses 1.0 ... 0.6 MPa (below max_stress, above unload_to), then
+  // the unloaded equilibrium
+  const json& un = full["unload_points"];
+  ASSERT_EQ(un.size(), 6u);
+  // unloading is elastic here: back along the loading line (within 1% at equilibrium, 3% on the ramp)
   const double slope = full["end_of_loading"]["eps_zz_1"].get<double>() / (1.1e6 - 0.1e6);
-  EXPECT_NEAR(full["unload_points"][0]["eps_zz_1"].get<double>() / (slope * 0.4e6), 1.0, 0.01);
-  // split on the ramp
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_NEAR(un[k]["sigma_target_Pa"].get<double>(), 1.0e6 - 0.1e6 * static_cast<double>(k), 0.01e6) << k;
+    EXPECT_NEAR(un[k]["eps_zz_1"].get<double>() / (slope * (un[k]["sigma_target_Pa"].get<double>() - 0.1e6)), 1.0, 0.03) << k;
+  }
+  EXPECT_NEAR(un[5]["eps_zz_1"].get<double>() / (slope * 0.4e6), 1.0, 0.01);
+  // split on the loading ramp, and on the unloading ramp
   expect_restart_identical(ramp, full["load_points"][5]["step"].get<long>(), full, "ramp");
+  expect_restart_identical(ramp, un[2]["step"].get<long>(), full, "unload_ramp");
 }
 
 TEST(LabOedometerScene, BadKeysAreNamed) {

@@ -18,6 +18,10 @@ inline void expect_rows_equal_load_points(const upscale::TableData& t, const nlo
     EXPECT_EQ(t.column("k0_ratio")[r], lp[r]["K0_1"].get<double>());
     EXPECT_EQ(t.column("grain_size_m")[r], lp[r]["D_a_m"].get<double>());
     EXPECT_EQ(t.column("broken_bonds")[r], lp[r]["broken_tensile_1"].get<double>() + lp[r]["broken_shear_1"].get<double>());
+    if (lp[r].contains("porosity_with_cement_1"))
+      EXPECT_EQ(t.column("porosity_with_cement")[r], lp[r]["porosity_with_cement_1"].get<double>());
+    else
+      EXPECT_FALSE(t.has("porosity_with_cement"));
     EXPECT_EQ(t.column("porosity_std")[r], 0.0);
   }
 }

@@ -3,7 +3,7 @@
 // killed (SIGKILL) after its first point resumes without rerunning it and ends with the tables of
 // an uninterrupted sweep; bad sweep files exit 2 naming file, line and key and leave no output
 // directory; a point whose consolidation cannot equilibrate exits 3 naming it, and the table of
-// the other point equals that point's summary exactly.
+// the other point equals that point's summary exactly; two MPI ranks give the serial tables.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -208,10 +209,39 @@ TEST(Sweep, ResumeAfterKillKeepsFinishedPointsAndGivesTheSameTables) {
 }
 
 // Bad sweep files: exit 2, the message names the file, the line and the key, and --out is not created.
+// mpirun -n 2: rank 0 and rank 1 each run one of the two replicates; the tables are those of the
+// serial sweep, column for column and attribute for attribute (but the creation date).
+TEST(Sweep, TwoMpiRanksGiveTheSerialTables) {
+#ifndef PORELAB_MPIEXEC
+  GTEST_SKIP() << "this build has no MPI (CMake found no MPI C library): upscale run over MPI ranks is not built";
+#else
+  const fs::path serial = fresh_dir("serial"), ranks = fresh_dir("mpi");
+  const std::string sweep = (kData / "oedometer_replicates.toml").string();
+  ASSERT_EQ(run_upscale({"run", sweep, "--out", serial.string(), "--threads", "1"}, serial.string() + ".log"), 0);
+  // as root OpenMPI wants to be told; two ranks on however many cores the machine has
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const std::string cmd = std::string(PORELAB_MPIEXEC) + " -n 2 --oversubscribe " + UPSCALE_EXE + " run " + sweep + " --out " +
+                          ranks.string() + " --threads 1 > " + ranks.string() + ".log 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << slurp(ranks.string() + ".log");
+  const json m = read_json(ranks / "manifest.json");
+  std::set<int> ran_on;
+  for (const auto& p : m["points"]) {
+    EXPECT_EQ(p["status"], "completed");
+    ran_on.insert(p["rank"].get<int>());
+  }
+  EXPECT_EQ(ran_on, (std::set<int>{0, 1})) << "each rank runs one of the two points";
+  expect_same_table(serial, ranks, "uniaxial_strain");
+  expect_same_table(serial, ranks, "uniaxial_strain_unloading");
+#endif
+}
+
 TEST(Sweep, BadSweepFilesExitTwoNamingFileLineAndKey) {
   const fs::path dir = fresh_dir("bad");
   fs::create_directories(dir);
   const std::string scene = (kData / "oedometer_tiny.toml").string();
+  const std::string triaxial = (kData.parent_path() / "plot" / "triaxial_small.toml").string();
   struct Case {
     std::string name, body, line, key, why;
   };
@@ -227,6 +257,8 @@ TEST(Sweep, BadSweepFilesExitTwoNamingFileLineAndKey) {
       {"non_monotone", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"test.max_stress\" = [\"10 MPa\", \"20 MPa\", \"15 MPa\"]\n", ":4:",
        "test.max_stress", "strictly increasing or strictly decreasing"},
       {"unknown_scene_key", "[sweep]\nscene = \"" + scene + "\"\n[axes]\n\"nosuch.key\" = [1]\n", ":4:", "nosuch.key", "no [nosuch] section"},
+      {"weakening_without_dissolution", "[sweep]\nscene = \"" + triaxial + "\"\ntables = [\"dissolution_weakening\"]\n[axes]\n\"test.confining_stress\" = [\"1 MPa\", \"2 MPa\"]\n",
+       ":3:", "tables", "needs an [axes] entry on \"bonds.lambda\""},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);

@@ -165,3 +165,51 @@ TEST(SweepTables, TriaxialStrengthRowsProvenanceAndFit) {
   EXPECT_EQ(t.attributes.at("sweep_values"), "bonds.tensile_strength = \"20 MPa\"");
   for (const char* a : {"porelab_version", "created", "replicates", "stress_convention"}) EXPECT_TRUE(t.attributes.count(a)) << a;
 }
+
+// lambda 0.8 / 0.4 (given decreasing) x sigma_3 0 / 1 MPa, two replicates of the 0.4 level at
+// 1 MPa: rows in increasing (lambda, sigma_3), means and std by hand, ratios against lambda 0.8
+// at the same confinement, each level's own Mohr-Coulomb line.
+TEST(SweepTables, DissolutionWeakeningRowsRatiosAndFitPerLevel) {
+  auto tri = [](double s3, double q, double e) {
+    return json{{"confining_stress_Pa", s3}, {"peak_Pa", q},          {"residual_Pa", 0.5 * q}, {"youngs_Pa", e},
+                {"poisson", 0.25},           {"strain_at_peak", 0.01}, {"BI_p", 0.5}};
+  };
+  SweepInfo info;
+  info.name = "weak";
+  info.axis_keys = {"bonds.lambda", "test.confining_stress"};
+  info.axis_values = {{"0.8", "0.4"}, {"0", "\"1 MPa\""}};
+  info.axis_si = {{0.8, 0.4}, {0, 1e6}};
+  // lambda 0.8: sigma_1 = 30 MPa + 3 sigma_3 (phi 30 deg); lambda 0.4: peaks 10 MPa and the mean of
+  // 11 and 13 MPa at 1 MPa (sigma_1 = 10 + 3 sigma_3 again, ucs 10 MPa)
+  std::vector<PointSummary> pts = {point(0, tri(0, 30e6, 8e9), {0, 0}),     point(1, tri(1e6, 32e6, 8e9), {0, 1}),
+                                   point(2, tri(1e6, 11e6, 5e9), {1, 1}, 0), point(3, tri(1e6, 13e6, 7e9), {1, 1}, 1),
+                                   point(4, tri(0, 10e6, 4e9), {1, 0})};  // 1 MPa first: rows still in increasing sigma_3
+  const auto tables = build_tables(info, "dissolution_weakening", pts);
+  ASSERT_EQ(tables.size(), 1u);
+  const upscale::TableData& t = tables[0];
+  EXPECT_EQ(t.name, "dissolution_weakening");
+  EXPECT_EQ(t.column_order[0], "lambda");
+  EXPECT_EQ(t.column_order[1], "sigma3_Pa");
+  EXPECT_EQ(t.attributes.at("axes"), "lambda,sigma3_Pa");
+  EXPECT_EQ(t.column("lambda"), (std::vector<double>{0.4, 0.4, 0.8, 0.8}));
+  EXPECT_EQ(t.column("sigma3_Pa"), (std::vector<double>{0, 1e6, 0, 1e6}));
+  EXPECT_EQ(t.column("peak_Pa"), (std::vector<double>{10e6, 12e6, 30e6, 32e6}));
+  EXPECT_NEAR(t.column("peak_Pa_std")[1], std::sqrt(2.0) * 1e6, 1e-3);  // sample std of 11 and 13 MPa
+  EXPECT_EQ(t.column("youngs_Pa")[1], 6e9);
+  EXPECT_EQ(t.column("peak_over_intact"), (std::vector<double>{10.0 / 30.0, 12.0 / 32.0, 1.0, 1.0}));
+  EXPECT_EQ(t.column("youngs_over_intact")[1], 6e9 / 8e9);
+  EXPECT_EQ(t.column("residual_over_intact")[0], 5e6 / 15e6);
+  EXPECT_NEAR(t.column("friction_angle_deg")[0], 30.0, 1e-9);
+  EXPECT_NEAR(t.column("ucs_Pa")[1], 10e6, 1e-3);
+  EXPECT_NEAR(t.column("ucs_Pa")[2], 30e6, 1e-3);
+  EXPECT_EQ(t.column("cohesion_Pa")[2], t.column("cohesion_Pa")[3]);
+  EXPECT_EQ(t.attributes.at("replicates"), "1,2,1,1");  // one count per row where they differ
+  EXPECT_EQ(t.attributes.at("kind"), "dissolution_weakening");
+  // a level without the intact level's confinement cannot give its ratios
+  std::vector<PointSummary> partial = {point(0, tri(0, 30e6, 8e9), {0, 0}), point(1, tri(1e6, 12e6, 5e9), {1, 1})};
+  EXPECT_THROW(build_tables(info, "dissolution_weakening", partial), upscale::TableError);
+  // without a dissolution axis
+  SweepInfo plain = info;
+  plain.axis_keys = {"bonds.tensile_strength", "test.confining_stress"};
+  EXPECT_THROW(build_tables(plain, "dissolution_weakening", pts), upscale::TableError);
+}

@@ -10,23 +10,50 @@
 // file, line and key), a DIR that cannot be used, or a table that cannot be built; 3 one or more
 // points failed (named on stderr; the tables are built from the others); 130 interrupted
 // (rerun the same command to resume).
+// MPI: `mpirun -n R upscale run SWEEP.toml --out DIR [--jobs K]` spreads the points over R ranks
+// (K at once on each; rank 0 writes the manifest and the tables, which are the serial ones).
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "closed_form_table.h"
 #include "porelab/cli.h"
 #include "porelab/types.h"
 #include "porelab/units.h"
+#include "sweep/mpi_ranks.h"
 #include "sweep/sweep_file.h"
 #include "sweep/sweep_runner.h"
 #include "table_io.h"
 
+namespace {
+
+// The exit status of `upscale ...` (see the top).
+int run_upscale(int argc, char** argv, const upscale::sweep::MpiRanks& mpi);
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  std::optional<upscale::sweep::MpiRanks> mpi;
+  try {
+    mpi.emplace(&argc, &argv);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "upscale: error: {}\n", e.what());
+    return 2;
+  }
+  const int rc = run_upscale(argc, argv, *mpi);
+  // an error on one rank of an mpirun job ends the others (they would wait for it forever)
+  if (rc != 0 && mpi->size() > 1 && rc != 3 && rc != 130) mpi->abort(rc);
+  return rc;
+}
+
+namespace {
+
+int run_upscale(int argc, char** argv, const upscale::sweep::MpiRanks& mpi) {
   CLI::App app{"upscale: virtual-lab sweeps to constitutive tables, porelab " PORELAB_VERSION};
   app.require_subcommand(1);
   std::string sweep_path, out;
@@ -88,11 +115,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     o.out = out;
-    o.progress = progress || ::isatty(STDERR_FILENO);
+    o.progress = mpi.rank() == 0 && (progress || ::isatty(STDERR_FILENO));
+    o.mpi = &mpi;
     upscale::sweep::Sweep sweep = upscale::sweep::read_sweep(sweep_path);
-    upscale::sweep::check_points_load(sweep);
+    if (mpi.rank() == 0) upscale::sweep::check_points_load(sweep);
     upscale::sweep::SweepRunner runner(std::move(sweep), o);
     const upscale::sweep::SweepOutcome r = runner.run();
+    if (mpi.rank() > 0) return 0;  // rank 0 reports
     for (const auto& f : r.failed) fmt::print(stderr, "upscale: failed: {}\n", f);
     if (r.interrupted) {
       fmt::print(stderr, "upscale: interrupted: {} of {} points completed; run the same command again to resume\n", r.completed, r.points);
@@ -121,3 +150,5 @@ int main(int argc, char** argv) {
     return 2;
   }
 }
+
+}  // namespace

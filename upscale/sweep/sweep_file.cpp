@@ -218,6 +218,15 @@ Sweep read_sweep(const std::filesystem::path& path) {
     }
     axes_table->finish();
   }
+  if (std::find(s.tables.begin(), s.tables.end(), "dissolution_weakening") != s.tables.end()) {
+    const auto dissolving = std::find_if(s.axes.begin(), s.axes.end(), [](const Axis& a) { return a.key == "bonds.lambda" || a.key == "bonds.remove_fraction"; });
+    if (dissolving == s.axes.end())
+      sweep.fail("tables", "table 'dissolution_weakening' needs an [axes] entry on \"bonds.lambda\" or \"bonds.remove_fraction\" (its dissolution axis)");
+    if (std::count_if(s.axes.begin(), s.axes.end(), [](const Axis& a) { return a.key == "bonds.lambda" || a.key == "bonds.remove_fraction"; }) > 1)
+      axes_table->fail("bonds.remove_fraction", "dissolution_weakening takes one dissolution axis: bonds.lambda or bonds.remove_fraction, not both");
+    for (const auto& v : dissolving->values)
+      if (!v.si) axes_table->fail(dissolving->key, fmt::format("dissolution_weakening needs numbers on this axis; {} is not one", v.toml));
+  }
 
   // Points: the product of the axes (last fastest), then the replicates.
   size_t combinations = 1;

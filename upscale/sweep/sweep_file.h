@@ -19,7 +19,8 @@
 // duplicate values on an axis (numbers and quantity strings compared in SI), numeric values that
 // are not strictly increasing or strictly decreasing, axes on run.seed (use replicates) or
 // test.kind, a base scene that is missing or has no [test], a table the base test kind cannot
-// make, and keys the scene does not have.  check_points_load then loads each distinct axis
+// make, dissolution_weakening without exactly one numeric axis on bonds.lambda or
+// bonds.remove_fraction, and keys the scene does not have.  check_points_load then loads each distinct axis
 // combination's scene into a throwaway Simulation (packings are built; replicates, which differ
 // only in run.seed, are not loaded again), so wrong units and out-of-range values are found
 // before anything runs.
@@ -45,6 +46,7 @@ inline constexpr TableKind kTableKinds[] = {
     {"uniaxial_strain", "uniaxial_strain"},
     {"triaxial_strength", "triaxial"},
     {"stressed_dissolution", "stressed_dissolution"},
+    {"dissolution_weakening", "triaxial"},
 };
 
 struct AxisValue {

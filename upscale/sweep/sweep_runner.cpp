@@ -11,6 +11,7 @@
 #include <ctime>
 #include <deque>
 #include <fstream>
+#include <list>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -44,6 +45,7 @@ std::string point_dir(size_t index) { return fmt::format("points/{:04d}", index)
 struct PointState {
   std::string status = "pending", message;
   double wall_s = 0.0;
+  int rank = 0;  // the MPI rank that ran it
 };
 
 json read_json(const fs::path& p) {
@@ -74,13 +76,111 @@ std::string format_seconds(double s) {
 }
 
 
+// Runs one point into DIR/points/NNNN with `share` engine threads (the scene's [run] threads
+// unless options.threads is given); its outcome in `result`.
+void run_point(const Sweep& sweep, const RunnerOptions& options, const fs::path& dir, int share, const std::atomic<bool>& stop,
+               const Point& p, PointState& result) {
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    // The packing a scene builds while loading runs on this thread's OpenMP default, so that
+    // default is the point's share too (several points at once must not oversubscribe).
+    omp_set_num_threads(share);
+    porescale::Simulation sim;
+    porescale::Scene scene = porescale::load_scene_text(p.scene_text, sweep.scene_path.string(), sim);
+    if (options.threads > 0) sim.settings().threads = options.threads;
+    else if (sim.settings().threads <= 0) sim.settings().threads = share;
+    if (stop) {  // Ctrl-C while the packing was built
+      result.status = "interrupted";
+      result.message = "interrupted before the run started";
+      result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return;
+    }
+    porescale::RunOptions o;
+    o.out = dir / point_dir(p.index);
+    o.overwrite = true;  // the sweep's own directory: a half-written earlier attempt is replaced
+    o.progress = false;
+    o.install_signal_handlers = false;
+    const porescale::RunResult r = porescale::run_scene(scene, sim, o);
+    result.status = r.status == "completed" ? "completed" : r.status == "interrupted" ? "interrupted" : "failed";
+    result.message = r.status == "completed" ? "" : "run ended with status " + r.status;
+  } catch (const porescale::InstabilityError& e) {
+    result.status = "failed";
+    result.message = std::string("unstable: ") + e.what();
+  } catch (const std::exception& e) {
+    result.status = "failed";
+    result.message = e.what();
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Engine threads per point: --threads, else the cores of this node shared by the points that
+// run on it at once (jobs per rank x ranks on the node).
+int thread_share(const RunnerOptions& options) {
+  if (options.threads > 0) return options.threads;
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int ranks = options.mpi ? options.mpi->local_size() : 1;
+  return std::max(1, hardware / (options.jobs * ranks));
+}
+
+// Messages between the ranks of `mpirun -n R upscale run`: rank 0 owns DIR, the manifest and the
+// tables and hands out points; every other rank runs `jobs` points at once and reports each.
+enum Tag : int { kAssign = 1, kResult = 2, kStop = 3 };
+
 }  // namespace
 
 SweepRunner::SweepRunner(Sweep sweep, RunnerOptions options) : sweep_(std::move(sweep)), options_(std::move(options)) {
   options_.jobs = std::max(1, options_.jobs);
 }
 
+SweepOutcome SweepRunner::run_rank() {
+  const porelab::InterruptGuard guard(true);
+  const MpiRanks& mpi = *options_.mpi;
+  const fs::path dir = options_.out;
+  const int share = thread_share(options_);
+  struct Slot {
+    size_t index = 0;
+    PointState result;
+    std::atomic<bool> done{false};
+    std::thread thread;
+  };
+  std::list<Slot> slots;
+  std::atomic<bool> stop{false};
+  bool stopping = false;
+  while (!stopping || !slots.empty()) {
+    if (porelab::interrupt_signal()) stop = true;
+    while (const auto m = mpi.poll()) {
+      if (m->tag == kStop) stopping = true;
+      if (m->tag != kAssign) continue;
+      const json j = json::parse(m->text);
+      Slot& slot = slots.emplace_back();
+      slot.index = j.at("index").get<size_t>();
+      if (slot.index >= sweep_.points.size() || sweep_.points[slot.index].scene_sha256 != j.at("scene_sha256").get<std::string>()) {
+        slot.result.status = "failed";
+        slot.result.message = fmt::format("rank {} has another scene for this point (the sweep file or its scene differ between the ranks)", mpi.rank());
+        slot.done = true;
+        continue;
+      }
+      slot.thread = std::thread([&, s = &slot] {
+        run_point(sweep_, options_, dir, share, stop, sweep_.points[s->index], s->result);
+        s->done = true;
+      });
+    }
+    for (auto it = slots.begin(); it != slots.end();) {
+      if (!it->done) {
+        ++it;
+        continue;
+      }
+      if (it->thread.joinable()) it->thread.join();
+      mpi.send(0, kResult, json{{"index", it->index}, {"status", it->result.status}, {"message", it->result.message}, {"wall_s", it->result.wall_s}}.dump());
+      it = slots.erase(it);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return {};
+}
+
 SweepOutcome SweepRunner::run() {
+  if (options_.mpi && options_.mpi->size() > 1 && options_.mpi->rank() > 0) return run_rank();
   const porelab::InterruptGuard guard(true);
   const fs::path dir = options_.out;
   const porelab::OutputDir claim(dir, {}, false);  // the lock; what is there is judged below
@@ -165,7 +265,8 @@ SweepOutcome SweepRunner::run() {
                         {"scene_sha256", p.scene_sha256},
                         {"status", state[i].status},
                         {"message", state[i].message},
-                        {"wall_s", state[i].wall_s}});
+                        {"wall_s", state[i].wall_s},
+                        {"rank", state[i].rank}});
     }
     manifest["points"] = std::move(points);
     porelab::write_file_atomic(dir / kManifest, manifest.dump(1) + "\n");
@@ -175,44 +276,8 @@ SweepOutcome SweepRunner::run() {
     write_manifest();
   }
 
-  // Engine threads per point.
-  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int share = options_.threads > 0 ? options_.threads : std::max(1, hardware / options_.jobs);
+  const int share = thread_share(options_);
   std::atomic<bool> stop{false};
-  auto run_point = [&](const Point& p, PointState& result) {
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-      // The packing a scene builds while loading runs on this thread's OpenMP default, so that
-      // default is the point's share too (several points at once must not oversubscribe).
-      omp_set_num_threads(share);
-      porescale::Simulation sim;
-      porescale::Scene scene = porescale::load_scene_text(p.scene_text, sweep_.scene_path.string(), sim);
-      if (options_.threads > 0) sim.settings().threads = options_.threads;
-      else if (sim.settings().threads <= 0) sim.settings().threads = share;
-      if (stop) {  // Ctrl-C while the packing was built
-        result.status = "interrupted";
-        result.message = "interrupted before the run started";
-        result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        return;
-      }
-      porescale::RunOptions o;
-      o.out = dir / point_dir(p.index);
-      o.overwrite = true;  // the sweep's own directory: a half-written earlier attempt is replaced
-      o.progress = false;
-      o.install_signal_handlers = false;
-      const porescale::RunResult r = porescale::run_scene(scene, sim, o);
-      result.status = r.status == "completed" ? "completed" : r.status == "interrupted" ? "interrupted" : "failed";
-      result.message = r.status == "completed" ? "" : "run ended with status " + r.status;
-    } catch (const porescale::InstabilityError& e) {
-      result.status = "failed";
-      result.message = std::string("unstable: ") + e.what();
-    } catch (const std::exception& e) {
-      result.status = "failed";
-      result.message = e.what();
-    }
-    result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-
   std::deque<size_t> queue;
   for (size_t i = 0; i < n; ++i)
     if (state[i].status != "completed") queue.push_back(i);
@@ -245,7 +310,7 @@ SweepOutcome SweepRunner::run() {
         }
       }
       PointState result;
-      run_point(sweep_.points[i], result);
+      run_point(sweep_, options_, dir, share, stop, sweep_.points[i], result);
       const std::lock_guard<std::mutex> lock(mutex);
       state[i] = result;
       running.erase(i);
@@ -263,6 +328,49 @@ SweepOutcome SweepRunner::run() {
     }
   };
 
+  // The other ranks' slots (rank, point or -1), served from this thread: MPI is called only here.
+  const MpiRanks* mpi = options_.mpi && options_.mpi->size() > 1 ? options_.mpi : nullptr;
+  std::vector<std::pair<int, long>> remote;
+  for (int r = 1; mpi && r < mpi->size(); ++r)
+    for (int k = 0; k < options_.jobs; ++k) remote.emplace_back(r, -1);
+  const int slots = options_.jobs * (mpi ? mpi->size() : 1);
+  auto serve_ranks = [&] {  // the caller holds `mutex`
+    while (const auto m = mpi->poll()) {
+      if (m->tag != kResult) continue;
+      const json j = json::parse(m->text);
+      const size_t i = j.at("index").get<size_t>();
+      for (auto& slot : remote)
+        if (slot.first == m->source && slot.second == static_cast<long>(i)) {
+          slot.second = -1;
+          break;
+        }
+      state[i].status = j.at("status").get<std::string>();
+      state[i].message = j.at("message").get<std::string>();
+      state[i].wall_s = j.at("wall_s").get<double>();
+      state[i].rank = m->source;
+      running.erase(i);
+      if (state[i].status != "interrupted") {
+        wall_done += state[i].wall_s;
+        ++done_here;
+      }
+      write_manifest();
+    }
+    for (auto& slot : remote) {
+      if (slot.second >= 0 || stop || porelab::interrupt_requested() || queue.empty()) continue;
+      const size_t i = queue.front();
+      queue.pop_front();
+      state[i].status = "running";
+      state[i].message.clear();
+      running.insert(i);
+      write_manifest();
+      slot.second = static_cast<long>(i);
+      mpi->send(slot.first, kAssign, json{{"index", i}, {"scene_sha256", sweep_.points[i].scene_sha256}}.dump());
+    }
+  };
+  auto remote_busy = [&] {
+    return std::any_of(remote.begin(), remote.end(), [](const auto& slot) { return slot.second >= 0; });
+  };
+
   std::vector<std::thread> workers;
   for (int k = 0; k < options_.jobs; ++k) workers.emplace_back(worker);
   auto last_print = std::chrono::steady_clock::now();
@@ -271,15 +379,24 @@ SweepOutcome SweepRunner::run() {
     std::unique_lock<std::mutex> lock(mutex);
     changed.wait_for(lock, std::chrono::milliseconds(20));
     if (porelab::interrupt_signal()) stop = true;
+    if (mpi) {
+      try {
+        serve_ranks();
+      } catch (const std::exception& e) {
+        if (manifest_error.empty()) manifest_error = e.what();
+        stop = true;
+      }
+    }
     const auto now = std::chrono::steady_clock::now();
-    if (options_.progress && (alive == 0 || now - last_print > std::chrono::seconds(1))) {
+    const bool finished = alive == 0 && !remote_busy();
+    if (options_.progress && (finished || now - last_print > std::chrono::seconds(1))) {
       size_t completed = 0, failed = 0;
       for (const auto& s : state) {
         completed += s.status == "completed";
         failed += s.status == "failed";
       }
       const size_t left = queue.size() + running.size();
-      const double eta = done_here ? wall_done / static_cast<double>(done_here) * static_cast<double>(left) / options_.jobs : NAN;
+      const double eta = done_here ? wall_done / static_cast<double>(done_here) * static_cast<double>(left) / slots : NAN;
       std::string names;
       for (const size_t i : running) names += fmt::format(" {:04d}", i);
       fmt::print(stderr, "\rupscale: {}/{} points done{}, ETA {}{}{}   ", completed + failed, n,
@@ -288,9 +405,10 @@ SweepOutcome SweepRunner::run() {
       last_print = now;
       printed = true;
     }
-    if (alive == 0) break;
+    if (finished) break;
   }
   for (auto& w : workers) w.join();
+  for (int r = 1; mpi && r < mpi->size(); ++r) mpi->send(r, kStop, "");
   if (printed) fmt::print(stderr, "\n");
   if (!manifest_error.empty()) throw Error(manifest_error);
 
@@ -320,7 +438,11 @@ SweepOutcome SweepRunner::run() {
   for (const auto& a : sweep_.axes) {
     info.axis_keys.push_back(a.key);
     info.axis_values.emplace_back();
-    for (const auto& v : a.values) info.axis_values.back().push_back(v.toml);
+    info.axis_si.emplace_back();
+    for (const auto& v : a.values) {
+      info.axis_values.back().push_back(v.toml);
+      info.axis_si.back().push_back(v.si ? *v.si : NAN);
+    }
   }
   std::vector<TableData> tables;
   for (const auto& kind : sweep_.tables) {

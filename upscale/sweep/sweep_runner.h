@@ -6,7 +6,8 @@
 //   DIR/manifest.json   the sweep (its text and path), porelab version, commit, start date and
 //                       every point: index, dir, values (as written), replicate, seed, scene_text,
 //                       scene_sha256, status (pending | running | completed | failed |
-//                       interrupted), message, wall_s; rewritten atomically on every change
+//                       interrupted), message, wall_s, rank (the MPI rank that ran it, 0 without
+//                       MPI); rewritten atomically on every change
 //   DIR/points/NNNN/    the point's porescale run (summary.json, run.h5, series.csv, ...)
 //   DIR/tables.h5       every table (groups tables/<name>), DIR/<name>.csv one file per table
 // DIR is claimed with porelab::OutputDir (a second sweep into it is refused).  A DIR holding the
@@ -19,11 +20,16 @@
 // running points stop after their current step with status interrupted, no tables are written;
 // rerunning resumes.  A point that throws (unstable, a stage that never equilibrates) is failed
 // with its message; the tables are built from the others.
+// MPI (`mpirun -n R upscale run ...`, DIR on a file system every rank sees): rank 0 claims DIR,
+// keeps the manifest and builds the tables; points go to whichever slot (jobs per rank, R ranks)
+// is free, so the tables are the serial ones.  Under mpirun, Ctrl-C ends every rank (OpenMPI
+// sends SIGTERM); the manifest then holds the finished points and a rerun resumes.
 #pragma once
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "sweep/mpi_ranks.h"
 #include "sweep/sweep_file.h"
 
 namespace upscale::sweep {
@@ -35,6 +41,7 @@ struct RunnerOptions {
                       // the packing a scene builds uses this (or cores / jobs) too
   bool overwrite = false;
   bool progress = false;  // a progress line on stderr
+  const MpiRanks* mpi = nullptr;  // the ranks of an mpirun job (null or one rank: this process alone)
 };
 
 struct SweepOutcome {
@@ -50,9 +57,13 @@ class SweepRunner {
   SweepRunner(Sweep sweep, RunnerOptions options);
   // Claims DIR, runs the points, writes the tables.  Throws porelab::Error when DIR cannot be
   // used (another sweep's outputs, in use, unwritable).
+  // Rank 0 of an mpirun job (or the only process) does all of the above and hands points to
+  // the other ranks; on any other rank run() serves rank 0 (runs the points it is given, `jobs`
+  // at once, into the shared DIR) until told to stop, and returns an empty outcome.
   SweepOutcome run();
 
  private:
+  SweepOutcome run_rank();
   Sweep sweep_;
   RunnerOptions options_;
 };

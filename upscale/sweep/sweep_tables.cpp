@@ -158,7 +158,10 @@ TableData uniaxial_strain_table(const std::string& name, const std::vector<Point
     if (unloading) std::reverse(r.begin(), r.end());  // unloading lowers the stress: rows in increasing stress
     recs.push_back(std::move(r));
   }
-  const std::vector<Column> columns = {
+  // rock porosity with cement (seed Eq. 4.3), where the summaries record it
+  bool cement = true;
+  for (const auto& r : recs) cement = cement && !r.empty() && r[0]->contains("porosity_with_cement_1");
+  std::vector<Column> columns = {
       from("porosity", "porosity_eq62_1"),
       from("strain_zz", "eps_zz_1"),
       from("permeability_m2", "permeability_m2"),
@@ -167,6 +170,7 @@ TableData uniaxial_strain_table(const std::string& name, const std::vector<Point
       from("grain_size_m", "D_a_m"),
       {"broken_bonds", [](const json& r, const std::string& w) { return number(r, "broken_tensile_1", w) + number(r, "broken_shear_1", w); }},
   };
+  if (cement) columns.insert(columns.begin() + 1, from("porosity_with_cement", "porosity_with_cement_1"));
   TableData t = table_from_records(name, reps, recs, from("effective_stress_Pa", "sigma_target_Pa"), 0.0, columns);
   // Multipliers against the loading's first row (the seated state), from the mean columns.
   double phi0 = 0, k0 = 0, s0 = 0;
@@ -187,6 +191,11 @@ TableData uniaxial_strain_table(const std::string& name, const std::vector<Point
   for (const double phi : t.columns["porosity"]) t.columns["pv_multiplier"].push_back(phi / phi0);
   for (const double k : t.columns["permeability_m2"]) t.columns["trans_multiplier"].push_back(k / k0);
   t.attributes["reference_effective_stress_Pa"] = g17(s0);
+  t.attributes["porosity_source"] = "DEM, seed Eq. 6.2: phi = (phi_0 - eps_zz) / (1 - eps_zz)";
+  if (cement)
+    t.attributes["porosity_with_cement_source"] = reps[0].test.value("porosity_with_cement_mapping", "seed Eq. 4.3 (lab/uniaxial_strain.h)");
+  t.attributes["permeability_m2_source"] =
+      "Kozeny-Carman, seed Eq. 6.3: k = D_a^2 phi^3 / (150 (1 - phi)^2), D_a seed Eq. 6.4 (grain_size_m), phi = porosity";
   check_increasing_axis(t);
   return t;
 }
@@ -266,18 +275,126 @@ TableData triaxial_strength_table(const std::string& name, const std::vector<std
   return t;
 }
 
+namespace {
+
+// The points split by their value on axis `a` (in point order); all in one group for a < 0.
+std::vector<std::vector<PointSummary>> by_value(const std::vector<PointSummary>& pts, long a) {
+  std::vector<std::vector<PointSummary>> rows;
+  std::vector<size_t> row_value;
+  for (const auto& p : pts) {
+    const size_t v = a >= 0 ? p.value[static_cast<size_t>(a)] : 0;
+    auto it = std::find(row_value.begin(), row_value.end(), v);
+    if (it == row_value.end()) {
+      row_value.push_back(v);
+      rows.emplace_back();
+      it = row_value.end() - 1;
+    }
+    rows[static_cast<size_t>(it - row_value.begin())].push_back(p);
+  }
+  return rows;
+}
+
+const char* dissolution_axis_name(const std::string& key) {
+  return key == "bonds.lambda" ? "lambda" : key == "bonds.remove_fraction" ? "removed_fraction" : nullptr;
+}
+
+}  // namespace
+
+TableData dissolution_weakening_table(const std::string& name, const std::string& axis, const std::vector<DissolutionLevel>& levels_in) {
+  if (axis != "lambda" && axis != "removed_fraction")
+    throw TableError(fmt::format("table '{}': dissolution axis '{}' (lambda or removed_fraction)", name, axis));
+  std::vector<DissolutionLevel> levels;
+  for (const auto& l : levels_in)
+    if (!l.rows.empty()) levels.push_back(l);
+  if (levels.empty()) throw TableError(fmt::format("table '{}': no finished point", name));
+  std::stable_sort(levels.begin(), levels.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
+  for (size_t k = 1; k < levels.size(); ++k)
+    if (!(levels[k].value > levels[k - 1].value))
+      throw TableError(fmt::format("table '{}': {} = {} appears twice (the axis must have unique values)", name, axis, levels[k].value));
+  // each level's rows over sigma_3 (means, _std, Mohr-Coulomb line), one table per level
+  std::vector<TableData> per;
+  bool fit = true;
+  for (const auto& l : levels) {
+    per.push_back(triaxial_strength_table(name, l.rows));
+    fit = fit && per.back().attributes.count("friction_angle_deg");
+  }
+  // the least dissolved level: the largest lambda, or the smallest removed fraction
+  const TableData& intact = axis == "lambda" ? per.back() : per.front();
+  const double intact_value = axis == "lambda" ? levels.back().value : levels.front().value;
+  const std::vector<std::string> strength = {"peak_Pa", "residual_Pa", "youngs_Pa", "poisson", "strain_at_peak", "BI_p"};
+  TableData t;
+  t.name = name;
+  t.source = name;
+  t.column_order = {axis, "sigma3_Pa"};
+  for (const auto& c : strength) t.column_order.push_back(c);
+  for (const char* c : {"peak_over_intact", "residual_over_intact", "youngs_over_intact"}) t.column_order.push_back(c);
+  if (fit)
+    for (const char* c : {"ucs_Pa", "cohesion_Pa", "friction_angle_deg"}) t.column_order.push_back(c);
+  for (const auto& c : strength) t.column_order.push_back(c + "_std");
+  for (const auto& c : t.column_order) t.columns[c];
+  std::vector<size_t> counts;
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const TableData& l = per[k];
+    const auto& s3 = l.column("sigma3_Pa");
+    for (size_t r = 0; r < s3.size(); ++r) {
+      // the intact row at the same confinement
+      const auto& is3 = intact.column("sigma3_Pa");
+      const auto at = std::find(is3.begin(), is3.end(), s3[r]);
+      if (at == is3.end())
+        throw TableError(fmt::format("table '{}': {} = {} has sigma_3 = {} Pa, which the least dissolved level ({} = {}) lacks (the ratios need it)",
+                                     name, axis, levels[k].value, s3[r], axis, intact_value));
+      const size_t ir = static_cast<size_t>(at - is3.begin());
+      t.columns[axis].push_back(levels[k].value);
+      t.columns["sigma3_Pa"].push_back(s3[r]);
+      for (const auto& c : strength) {
+        t.columns[c].push_back(l.column(c)[r]);
+        t.columns[c + "_std"].push_back(l.column(c + "_std")[r]);
+      }
+      t.columns["peak_over_intact"].push_back(l.column("peak_Pa")[r] / intact.column("peak_Pa")[ir]);
+      t.columns["residual_over_intact"].push_back(l.column("residual_Pa")[r] / intact.column("residual_Pa")[ir]);
+      t.columns["youngs_over_intact"].push_back(l.column("youngs_Pa")[r] / intact.column("youngs_Pa")[ir]);
+      if (fit)
+        for (const char* c : {"ucs_Pa", "cohesion_Pa", "friction_angle_deg"}) t.columns[c].push_back(std::stod(l.attributes.at(c)));
+    }
+    // the replicate count of each row, in the rows' order (increasing sigma_3)
+    std::vector<std::pair<double, size_t>> sized;
+    for (const auto& reps : levels[k].rows) sized.emplace_back(number(reps[0].test, "confining_stress_Pa", point_name(reps[0])), reps.size());
+    std::stable_sort(sized.begin(), sized.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& z : sized) counts.push_back(z.second);
+  }
+  // one count when every row has the same number of replicates, else one per row
+  std::string listed;
+  for (const size_t c : counts) listed += (listed.empty() ? "" : ",") + std::to_string(c);
+  const bool uniform = std::all_of(counts.begin(), counts.end(), [&](size_t c) { return c == counts[0]; });
+  t.attributes["replicates"] = uniform ? std::to_string(counts[0]) : listed;
+  t.attributes["axes"] = axis + ",sigma3_Pa";
+  t.attributes["intact"] = fmt::format("{} = {} (the least dissolved level): the *_over_intact columns divide by its row at the same sigma3_Pa", axis,
+                                       g17(intact_value));
+  t.attributes["mohr_coulomb"] =
+      fit ? "per dissolution level: least-squares line sigma_1 = ucs_Pa + q sigma_3 through that level's mean peaks, q = (1 + sin phi)/(1 - sin phi), "
+            "cohesion = ucs / (2 sqrt q) (the same on every row of the level)"
+          : "no fit: a dissolution level has fewer than 2 confinements";
+  return t;
+}
+
 std::vector<TableData> build_tables(const SweepInfo& sweep, const std::string& kind, const std::vector<PointSummary>& finished) {
-  // The table's own axis among the sweep axes (triaxial_strength: test.confining_stress).
-  long own = -1;
-  if (kind == "triaxial_strength")
-    for (size_t a = 0; a < sweep.axis_keys.size(); ++a)
+  // The table's own axes among the sweep axes (triaxial_strength: test.confining_stress;
+  // dissolution_weakening: that and its dissolution axis, bonds.lambda or bonds.remove_fraction).
+  long own = -1, level = -1;
+  if (kind == "triaxial_strength" || kind == "dissolution_weakening")
+    for (size_t a = 0; a < sweep.axis_keys.size(); ++a) {
       if (sweep.axis_keys[a] == "test.confining_stress") own = static_cast<long>(a);
+      if (kind == "dissolution_weakening" && dissolution_axis_name(sweep.axis_keys[a])) level = static_cast<long>(a);
+    }
+  if (kind == "dissolution_weakening" && level < 0)
+    throw TableError("dissolution_weakening needs a sweep axis on bonds.lambda or bonds.remove_fraction");
   // Group the points by the values of the other axes (in point order).
   std::vector<std::vector<size_t>> keys;
   std::vector<std::vector<PointSummary>> groups;
   for (const auto& p : finished) {
-    std::vector<size_t> key = p.value;
-    if (own >= 0) key.erase(key.begin() + own);
+    std::vector<size_t> key;
+    for (size_t a = 0; a < p.value.size(); ++a)
+      if (static_cast<long>(a) != own && static_cast<long>(a) != level) key.push_back(p.value[a]);
     auto it = std::find(keys.begin(), keys.end(), key);
     if (it == keys.end()) {
       keys.push_back(key);
@@ -290,7 +407,7 @@ std::vector<TableData> build_tables(const SweepInfo& sweep, const std::string& k
   for (size_t g = 0; g < groups.size(); ++g) {
     std::string suffix, values;
     for (size_t a = 0, k = 0; a < sweep.axis_keys.size(); ++a) {
-      if (static_cast<long>(a) == own) continue;
+      if (static_cast<long>(a) == own || static_cast<long>(a) == level) continue;
       const std::string& v = sweep.axis_values[a][keys[g][k++]];
       suffix += "_" + name_part(sweep.axis_keys[a]) + "_" + name_part(v);
       values += fmt::format("{}{} = {}", values.empty() ? "" : "; ", sweep.axis_keys[a], v);
@@ -305,19 +422,18 @@ std::vector<TableData> build_tables(const SweepInfo& sweep, const std::string& k
     } else if (kind == "stressed_dissolution") {
       made.push_back(stressed_dissolution_table(kind + suffix, pts));
     } else if (kind == "triaxial_strength") {
-      std::vector<std::vector<PointSummary>> rows;
-      std::vector<size_t> row_value;
-      for (const auto& p : pts) {
-        const size_t v = own >= 0 ? p.value[static_cast<size_t>(own)] : 0;
-        auto it = std::find(row_value.begin(), row_value.end(), v);
-        if (it == row_value.end()) {
-          row_value.push_back(v);
-          rows.emplace_back();
-          it = row_value.end() - 1;
-        }
-        rows[static_cast<size_t>(it - row_value.begin())].push_back(p);
+      made.push_back(triaxial_strength_table(kind + suffix, by_value(pts, own)));
+    } else if (kind == "dissolution_weakening") {
+      std::vector<DissolutionLevel> levels;
+      for (auto& at_level : by_value(pts, level)) {
+        const size_t v = at_level[0].value[static_cast<size_t>(level)];
+        const double x = sweep.axis_si.at(static_cast<size_t>(level)).at(v);
+        if (!std::isfinite(x))
+          throw TableError(fmt::format("dissolution_weakening: {} = {} is not a number", sweep.axis_keys[static_cast<size_t>(level)],
+                                       sweep.axis_values[static_cast<size_t>(level)][v]));
+        levels.push_back({x, by_value(at_level, own)});
       }
-      made.push_back(triaxial_strength_table(kind + suffix, rows));
+      made.push_back(dissolution_weakening_table(kind + suffix, dissolution_axis_name(sweep.axis_keys[static_cast<size_t>(level)]), levels));
     } else {
       throw TableError(fmt::format("unknown table kind '{}'", kind));
     }
