@@ -193,6 +193,8 @@ void summarise_depletion(const Field& f, const DepletionRun& d, nlohmann::json& 
   summary["initial_pressure_Pa"] = s.initial_pressure_Pa;
   summary["vertical_stress_Pa"] = s.vertical_stress_Pa;
   summary["initial_effective_stress_Pa"] = s.rock.initial_effective_stress();
+  summary["initial_porosity_1"] = s.rock.porosity(s.rock.initial_effective_stress());
+  summary["initial_permeability_m2"] = s.rock.permeability(s.rock.initial_effective_stress());
   summary["final_time_s"] = last("time_s");
   summary["cumulative_kg"] = last("cumulative_kg");
   summary["cumulative_m3"] = last("cumulative_m3");

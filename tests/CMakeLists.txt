@@ -125,3 +125,11 @@ add_dependencies(test_sweep upscale_app reservoir_app)
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(test_sweep PRIVATE PORELAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+# OPM Flow on the twin deck of data/fields/opm_linear_1d.toml (validate; skipped without `flow`,
+# which ./porelab validate installs): cumulative production within 2%
+add_test(NAME Validate.OpmFlowRocktab
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reservoir/validate_opm_rocktab.py --reservoir $<TARGET_FILE:reservoir_app>
+                 --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d.toml
+                 --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_rocktab)
+set_tests_properties(Validate.OpmFlowRocktab PROPERTIES LABELS validate SKIP_RETURN_CODE 77)
