@@ -83,4 +83,13 @@ class TomlTable {
   std::string section() const;
 };
 
+// Sets one key of a TOML text, `section.key` (a top-level table; `key` alone for the top level is
+// not supported), to `value` (TOML syntax: 0.5, "6.9 MPa", [10, 12]): replaces the key's line in
+// that section or adds it right after the section header, so every other line keeps its number
+// for error messages.  Throws Error when the section does not exist or the key is malformed.
+// (`porescale run --set test.confining_stress='"6.9 MPa"'`, `reservoir run --set ...`, sweeps.)
+std::string override_toml_key(const std::string& text, const std::string& dotted_key, const std::string& value);
+// Every "section.key=value" of a --set option in turn (Error "--set '<s>': expected section.key=value").
+std::string apply_toml_sets(std::string text, const std::vector<std::string>& sets);
+
 }  // namespace porelab

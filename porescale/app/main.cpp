@@ -67,13 +67,7 @@ void print_summary(const std::filesystem::path& summary) {
 
 // The scene's text with the --set overrides applied.
 std::string scene_text_with(const std::string& path, const std::vector<std::string>& sets) {
-  std::string text = porelab::read_text_file(path, "scene file");
-  for (const auto& s : sets) {
-    const size_t eq = s.find('=');
-    if (eq == std::string::npos) throw Error(fmt::format("--set '{}': expected section.key=value", s));
-    text = override_scene_text(text, s.substr(0, eq), s.substr(eq + 1));
-  }
-  return text;
+  return porelab::apply_toml_sets(porelab::read_text_file(path, "scene file"), sets);
 }
 
 int run_command(const std::string& scene_path, const std::string& scene_text, const RunOptions& o, int threads) {

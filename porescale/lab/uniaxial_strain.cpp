@@ -117,7 +117,7 @@ class UniaxialStrainTest final : public BoxTest {
       breaks0_ = break_record_size(sim);
       sigma_v0_ = cell_->axial_stress();
       sigma_h0_ = 0.5 * (cell_->stress_x() + cell_->stress_y());
-      load_points_.push_back(point(sim, "seated"));
+      load_points_.push_back(point(sim, "seated", seating_));
       begin_stage("load", sim);
       return;
     }
@@ -125,7 +125,7 @@ class UniaxialStrainTest final : public BoxTest {
       const double goal = rate_ > 0 ? max_stress_ : steps_[static_cast<size_t>(load_index_)];
       if (rate_ > 0) {
         while (next_report_ < report_.size() && target_ >= report_[next_report_]) {
-          load_points_.push_back(point(sim, "ramp"));
+          load_points_.push_back(point(sim, "ramp", report_[next_report_]));
           const double kr = kinetic_ratio(sim);  // a ramp's quasi-static check: at its points and final hold
           if (std::isfinite(kr)) stage().max_kinetic_ratio = std::max(stage().max_kinetic_ratio, kr);
           ++next_report_;
@@ -134,7 +134,7 @@ class UniaxialStrainTest final : public BoxTest {
         if (target_ < max_stress_) return;
       }
       if (!equilibrated(sim, goal, false)) return;
-      load_points_.push_back(point(sim, "equilibrium"));
+      load_points_.push_back(point(sim, "equilibrium", goal));
       row_wanted_ = true;
       if (rate_ <= 0 && load_index_ + 1 < static_cast<long>(steps_.size())) {
         ++load_index_;
@@ -142,7 +142,7 @@ class UniaxialStrainTest final : public BoxTest {
         eq_steps_ = 0;
         return;
       }
-      end_of_loading_ = point(sim, "end of loading");
+      end_of_loading_ = point(sim, "end of loading", goal);
       if (unload_to_ > 0)
         begin_stage("unload", sim);
       else
@@ -155,13 +155,13 @@ class UniaxialStrainTest final : public BoxTest {
         while (next_report_ > 0 && target_ <= report_[next_report_ - 1]) {
           const double s = report_[--next_report_];
           if (s >= max_stress_ || s <= unload_to_) continue;
-          unload_points_.push_back(point(sim, "ramp"));
+          unload_points_.push_back(point(sim, "ramp", s));
           row_wanted_ = true;
         }
         if (target_ > unload_to_) return;
       }
       if (!equilibrated(sim, unload_to_, false)) return;
-      unload_points_.push_back(point(sim, "equilibrium"));
+      unload_points_.push_back(point(sim, "equilibrium", unload_to_));
       row_wanted_ = true;
       finished_ = true;
     }
@@ -294,11 +294,14 @@ class UniaxialStrainTest final : public BoxTest {
     return cement_volume_fraction(b->report.lambda_mean, static_cast<double>(b->report.bonds_made) / static_cast<double>(b->report.particles));
   }
 
-  json point(const Simulation& sim, const char* what) const {
+  // `nominal`: the stress the point is recorded for (a report stress, a load step, the seating
+  // stress; NaN for none), which the target passes at the step the point is taken.
+  json point(const Simulation& sim, const char* what, double nominal = kNaN) const {
     const Measure m = measure(sim);
     return {{"at", what},
             {"step", sim.steps()},
             {"time_s", sim.time()},
+            {"sigma_nominal_Pa", number(nominal)},
             {"sigma_target_Pa", target_},
             {"sigma_v_Pa", m.sigma_v},
             {"sigma_xx_Pa", m.sigma_xx},

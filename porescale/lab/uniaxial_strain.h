@@ -8,7 +8,9 @@
 //                and equilibrium
 //   unload       (optional, unload_to) the same ramp (or one step) down, held to equilibrium;
 //                a ramp records a point at each report stress below max_stress on the way down
-//   Measured, compression positive:
+//   Each recorded point: sigma_nominal_Pa (the stress it is recorded for: a report stress, a load
+//   step, seating_stress, unload_to), sigma_target_Pa (the servo target at that step; on a ramp
+//   it passes the nominal stress by less than one step's increment), and, compression positive:
 //     sigma_v = (N_top + N_bottom) / (2 L_x L_y),  sigma_h = (sigma_xx + sigma_yy) / 2,  Pa
 //     eps_zz = (H_0 - H) / H_0, H the platen distance, H_0 at the start of loading
 //     porosity, seed Eq. 6.2:  phi = (phi_0 - eps_zz) / (1 - eps_zz),  phi_0 at the start of

@@ -239,42 +239,6 @@ Scene load_scene_text(const std::string& text, const std::string& path, Simulati
   return scene;
 }
 
-std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value) {
-  const size_t dot = dotted_key.find('.');
-  if (dot == std::string::npos || dot == 0 || dot + 1 == dotted_key.size() || dotted_key.find('.', dot + 1) != std::string::npos)
-    throw Error(fmt::format("--set '{}': expected section.key", dotted_key));
-  const std::string section = dotted_key.substr(0, dot), key = dotted_key.substr(dot + 1);
-  auto trim = [](std::string s) {
-    const size_t a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
-    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-  };
-  std::vector<std::string> lines;
-  {
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-  }
-  long header = -1, found = -1;
-  bool inside = false;
-  for (size_t k = 0; k < lines.size(); ++k) {
-    const std::string l = trim(lines[k]);
-    if (!l.empty() && l[0] == '[') {
-      inside = l == "[" + section + "]";
-      if (inside) header = static_cast<long>(k);
-      continue;
-    }
-    if (!inside) continue;
-    const size_t eq = l.find('=');
-    if (eq != std::string::npos && trim(l.substr(0, eq)) == key) found = static_cast<long>(k);
-  }
-  if (header < 0) throw Error(fmt::format("--set '{}': the scene has no [{}] section", dotted_key, section));
-  const std::string line = key + " = " + value + "  # set on the command line";
-  if (found >= 0) lines[static_cast<size_t>(found)] = line;
-  else lines.insert(lines.begin() + header + 1, line);
-  std::string out;
-  for (const auto& l : lines) out += l + "\n";
-  return out;
-}
-
 std::string scene_identity(const std::string& text, const std::string& path) {
   toml::value v = porelab::parse_toml(text, path);
   auto& top = v.as_table();

@@ -19,6 +19,8 @@
 #include <memory>
 #include <string>
 
+#include "porelab/toml_reader.h"
+
 #include "engine/simulation.h"
 
 namespace porescale {
@@ -55,12 +57,10 @@ struct Scene {
 Scene load_scene(const std::string& path, Simulation& sim);
 Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim);
 
-// Sets one key of a scene's TOML text, `section.key` (a top-level table; `key` alone for the top
-// level is not supported), to `value` (TOML syntax: 0.5, "6.9 MPa", [10, 12]): replaces the key's
-// line in that section or adds it right after the section header, so every other line keeps its
-// number for error messages.  Throws Error when the section does not exist or the key is
-// malformed.  (`porescale run --set test.confining_stress='"6.9 MPa"'`.)
-std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value);
+// A scene key set to a TOML value (porelab::override_toml_key, common/porelab/toml_reader.h).
+inline std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value) {
+  return porelab::override_toml_key(text, dotted_key, value);
+}
 
 // SHA-256 of what a scene is, for restarts: its parsed content with the run length and the
 // outputs left out ([run] steps, duration, threads and the [output] section), so that a run

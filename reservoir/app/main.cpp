@@ -1,5 +1,6 @@
 // reservoir: depletion, compaction, permeability-decline and stress-transfer forecasts.
-//   reservoir run FIELD.toml --out DIR     forecast.csv/.h5, profiles.csv, summary.json (forecast.h)
+//   reservoir run FIELD.toml --out DIR [--set section.key=value ...]
+//                                          forecast.csv/.h5, profiles.csv, summary.json (forecast.h)
 //   reservoir check FIELD.toml             validate a field file
 //   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions
 //   reservoir bench [--cells N] [--years Y] [--jacobian analytic|difference_quotient|dense]
@@ -18,6 +19,7 @@
 #include "porelab/cli.h"
 #include "porelab/key_catalogue.h"
 #include "porelab/text_file.h"
+#include "porelab/toml_reader.h"
 #include "porelab/types.h"
 
 #include "forecast.h"
@@ -114,6 +116,8 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "No progress lines");
   bool overwrite = false;
   run->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in --out (else refused)");
+  std::vector<std::string> sets;
+  run->add_option("--set", sets, "Override a field key: section.key=value (TOML value, e.g. rock.table='\"DIR/tables.h5\"'; relative paths from the field file)");
   auto* check = app.add_subcommand("check", "Validate a field file");
   check->add_option("field", field_path, "Field file (TOML)")->required()->check(CLI::ExistingFile);
   std::vector<std::string> key_files;
@@ -137,7 +141,7 @@ int main(int argc, char** argv) {
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "reservoir")) return *rc;
   try {
     if (*run) {
-      const Field f = load_field(field_path);
+      const Field f = load_field_text(porelab::apply_toml_sets(porelab::read_text_file(field_path, "field file"), sets), field_path);
       try {
         print_forecast(run_forecast(f, out, quiet, overwrite));
       } catch (const SolverError& e) {

@@ -10,7 +10,8 @@
 inline void expect_rows_equal_load_points(const upscale::TableData& t, const nlohmann::json& lp) {
   ASSERT_EQ(t.column("porosity").size(), lp.size());
   for (size_t r = 0; r < lp.size(); ++r) {
-    EXPECT_EQ(t.column("effective_stress_Pa")[r], lp[r]["sigma_target_Pa"].get<double>());
+    EXPECT_EQ(t.column("effective_stress_Pa")[r], lp[r].contains("sigma_nominal_Pa") ? lp[r]["sigma_nominal_Pa"].get<double>()
+                                                                                        : lp[r]["sigma_target_Pa"].get<double>());
     EXPECT_EQ(t.column("porosity")[r], lp[r]["porosity_eq62_1"].get<double>());
     EXPECT_EQ(t.column("strain_zz")[r], lp[r]["eps_zz_1"].get<double>());
     EXPECT_EQ(t.column("permeability_m2")[r], lp[r]["permeability_m2"].get<double>());

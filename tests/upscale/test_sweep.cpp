@@ -137,7 +137,7 @@ TEST(Sweep, ReplicateTableRowsAreTheMeansOfTheSummaries) {
                                                                     {"k0_ratio", "K0_1"}, {"grain_size_m", "D_a_m"}};
   for (size_t row = 0; row < rows; ++row) {
     const json &a = s0["load_points"][row], &b = s1["load_points"][row];
-    EXPECT_EQ(t.column("effective_stress_Pa")[row], a["sigma_target_Pa"].get<double>());
+    EXPECT_EQ(t.column("effective_stress_Pa")[row], a["sigma_nominal_Pa"].get<double>());
     for (const auto& [column, key] : columns) {
       const double x = a[key].get<double>(), y = b[key].get<double>();
       const double mean = (x + y) / 2.0;

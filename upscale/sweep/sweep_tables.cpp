@@ -171,7 +171,12 @@ TableData uniaxial_strain_table(const std::string& name, const std::vector<Point
       {"broken_bonds", [](const json& r, const std::string& w) { return number(r, "broken_tensile_1", w) + number(r, "broken_shear_1", w); }},
   };
   if (cement) columns.insert(columns.begin() + 1, from("porosity_with_cement", "porosity_with_cement_1"));
-  TableData t = table_from_records(name, reps, recs, from("effective_stress_Pa", "sigma_target_Pa"), 0.0, columns);
+  // the axis: the stress each point is recorded for (identical across replicates, whose time steps
+  // differ), or, in summaries without it, the servo target
+  const bool nominal = std::all_of(recs.begin(), recs.end(), [](const auto& r) {
+    return std::all_of(r.begin(), r.end(), [](const json* x) { return x->contains("sigma_nominal_Pa") && (*x)["sigma_nominal_Pa"].is_number(); });
+  });
+  TableData t = table_from_records(name, reps, recs, from("effective_stress_Pa", nominal ? "sigma_nominal_Pa" : "sigma_target_Pa"), 0.0, columns);
   // Multipliers against the loading's first row (the seated state), from the mean columns.
   double phi0 = 0, k0 = 0, s0 = 0;
   {
@@ -180,7 +185,7 @@ TableData uniaxial_strain_table(const std::string& name, const std::vector<Point
       const json& first = records(p, "load_points")[0];
       phi.push_back(number(first, "porosity_eq62_1", point_name(p) + " load point 0"));
       k.push_back(number(first, "permeability_m2", point_name(p) + " load point 0"));
-      s0 = number(first, "sigma_target_Pa", point_name(p) + " load point 0");
+      s0 = t.column("effective_stress_Pa")[0];
     }
     phi0 = mean_std(phi).mean;
     k0 = mean_std(k).mean;

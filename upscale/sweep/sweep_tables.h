@@ -2,8 +2,9 @@
 // functions over the summary.json "test" objects, testable without running DEM.
 //
 //   uniaxial_strain (base test uniaxial_strain): one row per load point (the seated point, then
-//     each load step), axis effective_stress_Pa = the point's target sigma_target_Pa (identical
-//     across replicates, else refused); columns porosity (porosity_eq62_1, seed Eq. 6.2),
+//     each load step), axis effective_stress_Pa = the stress the point is recorded for,
+//     sigma_nominal_Pa (sigma_target_Pa in summaries without it; identical across replicates,
+//     else refused); columns porosity (porosity_eq62_1, seed Eq. 6.2),
 //     strain_zz (eps_zz_1), permeability_m2 (Kozeny-Carman, seed Eq. 6.3), k_over_k0
 //     (k_over_k0_1), k0_ratio (K0_1 = sigma_h / sigma_v), grain_size_m (D_a_m, seed Eq. 6.4),
 //     broken_bonds (broken_tensile_1 + broken_shear_1), porosity_with_cement
