@@ -71,7 +71,8 @@ Table1D::Table1D(std::string name, std::vector<double> axis, std::vector<double>
 }
 
 size_t Table1D::segment(double x) const {
-  if (!extrapolate_ && !(x >= axis_.front() && x <= axis_.back()))
+  const double edge = kEdgeTolerance * (axis_.back() - axis_.front());
+  if (!extrapolate_ && !(x >= axis_.front() - edge && x <= axis_.back() + edge))
     throw TableError("table '" + name_ + "': " + num(x) + " is outside the axis range [" + num(axis_.front()) + ", " +
                      num(axis_.back()) + "] (extrapolation not enabled)");
   const auto it = std::upper_bound(axis_.begin() + 1, axis_.end() - 1, x);

@@ -8,6 +8,10 @@
 // positive), so v(x) = exp(interp(ln v)); all values must then be > 0.
 // Outside the axis range evaluation is an error naming the table, the value and the range, unless
 // extrapolation was asked for (then along the end segment's secant, in ln v if log_values).
+// The ends are the same for every caller: within kEdgeTolerance of the axis span beyond an end a
+// point is still inside (evaluated on the end segment's secant), so a field that starts exactly
+// on a node runs (an implicit solver's trial states step a rounding error past it) and passes
+// the same check it is run with.
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -21,6 +25,8 @@ class TableError : public std::runtime_error {
 };
 
 enum class Interpolation { linear, monotone_cubic };
+
+inline constexpr double kEdgeTolerance = 1e-9;  // of the axis span (max - min)
 
 class Table1D {
  public:

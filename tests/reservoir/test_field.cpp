@@ -12,9 +12,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "closed_form_table.h"
 #include "field.h"
 #include "forecast.h"
 #include "porelab/h5.h"
+#include "table_io.h"
 
 using namespace reservoir;
 
@@ -183,4 +185,32 @@ TEST(Field, StressTransferFromTwoTableFiles) {
   const ColumnState s2 = StressTransfer(c2.layers, c2.table, 0.8, 0.6).at(0.45);
   for (size_t j = 0; j < s1.sigma_h_Pa.size(); ++j) EXPECT_DOUBLE_EQ(s1.sigma_h_Pa[j], s2.sigma_h_Pa[j]) << j;
   std::filesystem::remove_all(dir);
+}
+
+// A table whose axis starts exactly at the initial effective stress (a ROCKTAB that ends at the
+// initial pressure): `check` accepts it, and the run completes although CVODE's trial states step a
+// rounding error below the first node (the ends' tolerance, upscale/table.h).
+TEST(Forecast, RunsOnATableThatStartsAtTheInitialState) {
+  upscale::TableData t = upscale::ewing_bank_closed_form_table();
+  const std::vector<double> s = t.columns["effective_stress_Pa"];
+  upscale::TableData cut = t;
+  for (auto& [name, column] : cut.columns) {
+    std::vector<double> kept;
+    // the row at exactly 26 MPa, linear between the 25 and 27.5 MPa rows, then the rows above
+    for (size_t r = 0; r + 1 < s.size(); ++r)
+      if (s[r] == 25e6) kept.push_back(name == "effective_stress_Pa" ? 26e6 : column[r] + 0.4 * (column[r + 1] - column[r]));
+    for (size_t r = 0; r < s.size(); ++r)
+      if (s[r] > 26e6) kept.push_back(column[r]);
+    column = kept;
+  }
+  const auto dir = scratch("edge");
+  std::filesystem::create_directories(dir);
+  upscale::write_table_csv(cut, dir / "edge.csv");
+  const std::string text = replace(read(fields + "opm_linear_1d.toml"), "table = \"../tables/ewing_bank_closed_form.csv\"",
+                                   "table = \"" + (dir / "edge.csv").string() + "\"");
+  const Field f = load_field_text(text, fields + "edge.toml");
+  EXPECT_EQ(f.depletion->rock.min_stress(), 26e6);
+  const nlohmann::json r = run_forecast(f, dir / "out", true);
+  EXPECT_EQ(r["status"], "ok");
+  EXPECT_GT(r["cumulative_m3"].get<double>(), 4e5);
 }
