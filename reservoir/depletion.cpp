@@ -56,13 +56,28 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   k_.assign(n_, 0);
   rho_.assign(n_, 0);
   const Grid& g = s_.grid;
-  if (g.geometry == Geometry::radial && !(std::log(g.centre[0] / g.inner) + s_.well.skin > 0))
-    throw porelab::Error(fmt::format("[well] key 'skin' = {:.6g}: ln(r_0 / r_w) + skin = {:.4g} must be > 0 (r_0 = {:.4g} m, the first cell "
-                                     "centre; r_w = {:.4g} m); a more negative skin needs a finer or wider first cell",
-                                     s_.well.skin, std::log(g.centre[0] / g.inner) + s_.well.skin, g.centre[0], g.inner));
-  t_well_geom_ = g.geometry == Geometry::radial
-                     ? 2 * std::numbers::pi * g.thickness / (std::log(g.centre[0] / g.inner) + s_.well.skin)
-                     : g.g_minus[0];
+  switch (s_.well.model) {
+    case WellModel::face:
+      if (g.geometry != Geometry::linear) throw porelab::Error("[well] key 'model' = \"face\": only a linear grid has a well face");
+      t_well_geom_ = g.g_minus[0];
+      break;
+    case WellModel::given:
+      t_well_geom_ = s_.well.connection_factor_m3 / s_.rock.initial_permeability();
+      break;
+    case WellModel::peaceman: {
+      const bool radial = g.geometry == Geometry::radial;
+      const double dx = g.face[1] - g.face[0];
+      const double r_eq = radial ? g.centre[0] : 0.14 * std::sqrt(dx * dx + g.width * g.width);
+      const double r_w = radial ? g.inner : s_.well.radius_m;
+      const double d = std::log(r_eq / r_w) + s_.well.skin;
+      if (!(d > 0))
+        throw porelab::Error(fmt::format("[well] ln(r_eq / r_w) + skin = {:.4g} must be > 0 (r_eq = {:.4g} m, {}; r_w = {:.4g} m, skin {:.6g}): "
+                                         "a larger first cell or a smaller well radius or skin magnitude",
+                                         d, r_eq, radial ? "the first cell centre" : "0.14 sqrt(dx^2 + width^2)", r_w, s_.well.skin));
+      t_well_geom_ = 2 * std::numbers::pi * g.thickness / d;
+      break;
+    }
+  }
   t_outer_geom_ = g.g_plus[n_ - 1];
 }
 

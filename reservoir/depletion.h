@@ -6,8 +6,8 @@
 //   T_{i+1/2} = 1 / (mu (1/(k_i G+_i) + 1/(k_{i+1} G-_{i+1})))  (two half-cell conductances)
 //   linear: G = A / (half-cell length);  radial: G = 2 pi h / ln(r_face / r_centre)   [m]
 // Faces: linear uniform on [0, L] (A = width x thickness); radial geometric on [r_w, r_e], cell
-// centres at the geometric mean of their faces.  The well is the inner face:
-//   q_w = rho_0 T_w (p_0 - p_wf),  T_w = k_0 G-_0 / mu   (radial: 2 pi h k_0 / (mu (ln(r_0/r_w) + skin)))
+// centres at the geometric mean of their faces.  The well connects to the first cell (WellModel):
+//   q_w = rho_0 T_w (p_0 - p_wf),  T_w = k_0 W / mu   (radial Peaceman: W = 2 pi h / (ln(r_0/r_w) + skin))
 // constant BHP, or constant rate q_target (volume at rho_ref) until the bottom-hole pressure
 // p_wf = p_0 - q_w/(rho_0 T_w) reaches p_limit (found by CVODE's root finding, g = rho_0 T_w
 // (p_0 - p_limit) - rho_ref q_target), then q_w = rho_0 T_w (p_0 - p_limit) for good; the
@@ -46,13 +46,26 @@ struct Grid {
   double total_volume() const;
 };
 
+// The well's connection to the first cell, q_w = rho_0 (k_0 / mu) W (p_0 - p_wf), W in m:
+//   face (linear only): W = G-_0 = A / (dx/2), the x = 0 face of the first cell
+//   peaceman: a vertical well at the first cell's centre (Peaceman 1978, as OPM Flow computes its
+//     connection factor): W = 2 pi h / (ln(r_eq / r_w) + skin); linear cells dx x width:
+//     r_eq = 0.14 sqrt(dx^2 + width^2) (isotropic k); radial: r_eq = r_0, the first cell centre
+//   given: W = connection_factor / k_i (connection_factor = k W in m^3 at the initial state; OPM's
+//     CF in cP rm3/day/bar is 8.64e12 x this), so the connection follows the well cell's
+//     permeability (OPM's transmissibility multiplier of the well cell) as the others do.
+enum class WellModel { face, peaceman, given };
+
 struct Well {
   enum class Control { bhp, rate };
   Control control = Control::bhp;
+  WellModel model = WellModel::peaceman;
+  double radius_m = 0.1;            // peaceman on a linear grid (radial: the grid's well_radius)
+  double connection_factor_m3 = 0;  // given
   double bhp_Pa = 0;                // control = bhp
   double rate_m3_per_s = 0;         // control = rate: volume at the reference density
   double bhp_limit_Pa = 0;          // control = rate: the pressure limit it switches to
-  double skin = 0;                  // radial only
+  double skin = 0;                  // peaceman
 };
 
 struct OuterBoundary {

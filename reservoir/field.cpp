@@ -138,9 +138,19 @@ void read_depletion(const TomlTable& top, Field& f) {
       s.well.bhp_limit_Pa = positive(w, "bhp_limit", dim::pressure);
       w.require(s.well.bhp_limit_Pa < s.initial_pressure_Pa, "bhp_limit", "must be below the initial pressure");
     }
+    const bool linear = s.grid.geometry == Geometry::linear;
+    const std::string model = w.string("model", w.has("connection_factor") ? "given" : "peaceman");
+    w.require(model == "peaceman" || model == "face" || model == "given", "model", "expected \"peaceman\", \"face\" (linear grids) or \"given\"");
+    w.require(model != "face" || linear, "model", "\"face\" needs a linear grid (a radial grid's well is its inner boundary)");
+    s.well.model = model == "face" ? WellModel::face : model == "given" ? WellModel::given : WellModel::peaceman;
+    if (model == "given") s.well.connection_factor_m3 = positive(w, "connection_factor", dim::volume);
+    w.require(model == "given" || !w.has("connection_factor"), "connection_factor", "only with model = \"given\"");
+    if (model == "peaceman" && linear) s.well.radius_m = positive(w, "radius", dim::length);
+    w.require(!w.has("radius") || (model == "peaceman" && linear), "radius",
+              "only a Peaceman well on a linear grid takes a radius (a radial grid's is [grid] well_radius)");
     s.well.skin = w.quantity("skin", dim::none, 0.0);
     w.require(s.well.skin >= -6 && s.well.skin <= 1e4, "skin", "must lie in [-6, 10000] (a stimulated well reaches about -5)");
-    w.require(s.grid.geometry == Geometry::radial || s.well.skin == 0, "skin", "only radial grids take a skin");
+    w.require(model == "peaceman" || s.well.skin == 0, "skin", "only a Peaceman well takes a skin");
     // The rock must be defined down to the lowest pressure the well can impose.
     const double p_min = control == "bhp" ? s.well.bhp_Pa : s.well.bhp_limit_Pa;
     const double s_max = s.vertical_stress_Pa - s.biot * p_min;

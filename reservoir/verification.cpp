@@ -32,6 +32,7 @@ DepletionSetup linear_case(int cells) {
   s.grid.outer = 100;
   s.grid.thickness = 10;
   s.grid.width = 10;
+  s.well.model = WellModel::face;  // the analytic solution holds the BHP on the x = 0 face
   s.well.control = Well::Control::bhp;
   s.well.bhp_Pa = 20e6;
   return s;

@@ -133,3 +133,10 @@ add_test(NAME Validate.OpmFlowRocktab
                  --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d.toml
                  --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_rocktab)
 set_tests_properties(Validate.OpmFlowRocktab PROPERTIES LABELS validate SKIP_RETURN_CODE 77)
+# the same twin on BHP control: the Peaceman well index against Flow's, rates within 3% of Flow at
+# <= 0.25-day steps (its own time-step error printed)
+add_test(NAME Validate.OpmFlowPeacemanBhp
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reservoir/validate_opm_rocktab.py --reservoir $<TARGET_FILE:reservoir_app>
+                 --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d.toml
+                 --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_peaceman_bhp --bhp 30 --fine)
+set_tests_properties(Validate.OpmFlowPeacemanBhp PROPERTIES LABELS validate SKIP_RETURN_CODE 77 TIMEOUT 1200)

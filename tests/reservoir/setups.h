@@ -42,6 +42,7 @@ inline DepletionSetup stress_sensitive_setup(Geometry geometry, int cells) {
   s.initial_pressure_Pa = 30e6;
   s.vertical_stress_Pa = 60e6;
   s.rock = Rock::closed_form(30e6, 0.25, 2e-9, 1e-13, std::log(10.0) / 1e6);
+  s.well.model = geometry == Geometry::linear ? WellModel::face : WellModel::peaceman;
   s.well.control = Well::Control::bhp;
   s.well.bhp_Pa = 28e6;
   return s;

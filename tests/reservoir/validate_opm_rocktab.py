@@ -1,15 +1,19 @@
 #!/usr/bin/python3
 """OPM Flow against `reservoir run` on the same table, grid, fluid and well (docs/validation.md).
 
-  validate_opm_rocktab.py --reservoir BIN --upscale BIN --field FIELD.toml --deck DECK.DATA --work DIR
+  validate_opm_rocktab.py --reservoir BIN --upscale BIN --field FIELD.toml --deck DECK.DATA --work DIR [--bhp MPA] [--fine]
 
 1. `reservoir run FIELD` (its summary gives the initial porosity and permeability and the stresses);
 2. `upscale export` of the field's [rock] table as DIR/ROCKTAB.INC (multipliers 1 at the initial
    effective stress, pressure p = (sigma_v - sigma'_v) / alpha in barsa);
-3. checks that the deck's PORO, PERMX and connection factor are the field's (PORO, PERM in mD, and
-   CF = k A / (dx/2) in cP rm3/day/bar for the field's x = 0 face well), so the twin cannot drift;
+3. checks that the deck's PORO, PERMX and well are the field's (PORO, PERM in mD; a Peaceman well:
+   CF left to Flow and the diameter 2 r_w; a face well: CF = k A / (dx/2) in cP rm3/day/bar), so
+   the twin cannot drift;
 4. `flow DECK` in DIR, its summary read with OPM's `summary` tool;
-5. cumulative production at 1, 2, 5 and 10 years and at the end: OPM within 2% of the field.
+5. cumulative production at 1 month, 1, 2, 5 and 10 years and at the end: OPM within 2% of the
+   field; with --bhp both wells on BHP control and the rates within 3% too; with --fine OPM also
+   at <= 0.25-day steps (TUNING, --enable-tuning), which is then the reference, and its own
+   time-step error (its own steps against those) printed beside.
 Writes DIR/comparison.csv.  Exit 0 pass, 1 fail, 77 OPM Flow not installed (ctest: skipped).
 """
 import argparse
@@ -25,7 +29,8 @@ import tomllib
 
 MD = 9.869233e-16            # m^2 per millidarcy
 CF_METRIC = 86400 * 1e5 / 1e-3  # m^3 (k A / L) -> cP rm3/day/bar
-TOLERANCE = 0.02
+TOLERANCE = 0.02       # cumulative production
+RATE_TOLERANCE = 0.03  # rates, on BHP control
 YEAR = 365.25 * 86400
 
 
@@ -41,6 +46,16 @@ def run(cmd, cwd=None):
     return r.stdout
 
 
+def metres_of(v):
+    """A field length: a number (m) or a string "<number> m"."""
+    if isinstance(v, str):
+        number, _, unit = v.partition(" ")
+        if unit != "m":
+            fail(f"length {v!r}: this check reads lengths in m")
+        return float(number)
+    return float(v)
+
+
 def deck_value(deck, keyword):
     """The first value after KEYWORD ('N*value' or 'value'), or of the COMPDAT CF item."""
     m = re.search(rf"^{keyword}\s*\n(?:--.*\n)*\s*(?:\d+\*)?([0-9.eE+-]+)", deck, re.M)
@@ -53,6 +68,8 @@ def main():
     a = argparse.ArgumentParser()
     for k in ("reservoir", "upscale", "field", "deck", "work"):
         a.add_argument("--" + k, required=True)
+    a.add_argument("--bhp", help="BHP control at this pressure (MPa) in both, instead of the files' rate control")
+    a.add_argument("--fine", action="store_true", help="also run OPM at <= 0.25-day steps (TUNING) and report its time-step error")
     args = a.parse_args()
     if not shutil.which("flow") or not shutil.which("summary"):
         print("validate_opm_rocktab: SKIP: OPM Flow is not installed (`./porelab validate` installs libopm-simulators-bin)")
@@ -62,7 +79,17 @@ def main():
     os.makedirs(work)
 
     # 1. the field
-    run([args.reservoir, "run", args.field, "--out", os.path.join(work, "field"), "--quiet"])
+    sets = []
+    if args.bhp:  # the same well on BHP control: the field's [well] rate keys replaced
+        text = open(args.field).read()
+        text = re.sub(r'^control = "rate"\n', f'control = "bhp"\nbhp = "{float(args.bhp)!r} MPa"\n', text, flags=re.M)
+        text = re.sub(r'^(rate|bhp_limit) = .*\n', "", text, flags=re.M)
+        table_line = re.search(r'^table = "(.*)"', text, re.M)
+        text = text.replace(table_line.group(0), f'table = "{os.path.join(os.path.dirname(os.path.abspath(args.field)), table_line.group(1))}"')
+        bhp_field = os.path.join(work, "field_bhp.toml")
+        open(bhp_field, "w").write(text)
+    field_path = os.path.join(work, "field_bhp.toml") if args.bhp else args.field
+    run([args.reservoir, "run", field_path, "--out", os.path.join(work, "field"), "--quiet"])
     summary = json.load(open(os.path.join(work, "field", "summary.json")))
     forecast = list(csv.DictReader(open(os.path.join(work, "field", "forecast.csv"))))
     with open(args.field, "rb") as f:
@@ -83,63 +110,89 @@ def main():
     # 3. the deck's numbers are the field's
     deck = open(args.deck).read()
     n = summary["cells"]
-    def metres(key):
-        v = grid[key]
-        if isinstance(v, str):
-            number, _, unit = v.partition(" ")
-            if unit != "m":
-                fail(f"{args.field}: [grid] {key} = {v!r}: this check reads lengths in m")
-            return float(number)
-        return float(v)
-    length, width, thick = metres("length"), metres("width"), metres("thickness")
+    length, width, thick = (metres_of(grid[key]) for key in ("length", "width", "thickness"))
     k = summary["initial_permeability_m2"]
-    cf = k * width * thick / (length / n / 2) * CF_METRIC
-    comp = re.search(r"^COMPDAT\s*\n(?:--.*\n)*\s*'P'\s+\S+\s+\S+\s+\S+\s+\S+\s+\S+\s+\S+\s+([0-9.eE+-]+)", deck, re.M)
+    well = field["well"]
+    comp = re.search(r"^COMPDAT\s*\n(?:--.*\n)*\s*'P'(?:\s+\S+){6}\s+(\S+)\s+(\S+)", deck, re.M)
     if not comp:
-        fail("the deck's COMPDAT has no connection factor (item 8)")
-    for name, deck_v, field_v in (("PORO", deck_value(deck, "PORO"), summary["initial_porosity_1"]),
-                                  ("PERMX (mD)", deck_value(deck, "PERMX"), k / MD),
-                                  ("COMPDAT CF (cP rm3/day/bar)", float(comp.group(1)), cf)):
+        fail("the deck's COMPDAT has no connection factor and diameter (items 8, 9)")
+    checks = [("PORO", deck_value(deck, "PORO"), summary["initial_porosity_1"]), ("PERMX (mD)", deck_value(deck, "PERMX"), k / MD)]
+    if well.get("model", "peaceman") == "face":
+        checks.append(("COMPDAT CF (cP rm3/day/bar)", float(comp.group(1)), k * width * thick / (length / n / 2) * CF_METRIC))
+    else:  # Peaceman: Flow computes the factor from the diameter
+        if comp.group(1) != "1*":
+            fail("a Peaceman field's twin deck leaves COMPDAT's CF to Flow (1*)")
+        checks.append(("COMPDAT diameter (m)", float(comp.group(2)), 2 * metres_of(well["radius"])))
+    for name, deck_v, field_v in checks:
         if abs(deck_v / field_v - 1) > 1e-6:
             fail(f"{args.deck}: {name} = {deck_v!r}, the field gives {field_v!r} (the table changed? write the field's value into the deck)")
 
-    # 4. OPM Flow
+    # 4. OPM Flow (and at <= 0.25-day steps for its own time-step error)
     case = os.path.splitext(os.path.basename(args.deck))[0]
-    shutil.copy(args.deck, work)
-    run(["flow", case + ".DATA", "--output-dir=opm"], cwd=work)
-    out = run(["summary", "-r", os.path.join(work, "opm", case), "TIME", "FOPT", "FOPR", "WBHP:P"])
-    opm = []
-    for line in out.splitlines():
-        f = line.split()
-        if len(f) == 4 and not f[0].isalpha():
-            opm.append([float(x) for x in f])
-    if not opm:
-        fail("no summary rows from OPM Flow")
+    deck_text = deck
+    if args.bhp:
+        deck_text, count = re.subn(r"^ 'P' 'OPEN' 'ORAT' .*/$", f" 'P' 'OPEN' 'BHP' 5* {10 * float(args.bhp)!r} /", deck_text, flags=re.M)
+        if count != 1:
+            fail("the deck's WCONPROD line is not the expected ORAT one")
 
-    # 5. cumulative production
-    rows = []
-    worst = 0.0
-    for r in forecast[1:]:
-        t_d = float(r["time_s"]) / 86400
-        o = min(opm, key=lambda x: abs(x[0] - t_d))
+    def flow(text, name, *options):
+        open(os.path.join(work, name + ".DATA"), "w").write(text)
+        run(["flow", name + ".DATA", "--output-dir=" + name, *options], cwd=work)
+        out = run(["summary", "-r", os.path.join(work, name, name), "TIME", "FOPT", "FOPR", "WBHP:P"])
+        rows = [[float(x) for x in line.split()] for line in out.splitlines() if len(line.split()) == 4 and not line.split()[0].isalpha()]
+        if not rows:
+            fail(f"no summary rows from OPM Flow ({name})")
+        return rows
+
+    opm = flow(deck_text, case)
+    fine = None
+    if args.fine:
+        # TUNING: first step 0.01 day, at most 0.25 day
+        fine = flow(deck_text.replace("SCHEDULE\n", "SCHEDULE\nTUNING\n 0.01 0.25 /\n/\n/\n", 1), case + "_FINE", "--enable-tuning=true")
+
+    # 5. cumulative production (and rates with --bhp) at 1 month, 1, 2, 5 and 10 years
+    def at(rows, t_d):
+        o = min(rows, key=lambda x: abs(x[0] - t_d))
         if abs(o[0] - t_d) > 1e-3:
             fail(f"OPM has no report step at {t_d} days")
-        cum = float(r["cumulative_m3"])
-        rel = o[1] / cum - 1 if cum > 0 else 0.0
-        rows.append((t_d / 365.25, cum, o[1], rel, float(r["rate_m3_per_s"]) * 86400, o[2], float(r["bhp_Pa"]) / 1e5, o[3]))
+        return o
+
+    # the reference: OPM at <= 0.25-day steps where it ran, else at its own steps
+    ref = fine if fine else opm
+    rows = []
+    for r in forecast[1:]:
+        t_d = float(r["time_s"]) / 86400
+        o, f_ = at(ref, t_d), at(opm, t_d)
+        rows.append((t_d / 365.25, float(r["cumulative_m3"]), o[1], f_[1], float(r["rate_m3_per_s"]) * 86400, o[2], f_[2],
+                     float(r["bhp_Pa"]) / 1e5, o[3]))
     with open(os.path.join(work, "comparison.csv"), "w") as f:
-        f.write("time_yr,field_cumulative_m3,opm_cumulative_m3,relative_difference_1,field_rate_m3_per_day,opm_rate_m3_per_day,"
-                "field_bhp_bar,opm_bhp_bar\n")
+        f.write(f"time_yr,field_cumulative_m3,opm_cumulative_m3{'_fine_steps' if fine else ''},opm_own_steps_cumulative_m3,field_rate_m3_per_day,"
+                f"opm_rate_m3_per_day{'_fine_steps' if fine else ''},opm_own_steps_rate_m3_per_day,field_bhp_bar,opm_bhp_bar\n")
         for row in rows:
             f.write(",".join(f"{x!r}" for x in row) + "\n")
-    print(f"{'t (yr)':>7} {'field cum (m3)':>15} {'OPM cum (m3)':>13} {'diff':>7} {'rate field/OPM (m3/d)':>22} {'BHP field/OPM (bar)':>20}")
+    rel = lambda a, b: a / b - 1 if b else 0.0
+    print(f"OPM {'at <= 0.25-day steps' if fine else 'at its own steps'} against the field"
+          + ("; last columns: OPM at its own steps against OPM at <= 0.25-day steps (its time-step error)" if fine else ""))
+    print(f"{'t (yr)':>7} {'cum field':>11} {'cum OPM':>11} {'diff':>7} {'rate field':>11} {'rate OPM':>10} {'diff':>7}"
+          + (f" {'own steps: cum':>15} {'rate':>7}" if fine else "") + f" {'BHP field/OPM (bar)':>20}")
+    worst_cum = worst_rate = 0.0
+    marks = (1 / 12, 1, 2, 5, 10)
     for row in rows:
-        if any(abs(row[0] - y) < 1e-6 for y in (1, 2, 5, 10)) or row is rows[-1]:
-            worst = max(worst, abs(row[3]))
-            print(f"{row[0]:7.2f} {row[1]:15.1f} {row[2]:13.1f} {100 * row[3]:6.2f}% {row[4]:10.2f} / {row[5]:9.2f} {row[6]:9.1f} / {row[7]:8.1f}")
-    print(f"largest cumulative difference {100 * worst:.2f}% (tolerance {100 * TOLERANCE:.0f}%); {work}/comparison.csv")
-    if worst > TOLERANCE:
-        fail(f"OPM's cumulative production differs by {100 * worst:.2f}% (> {100 * TOLERANCE:.0f}%)")
+        if not (any(abs(row[0] - y) < 1e-6 for y in marks) or row is rows[-1]):
+            continue
+        dc, dr = rel(row[2], row[1]), rel(row[5], row[4])
+        worst_cum = max(worst_cum, abs(dc))
+        worst_rate = max(worst_rate, abs(dr))
+        line = f"{row[0]:7.3f} {row[1]:11.1f} {row[2]:11.1f} {100 * dc:6.2f}% {row[4]:11.3f} {row[5]:10.3f} {100 * dr:6.2f}%"
+        if fine:
+            line += f" {100 * rel(row[3], row[2]):14.2f}% {100 * rel(row[6], row[5]):6.2f}%"
+        print(line + f" {row[7]:9.1f} / {row[8]:8.1f}")
+    print(f"largest difference: cumulative {100 * worst_cum:.2f}% (tolerance {100 * TOLERANCE:.0f}%)"
+          + (f", rate {100 * worst_rate:.2f}% (tolerance {100 * RATE_TOLERANCE:.0f}%)" if args.bhp else "") + f"; {work}/comparison.csv")
+    if worst_cum > TOLERANCE:
+        fail(f"OPM's cumulative production differs by {100 * worst_cum:.2f}% (> {100 * TOLERANCE:.0f}%)")
+    if args.bhp and worst_rate > RATE_TOLERANCE:
+        fail(f"OPM's rate differs by {100 * worst_rate:.2f}% (> {100 * RATE_TOLERANCE:.0f}%)")
     print("validate_opm_rocktab: PASS")
 
 
