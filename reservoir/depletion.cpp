@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace reservoir {
@@ -45,6 +46,7 @@ double Grid::total_volume() const {
 }
 
 Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
+  periods_ = s_.well.periods();
   s_.grid.build();
   n_ = static_cast<size_t>(s_.grid.cells);
   v_total_ = s_.grid.total_volume();
@@ -118,10 +120,34 @@ double Depletion::well_conductance(double p0, double k0) const {
   return s_.fluid.density(p0) * k0 * t_well_geom_ / s_.fluid.viscosity_Pa_s;
 }
 
+std::vector<WellPeriod> Well::periods() const {
+  if (!schedule.empty()) return schedule;
+  WellPeriod p;
+  p.end_s = std::numeric_limits<double>::infinity();
+  p.control = control == Control::bhp ? WellPeriod::Control::bhp : WellPeriod::Control::rate;
+  p.bhp_Pa = bhp_Pa;
+  p.rate_m3_per_s = rate_m3_per_s;
+  p.limit_Pa = bhp_limit_Pa;
+  return {p};
+}
+
+double Depletion::held_pressure() const {
+  const WellPeriod& w = period();
+  if (w.control == WellPeriod::Control::bhp) return w.bhp_Pa;
+  if (w.control == WellPeriod::Control::rate && on_limit_) return w.limit_Pa;
+  return NAN;
+}
+
 double Depletion::well_mass_rate(double p0, double k0) const {
-  if (s_.well.control == Well::Control::bhp) return well_conductance(p0, k0) * (p0 - s_.well.bhp_Pa);
-  if (on_limit_) return well_conductance(p0, k0) * (p0 - s_.well.bhp_limit_Pa);
-  return s_.fluid.reference_density * s_.well.rate_m3_per_s;
+  const double held = held_pressure();
+  if (!std::isnan(held)) return well_conductance(p0, k0) * (p0 - held);
+  return period().control == WellPeriod::Control::shut ? 0.0 : s_.fluid.reference_density * period().rate_m3_per_s;
+}
+
+double Depletion::limit_margin(double p0, double k0) const {
+  const WellPeriod& w = period();
+  const double sign = w.rate_m3_per_s < 0 ? -1.0 : 1.0;
+  return sign * (well_conductance(p0, k0) * (p0 - w.limit_Pa) - s_.fluid.reference_density * w.rate_m3_per_s);
 }
 
 int Depletion::rhs(double, const double* u, double* du) {
@@ -187,8 +213,7 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
       diag[i + 1] -= dF_duj / g.volume[i + 1];
     }
     double dqw_du0 = 0;
-    if (s_.well.control == Well::Control::bhp || on_limit_) {
-      const double p_w = s_.well.control == Well::Control::bhp ? s_.well.bhp_Pa : s_.well.bhp_limit_Pa;
+    if (const double p_w = held_pressure(); !std::isnan(p_w)) {
       const double G = t_well_geom_ / mu;
       dqw_du0 = ((drho[0] * k_[0] + rho_[0] * dk[0]) * G * (p_[0] - p_w) + rho_[0] * k_[0] * G) * dpdu[0];
     }
@@ -248,7 +273,8 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   const double k0 = s_.rock.permeability(o.effective_stress_Pa[0]);
   o.well_rate_kg_per_s = well_mass_rate(o.pressure_Pa[0], k0);
   o.on_pressure_limit = on_limit_;
-  o.bhp_Pa = o.pressure_Pa[0] - o.well_rate_kg_per_s / well_conductance(o.pressure_Pa[0], k0);
+  o.bhp_Pa = period().control == WellPeriod::Control::shut ? NAN
+                                                             : o.pressure_Pa[0] - o.well_rate_kg_per_s / well_conductance(o.pressure_Pa[0], k0);
   return o;
 }
 
@@ -259,8 +285,11 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   const double p0 = s_.initial_pressure_Pa;
   double dp = opt.pressure_scale_Pa;
   if (dp <= 0) {
-    const double p_well = s_.well.control == Well::Control::bhp ? s_.well.bhp_Pa : s_.well.bhp_limit_Pa;
-    dp = std::max(1e5, std::abs(p0 - p_well));
+    dp = 1e5;
+    for (const auto& w : periods_) {
+      if (w.control == WellPeriod::Control::bhp) dp = std::max(dp, std::abs(p0 - w.bhp_Pa));
+      if (w.control == WellPeriod::Control::rate) dp = std::max(dp, std::abs(p0 - w.limit_Pa));
+    }
   }
   CvodeOptions o;
   o.rtol = opt.rtol;
@@ -269,49 +298,65 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   o.exact_linear_invariants = true;  // mass balance to rounding (see the header)
   if (opt.jacobian != SolveOptions::Jacobian::dense) o.lower_bandwidth = o.upper_bandwidth = 1;
   std::vector<double> u(n_ + 2, 0.0);
+  period_ = 0;
   on_limit_ = false;
   switch_time_ = -1;
+  switch_times_.clear();
   Cvode cvode([this](double t, const double* y, double* ydot) { return rhs(t, y, ydot); }, u, 0.0, o);
   if (opt.jacobian == SolveOptions::Jacobian::analytic)
     cvode.set_band_jacobian([this](double, const double* y, const Cvode::BandSetter& set) { return jacobian(y, set); });
-  const bool can_switch = s_.well.control == Well::Control::rate;
-  if (can_switch)
-    cvode.set_roots(1, [this](double, const double* y, double* g) {
-      try {
-        const double p0 = pressure_from_removed(0, y[1]);
-        const double k0 = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0);
-        g[0] = on_limit_ ? 1.0 : well_conductance(p0, k0) * (p0 - s_.well.bhp_limit_Pa) -
-                                     s_.fluid.reference_density * s_.well.rate_m3_per_s;
+  cvode.set_roots(1, [this](double, const double* y, double* g) {
+    try {
+      if (period().control != WellPeriod::Control::rate || on_limit_) {
+        g[0] = 1.0;  // nothing to find in this period
         return 0;
-      } catch (const std::exception& e) {
-        rhs_failure_ = e.what();
-        return -1;
       }
-    });
-  last_ = SolveResult{};
-  if (can_switch) {
-    // A rate the well cannot deliver even at t = 0 starts on the pressure limit (no sign change to find).
-    double g0;
-    const double p0 = s_.initial_pressure_Pa;
-    g0 = well_conductance(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0)) * (p0 - s_.well.bhp_limit_Pa) -
-         s_.fluid.reference_density * s_.well.rate_m3_per_s;
-    if (g0 <= 0) {
-      on_limit_ = true;
-      switch_time_ = 0;
+      const double p0 = pressure_from_removed(0, y[1]);
+      g[0] = limit_margin(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0));
+      return 0;
+    } catch (const std::exception& e) {
+      rhs_failure_ = e.what();
+      return -1;
     }
-  }
+  });
+  // A rate the well cannot deliver even as its period starts starts on the pressure limit (no
+  // sign change to find).
+  auto start_period = [&](const std::vector<double>& y, double t) {
+    on_limit_ = false;
+    if (period().control != WellPeriod::Control::rate) return;
+    const double pw = pressure_from_removed(0, y[1]);
+    if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw)) <= 0) {
+      on_limit_ = true;
+      switch_times_.push_back(t);
+      if (switch_time_ < 0) switch_time_ = t;
+    }
+  };
+  last_ = SolveResult{};
+  start_period(u, 0.0);
   if (report) report(snapshot(0.0, u));
+  std::vector<double> y = u;
   for (double t : times) {
     try {
-      const std::vector<double>* y = &cvode.advance(t);
-      while (cvode.root_found()) {
-        // The bottom-hole pressure reached its limit: switch, restart, go on to t.
-        on_limit_ = true;
-        switch_time_ = cvode.time();
-        cvode.reinit(cvode.time(), *y);
-        y = &cvode.advance(t);
+      for (;;) {
+        while (period_ + 1 < periods_.size() && period().end_s <= cvode.time()) {  // the next period starts here
+          ++period_;
+          cvode.reinit(cvode.time(), y);
+          start_period(y, cvode.time());
+        }
+        if (cvode.time() >= t) break;
+        // to t, or to the end of the period first
+        const double goal = period_ + 1 < periods_.size() ? std::min(t, period().end_s) : t;
+        y = cvode.advance(goal);
+        while (cvode.root_found()) {
+          // The bottom-hole pressure reached the period's limit: switch, restart, go on.
+          on_limit_ = true;
+          switch_times_.push_back(cvode.time());
+          if (switch_time_ < 0) switch_time_ = cvode.time();
+          cvode.reinit(cvode.time(), y);
+          y = cvode.advance(goal);
+        }
       }
-      if (report) report(snapshot(t, *y));
+      if (report) report(snapshot(t, y));
     } catch (const SolverError& e) {
       last_.stats = cvode.stats();
       last_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -8,10 +8,11 @@
 // Faces: linear uniform on [0, L] (A = width x thickness); radial geometric on [r_w, r_e], cell
 // centres at the geometric mean of their faces.  The well connects to the first cell (WellModel):
 //   q_w = rho_0 T_w (p_0 - p_wf),  T_w = k_0 W / mu   (radial Peaceman: W = 2 pi h / (ln(r_0/r_w) + skin))
-// constant BHP, or constant rate q_target (volume at rho_ref) until the bottom-hole pressure
-// p_wf = p_0 - q_w/(rho_0 T_w) reaches p_limit (found by CVODE's root finding, g = rho_0 T_w
-// (p_0 - p_limit) - rho_ref q_target), then q_w = rho_0 T_w (p_0 - p_limit) for good; the
-// integration restarts there (the right-hand side is not smooth across the switch).  The outer face is closed or
+// constant BHP, or constant rate q_target (volume at rho_ref; < 0 injects) until the bottom-hole
+// pressure p_wf = p_0 - q_w/(rho_0 T_w) reaches p_limit (found by CVODE's root finding, g =
+// sign(q) (rho_0 T_w (p_0 - p_limit) - rho_ref q_target)), then q_w = rho_0 T_w (p_0 - p_limit)
+// for the rest of the period; or shut.  A schedule of such periods (WellPeriod) restarts the
+// integration at each switch and period end (the right-hand side is not smooth across them).  The outer face is closed or
 // held at a constant pressure (same half-cell conductance).
 //
 // State (so that total mass is a linear invariant that BDF with a difference-quotient Jacobian
@@ -56,8 +57,24 @@ struct Grid {
 //     permeability (OPM's transmissibility multiplier of the well cell) as the others do.
 enum class WellModel { face, peaceman, given };
 
+// One period of the well's schedule.  rate > 0 produces, rate < 0 injects (volume at the reference
+// density); a rate period switches to its pressure limit when the bottom-hole pressure reaches it
+// (production: a minimum, bhp_limit; injection: a maximum, e.g. a fraction of the fracture
+// pressure), found by root finding; bhp above the cell pressure injects; shut: no flow.
+struct WellPeriod {
+  enum class Control { bhp, rate, shut };
+  double end_s = 0;                 // the period ends here (the last one: at the run's end)
+  Control control = Control::bhp;
+  double bhp_Pa = 0;
+  double rate_m3_per_s = 0;
+  double limit_Pa = 0;              // rate control: the pressure limit
+};
+
 struct Well {
   enum class Control { bhp, rate };
+  // One period (control, bhp_Pa, rate_m3_per_s, bhp_limit_Pa), or `schedule` when it is not empty.
+  std::vector<WellPeriod> schedule;
+  std::vector<WellPeriod> periods() const;  // the schedule, or the one period
   Control control = Control::bhp;
   WellModel model = WellModel::peaceman;
   double radius_m = 0.1;            // peaceman on a linear grid (radial: the grid's well_radius)
@@ -119,6 +136,8 @@ class Depletion {
   Snapshot snapshot(double t, const std::vector<double>& state) const;
   // When rate control switched to the pressure limit (s), or -1.
   double switch_time() const { return switch_time_; }
+  // Every switch to a period's pressure limit (s).
+  const std::vector<double>& switch_times() const { return switch_times_; }
   // Counters of the last run(), also after it failed.
   const SolveResult& last_result() const { return last_; }
   int rhs(double t, const double* u, double* du);
@@ -132,12 +151,20 @@ class Depletion {
   double dcontent_dp(double p) const;
   double well_conductance(double p0, double k0) const;  // rho_0 T_w, kg/(s Pa)
   double well_mass_rate(double p0, double k0) const;
+  // The root function of the current rate period (>= 0 while its rate is deliverable within its
+  // limit), and the pressure the well holds when on a pressure (bhp, limit); NaN: none.
+  double limit_margin(double p0, double k0) const;
+  double held_pressure() const;
+  const WellPeriod& period() const { return periods_[period_]; }
 
   DepletionSetup s_;
   size_t n_;
   std::vector<double> content0_;          // (rho phi)_i at t = 0
   mutable std::vector<double> p_guess_;   // last pressures, Newton's starting point
   std::vector<double> p_, k_, rho_;       // scratch
+  std::vector<WellPeriod> periods_;
+  size_t period_ = 0;
+  std::vector<double> switch_times_;
   SolveResult last_;
   double v_total_ = 0, t_well_geom_ = 0, t_outer_geom_ = 0;
   std::string rhs_failure_;               // why the last right-hand side failed

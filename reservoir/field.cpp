@@ -1,5 +1,7 @@
 #include "field.h"
 
+#include <limits>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -53,6 +55,37 @@ upscale::TableData read_table_key(const TomlTable& t, const std::string& key, co
   } catch (const std::exception& e) {
     t.fail(key, e.what());
   }
+}
+
+// One well period ([well] itself, or a [[well.period]]): control = "rate" (rate > 0 produces,
+// < 0 injects; bhp_limit, the minimum BHP, for production, bhp_max for injection), "bhp" (above
+// the initial pressure it injects) or "shut"; `end` (required but on the last period).
+WellPeriod read_well_period(const TomlTable& w, double p_i, bool needs_end) {
+  WellPeriod q;
+  w.require(needs_end || !w.has("end"), "end", "the last (or only) period runs to the [schedule] end");
+  q.end_s = needs_end ? positive(w, "end", dim::time) : std::numeric_limits<double>::infinity();
+  const std::string control = w.string("control");
+  w.require(control == "bhp" || control == "rate" || control == "shut", "control", "expected \"bhp\", \"rate\" or \"shut\"");
+  if (control == "bhp") {
+    q.control = WellPeriod::Control::bhp;
+    q.bhp_Pa = positive(w, "bhp", dim::pressure);
+  } else if (control == "rate") {
+    q.control = WellPeriod::Control::rate;
+    q.rate_m3_per_s = w.quantity("rate", dim::volume_rate);
+    w.require(q.rate_m3_per_s != 0, "rate", "must not be 0 (> 0 produces, < 0 injects; control = \"shut\" for none)");
+    if (q.rate_m3_per_s > 0) {
+      q.limit_Pa = positive(w, "bhp_limit", dim::pressure);
+      w.require(q.limit_Pa < p_i, "bhp_limit", "must be below the initial pressure");
+      w.require(!w.has("bhp_max"), "bhp_max", "only an injection (rate < 0) takes a maximum BHP");
+    } else {
+      q.limit_Pa = positive(w, "bhp_max", dim::pressure);
+      w.require(q.limit_Pa > p_i, "bhp_max", "must be above the initial pressure (e.g. a fraction of the fracture pressure)");
+      w.require(!w.has("bhp_limit"), "bhp_limit", "an injection (rate < 0) takes bhp_max, its upper pressure limit");
+    }
+  } else {
+    q.control = WellPeriod::Control::shut;
+  }
+  return q;
 }
 
 void read_depletion(const TomlTable& top, Field& f) {
@@ -127,16 +160,31 @@ void read_depletion(const TomlTable& top, Field& f) {
   r.finish();
   {
     const TomlTable w = top.table("well");
-    const std::string control = w.string("control");
-    w.require(control == "bhp" || control == "rate", "control", "expected \"bhp\" or \"rate\"");
-    if (control == "bhp") {
-      s.well.control = Well::Control::bhp;
-      s.well.bhp_Pa = positive(w, "bhp", dim::pressure);
+    const std::vector<TomlTable> periods = w.tables("period");
+    if (periods.empty()) {
+      const WellPeriod one = read_well_period(w, s.initial_pressure_Pa, false);
+      s.well.control = one.control == WellPeriod::Control::bhp ? Well::Control::bhp : Well::Control::rate;
+      w.require(one.control != WellPeriod::Control::shut, "control", "a well that is shut throughout has nothing to forecast");
+      s.well.bhp_Pa = one.bhp_Pa;
+      s.well.rate_m3_per_s = one.rate_m3_per_s;
+      s.well.bhp_limit_Pa = one.limit_Pa;
     } else {
-      s.well.control = Well::Control::rate;
-      s.well.rate_m3_per_s = positive(w, "rate", dim::volume_rate);
-      s.well.bhp_limit_Pa = positive(w, "bhp_limit", dim::pressure);
-      w.require(s.well.bhp_limit_Pa < s.initial_pressure_Pa, "bhp_limit", "must be below the initial pressure");
+      for (const char* key : {"control", "rate", "bhp", "bhp_limit", "bhp_max"})
+        w.require(!w.has(key), key, "give it in each [[well.period]] (the well has a schedule)");
+      for (size_t k = 0; k < periods.size(); ++k) {
+        s.well.schedule.push_back(read_well_period(periods[k], s.initial_pressure_Pa, k + 1 < periods.size()));
+        if (k > 0)
+          periods[k].require(!(k + 1 < periods.size()) || s.well.schedule[k].end_s > s.well.schedule[k - 1].end_s, "end",
+                             "must be later than the previous period's end");
+        periods[k].finish();
+      }
+    }
+    // the pressures the well can impose
+    double p_min = s.initial_pressure_Pa, p_max = s.initial_pressure_Pa;
+    for (const auto& q : s.well.periods()) {
+      const double held = q.control == WellPeriod::Control::bhp ? q.bhp_Pa : q.control == WellPeriod::Control::rate ? q.limit_Pa : p_min;
+      p_min = std::min(p_min, held);
+      p_max = std::max(p_max, held);
     }
     const bool linear = s.grid.geometry == Geometry::linear;
     const std::string model = w.string("model", w.has("connection_factor") ? "given" : "peaceman");
@@ -151,14 +199,13 @@ void read_depletion(const TomlTable& top, Field& f) {
     s.well.skin = w.quantity("skin", dim::none, 0.0);
     w.require(s.well.skin >= -6 && s.well.skin <= 1e4, "skin", "must lie in [-6, 10000] (a stimulated well reaches about -5)");
     w.require(model == "peaceman" || s.well.skin == 0, "skin", "only a Peaceman well takes a skin");
-    // The rock must be defined down to the lowest pressure the well can impose.
-    const double p_min = control == "bhp" ? s.well.bhp_Pa : s.well.bhp_limit_Pa;
-    const double s_max = s.vertical_stress_Pa - s.biot * p_min;
-    if (s_max > s.rock.max_stress() || s_i < s.rock.min_stress())
-      w.fail(control == "bhp" ? "bhp" : "bhp_limit",
-             "implies an effective vertical stress up to " + std::to_string(s_max) + " Pa, outside the rock table's range [" +
-                 std::to_string(s.rock.min_stress()) + ", " + std::to_string(s.rock.max_stress()) +
-                 "] Pa (set [rock] extrapolate = true to extend it)");
+    // The rock must be defined over the pressures the well can impose.
+    const double s_max = s.vertical_stress_Pa - s.biot * p_min, s_min = s.vertical_stress_Pa - s.biot * p_max;
+    const std::string key = !periods.empty() ? "period" : s.well.control == Well::Control::bhp ? "bhp" : "bhp_limit";
+    if (s_max > s.rock.max_stress() || s_min < s.rock.min_stress())
+      w.fail(key, "implies an effective vertical stress from " + std::to_string(s_min) + " to " + std::to_string(s_max) +
+                      " Pa, outside the rock table's range [" + std::to_string(s.rock.min_stress()) + ", " +
+                      std::to_string(s.rock.max_stress()) + "] Pa (set [rock] extrapolate = true to extend it)");
     w.finish();
   }
   if (auto ob = top.optional_table("outer_boundary")) {

@@ -35,7 +35,8 @@ struct DepletionRun {
   std::unique_ptr<porelab::SeriesWriter> series;
   std::vector<std::vector<double>> prof_p, prof_s, prof_phi, prof_k, prof_dh;
   SolveResult solve;
-  double switch_time = -1, max_mass_error = 0;
+  double switch_time = -1, max_mass_error = 0, mass_scale = 0;
+  std::vector<double> switch_times;
   std::string error;
   bool interrupted = false;
 };
@@ -82,9 +83,10 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
                  o.produced_kg, o.produced_kg / s.fluid.reference_density, o.influx_kg, o.stored_change_kg, o.mean_pressure_Pa,
                  s.initial_pressure_Pa - o.mean_pressure_Pa,
                  o.pressure_Pa[0], o.k_over_k0[0], kmean, o.porosity[0], phimean, o.compaction_mean_m, o.compaction_max_m, subs});
-    if (o.produced_kg != 0)
-      max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) /
-                                                    std::max(std::abs(o.produced_kg), std::abs(o.influx_kg)));
+    // relative to the largest mass moved so far (net production passes 0 when a well injects back)
+    r.mass_scale = std::max({r.mass_scale, std::abs(o.produced_kg), std::abs(o.influx_kg)});
+    if (r.mass_scale > 0)
+      max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / r.mass_scale);
     for (size_t i = 0; i < o.pressure_Pa.size(); ++i)
       profiles.row({o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i], o.porosity[i],
                     o.k_over_k0[i], o.compaction_m[i]});
@@ -108,6 +110,7 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
     r.solve = model->last_result();
   }
   r.switch_time = model->switch_time();
+  r.switch_times = model->switch_times();
 }
 
 // Stress transfer on the output times (and t = 0): stress_transfer.csv and its summary.
@@ -208,6 +211,7 @@ void summarise_depletion(const Field& f, const DepletionRun& d, nlohmann::json& 
   summary["final_compaction_max_m"] = last("compaction_max_m");
   if (f.subsidence) summary["final_subsidence_m"] = last("subsidence_m");
   summary["switch_to_pressure_limit_s"] = d.switch_time >= 0 ? nlohmann::json(d.switch_time) : nlohmann::json(nullptr);
+  summary["pressure_limit_switches_s"] = d.switch_times;  // every period's switch to its limit
   summary["mass_balance_relative_error"] = d.max_mass_error;
   summary["outputs"] = series.rows();
   summary["cvode"] = {{"steps", solve.stats.steps},           {"rhs_evals", solve.stats.rhs_evals},

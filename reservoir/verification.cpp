@@ -38,15 +38,15 @@ DepletionSetup linear_case(int cells) {
   return s;
 }
 
-DepletionSetup radial_case(int cells) {
+DepletionSetup radial_case(int cells, bool injection) {
   DepletionSetup s = base(cells);
   s.grid.geometry = Geometry::radial;
   s.grid.inner = 0.1;
   s.grid.outer = 2e4;
   s.grid.thickness = 10;
   s.well.control = Well::Control::rate;
-  s.well.rate_m3_per_s = 0.01;
-  s.well.bhp_limit_Pa = 0;  // never reached
+  s.well.rate_m3_per_s = injection ? -0.01 : 0.01;
+  s.well.bhp_limit_Pa = injection ? 1e12 : 0;  // never reached
   return s;
 }
 
@@ -68,8 +68,8 @@ CaseResult run_linear(int cells, double rtol) {
   return r;
 }
 
-CaseResult run_radial(int cells, double rtol) {
-  const DepletionSetup s = radial_case(cells);
+CaseResult run_radial(int cells, double rtol, bool injection) {
+  const DepletionSetup s = radial_case(cells, injection);
   Depletion model(s);
   CaseResult r;
   SolveOptions o;
@@ -80,8 +80,10 @@ CaseResult run_radial(int cells, double rtol) {
     const auto& rc = model.setup().grid.centre;
     for (size_t i = 0; i < rc.size(); ++i) {
       if (rc[i] < 1 || rc[i] > 100 || rc[i] * rc[i] / (4 * eta * snap.time_s) > 1) continue;
-      const double exact = analytic::theis_drawdown(rc[i], snap.time_s, s.well.rate_m3_per_s, mu, k, s.grid.thickness, eta);
-      r.error = std::max(r.error, std::abs((p_i - snap.pressure_Pa[i]) - exact) / exact);
+      // injection: the same line source with the sign reversed (a pressure rise)
+      const double exact = analytic::theis_drawdown(rc[i], snap.time_s, std::abs(s.well.rate_m3_per_s), mu, k, s.grid.thickness, eta);
+      const double change = injection ? snap.pressure_Pa[i] - p_i : p_i - snap.pressure_Pa[i];
+      r.error = std::max(r.error, std::abs(change - exact) / exact);
     }
   });
   return r;

@@ -8,7 +8,8 @@
 //   over t = (0.02, 0.1, 0.5) L^2/eta of |p - p_exact| / (p_i - p_w).
 // radial: r_w = 0.1 m, r_e = 20 km (never reached), h = 10 m, q = 0.01 m^3/s, same rock; error =
 //   max over r in [1, 100] m and t in (1e3, 1e4, 1e5) s where r^2/(4 eta t) <= 1 of
-//   |dp - dp_Theis| / dp_Theis.
+//   |dp - dp_Theis| / dp_Theis; with injection q = -0.01 m^3/s and the pressure rise against the
+//   same line source with the sign reversed.
 #pragma once
 #include "depletion.h"
 
@@ -20,8 +21,8 @@ struct CaseResult {
 };
 
 DepletionSetup linear_case(int cells);
-DepletionSetup radial_case(int cells);
+DepletionSetup radial_case(int cells, bool injection = false);
 CaseResult run_linear(int cells, double rtol);
-CaseResult run_radial(int cells, double rtol);
+CaseResult run_radial(int cells, double rtol, bool injection = false);
 
 }  // namespace reservoir::verification

@@ -1,6 +1,7 @@
 // Constant-property depletion against exact solutions (reservoir/verification.h):
 //  - linear, BHP at x = 0, closed at L: the Fourier/erfc series (Carslaw & Jaeger sec. 3.3), within 0.5%;
 //  - radial, constant rate: Theis's line source, p_i - p = q mu/(4 pi k h) E1(r^2/(4 eta t)), within 0.5%;
+//    injection at the same rate: p - p_i against the same, within 0.5%;
 //  - the observed spatial order of the linear case, log2(e_N / e_2N), is 2 (finite-volume, centred
 //    fluxes), checked in [1.8, 2.2] with CVODE tolerances far below the spatial error.
 #include <gtest/gtest.h>
@@ -27,6 +28,13 @@ TEST(Depletion, LinearMatchesSeriesSolution) {
   RecordProperty("max_relative_error", std::to_string(r.error));
   std::printf("linear 1-D depletion, 100 cells: max |p - p_exact|/(p_i - p_w) = %.3e\n", r.error);
   EXPECT_LT(r.error, 0.005);
+}
+
+// Injection at the same rate: the pressure rises as Theis's drawdown with the sign reversed.
+TEST(Depletion, RadialInjectionMatchesTheisReversed) {
+  const auto r = verification::run_radial(200, 1e-8, true);
+  std::printf("radial constant-rate injection, 200 cells: max |dp - dp_Theis|/dp_Theis = %.3e\n", r.error);
+  EXPECT_LT(r.error, 5e-3);
 }
 
 TEST(Depletion, RadialConstantRateMatchesTheis) {

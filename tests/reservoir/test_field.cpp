@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -213,4 +214,56 @@ TEST(Forecast, RunsOnATableThatStartsAtTheInitialState) {
   const nlohmann::json r = run_forecast(f, dir / "out", true);
   EXPECT_EQ(r["status"], "ok");
   EXPECT_GT(r["cumulative_m3"].get<double>(), 4e5);
+}
+
+// Produce, shut in, inject: a schedule of three periods.  During the shut-in the well is closed
+// and the pressure evens out; the injection (rate < 0) switches to its 55 MPa maximum BHP; mass
+// balances to rounding throughout.
+TEST(Forecast, ProduceShutInInjectSchedule) {
+  std::string text = read(fields + "opm_linear_1d.toml");
+  text = replace(text, "control = \"rate\"\nrate = \"200 m^3/d\"\nbhp_limit = \"30 MPa\"\n", "");
+  text = replace(text, "[outer_boundary]",
+                 "[[well.period]]\nend = \"2 yr\"\ncontrol = \"rate\"\nrate = \"200 m^3/d\"\nbhp_limit = \"30 MPa\"\n"
+                 "[[well.period]]\nend = \"3 yr\"\ncontrol = \"shut\"\n"
+                 "[[well.period]]\ncontrol = \"rate\"\nrate = \"-400 m^3/d\"\nbhp_max = \"55 MPa\"\n\n[outer_boundary]");
+  text = replace(text, "end = \"10 yr\"", "end = \"6 yr\"");
+  const Field f = load_field_text(text, fields + "schedule.toml");
+  ASSERT_EQ(f.depletion->well.schedule.size(), 3u);
+  const auto dir = scratch("schedule");
+  const nlohmann::json r = run_forecast(f, dir, true);
+  ASSERT_EQ(r["status"], "ok");
+  EXPECT_LT(r["mass_balance_relative_error"].get<double>(), 1e-8);
+  // rows every month: 1.5 yr producing, 2.5 yr shut, 5 yr injecting on the pressure limit
+  std::ifstream in(dir / "forecast.csv");
+  std::string header, line;
+  std::getline(in, header);
+  auto column = [&](const std::string& name) {
+    std::stringstream h(header);
+    std::string c;
+    for (int k = 0; std::getline(h, c, ','); ++k)
+      if (c == name) return k;
+    ADD_FAILURE() << name;
+    return -1;
+  };
+  const int t_col = column("time_yr"), q_col = column("rate_m3_per_s"), bhp_col = column("bhp_Pa"), pw_col = column("well_cell_pressure_Pa"),
+            pm_col = column("mean_pressure_Pa");
+  std::map<int, std::vector<double>> at;  // by month
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> v;
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(c.empty() || c == "nan" ? NAN : std::stod(c));
+    at[static_cast<int>(std::lround(v[static_cast<size_t>(t_col)] * 12))] = v;
+  }
+  const double day = 86400;
+  EXPECT_NEAR(at[18][static_cast<size_t>(q_col)] * day, 200, 1e-9);
+  EXPECT_EQ(at[30][static_cast<size_t>(q_col)], 0.0);
+  // shut in: the well cell's pressure has come back to within 1% of the mean
+  EXPECT_NEAR(at[35][static_cast<size_t>(pw_col)] / at[35][static_cast<size_t>(pm_col)], 1.0, 0.01);
+  EXPECT_GT(at[35][static_cast<size_t>(pw_col)], at[24][static_cast<size_t>(pw_col)]);
+  // injecting: rate < 0, on the 55 MPa limit by the end, the mean pressure above the initial
+  EXPECT_LT(at[72][static_cast<size_t>(q_col)], 0.0);
+  EXPECT_NEAR(at[72][static_cast<size_t>(bhp_col)], 55e6, 1.0);
+  EXPECT_GT(at[72][static_cast<size_t>(pm_col)], at[36][static_cast<size_t>(pm_col)]);
+  ASSERT_FALSE(r["pressure_limit_switches_s"].empty());
+  EXPECT_GT(r["pressure_limit_switches_s"].back().get<double>(), 3 * 365.25 * day);
 }

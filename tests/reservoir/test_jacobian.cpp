@@ -70,3 +70,16 @@ TEST(Jacobian, LinearClosedFormStressSensitive) {
   Depletion model(s);
   check_jacobian(model, random_state(10, 2.0));
 }
+
+// An injection well on BHP control above the reservoir pressure (Peaceman well on a linear grid):
+// the well term of an injecting connection.
+TEST(Jacobian, InjectionAboveTheReservoirPressure) {
+  DepletionSetup s = reservoir::test::ewing_table_setup(Geometry::linear, 10);
+  s.grid.outer = 200;
+  s.grid.width = 20;
+  s.well.model = WellModel::peaceman;
+  s.well.radius_m = 0.1;
+  s.well.bhp_Pa = 55e6;  // above every cell's pressure (35-48 MPa)
+  Depletion model(s);
+  check_jacobian(model, random_state(10, 20.0));
+}
