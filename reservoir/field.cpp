@@ -155,7 +155,9 @@ void read_depletion(const TomlTable& top, Field& f) {
     const double c_phi = nonnegative(r, "pore_compressibility", dim::compressibility, 0);
     const double k = positive(r, "permeability", dim::area);
     const double gamma = nonnegative(r, "stress_sensitivity", dim::compressibility, 0);
-    s.rock = Rock::closed_form(s_i, phi, c_phi, k, gamma);
+    const std::string form = r.string("pore_volume", "linear");
+    r.require(form == "linear" || form == "opm", "pore_volume", "expected \"linear\" (phi_i (1 + X)) or \"opm\" (OPM's ROCK: phi_i (1 + X + X^2/2))");
+    s.rock = Rock::closed_form(s_i, phi, c_phi, k, gamma, form == "opm");
   }
   r.finish();
   {

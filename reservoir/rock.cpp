@@ -12,14 +12,16 @@ double Fluid::density_change(double p, double p0) const {
   return density(p0) * std::expm1(compressibility_per_Pa * (p - p0));
 }
 
-Rock Rock::closed_form(double s_i, double phi_i, double c_phi, double k_i, double gamma) {
+Rock Rock::closed_form(double s_i, double phi_i, double c_phi, double k_i, double gamma, bool opm_form) {
   Rock r;
+  r.opm_form_ = opm_form;
   r.s_i_ = s_i;
   r.phi_i_ = phi_i;
   r.c_phi_ = c_phi;
   r.k_i_ = k_i;
   r.gamma_ = gamma;
-  r.description_ = "closed form: phi = phi_i (1 - c_phi (s - s_i)), k = k_i exp(-gamma (s - s_i))";
+  r.description_ = opm_form ? "closed form: phi = phi_i (1 + X + X^2/2), X = -c_phi (s - s_i) (OPM's ROCK), k = k_i exp(-gamma (s - s_i))"
+                            : "closed form: phi = phi_i (1 - c_phi (s - s_i)), k = k_i exp(-gamma (s - s_i))";
   return r;
 }
 
@@ -60,19 +62,27 @@ Rock Rock::from_table(const upscale::TableData& t, double s_i, std::optional<dou
   return r;
 }
 
-double Rock::porosity(double s) const { return phi_ ? (*phi_)(s) : phi_i_ * (1 - c_phi_ * (s - s_i_)); }
-double Rock::dporosity_ds(double s) const { return phi_ ? phi_->derivative(s) : -phi_i_ * c_phi_; }
+// Closed form: X = -c_phi (s - s_i); linear phi = phi_i (1 + X), OPM's ROCK phi = phi_i (1 + X + X^2/2).
+double Rock::porosity(double s) const { return phi_ ? (*phi_)(s) : phi_i_ + porosity_change(s); }
+double Rock::dporosity_ds(double s) const {
+  double dphi = 0, d = 0;
+  porosity_change_and_derivative(s, dphi, d);
+  return d;
+}
 double Rock::porosity_change(double s) const {
-  return phi_ ? (*phi_)(s) - phi_i_ : -phi_i_ * c_phi_ * (s - s_i_);
+  double dphi = 0, d = 0;
+  porosity_change_and_derivative(s, dphi, d);
+  return dphi;
 }
 void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_ds) const {
   if (phi_) {
     phi_->value_and_derivative(s, dphi, dphi_ds);
     dphi -= phi_i_;
-  } else {
-    dphi = -phi_i_ * c_phi_ * (s - s_i_);
-    dphi_ds = -phi_i_ * c_phi_;
+    return;
   }
+  const double x = -c_phi_ * (s - s_i_);
+  dphi = phi_i_ * (opm_form_ ? x + 0.5 * x * x : x);
+  dphi_ds = -phi_i_ * c_phi_ * (opm_form_ ? 1 + x : 1.0);
 }
 double Rock::dpermeability_ds(double s) const {
   return k_ ? k_scale_ * k_->derivative(s) : -gamma_ * permeability(s);

@@ -38,8 +38,10 @@ struct Fluid {
 class Rock {
  public:
   // Closed forms around the initial effective stress s_i.
+  // With opm_form the pore volume follows OPM Flow's ROCK keyword, phi = phi_i (1 + X + X^2/2) with
+  // X = c_phi alpha (p - p_i) = -c_phi (s - s_i), instead of the linear phi_i (1 + X).
   static Rock closed_form(double initial_effective_stress_Pa, double porosity_i, double pore_compressibility_per_Pa,
-                          double permeability_i_m2, double stress_sensitivity_per_Pa);
+                          double permeability_i_m2, double stress_sensitivity_per_Pa, bool opm_form = false);
   // From a uniaxial_strain table: columns effective_stress_Pa, porosity, and permeability_m2 or
   // k_over_k0 (then permeability_i_m2 is required); strain_zz optional.  With permeability_i_m2 given
   // and permeability_m2 tabulated, k(s) = k_i k_tab(s)/k_tab(s_i) (the table supplies the shape).
@@ -65,6 +67,7 @@ class Rock {
  private:
   Rock() = default;
   double s_i_ = 0, phi_i_ = 0, k_i_ = 0, c_phi_ = 0, gamma_ = 0, k_scale_ = 1, eps_i_ = 0;
+  bool opm_form_ = false;
   double s_min_ = -1e300, s_max_ = 1e300;
   std::shared_ptr<const upscale::Table1D> phi_, k_, eps_;
   std::string description_;

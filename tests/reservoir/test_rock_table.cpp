@@ -180,3 +180,19 @@ TEST(RockTable, RocktabRoundTrip) {
   EXPECT_NEAR(rock.porosity(26e6), Rock::from_table(t, 26e6, std::nullopt, false).porosity(26e6), 1e-9);
   std::filesystem::remove_all(dir);
 }
+
+// OPM's ROCK pore volume, phi = phi_i (1 + X + X^2/2) with X = -c (s - s_i), against the linear form
+// and its own derivative.
+TEST(RockClosedForm, OpmPoreVolumeForm) {
+  const double c = 4e-9, phi_i = 0.3, s_i = 30e6;
+  const Rock linear = Rock::closed_form(s_i, phi_i, c, 1e-13, 0), opm = Rock::closed_form(s_i, phi_i, c, 1e-13, 0, true);
+  for (const double s : {10e6, 25e6, 30e6, 45e6}) {
+    const double x = -c * (s - s_i);
+    EXPECT_DOUBLE_EQ(linear.porosity(s), phi_i * (1 + x));
+    EXPECT_NEAR(opm.porosity(s), phi_i * (1 + x + 0.5 * x * x), 1e-15);
+    const double h = 1e3;
+    EXPECT_NEAR(opm.dporosity_ds(s), (opm.porosity(s + h) - opm.porosity(s - h)) / (2 * h), 1e-9 * phi_i * c);
+    EXPECT_NEAR(opm.porosity_change(s), opm.porosity(s) - phi_i, 1e-16);
+  }
+  EXPECT_NE(opm.description().find("OPM"), std::string::npos);
+}
