@@ -1,5 +1,6 @@
 #include "field.h"
 
+#include <algorithm>
 #include <limits>
 
 #include <cmath>
@@ -249,6 +250,30 @@ void read_stress_transfer(const TomlTable& st, Field& f) {
   upscale::TableData t;
   if (st.has("table")) {
     t = read_table_key(st, "table", f.path, "table_name");
+    // a two-axis dissolution_weakening table (lambda x sigma3_Pa, upscale run): the rows at one
+    // confinement, `table_sigma3` (needed where the table has several)
+    if (t.has("sigma3_Pa") && t.has("lambda")) {
+      const auto& s3 = t.column("sigma3_Pa");
+      std::vector<double> levels(s3);
+      std::sort(levels.begin(), levels.end());
+      levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+      double pick = levels.front();
+      if (st.has("table_sigma3")) {
+        pick = st.quantity("table_sigma3", dim::pressure);
+        st.require(std::find(levels.begin(), levels.end(), pick) != levels.end(), "table_sigma3",
+                   "must be one of the table's confinements (sigma3_Pa)");
+      } else {
+        st.require(levels.size() == 1, "table", "has rows at several confinements (sigma3_Pa): give table_sigma3 = the one to use");
+      }
+      upscale::TableData at = t;
+      for (auto& [name, column] : at.columns) {
+        column.clear();
+        for (size_t r = 0; r < s3.size(); ++r)
+          if (s3[r] == pick) column.push_back(t.columns.at(name)[r]);
+      }
+      at.source = t.source + " at sigma3 = " + std::to_string(pick) + " Pa";
+      t = std::move(at);
+    }
   } else {
     const TomlTable w = st.table("weakening");
     t.source = f.path + " [stress_transfer.weakening]";

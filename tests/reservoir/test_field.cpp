@@ -185,6 +185,21 @@ TEST(Field, StressTransferFromTwoTableFiles) {
   const ColumnState s1 = StressTransfer(c1.layers, c1.table, 0.8, 0.6).at(0.45);
   const ColumnState s2 = StressTransfer(c2.layers, c2.table, 0.8, 0.6).at(0.45);
   for (size_t j = 0; j < s1.sigma_h_Pa.size(); ++j) EXPECT_DOUBLE_EQ(s1.sigma_h_Pa[j], s2.sigma_h_Pa[j]) << j;
+  // the two-axis dissolution_weakening table of `upscale run` (lambda x sigma3_Pa): the rows at the
+  // confinement table_sigma3 give the same state; without it the field says which key is missing
+  {
+    std::ofstream a(dir / "weak2.csv");
+    a << "# kind = dissolution_weakening\n# axes = lambda,sigma3_Pa\nlambda,sigma3_Pa,youngs_Pa\n";
+    for (const auto& [lambda, e] : std::vector<std::pair<double, double>>{{0.4, 8e9}, {0.5, 11e9}, {0.6, 14e9}, {0.7, 17e9}, {0.8, 20e9}})
+      a << lambda << ",1e6," << e << "\n" << lambda << ",5e6," << 1.2 * e << "\n";
+  }
+  const std::string two_axis = replace(files_text, (dir / "weak.csv").string(), (dir / "weak2.csv").string());
+  const Field f3 = load_field_text(replace(two_axis, "threshold = \"0.1 MPa\"", "threshold = \"0.1 MPa\"\ntable_sigma3 = \"1 MPa\""),
+                                   fields + "three.toml");
+  const ColumnState s3 = StressTransfer(f3.stress_transfer->layers, f3.stress_transfer->table, 0.8, 0.6).at(0.45);
+  for (size_t j = 0; j < s1.sigma_h_Pa.size(); ++j) EXPECT_DOUBLE_EQ(s1.sigma_h_Pa[j], s3.sigma_h_Pa[j]) << j;
+  const std::string e = error_of(two_axis);
+  EXPECT_NE(e.find("table_sigma3"), std::string::npos) << e;
   std::filesystem::remove_all(dir);
 }
 
