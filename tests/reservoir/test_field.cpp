@@ -7,6 +7,7 @@
 
 #include "scratch.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -57,12 +58,19 @@ TEST(Field, EwingBankExampleReads) {
   EXPECT_DOUBLE_EQ(f.depletion->rock.initial_effective_stress(), 26e6);
   EXPECT_NEAR(f.depletion->well.rate_m3_per_s, 2000.0 / 86400, 1e-15);
   EXPECT_EQ(f.output_times().size(), 360u);
-  EXPECT_NE(f.rock_table->attributes.at("provenance").find("CLOSED FORM"), std::string::npos);
+  // the DEM table of the chapter-6 oedometer sweep, three packings
+  ASSERT_TRUE(f.rock_table->attributes.count("provenance"));
+  EXPECT_NE(f.rock_table->attributes.at("provenance").find("porescale sweep"), std::string::npos) << f.rock_table->attributes.at("provenance");
+  EXPECT_NE(f.rock_table->attributes.at("provenance").find("3 replicates"), std::string::npos);
   EXPECT_TRUE(f.subsidence);
 }
 
 TEST(Field, ErrorsNameFileLineKeyAndConstraint) {
-  const std::string good = read(fields + "ewing_bank.toml");
+  // the field on the closed-form table (80 MPa of axis)
+  const std::string good = replace(read(fields + "ewing_bank.toml"),
+                                   "table = \"../tables/uniaxial_strain_agglomerates/tables.h5\"\ntable_name = \"uniaxial_strain\"",
+                                   "table = \"../tables/ewing_bank_closed_form.csv\"");
+  const std::string cells_line = std::to_string(1 + std::count(good.begin(), good.begin() + static_cast<long>(good.find("cells = 200")), '\n'));
   std::string e = error_of(replace(good, "viscosity = \"1 cP\"", "viscosty = \"1 cP\""));
   EXPECT_NE(e.find("test.toml:"), std::string::npos) << e;
   EXPECT_NE(e.find("missing required key 'viscosity'"), std::string::npos) << e;
@@ -72,7 +80,7 @@ TEST(Field, ErrorsNameFileLineKeyAndConstraint) {
   EXPECT_NE(e.find("[fluid] key 'viscosity'"), std::string::npos) << e;
   EXPECT_NE(e.find("Pa s"), std::string::npos) << e;
   e = error_of(replace(good, "cells = 200", "cells = 1"));
-  EXPECT_NE(e.find("test.toml:13:"), std::string::npos) << e;  // the line of the key
+  EXPECT_NE(e.find("test.toml:" + cells_line + ":"), std::string::npos) << e;  // the line of the key
   EXPECT_NE(e.find("must be in [2, 1000000]"), std::string::npos) << e;
   e = error_of(replace(good, "bhp_limit = \"25 MPa\"", "bhp_limit = \"-5 MPa\""));
   EXPECT_NE(e.find("bhp_limit"), std::string::npos) << e;
@@ -153,7 +161,7 @@ TEST(Field, RockFromRocktabInclude) {
   upscale::write_rocktab(t, 76e6, 1.0, 26e6, dir / "ewing.inc");
   const double phi_ref = t.column("porosity")[0] / t.column("pv_multiplier")[0];
   const double k_ref = t.column("permeability_m2")[0] / t.column("trans_multiplier")[0];
-  const std::string text = replace(read(fields + "ewing_bank.toml"), "table = \"../tables/ewing_bank_closed_form.csv\"",
+  const std::string text = replace(read(fields + "ewing_bank.toml"), "table = \"../tables/uniaxial_strain_agglomerates/tables.h5\"\ntable_name = \"uniaxial_strain\"",
                                    "rocktab = \"" + (dir / "ewing.inc").string() + "\"\nporosity = " + std::to_string(phi_ref) +
                                        "\npermeability = \"" + std::to_string(k_ref / 9.869233e-16) + " mD\"");
   const Field f = load_field_text(text, fields + "rocktab.toml");
