@@ -282,21 +282,28 @@ TableData triaxial_strength_table(const std::string& name, const std::vector<std
 
 namespace {
 
+// The points grouped by key(point), groups and their keys in order of first appearance.
+template <class F>
+auto group_by(const std::vector<PointSummary>& pts, F key) {
+  using Key = decltype(key(pts[0]));
+  std::pair<std::vector<Key>, std::vector<std::vector<PointSummary>>> out;
+  auto& [keys, groups] = out;
+  for (const auto& p : pts) {
+    const Key k = key(p);
+    auto it = std::find(keys.begin(), keys.end(), k);
+    if (it == keys.end()) {
+      keys.push_back(k);
+      groups.emplace_back();
+      it = keys.end() - 1;
+    }
+    groups[static_cast<size_t>(it - keys.begin())].push_back(p);
+  }
+  return out;
+}
+
 // The points split by their value on axis `a` (in point order); all in one group for a < 0.
 std::vector<std::vector<PointSummary>> by_value(const std::vector<PointSummary>& pts, long a) {
-  std::vector<std::vector<PointSummary>> rows;
-  std::vector<size_t> row_value;
-  for (const auto& p : pts) {
-    const size_t v = a >= 0 ? p.value[static_cast<size_t>(a)] : 0;
-    auto it = std::find(row_value.begin(), row_value.end(), v);
-    if (it == row_value.end()) {
-      row_value.push_back(v);
-      rows.emplace_back();
-      it = row_value.end() - 1;
-    }
-    rows[static_cast<size_t>(it - row_value.begin())].push_back(p);
-  }
-  return rows;
+  return group_by(pts, [a](const PointSummary& p) { return a >= 0 ? p.value[static_cast<size_t>(a)] : size_t{0}; }).second;
 }
 
 const char* dissolution_axis_name(const std::string& key) {
@@ -394,20 +401,12 @@ std::vector<TableData> build_tables(const SweepInfo& sweep, const std::string& k
   if (kind == "dissolution_weakening" && level < 0)
     throw TableError("dissolution_weakening needs a sweep axis on bonds.lambda or bonds.remove_fraction");
   // Group the points by the values of the other axes (in point order).
-  std::vector<std::vector<size_t>> keys;
-  std::vector<std::vector<PointSummary>> groups;
-  for (const auto& p : finished) {
+  const auto [keys, groups] = group_by(finished, [&](const PointSummary& p) {
     std::vector<size_t> key;
     for (size_t a = 0; a < p.value.size(); ++a)
       if (static_cast<long>(a) != own && static_cast<long>(a) != level) key.push_back(p.value[a]);
-    auto it = std::find(keys.begin(), keys.end(), key);
-    if (it == keys.end()) {
-      keys.push_back(key);
-      groups.emplace_back();
-      it = keys.end() - 1;
-    }
-    groups[static_cast<size_t>(it - keys.begin())].push_back(p);
-  }
+    return key;
+  });
   std::vector<TableData> out;
   for (size_t g = 0; g < groups.size(); ++g) {
     std::string suffix, values;
