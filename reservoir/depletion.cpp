@@ -300,7 +300,6 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   std::vector<double> u(n_ + 2, 0.0);
   period_ = 0;
   on_limit_ = false;
-  switch_time_ = -1;
   switch_times_.clear();
   Cvode cvode([this](double t, const double* y, double* ydot) { return rhs(t, y, ydot); }, u, 0.0, o);
   if (opt.jacobian == SolveOptions::Jacobian::analytic)
@@ -328,7 +327,6 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
     if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw)) <= 0) {
       on_limit_ = true;
       switch_times_.push_back(t);
-      if (switch_time_ < 0) switch_time_ = t;
     }
   };
   last_ = SolveResult{};
@@ -351,7 +349,6 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
           // The bottom-hole pressure reached the period's limit: switch, restart, go on.
           on_limit_ = true;
           switch_times_.push_back(cvode.time());
-          if (switch_time_ < 0) switch_time_ = cvode.time();
           cvode.reinit(cvode.time(), y);
           y = cvode.advance(goal);
         }

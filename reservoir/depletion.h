@@ -135,7 +135,7 @@ class Depletion {
                   const std::function<void(const Snapshot&)>& report);
   Snapshot snapshot(double t, const std::vector<double>& state) const;
   // When rate control switched to the pressure limit (s), or -1.
-  double switch_time() const { return switch_time_; }
+  double switch_time() const { return switch_times_.empty() ? -1.0 : switch_times_.front(); }
   // Every switch to a period's pressure limit (s).
   const std::vector<double>& switch_times() const { return switch_times_; }
   // Counters of the last run(), also after it failed.
@@ -169,7 +169,6 @@ class Depletion {
   double v_total_ = 0, t_well_geom_ = 0, t_outer_geom_ = 0;
   std::string rhs_failure_;               // why the last right-hand side failed
   bool on_limit_ = false;                 // rate control has switched to the pressure limit
-  double switch_time_ = -1;
 };
 
 }  // namespace reservoir

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <list>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
@@ -287,43 +288,51 @@ SweepOutcome SweepRunner::run() {
   std::string manifest_error;
   double wall_done = 0.0;
   size_t done_here = 0;
+  // Both with `mutex` held, for the local workers and for the other ranks' slots alike: the next
+  // point, marked running (none when stopping or done), and a point's result.
+  auto note_manifest = [&] {
+    try {
+      write_manifest();
+    } catch (const std::exception& e) {
+      if (manifest_error.empty()) manifest_error = e.what();
+      stop = true;
+    }
+  };
+  auto take_next = [&]() -> std::optional<size_t> {
+    if (stop || porelab::interrupt_requested() || queue.empty()) return std::nullopt;
+    const size_t i = queue.front();
+    queue.pop_front();
+    state[i].status = "running";
+    state[i].message.clear();
+    running.insert(i);
+    note_manifest();
+    return i;
+  };
+  auto record = [&](size_t i, const PointState& result) {
+    state[i] = result;
+    running.erase(i);
+    if (result.status != "interrupted") {
+      wall_done += result.wall_s;
+      ++done_here;
+    }
+    note_manifest();
+  };
   auto worker = [&] {
     for (;;) {
-      size_t i = 0;
+      std::optional<size_t> i;
       {
         const std::lock_guard<std::mutex> lock(mutex);
-        if (stop || porelab::interrupt_requested() || queue.empty()) {
+        i = take_next();
+        if (!i) {
           --alive;
           changed.notify_all();
           return;
         }
-        i = queue.front();
-        queue.pop_front();
-        state[i].status = "running";
-        state[i].message.clear();
-        running.insert(i);
-        try {
-          write_manifest();
-        } catch (const std::exception& e) {
-          if (manifest_error.empty()) manifest_error = e.what();
-          stop = true;
-        }
       }
       PointState result;
-      run_point(sweep_, options_, dir, share, stop, sweep_.points[i], result);
+      run_point(sweep_, options_, dir, share, stop, sweep_.points[*i], result);
       const std::lock_guard<std::mutex> lock(mutex);
-      state[i] = result;
-      running.erase(i);
-      if (result.status != "interrupted") {
-        wall_done += result.wall_s;
-        ++done_here;
-      }
-      try {
-        write_manifest();
-      } catch (const std::exception& e) {
-        if (manifest_error.empty()) manifest_error = e.what();
-        stop = true;
-      }
+      record(*i, result);
       changed.notify_all();
     }
   };
@@ -344,27 +353,19 @@ SweepOutcome SweepRunner::run() {
           slot.second = -1;
           break;
         }
-      state[i].status = j.at("status").get<std::string>();
-      state[i].message = j.at("message").get<std::string>();
-      state[i].wall_s = j.at("wall_s").get<double>();
-      state[i].rank = m->source;
-      running.erase(i);
-      if (state[i].status != "interrupted") {
-        wall_done += state[i].wall_s;
-        ++done_here;
-      }
-      write_manifest();
+      PointState result;
+      result.status = j.at("status").get<std::string>();
+      result.message = j.at("message").get<std::string>();
+      result.wall_s = j.at("wall_s").get<double>();
+      result.rank = m->source;
+      record(i, result);
     }
     for (auto& slot : remote) {
-      if (slot.second >= 0 || stop || porelab::interrupt_requested() || queue.empty()) continue;
-      const size_t i = queue.front();
-      queue.pop_front();
-      state[i].status = "running";
-      state[i].message.clear();
-      running.insert(i);
-      write_manifest();
-      slot.second = static_cast<long>(i);
-      mpi->send(slot.first, kAssign, json{{"index", i}, {"scene_sha256", sweep_.points[i].scene_sha256}}.dump());
+      if (slot.second >= 0) continue;
+      const std::optional<size_t> i = take_next();
+      if (!i) break;
+      slot.second = static_cast<long>(*i);
+      mpi->send(slot.first, kAssign, json{{"index", *i}, {"scene_sha256", sweep_.points[*i].scene_sha256}}.dump());
     }
   };
   auto remote_busy = [&] {
