@@ -129,14 +129,14 @@ endif()
 # OPM Flow on the twin deck of data/fields/opm_linear_1d.toml (validate; skipped without `flow`,
 # which ./porelab validate installs): cumulative production within 2%
 add_test(NAME Validate.OpmFlowRocktab
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reservoir/validate_opm_rocktab.py --reservoir $<TARGET_FILE:reservoir_app>
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/data/opm/compare_with_flow.py --reservoir $<TARGET_FILE:reservoir_app>
                  --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d.toml
                  --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_rocktab)
 set_tests_properties(Validate.OpmFlowRocktab PROPERTIES LABELS validate SKIP_RETURN_CODE 77)
 # the same twin on BHP control: the Peaceman well index against Flow's, rates within 3% of Flow at
 # <= 0.25-day steps (its own time-step error printed)
 add_test(NAME Validate.OpmFlowPeacemanBhp
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reservoir/validate_opm_rocktab.py --reservoir $<TARGET_FILE:reservoir_app>
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/data/opm/compare_with_flow.py --reservoir $<TARGET_FILE:reservoir_app>
                  --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d.toml
                  --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_peaceman_bhp --bhp 30 --fine)
 set_tests_properties(Validate.OpmFlowPeacemanBhp PROPERTIES LABELS validate SKIP_RETURN_CODE 77 TIMEOUT 1200)

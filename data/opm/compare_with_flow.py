@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """OPM Flow against `reservoir run` on the same table, grid, fluid and well (docs/validation.md).
 
-  validate_opm_rocktab.py --reservoir BIN --upscale BIN --field FIELD.toml --deck DECK.DATA --work DIR [--bhp MPA] [--fine]
+  compare_with_flow.py --reservoir BIN --upscale BIN --field FIELD.toml --deck DECK.DATA --work DIR [--bhp MPA] [--fine]
 
 1. `reservoir run FIELD` (its summary gives the initial porosity and permeability and the stresses);
 2. `upscale export` of the field's [rock] table as DIR/ROCKTAB.INC (multipliers 1 at the initial
@@ -35,7 +35,7 @@ YEAR = 365.25 * 86400
 
 
 def fail(msg):
-    print(f"validate_opm_rocktab: FAIL: {msg}")
+    print(f"compare_with_flow: FAIL: {msg}")
     sys.exit(1)
 
 
@@ -72,7 +72,7 @@ def main():
     a.add_argument("--fine", action="store_true", help="also run OPM at <= 0.25-day steps (TUNING) and report its time-step error")
     args = a.parse_args()
     if not shutil.which("flow") or not shutil.which("summary"):
-        print("validate_opm_rocktab: SKIP: OPM Flow is not installed (`./porelab validate` installs libopm-simulators-bin)")
+        print("compare_with_flow: SKIP: OPM Flow is not installed (`./porelab validate` installs libopm-simulators-bin)")
         sys.exit(77)
     work = os.path.abspath(args.work)
     shutil.rmtree(work, ignore_errors=True)
@@ -193,7 +193,7 @@ def main():
         fail(f"OPM's cumulative production differs by {100 * worst_cum:.2f}% (> {100 * TOLERANCE:.0f}%)")
     if args.bhp and worst_rate > RATE_TOLERANCE:
         fail(f"OPM's rate differs by {100 * worst_rate:.2f}% (> {100 * RATE_TOLERANCE:.0f}%)")
-    print("validate_opm_rocktab: PASS")
+    print("compare_with_flow: PASS")
 
 
 if __name__ == "__main__":
