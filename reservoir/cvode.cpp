@@ -8,6 +8,8 @@
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -94,6 +96,7 @@ Cvode::Cvode(Rhs rhs, const std::vector<double>& y0, double t0, const CvodeOptio
   }
   m.check(CVodeSetLinearSolver(m.mem, m.LS, m.A), "CVodeSetLinearSolver", t0);
   m.check(CVodeSetMaxNumSteps(m.mem, o.max_steps), "CVodeSetMaxNumSteps", t0);
+  max_steps_ = o.max_steps;
   if (o.exact_linear_invariants) m.check(CVodeSetDeltaGammaMaxLSetup(m.mem, 0.0), "CVodeSetDeltaGammaMaxLSetup", t0);
   if (o.max_step > 0) m.check(CVodeSetMaxStep(m.mem, o.max_step), "CVodeSetMaxStep", t0);
 }
@@ -126,15 +129,33 @@ void Cvode::reinit(double t, const std::vector<double>& y) {
   y_ = y;
 }
 
-const std::vector<double>& Cvode::advance(double t_out) {
+const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_step) {
   Impl& m = *impl_;
   sunrealtype t = t_;
-  const int flag = CVode(m.mem, t_out, m.y, &t, CV_NORMAL);
-  t_ = t;
-  m.check(flag, "CVode", t);
-  root_found_ = flag == CV_ROOT_RETURN;
-  for (size_t k = 0; k < y_.size(); ++k) y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
-  return y_;
+  auto copy_out = [&] {
+    t_ = t;
+    for (size_t k = 0; k < y_.size(); ++k) y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
+  };
+  if (!after_step) {
+    const int flag = CVode(m.mem, t_out, m.y, &t, CV_NORMAL);
+    t_ = t;
+    m.check(flag, "CVode", t);
+    root_found_ = flag == CV_ROOT_RETURN;
+    copy_out();
+    return y_;
+  }
+  m.check(CVodeSetStopTime(m.mem, t_out), "CVodeSetStopTime", t);
+  for (long step = 0;; ++step) {
+    if (step >= max_steps_)
+      throw SolverError(fmt::format("CVode failed with CV_TOO_MUCH_WORK at t = {:.6g} s: {} steps without reaching t = {:.6g} s",
+                                    static_cast<double>(t), max_steps_, t_out));
+    const int flag = CVode(m.mem, t_out, m.y, &t, CV_ONE_STEP);
+    m.check(flag, "CVode", t);
+    copy_out();
+    root_found_ = flag == CV_ROOT_RETURN;
+    after_step(t_, y_.data());
+    if (root_found_ || flag == CV_TSTOP_RETURN || t_ >= t_out) return y_;
+  }
 }
 
 CvodeStats Cvode::stats() const {

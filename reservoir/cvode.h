@@ -63,7 +63,11 @@ class Cvode {
 
   // Integrates to t_out (normal mode), or to an earlier root of the event functions, and returns
   // the state there; root_found() says which.  time() is where it stopped.
-  const std::vector<double>& advance(double t_out);
+  // With after_step, CVODE stops after every internal step (one-step mode, stop time t_out) and
+  // calls after_step(t, y) there, also at a root: the place to update history variables that the
+  // right-hand side reads (e.g. the largest past stress of a cell), between steps, never inside one.
+  using StepHook = std::function<void(double t, const double* y)>;
+  const std::vector<double>& advance(double t_out, const StepHook& after_step = {});
   bool root_found() const { return root_found_; }
   // Restarts the integration at (t, y) (after a discontinuity, e.g. a well switching control):
   // order 1, history dropped; stats() keeps counting across restarts.
@@ -79,6 +83,7 @@ class Cvode {
   BandJacobian jac_;
   std::vector<double> y_;
   double t_;
+  long max_steps_ = 100000;  // per advance() in one-step mode
   bool root_found_ = false;
   CvodeStats carried_;  // counters of the integrations before the last reinit()
 };

@@ -53,6 +53,7 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   const double rho = s_.fluid.density(s_.initial_pressure_Pa);
   const double phi = s_.rock.porosity(s_.vertical_stress_Pa - s_.biot * s_.initial_pressure_Pa);
   content0_.assign(n_, rho * phi);  // uniform initial state
+  s_max_.assign(n_, s_.rock.initial_effective_stress());  // normally consolidated
   p_guess_.assign(n_, s_.initial_pressure_Pa);
   p_.assign(n_, 0);
   k_.assign(n_, 0);
@@ -83,9 +84,11 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   t_outer_geom_ = g.g_plus[n_ - 1];
 }
 
-double Depletion::dcontent_dp(double p) const {
+double Depletion::dcontent_dp(size_t i, double p) const {
   const double sig = s_.vertical_stress_Pa - s_.biot * p;
-  return s_.fluid.density(p) * (s_.fluid.compressibility_per_Pa * s_.rock.porosity(sig) - s_.biot * s_.rock.dporosity_ds(sig));
+  double dphi, dphi_ds;
+  s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds, s_max_[i]);
+  return s_.fluid.density(p) * (s_.fluid.compressibility_per_Pa * (s_.rock.initial_porosity() + dphi) - s_.biot * dphi_ds);
 }
 
 double Depletion::pressure_from_removed(size_t i, double removed) const {
@@ -96,7 +99,7 @@ double Depletion::pressure_from_removed(size_t i, double removed) const {
   for (int it = 0; it < 60; ++it) {
     const double sig = s_.vertical_stress_Pa - s_.biot * p;
     double dphi, dphi_ds;
-    s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds);
+    s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds, s_max_[i]);
     const double rho = f.density(p);
     // content_0 - content(p) = -(rho (phi - phi_i) + phi_i (rho - rho_i))
     const double g = -(rho * dphi + phi_i * f.density_change(p, p_i)) - removed;
@@ -156,7 +159,7 @@ int Depletion::rhs(double, const double* u, double* du) {
     const Grid& g = s_.grid;
     for (size_t i = 0; i < n_; ++i) {
       p_[i] = pressure_from_removed(i, u[1 + i]);
-      k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i]);
+      k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i], s_max_[i]);
       rho_[i] = s_.fluid.density(p_[i]);
       du[1 + i] = 0;
     }
@@ -192,10 +195,11 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
     for (size_t i = 0; i < n_; ++i) {
       p_[i] = pressure_from_removed(i, u[1 + i]);
       const double sig = s_.vertical_stress_Pa - alpha * p_[i];
-      k_[i] = s_.rock.permeability(sig);
+      double dk_ds;
+      s_.rock.permeability_and_derivative(sig, s_max_[i], k_[i], dk_ds);
       rho_[i] = s_.fluid.density(p_[i]);
-      dpdu[i] = -1.0 / dcontent_dp(p_[i]);
-      dk[i] = -alpha * s_.rock.dpermeability_ds(sig);  // dk/dp
+      dpdu[i] = -1.0 / dcontent_dp(i, p_[i]);
+      dk[i] = -alpha * dk_ds;  // dk/dp
       drho[i] = s_.fluid.ddensity_dp(p_[i]);
     }
     std::vector<double> diag(n_, 0.0), lower(n_, 0.0), upper(n_, 0.0);  // in cell indices
@@ -250,15 +254,17 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   o.porosity.resize(n_);
   o.k_over_k0.resize(n_);
   o.compaction_m.resize(n_);
+  o.max_effective_stress_Pa.resize(n_);
   double pv = 0, pv_p = 0, vol_dh = 0, stored = 0;
   for (size_t i = 0; i < n_; ++i) {
     const double p = pressure_from_removed(i, u[1 + i]);
     const double s = s_.vertical_stress_Pa - s_.biot * p;
     o.pressure_Pa[i] = p;
     o.effective_stress_Pa[i] = s;
-    o.porosity[i] = s_.rock.porosity(s);
-    o.k_over_k0[i] = s_.rock.permeability(s) / s_.rock.initial_permeability();
-    o.compaction_m[i] = g.thickness * s_.rock.compaction_strain(s);
+    o.max_effective_stress_Pa[i] = std::max(s_max_[i], s);
+    o.porosity[i] = s_.rock.porosity(s, s_max_[i]);
+    o.k_over_k0[i] = s_.rock.permeability(s, s_max_[i]) / s_.rock.initial_permeability();
+    o.compaction_m[i] = g.thickness * s_.rock.compaction_strain(s, s_max_[i]);
     pv += o.porosity[i] * g.volume[i];
     pv_p += o.porosity[i] * g.volume[i] * p;
     vol_dh += g.volume[i] * o.compaction_m[i];
@@ -270,7 +276,7 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   o.produced_kg = u[0] * v_total_;
   o.influx_kg = u[n_ + 1] * v_total_;
   o.stored_change_kg = stored;
-  const double k0 = s_.rock.permeability(o.effective_stress_Pa[0]);
+  const double k0 = s_.rock.permeability(o.effective_stress_Pa[0], s_max_[0]);
   o.well_rate_kg_per_s = well_mass_rate(o.pressure_Pa[0], k0);
   o.on_pressure_limit = on_limit_;
   o.bhp_Pa = period().control == WellPeriod::Control::shut ? NAN
@@ -293,7 +299,8 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   }
   CvodeOptions o;
   o.rtol = opt.rtol;
-  o.atol = {opt.rtol * dcontent_dp(p0) * dp};
+  s_max_.assign(n_, s_.rock.initial_effective_stress());
+  o.atol = {opt.rtol * dcontent_dp(0, p0) * dp};
   o.max_steps = opt.max_steps;
   o.exact_linear_invariants = true;  // mass balance to rounding (see the header)
   if (opt.jacobian != SolveOptions::Jacobian::dense) o.lower_bandwidth = o.upper_bandwidth = 1;
@@ -311,7 +318,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
         return 0;
       }
       const double p0 = pressure_from_removed(0, y[1]);
-      g[0] = limit_margin(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0));
+      g[0] = limit_margin(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0, s_max_[0]));
       return 0;
     } catch (const std::exception& e) {
       rhs_failure_ = e.what();
@@ -324,11 +331,19 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
     on_limit_ = false;
     if (period().control != WellPeriod::Control::rate) return;
     const double pw = pressure_from_removed(0, y[1]);
-    if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw)) <= 0) {
+    if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw, s_max_[0])) <= 0) {
       on_limit_ = true;
       switch_times_.push_back(t);
     }
   };
+  // Load-path memory: each cell's largest past effective stress, updated after every internal step
+  // (the right-hand side is continuous there, since s = s_max puts a cell on both branches).
+  Cvode::StepHook remember;
+  if (s_.rock.has_memory())
+    remember = [this](double, const double* y) {
+      for (size_t i = 0; i < n_; ++i)
+        s_max_[i] = std::max(s_max_[i], s_.vertical_stress_Pa - s_.biot * pressure_from_removed(i, y[1 + i]));
+    };
   last_ = SolveResult{};
   start_period(u, 0.0);
   if (report) report(snapshot(0.0, u));
@@ -344,13 +359,13 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
         if (cvode.time() >= t) break;
         // to t, or to the end of the period first
         const double goal = period_ + 1 < periods_.size() ? std::min(t, period().end_s) : t;
-        y = cvode.advance(goal);
+        y = cvode.advance(goal, remember);
         while (cvode.root_found()) {
           // The bottom-hole pressure reached the period's limit: switch, restart, go on.
           on_limit_ = true;
           switch_times_.push_back(cvode.time());
           cvode.reinit(cvode.time(), y);
-          y = cvode.advance(goal);
+          y = cvode.advance(goal, remember);
         }
       }
       if (report) report(snapshot(t, y));

@@ -21,6 +21,8 @@
 // [u_P, u_0 .. u_{N-1}, u_I] keeps the Jacobian tridiagonal.  p_i is recovered from
 // rho(p) phi(sigma_v - alpha p) = (rho phi)_i by Newton's method per cell.
 // Mass balance: M_produced - M_influx = sum_i V_i u_i.
+// Load-path memory (Rock::has_memory): phi, k and compaction of cell i depend on its largest past
+// effective stress s_max_i too, a history variable updated after every accepted CVODE step.
 #pragma once
 #include <functional>
 #include <string>
@@ -105,6 +107,7 @@ struct DepletionSetup {
 struct Snapshot {
   double time_s = 0;
   std::vector<double> pressure_Pa, effective_stress_Pa, porosity, k_over_k0, compaction_m;
+  std::vector<double> max_effective_stress_Pa;  // the largest past effective stress (load-path memory)
   double well_rate_kg_per_s = 0, bhp_Pa = 0;
   bool on_pressure_limit = false;   // rate control switched to the limit
   double produced_kg = 0, influx_kg = 0, stored_change_kg = 0;
@@ -138,6 +141,10 @@ class Depletion {
   double switch_time() const { return switch_times_.empty() ? -1.0 : switch_times_.front(); }
   // Every switch to a period's pressure limit (s).
   const std::vector<double>& switch_times() const { return switch_times_; }
+  // Each cell's largest past effective stress (Pa): the load-path memory, as the last run left it,
+  // or as set here (run() starts from the initial state again).
+  const std::vector<double>& max_past_stress() const { return s_max_; }
+  void set_max_past_stress(std::vector<double> s_max) { s_max_ = std::move(s_max); }
   // Counters of the last run(), also after it failed.
   const SolveResult& last_result() const { return last_; }
   int rhs(double t, const double* u, double* du);
@@ -148,7 +155,7 @@ class Depletion {
  private:
   // Newton on content_0 - rho(p) phi(sigma_v - alpha p) = removed (difference formed without cancellation).
   double pressure_from_removed(size_t i, double removed) const;
-  double dcontent_dp(double p) const;
+  double dcontent_dp(size_t i, double p) const;  // cell i
   double well_conductance(double p0, double k0) const;  // rho_0 T_w, kg/(s Pa)
   double well_mass_rate(double p0, double k0) const;
   // The root function of the current rate period (>= 0 while its rate is deliverable within its
@@ -161,6 +168,7 @@ class Depletion {
   size_t n_;
   std::vector<double> content0_;          // (rho phi)_i at t = 0
   mutable std::vector<double> p_guess_;   // last pressures, Newton's starting point
+  std::vector<double> s_max_;             // each cell's largest past effective stress (Rock::has_memory)
   std::vector<double> p_, k_, rho_;       // scratch
   std::vector<WellPeriod> periods_;
   size_t period_ = 0;

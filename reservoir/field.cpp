@@ -89,6 +89,58 @@ WellPeriod read_well_period(const TomlTable& w, double p_i, bool needs_end) {
   return q;
 }
 
+// [rock] unloading: how a cell unloads and reloads below its largest past effective stress
+// (reservoir/rock.h).  Default: "table" where the [rock] table's HDF5 file holds a
+// uniaxial_strain_unloading table; else a schedule that can unload (several periods, or
+// injection) must say, and a single production period needs none (pressure then only falls).
+void read_unloading(const TomlTable& r, const Field& f, DepletionSetup& s) {
+  const std::vector<WellPeriod> periods = s.well.periods();
+  bool can_unload = periods.size() > 1;
+  for (const WellPeriod& q : periods)
+    can_unload = can_unload || (q.control == WellPeriod::Control::rate && q.rate_m3_per_s < 0) ||
+                 (q.control == WellPeriod::Control::bhp && q.bhp_Pa > s.initial_pressure_Pa);
+  const bool table_rock = r.has("table") && !r.has("rocktab");
+  std::optional<upscale::TableData> branch;
+  const std::string branch_name = r.string("unloading_table_name", "uniaxial_strain_unloading");
+  if (r.has("unloading_table")) {
+    branch = read_table_key(r, "unloading_table", f.path, "unloading_table_name");
+  } else if (table_rock && r.string("table").ends_with(".h5")) {
+    try {
+      branch = upscale::read_table(relative_to(f.path, r.string("table")), branch_name);
+    } catch (const std::exception&) {
+      // the file has no unloading branch
+    }
+  }
+  std::string fallback = branch ? "table" : can_unload ? "" : "reversible";
+  if (!r.has("unloading") && fallback.empty())
+    r.fail("unloading", std::string("the schedule ") + (periods.size() > 1 ? "has several periods" : "injects") +
+                            ", so cells unload: say how ([rock] unloading = \"elastic\" with unloading_modulus, \"closed_form\" with "
+                            "unloading_pore_compressibility, \"reversible\" along the loading branch, or \"table\" with a "
+                            "uniaxial_strain_unloading table)" +
+                            (table_rock ? "; the rock table has no uniaxial_strain_unloading branch" : ""));
+  const std::string mode = r.string("unloading", fallback);
+  r.require(mode == "reversible" || mode == "table" || mode == "elastic" || mode == "closed_form", "unloading",
+            "expected \"reversible\", \"table\", \"elastic\" or \"closed_form\"");
+  r.require(mode == "table" || !r.has("unloading_table"), "unloading_table", "only with unloading = \"table\"");
+  r.require(mode == "elastic" || !r.has("unloading_modulus"), "unloading_modulus", "only with unloading = \"elastic\"");
+  for (const char* key : {"unloading_pore_compressibility", "unloading_stress_sensitivity"})
+    r.require(mode == "closed_form" || !r.has(key), key, "only with unloading = \"closed_form\"");
+  if (mode == "table") {
+    r.require(table_rock, "unloading", "\"table\" needs the loading branch from a [rock] table");
+    if (!branch) r.fail("unloading", "the rock table's file has no " + branch_name + " table: give unloading_table (and unloading_table_name)");
+    try {
+      s.rock.set_unloading_table(*branch);
+    } catch (const std::exception& e) {
+      r.fail(r.has("unloading_table") ? "unloading_table" : "table", e.what());
+    }
+  } else if (mode == "elastic") {
+    s.rock.set_unloading_elastic(positive(r, "unloading_modulus", dim::pressure));
+  } else if (mode == "closed_form") {
+    s.rock.set_unloading_closed_form(nonnegative(r, "unloading_pore_compressibility", dim::compressibility, 0),
+                                     nonnegative(r, "unloading_stress_sensitivity", dim::compressibility, 0));
+  }
+}
+
 void read_depletion(const TomlTable& top, Field& f) {
   DepletionSetup s;
   {
@@ -160,7 +212,6 @@ void read_depletion(const TomlTable& top, Field& f) {
     r.require(form == "linear" || form == "opm", "pore_volume", "expected \"linear\" (phi_i (1 + X)) or \"opm\" (OPM's ROCK: phi_i (1 + X + X^2/2))");
     s.rock = Rock::closed_form(s_i, phi, c_phi, k, gamma, form == "opm");
   }
-  r.finish();
   {
     const TomlTable w = top.table("well");
     const std::vector<TomlTable> periods = w.tables("period");
@@ -202,8 +253,14 @@ void read_depletion(const TomlTable& top, Field& f) {
     s.well.skin = w.quantity("skin", dim::none, 0.0);
     w.require(s.well.skin >= -6 && s.well.skin <= 1e4, "skin", "must lie in [-6, 10000] (a stimulated well reaches about -5)");
     w.require(model == "peaceman" || s.well.skin == 0, "skin", "only a Peaceman well takes a skin");
+    read_unloading(r, f, s);
+    r.finish();
     // The rock must be defined over the pressures the well can impose.
     const double s_max = s.vertical_stress_Pa - s.biot * p_min, s_min = s.vertical_stress_Pa - s.biot * p_max;
+    if (s.rock.has_memory() && s_min < s.rock.min_unloading_stress())
+      w.fail(!periods.empty() ? "period" : "bhp_max",
+             "implies an effective vertical stress down to " + std::to_string(s_min) + " Pa, below the unloading branch's range (from " +
+                 std::to_string(s.rock.min_unloading_stress()) + " Pa; set [rock] extrapolate = true to extend it)");
     const std::string key = !periods.empty() ? "period" : s.well.control == Well::Control::bhp ? "bhp" : "bhp_limit";
     if (s_max > s.rock.max_stress() || s_min < s.rock.min_stress())
       w.fail(key, "implies an effective vertical stress from " + std::to_string(s_min) + " to " + std::to_string(s_max) +

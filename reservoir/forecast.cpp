@@ -33,7 +33,7 @@ namespace {
 struct DepletionRun {
   std::optional<Depletion> model;
   std::unique_ptr<porelab::SeriesWriter> series;
-  std::vector<std::vector<double>> prof_p, prof_s, prof_phi, prof_k, prof_dh;
+  std::vector<std::vector<double>> prof_p, prof_s, prof_smax, prof_phi, prof_k, prof_dh;
   SolveResult solve;
   double switch_time = -1, max_mass_error = 0, mass_scale = 0;
   std::vector<double> switch_times;
@@ -52,8 +52,8 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
                                "well_cell_pressure_Pa", "k_over_k0_well_1", "k_over_k0_mean_1", "porosity_well_1", "porosity_mean_1",
                                "compaction_mean_m", "compaction_max_m", "subsidence_m"},
       std::nullopt, /*keep=*/true);
-  porelab::SeriesWriter profiles(out / "profiles.csv", {"time_s", "cell_1", "position_m", "pressure_Pa", "effective_stress_Pa", "porosity_1",
-                                                        "k_over_k0_1", "compaction_m"});
+  porelab::SeriesWriter profiles(out / "profiles.csv", {"time_s", "cell_1", "position_m", "pressure_Pa", "effective_stress_Pa",
+                                                        "max_effective_stress_Pa", "porosity_1", "k_over_k0_1", "compaction_m"});
   const Grid& g = s.grid;
   const double vt = g.total_volume();
   auto& series = r.series;
@@ -88,10 +88,11 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
     if (r.mass_scale > 0)
       max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / r.mass_scale);
     for (size_t i = 0; i < o.pressure_Pa.size(); ++i)
-      profiles.row({o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i], o.porosity[i],
-                    o.k_over_k0[i], o.compaction_m[i]});
+      profiles.row({o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i], o.max_effective_stress_Pa[i],
+                    o.porosity[i], o.k_over_k0[i], o.compaction_m[i]});
     prof_p.push_back(o.pressure_Pa);
     prof_s.push_back(o.effective_stress_Pa);
+    r.prof_smax.push_back(o.max_effective_stress_Pa);
     prof_phi.push_back(o.porosity);
     prof_k.push_back(o.k_over_k0);
     prof_dh.push_back(o.compaction_m);
@@ -173,6 +174,7 @@ void write_forecast_files(const Field& f, const std::filesystem::path& out, cons
     };
     write2d("pressure_Pa", d.prof_p, "Pa");
     write2d("effective_stress_Pa", d.prof_s, "Pa");
+    write2d("max_effective_stress_Pa", d.prof_smax, "Pa");
     write2d("porosity", d.prof_phi, "1");
     write2d("k_over_k0", d.prof_k, "1");
     write2d("compaction_m", d.prof_dh, "m");

@@ -63,18 +63,7 @@ Rock Rock::from_table(const upscale::TableData& t, double s_i, std::optional<dou
 }
 
 // Closed form: X = -c_phi (s - s_i); linear phi = phi_i (1 + X), OPM's ROCK phi = phi_i (1 + X + X^2/2).
-double Rock::porosity(double s) const { return phi_ ? (*phi_)(s) : phi_i_ + porosity_change(s); }
-double Rock::dporosity_ds(double s) const {
-  double dphi = 0, d = 0;
-  porosity_change_and_derivative(s, dphi, d);
-  return d;
-}
-double Rock::porosity_change(double s) const {
-  double dphi = 0, d = 0;
-  porosity_change_and_derivative(s, dphi, d);
-  return dphi;
-}
-void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_ds) const {
+void Rock::loading_porosity(double s, double& dphi, double& dphi_ds) const {
   if (phi_) {
     phi_->value_and_derivative(s, dphi, dphi_ds);
     dphi -= phi_i_;
@@ -84,15 +73,172 @@ void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_d
   dphi = phi_i_ * (opm_form_ ? x + 0.5 * x * x : x);
   dphi_ds = -phi_i_ * c_phi_ * (opm_form_ ? 1 + x : 1.0);
 }
-double Rock::dpermeability_ds(double s) const {
-  return k_ ? k_scale_ * k_->derivative(s) : -gamma_ * permeability(s);
+void Rock::loading_permeability(double s, double& k, double& dk_ds) const {
+  if (k_) {
+    k_->value_and_derivative(s, k, dk_ds);
+    k *= k_scale_;
+    dk_ds *= k_scale_;
+    return;
+  }
+  k = k_i_ * std::exp(-gamma_ * (s - s_i_));
+  dk_ds = -gamma_ * k;
 }
-double Rock::permeability(double s) const {
-  return k_ ? k_scale_ * (*k_)(s) : k_i_ * std::exp(-gamma_ * (s - s_i_));
-}
-double Rock::compaction_strain(double s) const {
+double Rock::loading_strain(double s) const {
   if (eps_) return ((*eps_)(s) - eps_i_) / (1 - eps_i_);
-  const double phi = porosity(s);
+  double dphi, d;
+  loading_porosity(s, dphi, d);
+  const double phi = phi_i_ + dphi;
+  return (phi_i_ - phi) / (1 - phi);
+}
+
+namespace {
+// Seed Eq. 6.2 mapping of compaction e (relative to the initial state) to porosity, and its derivative.
+double porosity_of_strain(double phi_i, double e) { return (phi_i - e) / (1 - e); }
+double dporosity_of_strain(double phi_i, double e) { return (phi_i - 1) / ((1 - e) * (1 - e)); }
+// Kozeny-Carman's porosity factor phi^3/(1 - phi)^2 and d ln of it / d phi.
+double kozeny(double phi) { return phi * phi * phi / ((1 - phi) * (1 - phi)); }
+double dln_kozeny(double phi) { return 3 / phi + 2 / (1 - phi); }
+}  // namespace
+
+void Rock::set_unloading_table(const upscale::TableData& t) {
+  using upscale::Interpolation;
+  using upscale::Table1D;
+  if (!t.kind().empty() && t.kind() != "uniaxial_strain")
+    throw upscale::TableError(t.source + ": kind '" + t.kind() + "', expected uniaxial_strain (its unloading branch)");
+  if (!phi_) throw upscale::TableError(t.source + ": an unloading table needs the rock's loading branch from a table too");
+  std::vector<double> s = t.column("effective_stress_Pa"), phi = t.column("porosity");
+  const char* kname = t.has("permeability_m2") ? "permeability_m2" : "k_over_k0";
+  std::vector<double> k = t.column(kname), eps = t.has("strain_zz") ? t.column("strain_zz") : std::vector<double>{};
+  // The unloading run starts where the loading run ended: the loading table's last node is the
+  // branch's first point when the unloading axis stops below it.
+  const double top = phi_->axis().back();
+  if (s.back() < top) {
+    s.push_back(top);
+    phi.push_back(phi_->values().back());
+    if (std::string(kname) == "permeability_m2" && k_->name().ends_with("permeability_m2")) k.push_back(k_->values().back());
+    else throw upscale::TableError(t.source + ": its axis ends at " + std::to_string(t.column("effective_stress_Pa").back()) +
+                                   " Pa, below the loading table's last node " + std::to_string(top) +
+                                   " Pa, where the unloading starts; joining them needs permeability_m2 in both tables");
+    if (!eps.empty()) {
+      if (!eps_) throw upscale::TableError(t.source + ": has strain_zz but the loading table has none");
+      eps.push_back(eps_->values().back());
+    }
+  }
+  for (double x : phi)
+    if (!(x > 0 && x < 1)) throw upscale::TableError(t.source + ": porosity " + std::to_string(x) + " is outside (0, 1)");
+  const bool extrapolate = s_min_ < -1e299;
+  phi_u_ = std::make_shared<Table1D>(t.source + " porosity (unloading)", s, phi, extrapolate, Interpolation::monotone_cubic);
+  k_u_ = std::make_shared<Table1D>(t.source + " " + kname + " (unloading)", s, k, extrapolate, Interpolation::monotone_cubic, true);
+  if (!eps.empty() && eps_)
+    eps_u_ = std::make_shared<Table1D>(t.source + " strain_zz (unloading)", s, eps, extrapolate, Interpolation::monotone_cubic);
+  unloading_ = Unloading::table;
+  if (!extrapolate) u_min_ = s.front();
+  description_ += "; unloading/reloading below the largest past stress along " + t.source;
+}
+
+void Rock::set_unloading_elastic(double modulus_Pa) {
+  unloading_ = Unloading::elastic;
+  m_u_ = modulus_Pa;
+  description_ += "; unloading/reloading below the largest past stress elastic, constrained modulus " + std::to_string(modulus_Pa) +
+                  " Pa (porosity by seed Eq. 6.2, permeability by Kozeny-Carman)";
+}
+
+void Rock::set_unloading_closed_form(double c_u, double gamma_u) {
+  unloading_ = Unloading::closed_form;
+  c_u_ = c_u;
+  gamma_u_ = gamma_u;
+  description_ += "; unloading/reloading below the largest past stress: phi = phi_L(s_max) - phi_i c_u (s - s_max), "
+                  "k = k_L(s_max) exp(-gamma_u (s - s_max))";
+}
+
+void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_ds, double s_max) const {
+  if (!unloads(s, s_max)) return loading_porosity(s, dphi, dphi_ds);
+  double dphi_m, d_m;
+  loading_porosity(s_max, dphi_m, d_m);
+  switch (unloading_) {
+    case Unloading::table: {
+      double pu, dpu;
+      phi_u_->value_and_derivative(s, pu, dpu);
+      dphi = dphi_m + pu - (*phi_u_)(s_max);
+      dphi_ds = dpu;
+      return;
+    }
+    case Unloading::elastic: {
+      const double e_m = loading_strain(s_max), e = e_m - (s_max - s) / m_u_;
+      dphi = dphi_m + porosity_of_strain(phi_i_, e) - porosity_of_strain(phi_i_, e_m);
+      dphi_ds = dporosity_of_strain(phi_i_, e) / m_u_;
+      return;
+    }
+    case Unloading::closed_form:
+      dphi = dphi_m - phi_i_ * c_u_ * (s - s_max);
+      dphi_ds = -phi_i_ * c_u_;
+      return;
+    case Unloading::reversible:
+      break;
+  }
+}
+
+double Rock::porosity(double s, double s_max) const {
+  double dphi = 0, d = 0;
+  porosity_change_and_derivative(s, dphi, d, s_max);
+  return phi_i_ + dphi;
+}
+double Rock::dporosity_ds(double s, double s_max) const {
+  double dphi = 0, d = 0;
+  porosity_change_and_derivative(s, dphi, d, s_max);
+  return d;
+}
+double Rock::porosity_change(double s, double s_max) const {
+  double dphi = 0, d = 0;
+  porosity_change_and_derivative(s, dphi, d, s_max);
+  return dphi;
+}
+
+void Rock::permeability_and_derivative(double s, double s_max, double& k, double& dk_ds) const {
+  if (!unloads(s, s_max)) return loading_permeability(s, k, dk_ds);
+  double k_m, dk_m;
+  loading_permeability(s_max, k_m, dk_m);
+  switch (unloading_) {
+    case Unloading::table: {
+      double ku, dku;
+      k_u_->value_and_derivative(s, ku, dku);
+      k = k_m * ku / (*k_u_)(s_max);
+      dk_ds = k * dku / ku;
+      return;
+    }
+    case Unloading::elastic: {
+      const double phi_m = porosity(s_max), phi = porosity(s, s_max);
+      k = k_m * kozeny(phi) / kozeny(phi_m);
+      dk_ds = k * dln_kozeny(phi) * dporosity_ds(s, s_max);
+      return;
+    }
+    case Unloading::closed_form:
+      k = k_m * std::exp(-gamma_u_ * (s - s_max));
+      dk_ds = -gamma_u_ * k;
+      return;
+    case Unloading::reversible:
+      break;
+  }
+}
+double Rock::permeability(double s, double s_max) const {
+  double k, d;
+  permeability_and_derivative(s, s_max, k, d);
+  return k;
+}
+double Rock::dpermeability_ds(double s, double s_max) const {
+  double k, d;
+  permeability_and_derivative(s, s_max, k, d);
+  return d;
+}
+
+double Rock::compaction_strain(double s, double s_max) const {
+  if (!unloads(s, s_max)) return loading_strain(s);
+  if (unloading_ == Unloading::elastic) return loading_strain(s_max) - (s_max - s) / m_u_;
+  if (unloading_ == Unloading::table && eps_u_) {
+    const double eps = (*eps_)(s_max) + (*eps_u_)(s) - (*eps_u_)(s_max);
+    return (eps - eps_i_) / (1 - eps_i_);
+  }
+  const double phi = porosity(s, s_max);
   return (phi_i_ - phi) / (1 - phi);
 }
 

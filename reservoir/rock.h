@@ -12,6 +12,20 @@
 //   from the table's strain_zz:  e(s) = (eps(s) - eps(s_i)) / (1 - eps(s_i))
 //   else from porosity, seed Eq. 6.2 phi = (phi_0 - e)/(1 - e) solved for e:
 //                                e(s) = (phi_i - phi(s)) / (1 - phi(s))
+// Load-path memory: each state carries s_max, the largest effective stress the rock has carried
+// (>= s_i: the rock starts normally consolidated).  For s >= s_max the loading (virgin) branch
+// above holds; below it the unloading/reloading branch through the loading branch's point at s_max:
+//   table (uniaxial_strain_unloading, which starts where the loading run ended):
+//     phi(s) = phi_L(s_max) + phi_U(s) - phi_U(s_max),   ln k(s) = ln k_L(s_max) + ln k_U(s) - ln k_U(s_max),
+//     eps(s) = eps_L(s_max) + eps_U(s) - eps_U(s_max)
+//   elastic (constrained modulus M of unloading, Pa):
+//     e(s) = e_L(s_max) - (s_max - s)/M,   phi(s) = phi_L(s_max) + P(e(s)) - P(e_L(s_max)),
+//     P(e) = (phi_i - e)/(1 - e) (seed Eq. 6.2),  k = k_L(s_max) KC(phi)/KC(phi_L(s_max)),
+//     KC(phi) = phi^3/(1 - phi)^2 (Kozeny-Carman, seed Eq. 6.3, grain size unchanged)
+//   closed form: phi(s) = phi_L(s_max) - phi_i c_u (s - s_max),  k(s) = k_L(s_max) exp(-gamma_u (s - s_max))
+// so crushing is irreversible: the porosity and permeability lost on the virgin branch come back
+// only by the (stiffer) unloading branch's elastic part.  `reversible` ignores s_max (the loading
+// branch both ways).
 // Limits: a table is only valid over its effective-stress axis; outside it evaluation throws
 // (upscale::TableError naming the table) unless extrapolation was asked for.
 #pragma once
@@ -48,14 +62,31 @@ class Rock {
   static Rock from_table(const upscale::TableData& table, double initial_effective_stress_Pa,
                          std::optional<double> permeability_i_m2, bool extrapolate);
 
-  double porosity(double s) const;
-  double dporosity_ds(double s) const;
-  double porosity_change(double s) const;  // phi(s) - phi_i
+  enum class Unloading { reversible, table, elastic, closed_form };
+  // The unloading/reloading branch (see the header).  table: a uniaxial_strain table over a
+  // decreasing-load run (its axis may end below the loading table's last node, which is then its
+  // first point); elastic: the constrained modulus M, Pa; closed_form: c_u, gamma_u in 1/Pa.
+  void set_unloading_table(const upscale::TableData& unloading);
+  void set_unloading_elastic(double modulus_Pa);
+  void set_unloading_closed_form(double pore_compressibility_per_Pa, double stress_sensitivity_per_Pa);
+  Unloading unloading() const { return unloading_; }
+  bool has_memory() const { return unloading_ != Unloading::reversible; }
+  // The lowest effective stress the unloading branch reaches (-inf unless a table bounds it).
+  double min_unloading_stress() const { return u_min_; }
+
+  // Every property at effective stress s after a largest past stress s_max (kLoading: the loading
+  // branch whatever s is, as a rock without memory).
+  static constexpr double kLoading = -1e300;
+  double porosity(double s, double s_max = kLoading) const;
+  double dporosity_ds(double s, double s_max = kLoading) const;
+  double porosity_change(double s, double s_max = kLoading) const;  // phi(s) - phi_i
   // phi(s) - phi_i and dphi/ds in one table search.
-  void porosity_change_and_derivative(double s, double& dphi, double& dphi_ds) const;
-  double permeability(double s) const;
-  double dpermeability_ds(double s) const;
-  double compaction_strain(double s) const;  // e(s), relative to the initial state
+  void porosity_change_and_derivative(double s, double& dphi, double& dphi_ds, double s_max = kLoading) const;
+  double permeability(double s, double s_max = kLoading) const;
+  double dpermeability_ds(double s, double s_max = kLoading) const;
+  // k and dk/ds together.
+  void permeability_and_derivative(double s, double s_max, double& k, double& dk_ds) const;
+  double compaction_strain(double s, double s_max = kLoading) const;  // e(s), relative to the initial state
   double initial_effective_stress() const { return s_i_; }
   double initial_porosity() const { return phi_i_; }
   double initial_permeability() const { return k_i_; }
@@ -66,6 +97,14 @@ class Rock {
 
  private:
   Rock() = default;
+  bool unloads(double s, double s_max) const { return unloading_ != Unloading::reversible && s < s_max; }
+  // The loading branch.
+  void loading_porosity(double s, double& dphi, double& dphi_ds) const;
+  void loading_permeability(double s, double& k, double& dk_ds) const;
+  double loading_strain(double s) const;  // eps relative to the initial state (compaction_strain on the loading branch)
+  Unloading unloading_ = Unloading::reversible;
+  double m_u_ = 0, c_u_ = 0, gamma_u_ = 0, u_min_ = -1e300;
+  std::shared_ptr<const upscale::Table1D> phi_u_, k_u_, eps_u_;
   double s_i_ = 0, phi_i_ = 0, k_i_ = 0, c_phi_ = 0, gamma_ = 0, k_scale_ = 1, eps_i_ = 0;
   bool opm_form_ = false;
   double s_min_ = -1e300, s_max_ = 1e300;

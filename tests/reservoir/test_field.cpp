@@ -250,10 +250,50 @@ TEST(Forecast, ProduceShutInInjectSchedule) {
                  "[[well.period]]\nend = \"3 yr\"\ncontrol = \"shut\"\n"
                  "[[well.period]]\ncontrol = \"rate\"\nrate = \"-400 m^3/d\"\nbhp_max = \"55 MPa\"\n\n[outer_boundary]");
   text = replace(text, "end = \"10 yr\"", "end = \"6 yr\"");
+  // The rock table has no unloading branch, and the schedule unloads: the field must say how.
+  try {
+    load_field_text(text, fields + "schedule.toml");
+    ADD_FAILURE() << "a schedule that unloads on a rock without an unloading branch was accepted";
+  } catch (const porelab::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("[rock] key 'unloading'"), std::string::npos) << e.what();
+  }
+  const std::string memory = replace(text, "biot = 1.0\n", "biot = 1.0\nunloading = \"elastic\"\nunloading_modulus = \"2 GPa\"\n");
+  text = replace(text, "biot = 1.0\n", "biot = 1.0\nunloading = \"reversible\"\n");
   const Field f = load_field_text(text, fields + "schedule.toml");
   ASSERT_EQ(f.depletion->well.schedule.size(), 3u);
   const auto dir = scratch("schedule");
   const nlohmann::json r = run_forecast(f, dir, true);
+  // The same schedule on an elastic unloading branch: identical while every cell loads, then the
+  // compaction does not come back; each cell's is e_L(s_max) - (s_max - s)/M by hand.
+  const Field fm = load_field_text(memory, fields + "schedule_memory.toml");
+  const auto dir_m = scratch("schedule_memory");
+  const nlohmann::json rm = run_forecast(fm, dir_m, true);
+  ASSERT_EQ(rm["status"], "ok");
+  EXPECT_LT(rm["mass_balance_relative_error"].get<double>(), 1e-8);
+  EXPECT_GT(rm["final_compaction_mean_m"].get<double>(), r["final_compaction_mean_m"].get<double>() + 0.05);
+  EXPECT_LT(r["final_compaction_mean_m"].get<double>(), 0.0);  // reversible: it swells back past the start
+  {
+    std::ifstream prof(dir_m / "profiles.csv");
+    std::string head, row;
+    std::getline(prof, head);
+    const Rock& rock = fm.depletion->rock;
+    const double m = 2e9, h = fm.depletion->grid.thickness;
+    int checked = 0, unloaded = 0;
+    while (std::getline(prof, row)) {
+      std::stringstream ss(row);
+      std::vector<double> v;
+      for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+      // time_s, cell_1, position_m, pressure_Pa, effective_stress_Pa, max_effective_stress_Pa, porosity_1, k_over_k0_1, compaction_m
+      const double s = v[4], smax = v[5];
+      ASSERT_GE(smax, s);
+      const double e = s < smax ? rock.compaction_strain(smax) - (smax - s) / m : rock.compaction_strain(s);
+      EXPECT_NEAR(v[8], h * e, 1e-9 * h) << row;
+      unloaded += s < smax - 1e5;
+      ++checked;
+    }
+    EXPECT_GT(unloaded, 100);
+    EXPECT_GT(checked, 7000);
+  }
   ASSERT_EQ(r["status"], "ok");
   EXPECT_LT(r["mass_balance_relative_error"].get<double>(), 1e-8);
   // rows every month: 1.5 yr producing, 2.5 yr shut, 5 yr injecting on the pressure limit

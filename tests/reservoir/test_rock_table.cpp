@@ -196,3 +196,101 @@ TEST(RockClosedForm, OpmPoreVolumeForm) {
   }
   EXPECT_NE(opm.description().find("OPM"), std::string::npos);
 }
+
+namespace {
+// The knee table's unloading branch from its last node (60 MPa), ending below it as a sweep's does.
+upscale::TableData knee_unloading() {
+  upscale::TableData t;
+  t.name = "knee_unloading";
+  t.source = "knee_unloading.csv";
+  t.attributes["kind"] = "uniaxial_strain";
+  t.column_order = {"effective_stress_Pa", "porosity", "permeability_m2"};
+  t.columns["effective_stress_Pa"] = {5e6, 15e6, 30e6, 50e6};
+  t.columns["porosity"] = {0.325, 0.322, 0.319, 0.316};
+  t.columns["permeability_m2"] = {8.6e-14, 8.1e-14, 7.6e-14, 7.2e-14};
+  return t;
+}
+}  // namespace
+
+// Load-path memory on a closed-form two-branch rock, against the hand computation of rock.h's
+// formulas: unloading from s_max = 30 MPa to 25 MPa, then reloading past s_max onto the loading branch.
+TEST(RockMemory, ClosedFormTwoBranchesByHand) {
+  const double s_i = 20e6, phi_i = 0.3, c = 1e-9, k_i = 1e-13, gamma = 2e-8, c_u = 2e-10, gamma_u = 5e-9;
+  Rock rock = Rock::closed_form(s_i, phi_i, c, k_i, gamma);
+  rock.set_unloading_closed_form(c_u, gamma_u);
+  ASSERT_TRUE(rock.has_memory());
+  const double s_max = 30e6;
+  const double phi_m = 0.3 * (1 - 1e-9 * 10e6);  // 0.297
+  const double k_m = 1e-13 * std::exp(-2e-8 * 10e6);
+  EXPECT_DOUBLE_EQ(rock.porosity(s_max, s_max), phi_m);
+  EXPECT_NEAR(rock.porosity(25e6, s_max), 0.297 + 0.3 * 2e-10 * 5e6, 1e-15);  // 0.2973
+  EXPECT_NEAR(rock.permeability(25e6, s_max), k_m * std::exp(5e-9 * 5e6), 1e-27);
+  EXPECT_NEAR(rock.dporosity_ds(25e6, s_max), -phi_i * c_u, 1e-22);
+  EXPECT_NEAR(rock.compaction_strain(25e6, s_max), (phi_i - 0.2973) / (1 - 0.2973), 1e-13);
+  // the porosity lost to loading is not regained on unloading to the initial stress
+  EXPECT_LT(rock.porosity(s_i, s_max), phi_i - 0.002);
+  EXPECT_LT(rock.permeability(s_i, s_max), 0.9 * k_i);
+  // reloading beyond s_max: the loading branch again
+  EXPECT_DOUBLE_EQ(rock.porosity(35e6, s_max), 0.3 * (1 - 1e-9 * 15e6));
+  EXPECT_DOUBLE_EQ(rock.permeability(35e6, s_max), 1e-13 * std::exp(-2e-8 * 15e6));
+  // without memory the same rock is reversible
+  const Rock reversible = Rock::closed_form(s_i, phi_i, c, k_i, gamma);
+  EXPECT_DOUBLE_EQ(reversible.porosity(25e6, s_max), 0.3 * (1 - 1e-9 * 5e6));
+}
+
+// A load-unload-reload cycle on tables follows the branches exactly at their nodes: unloading from
+// the loading table's last node gives the unloading table's values (the loading node joins it as its
+// first point); from an intermediate node the branch is shifted through the loading point; reloading
+// past s_max returns to the loading nodes.
+TEST(RockMemory, TableCycleFollowsTheBranchesAtTheNodes) {
+  const upscale::TableData load = knee_table(), unload = knee_unloading();
+  Rock rock = Rock::from_table(load, 20e6, std::nullopt, false);
+  rock.set_unloading_table(unload);
+  EXPECT_DOUBLE_EQ(rock.min_unloading_stress(), 5e6);
+  const auto& su = unload.column("effective_stress_Pa");
+  for (size_t k = 0; k < su.size(); ++k) {
+    EXPECT_NEAR(rock.porosity(su[k], 60e6), unload.column("porosity")[k], 1e-15) << su[k];
+    EXPECT_NEAR(rock.permeability(su[k], 60e6), unload.column("permeability_m2")[k], 1e-27) << su[k];
+  }
+  // from 40 MPa (a loading node) down to 15 MPa and back up through 40 to 60 MPa
+  const double s_max = 40e6;
+  const double expect_15 = 0.32 + (0.322 - rock.porosity(40e6, 60e6));
+  EXPECT_NEAR(rock.porosity(15e6, s_max), expect_15, 1e-15);
+  const double k_40u = rock.permeability(40e6, 60e6);
+  EXPECT_NEAR(rock.permeability(15e6, s_max), 8e-14 * 8.1e-14 / k_40u, 1e-27);
+  const auto& sl = load.column("effective_stress_Pa");
+  for (size_t k = 0; k < sl.size(); ++k)
+    if (sl[k] >= s_max) {
+      EXPECT_DOUBLE_EQ(rock.porosity(sl[k], s_max), load.column("porosity")[k]) << sl[k];
+      EXPECT_DOUBLE_EQ(rock.permeability(sl[k], s_max), load.column("permeability_m2")[k]) << sl[k];
+    }
+  // below the unloading branch's range: the table's error
+  EXPECT_THROW(rock.porosity(4e6, s_max), upscale::TableError);
+  // an unloading table that stops below the loading's end joins it only with absolute permeabilities
+  upscale::TableData ratio = unload;
+  ratio.columns["k_over_k0"] = ratio.columns["permeability_m2"];
+  ratio.columns.erase("permeability_m2");
+  Rock r2 = Rock::from_table(load, 20e6, std::nullopt, false);
+  EXPECT_THROW(r2.set_unloading_table(ratio), upscale::TableError);
+}
+
+// The unloading branches' derivatives (the depletion Jacobian's) against central differences.
+TEST(RockMemory, UnloadingDerivativesMatchDifferences) {
+  Rock table = Rock::from_table(knee_table(), 20e6, std::nullopt, false);
+  table.set_unloading_table(knee_unloading());
+  Rock elastic = Rock::from_table(knee_table(), 20e6, std::nullopt, false);
+  elastic.set_unloading_elastic(3e9);
+  Rock closed = Rock::closed_form(20e6, 0.3, 1e-9, 1e-13, 2e-8);
+  closed.set_unloading_closed_form(2e-10, 5e-9);
+  for (const Rock* rock : {&table, &elastic, &closed})
+    for (const double s : {12.3e6, 21e6, 33.3e6}) {
+      const double s_max = 38e6, h = 1e3;
+      const double dphi = (rock->porosity(s + h, s_max) - rock->porosity(s - h, s_max)) / (2 * h);
+      EXPECT_NEAR(rock->dporosity_ds(s, s_max), dphi, 1e-6 * std::abs(dphi) + 1e-24) << rock->description() << " " << s;
+      const double dk = (rock->permeability(s + h, s_max) - rock->permeability(s - h, s_max)) / (2 * h);
+      EXPECT_NEAR(rock->dpermeability_ds(s, s_max), dk, 1e-6 * std::abs(dk) + 1e-32) << rock->description() << " " << s;
+      EXPECT_LT(rock->dporosity_ds(s, s_max), 0);
+    }
+  // elastic: the compaction comes back by (s_max - s)/M only
+  EXPECT_NEAR(elastic.compaction_strain(20e6, 38e6), elastic.compaction_strain(38e6) - 18e6 / 3e9, 1e-15);
+}
