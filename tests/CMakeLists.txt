@@ -140,3 +140,11 @@ add_test(NAME Validate.OpmFlowPeacemanBhp
                  --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d.toml
                  --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_peaceman_bhp --bhp 30 --fine)
 set_tests_properties(Validate.OpmFlowPeacemanBhp PROPERTIES LABELS validate SKIP_RETURN_CODE 77 TIMEOUT 1200)
+# water injection on the twin deck of data/fields/opm_linear_1d_injection.toml (closed-form rock,
+# OPM's ROCK): cumulative injection within 2% of Flow at <= 0.25-day steps (its own time-step
+# error printed)
+add_test(NAME Validate.OpmFlowWaterInjection
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/data/opm/compare_with_flow.py --reservoir $<TARGET_FILE:reservoir_app>
+                 --upscale $<TARGET_FILE:upscale_app> --field ${PROJECT_SOURCE_DIR}/data/fields/opm_linear_1d_injection.toml
+                 --deck ${PROJECT_SOURCE_DIR}/data/opm/LINEAR_1D_INJECTION.DATA --work ${PROJECT_BINARY_DIR}/validate_opm_water_injection --fine)
+set_tests_properties(Validate.OpmFlowWaterInjection PROPERTIES LABELS validate SKIP_RETURN_CODE 77 TIMEOUT 1200)
