@@ -67,4 +67,18 @@ double theis_drawdown(double r, double t, double q, double mu, double k, double 
   return q * mu / (4 * std::numbers::pi * k * h) * exponential_integral_e1(r * r / (4 * eta * t));
 }
 
+namespace {
+// erfcx(z) = exp(z^2) erfc(z): directly below 25, the asymptotic series above (relative error < 1e-12).
+double erfcx(double z) {
+  if (z < 25) return std::exp(z * z) * std::erfc(z);
+  const double y = 1 / (2 * z * z);
+  return (1 - y + 3 * y * y - 15 * y * y * y) / (z * std::sqrt(std::numbers::pi));
+}
+}  // namespace
+
+double advection_dispersion_step(double x, double t, double v, double D) {
+  const double w = 2 * std::sqrt(D * t), z2 = (x + v * t) / w;
+  return 0.5 * (std::erfc((x - v * t) / w) + std::exp(v * x / D - z2 * z2) * erfcx(z2));
+}
+
 }  // namespace reservoir::analytic

@@ -16,5 +16,10 @@ double linear_erfc(double x, double t, double length, double eta, double p_i, do
 double linear_depletion(double x, double t, double length, double eta, double p_i, double p_w);  // the faster form
 double exponential_integral_e1(double x);  // E1(x) = int_x^inf e^-u / u du, x > 0; relative error < 1e-14
 double theis_drawdown(double r, double t, double q, double mu, double k, double h, double eta);
+// A step of concentration 1 entering x = 0 of a semi-infinite column at t = 0, velocity v (m/s),
+// dispersion D (m^2/s) (Ogata & Banks 1961, USGS Prof. Paper 411-A):
+//   c = 1/2 [erfc((x - v t)/(2 sqrt(D t))) + exp(v x / D) erfc((x + v t)/(2 sqrt(D t)))]
+// (the second term as exp(v x/D - z^2) erfcx(z), so it neither overflows nor underflows).
+double advection_dispersion_step(double x, double t, double v, double D);
 
 }  // namespace reservoir::analytic

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <tuple>
 #include <numbers>
 
 namespace reservoir {
@@ -58,6 +60,8 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   p_.assign(n_, 0);
   k_.assign(n_, 0);
   rho_.assign(n_, 0);
+  transport_ = s_.transport;
+  c_.assign(n_, 0);
   const Grid& g = s_.grid;
   switch (s_.well.model) {
     case WellModel::face:
@@ -157,29 +161,48 @@ int Depletion::rhs(double, const double* u, double* du) {
   try {
     const double mu = s_.fluid.viscosity_Pa_s;
     const Grid& g = s_.grid;
+    std::fill(du, du + state_size(), 0.0);
     for (size_t i = 0; i < n_; ++i) {
-      p_[i] = pressure_from_removed(i, u[1 + i]);
+      p_[i] = pressure_from_removed(i, u[iu(i)]);
       k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i], s_max_[i]);
       rho_[i] = s_.fluid.density(p_[i]);
-      du[1 + i] = 0;
+      if (transport_) {
+        c_[i] = u[iw(i)] / (content0_[i] - u[iu(i)]);
+        du[it(i)] = c_[i];  // exposure
+      }
     }
     for (size_t i = 0; i + 1 < n_; ++i) {
       const double T = 1.0 / (mu * (1.0 / (k_[i] * g.g_plus[i]) + 1.0 / (k_[i + 1] * g.g_minus[i + 1])));
       const double F = 0.5 * (rho_[i] + rho_[i + 1]) * T * (p_[i] - p_[i + 1]);  // kg/s from i to i+1
-      du[1 + i] += F / g.volume[i];
-      du[2 + i] -= F / g.volume[i + 1];
+      du[iu(i)] += F / g.volume[i];
+      du[iu(i + 1)] -= F / g.volume[i + 1];
+      if (transport_) {  // upwind
+        const double G = F * (F >= 0 ? c_[i] : c_[i + 1]);
+        du[iw(i)] -= G / g.volume[i];
+        du[iw(i + 1)] += G / g.volume[i + 1];
+      }
     }
     const double qw = well_mass_rate(p_[0], k_[0]);
-    du[1] += qw / g.volume[0];
-    du[0] = qw / v_total_;
+    du[iu(0)] += qw / g.volume[0];
+    du[kProduced] = qw / v_total_;
+    if (transport_) {
+      const double tw = qw * (qw >= 0 ? c_[0] : s_.injected_concentration);  // tracer out of the well cell
+      du[iw(0)] -= tw / g.volume[0];
+      du[kTracerProduced] = tw / v_total_;
+    }
     double qb = 0;
+    const size_t l = n_ - 1;
     if (s_.outer.constant_pressure) {
-      const size_t l = n_ - 1;
       const double rho_b = 0.5 * (s_.fluid.density(s_.outer.pressure_Pa) + rho_[l]);
       qb = rho_b * k_[l] * t_outer_geom_ / mu * (s_.outer.pressure_Pa - p_[l]);
-      du[1 + l] -= qb / g.volume[l];
+      du[iu(l)] -= qb / g.volume[l];
+      if (transport_) {  // inflow brings the resident brine (c = 0)
+        const double tb = qb < 0 ? qb * c_[l] : 0.0;
+        du[iw(l)] += tb / g.volume[l];
+        du[i_tracer_influx()] = tb / v_total_;
+      }
     }
-    du[n_ + 1] = qb / v_total_;
+    du[i_influx()] = qb / v_total_;
     return 0;
   } catch (const std::exception& e) {
     rhs_failure_ = e.what();
@@ -191,9 +214,9 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
   try {
     const double mu = s_.fluid.viscosity_Pa_s, alpha = s_.biot;
     const Grid& g = s_.grid;
-    std::vector<double> dpdu(n_), dk(n_), drho(n_);
+    std::vector<double> dpdu(n_), dk(n_), drho(n_), dc_du(n_), dc_dw(n_);
     for (size_t i = 0; i < n_; ++i) {
-      p_[i] = pressure_from_removed(i, u[1 + i]);
+      p_[i] = pressure_from_removed(i, u[iu(i)]);
       const double sig = s_.vertical_stress_Pa - alpha * p_[i];
       double dk_ds;
       s_.rock.permeability_and_derivative(sig, s_max_[i], k_[i], dk_ds);
@@ -201,8 +224,17 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
       dpdu[i] = -1.0 / dcontent_dp(i, p_[i]);
       dk[i] = -alpha * dk_ds;  // dk/dp
       drho[i] = s_.fluid.ddensity_dp(p_[i]);
+      if (transport_) {
+        const double content = content0_[i] - u[iu(i)];
+        c_[i] = u[iw(i)] / content;
+        dc_du[i] = c_[i] / content;
+        dc_dw[i] = 1.0 / content;
+        set(static_cast<long>(it(i)), static_cast<long>(iu(i)), dc_du[i]);
+        set(static_cast<long>(it(i)), static_cast<long>(iw(i)), dc_dw[i]);
+      }
     }
-    std::vector<double> diag(n_, 0.0), lower(n_, 0.0), upper(n_, 0.0);  // in cell indices
+    // Entries are accumulated (a cell's row gathers from both faces), then set once each.
+    std::map<std::pair<size_t, size_t>, double> J;
     for (size_t i = 0; i + 1 < n_; ++i) {
       const double a = 1.0 / (k_[i] * g.g_plus[i]), b = 1.0 / (k_[i + 1] * g.g_minus[i + 1]);
       const double T = 1.0 / (mu * (a + b));
@@ -211,33 +243,60 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
       const double dF_dpi = 0.5 * drho[i] * T * dp + rhobar * dTdk_i * dk[i] * dp + rhobar * T;
       const double dF_dpj = 0.5 * drho[i + 1] * T * dp + rhobar * dTdk_j * dk[i + 1] * dp - rhobar * T;
       const double dF_dui = dF_dpi * dpdu[i], dF_duj = dF_dpj * dpdu[i + 1];
-      diag[i] += dF_dui / g.volume[i];
-      upper[i] += dF_duj / g.volume[i];          // d du_i / d u_{i+1}
-      lower[i + 1] -= dF_dui / g.volume[i + 1];  // d du_{i+1} / d u_i
-      diag[i + 1] -= dF_duj / g.volume[i + 1];
+      J[{iu(i), iu(i)}] += dF_dui / g.volume[i];
+      J[{iu(i), iu(i + 1)}] += dF_duj / g.volume[i];
+      J[{iu(i + 1), iu(i)}] -= dF_dui / g.volume[i + 1];
+      J[{iu(i + 1), iu(i + 1)}] -= dF_duj / g.volume[i + 1];
+      if (transport_) {
+        const double F = rhobar * T * dp;
+        const size_t up = F >= 0 ? i : i + 1;
+        // G = F c_up: its derivatives by u_i, u_j, w_up
+        const double dG_dui = dF_dui * c_[up] + (up == i ? F * dc_du[i] : 0.0);
+        const double dG_duj = dF_duj * c_[up] + (up == i + 1 ? F * dc_du[i + 1] : 0.0);
+        const double dG_dwup = F * dc_dw[up];
+        for (const auto& [row, sign, vol] : {std::tuple{iw(i), -1.0, g.volume[i]}, std::tuple{iw(i + 1), 1.0, g.volume[i + 1]}}) {
+          J[{row, iu(i)}] += sign * dG_dui / vol;
+          J[{row, iu(i + 1)}] += sign * dG_duj / vol;
+          J[{row, iw(up)}] += sign * dG_dwup / vol;
+        }
+      }
     }
     double dqw_du0 = 0;
     if (const double p_w = held_pressure(); !std::isnan(p_w)) {
       const double G = t_well_geom_ / mu;
       dqw_du0 = ((drho[0] * k_[0] + rho_[0] * dk[0]) * G * (p_[0] - p_w) + rho_[0] * k_[0] * G) * dpdu[0];
     }
-    diag[0] += dqw_du0 / g.volume[0];
-    double dqb_dul = 0;
+    J[{iu(0), iu(0)}] += dqw_du0 / g.volume[0];
+    J[{kProduced, iu(0)}] += dqw_du0 / v_total_;
+    if (transport_) {
+      const double qw = well_mass_rate(p_[0], k_[0]);
+      const bool producing = qw >= 0;
+      const double cx = producing ? c_[0] : s_.injected_concentration;
+      const double dT_du0 = dqw_du0 * cx + (producing ? qw * dc_du[0] : 0.0), dT_dw0 = producing ? qw * dc_dw[0] : 0.0;
+      J[{iw(0), iu(0)}] -= dT_du0 / g.volume[0];
+      J[{iw(0), iw(0)}] -= dT_dw0 / g.volume[0];
+      J[{kTracerProduced, iu(0)}] += dT_du0 / v_total_;
+      J[{kTracerProduced, iw(0)}] += dT_dw0 / v_total_;
+    }
     const size_t l = n_ - 1;
     if (s_.outer.constant_pressure) {
       const double G = t_outer_geom_ / mu, pb = s_.outer.pressure_Pa;
       const double rho_b = 0.5 * (s_.fluid.density(pb) + rho_[l]);
-      dqb_dul = ((0.5 * drho[l] * k_[l] + rho_b * dk[l]) * G * (pb - p_[l]) - rho_b * k_[l] * G) * dpdu[l];
-      diag[l] -= dqb_dul / g.volume[l];
+      const double dqb_dul = ((0.5 * drho[l] * k_[l] + rho_b * dk[l]) * G * (pb - p_[l]) - rho_b * k_[l] * G) * dpdu[l];
+      J[{iu(l), iu(l)}] -= dqb_dul / g.volume[l];
+      J[{i_influx(), iu(l)}] += dqb_dul / v_total_;
+      if (transport_) {
+        const double qb = rho_b * k_[l] * G * (pb - p_[l]);
+        if (qb < 0) {
+          const double dT_du = dqb_dul * c_[l] + qb * dc_du[l], dT_dw = qb * dc_dw[l];
+          J[{iw(l), iu(l)}] += dT_du / g.volume[l];
+          J[{iw(l), iw(l)}] += dT_dw / g.volume[l];
+          J[{i_tracer_influx(), iu(l)}] += dT_du / v_total_;
+          J[{i_tracer_influx(), iw(l)}] += dT_dw / v_total_;
+        }
+      }
     }
-    for (size_t i = 0; i < n_; ++i) {
-      const long r = static_cast<long>(i) + 1;
-      set(r, r, diag[i]);
-      if (i > 0) set(r, r - 1, lower[i]);
-      if (i + 1 < n_) set(r, r + 1, upper[i]);
-    }
-    set(0, 1, dqw_du0 / v_total_);
-    set(static_cast<long>(n_) + 1, static_cast<long>(n_), dqb_dul / v_total_);
+    for (const auto& [ij, v] : J) set(static_cast<long>(ij.first), static_cast<long>(ij.second), v);
     return 0;
   } catch (const std::exception& e) {
     rhs_failure_ = e.what();
@@ -255,9 +314,13 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   o.k_over_k0.resize(n_);
   o.compaction_m.resize(n_);
   o.max_effective_stress_Pa.resize(n_);
+  if (transport_) {
+    o.concentration.assign(n_, 0.0);
+    o.exposure_s.assign(n_, 0.0);
+  }
   double pv = 0, pv_p = 0, vol_dh = 0, stored = 0;
   for (size_t i = 0; i < n_; ++i) {
-    const double p = pressure_from_removed(i, u[1 + i]);
+    const double p = pressure_from_removed(i, u[iu(i)]);
     const double s = s_.vertical_stress_Pa - s_.biot * p;
     o.pressure_Pa[i] = p;
     o.effective_stress_Pa[i] = s;
@@ -268,13 +331,34 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
     pv += o.porosity[i] * g.volume[i];
     pv_p += o.porosity[i] * g.volume[i] * p;
     vol_dh += g.volume[i] * o.compaction_m[i];
-    stored += g.volume[i] * u[1 + i];
+    stored += g.volume[i] * u[iu(i)];
+    if (transport_) {
+      o.concentration[i] = u[iw(i)] / (content0_[i] - u[iu(i)]);
+      o.exposure_s[i] = u[it(i)];
+      o.tracer_stored_kg += g.volume[i] * u[iw(i)];
+    }
     o.compaction_max_m = std::max(o.compaction_max_m, o.compaction_m[i]);
   }
   o.mean_pressure_Pa = pv_p / pv;
   o.compaction_mean_m = vol_dh / v_total_;
-  o.produced_kg = u[0] * v_total_;
-  o.influx_kg = u[n_ + 1] * v_total_;
+  o.produced_kg = u[kProduced] * v_total_;
+  o.influx_kg = u[i_influx()] * v_total_;
+  if (transport_) {
+    o.tracer_produced_kg = u[kTracerProduced] * v_total_;
+    o.tracer_influx_kg = u[i_tracer_influx()] * v_total_;
+    // the front: where the concentration first falls through one half, from the well outwards
+    o.front_position_m = g.centre[0];
+    for (size_t i = 0; i + 1 < n_; ++i) {
+      if (o.concentration[i] >= 0.5 && o.concentration[i + 1] < 0.5) {
+        const double f = (o.concentration[i] - 0.5) / (o.concentration[i] - o.concentration[i + 1]);
+        o.front_position_m = g.centre[i] + f * (g.centre[i + 1] - g.centre[i]);
+        break;
+      }
+      if (o.concentration[i] < 0.5) break;
+      o.front_position_m = g.centre[i + 1];
+    }
+    if (o.concentration[0] < 0.5) o.front_position_m = g.geometry == Geometry::radial ? g.inner : 0.0;
+  }
   o.stored_change_kg = stored;
   const double k0 = s_.rock.permeability(o.effective_stress_Pa[0], s_max_[0]);
   o.well_rate_kg_per_s = well_mass_rate(o.pressure_Pa[0], k0);
@@ -300,11 +384,24 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   CvodeOptions o;
   o.rtol = opt.rtol;
   s_max_.assign(n_, s_.rock.initial_effective_stress());
-  o.atol = {opt.rtol * dcontent_dp(0, p0) * dp};
+  const double atol_u = opt.rtol * dcontent_dp(0, p0) * dp;
+  o.atol = {atol_u};
+  if (transport_) {
+    // tracer: rtol of the content (a concentration of rtol); exposure: rtol of a day
+    o.atol.assign(state_size(), atol_u);
+    for (size_t i = 0; i < n_; ++i) {
+      o.atol[iw(i)] = opt.rtol * content0_[i];
+      o.atol[it(i)] = opt.rtol * 86400;
+    }
+    o.atol[kTracerProduced] = o.atol[i_tracer_influx()] = opt.rtol * content0_[0];
+  }
   o.max_steps = opt.max_steps;
   o.exact_linear_invariants = true;  // mass balance to rounding (see the header)
-  if (opt.jacobian != SolveOptions::Jacobian::dense) o.lower_bandwidth = o.upper_bandwidth = 1;
-  std::vector<double> u(n_ + 2, 0.0);
+  if (opt.jacobian != SolveOptions::Jacobian::dense) {
+    o.lower_bandwidth = transport_ ? 4 : 1;
+    o.upper_bandwidth = transport_ ? 3 : 1;
+  }
+  std::vector<double> u(state_size(), 0.0);
   period_ = 0;
   on_limit_ = false;
   switch_times_.clear();
@@ -317,7 +414,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
         g[0] = 1.0;  // nothing to find in this period
         return 0;
       }
-      const double p0 = pressure_from_removed(0, y[1]);
+      const double p0 = pressure_from_removed(0, y[iu(0)]);
       g[0] = limit_margin(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0, s_max_[0]));
       return 0;
     } catch (const std::exception& e) {
@@ -330,7 +427,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   auto start_period = [&](const std::vector<double>& y, double t) {
     on_limit_ = false;
     if (period().control != WellPeriod::Control::rate) return;
-    const double pw = pressure_from_removed(0, y[1]);
+    const double pw = pressure_from_removed(0, y[iu(0)]);
     if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw, s_max_[0])) <= 0) {
       on_limit_ = true;
       switch_times_.push_back(t);
@@ -342,7 +439,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   if (s_.rock.has_memory())
     remember = [this](double, const double* y) {
       for (size_t i = 0; i < n_; ++i)
-        s_max_[i] = std::max(s_max_[i], s_.vertical_stress_Pa - s_.biot * pressure_from_removed(i, y[1 + i]));
+        s_max_[i] = std::max(s_max_[i], s_.vertical_stress_Pa - s_.biot * pressure_from_removed(i, y[iu(i)]));
     };
   last_ = SolveResult{};
   start_period(u, 0.0);

@@ -21,6 +21,16 @@
 // [u_P, u_0 .. u_{N-1}, u_I] keeps the Jacobian tridiagonal.  p_i is recovered from
 // rho(p) phi(sigma_v - alpha p) = (rho phi)_i by Newton's method per cell.
 // Mass balance: M_produced - M_influx = sum_i V_i u_i.
+// Transport (setup.transport): the injected brine's mass fraction c_i = w_i / (rho phi)_i, with
+// w_i its mass per bulk volume, advected by the same fluxes, first-order upwind:
+//   dw_i/dt V_i = -sum_faces F c_upwind,  the well: q_w c_0 out (production) or -q_w c_inj in
+//   (injection); a constant-pressure boundary brings the resident brine (c = 0) in.
+// The semi-discrete scheme's numerical dispersion is D_num = v dx / 2 (its modified equation), so
+// a step front spreads as the advection-dispersion solution with D_num (Ogata & Banks 1961);
+// verification.h measures it.  Exposure tau_i = integral of c_i dt (s): the time the cell has
+// spent in injected brine, weighted by its fraction (a reaction first-order in it advances by
+// tau).  States W_P (tracer out through the well) and W_I (in at the boundary) close the tracer
+// balance sum_i V_i w_i = V (W_I - W_P).  Order [u_P, W_P, (u_i, w_i, tau_i)..., u_I, W_I]: band 4/3.
 // Load-path memory (Rock::has_memory): phi, k and compaction of cell i depend on its largest past
 // effective stress s_max_i too, a history variable updated after every accepted CVODE step.
 #pragma once
@@ -101,6 +111,10 @@ struct DepletionSetup {
   double initial_pressure_Pa = 0;
   Well well;
   OuterBoundary outer;
+  // Transport of the injected brine (mass fraction c, upwind on the Darcy flux) and each cell's
+  // exposure time tau = integral of c dt.
+  bool transport = false;
+  double injected_concentration = 1;
 };
 
 // What the model looks like at one time.
@@ -111,6 +125,10 @@ struct Snapshot {
   double well_rate_kg_per_s = 0, bhp_Pa = 0;
   bool on_pressure_limit = false;   // rate control switched to the limit
   double produced_kg = 0, influx_kg = 0, stored_change_kg = 0;
+  // with transport: the injected brine's mass fraction and exposure per cell, its masses, the front
+  std::vector<double> concentration, exposure_s;
+  double tracer_stored_kg = 0, tracer_produced_kg = 0, tracer_influx_kg = 0;  // produced: net out through the well (< 0: injected)
+  double front_position_m = 0;  // where c falls through 1/2, from the well outwards
   double mean_pressure_Pa = 0;      // pore-volume weighted
   double compaction_mean_m = 0, compaction_max_m = 0;  // bulk-volume (area) weighted mean, maximum
 };
@@ -163,13 +181,24 @@ class Depletion {
   double limit_margin(double p0, double k0) const;
   double held_pressure() const;
   const WellPeriod& period() const { return periods_[period_]; }
+  // State layout: [u_P, (W_P), then per cell u_i (, w_i, tau_i), then u_I (, W_I)].
+  static constexpr size_t kProduced = 0, kTracerProduced = 1;
+  size_t block() const { return transport_ ? 3 : 1; }
+  size_t front() const { return transport_ ? 2 : 1; }
+  size_t iu(size_t i) const { return front() + block() * i; }
+  size_t iw(size_t i) const { return iu(i) + 1; }
+  size_t it(size_t i) const { return iu(i) + 2; }
+  size_t i_influx() const { return front() + block() * n_; }
+  size_t i_tracer_influx() const { return i_influx() + 1; }
+  size_t state_size() const { return i_influx() + (transport_ ? 2 : 1); }
 
   DepletionSetup s_;
   size_t n_;
   std::vector<double> content0_;          // (rho phi)_i at t = 0
   mutable std::vector<double> p_guess_;   // last pressures, Newton's starting point
   std::vector<double> s_max_;             // each cell's largest past effective stress (Rock::has_memory)
-  std::vector<double> p_, k_, rho_;       // scratch
+  std::vector<double> p_, k_, rho_, c_;   // scratch
+  bool transport_ = false;
   std::vector<WellPeriod> periods_;
   size_t period_ = 0;
   std::vector<double> switch_times_;

@@ -268,6 +268,13 @@ void read_depletion(const TomlTable& top, Field& f) {
                       std::to_string(s.rock.max_stress()) + "] Pa (set [rock] extrapolate = true to extend it)");
     w.finish();
   }
+  if (auto tr = top.optional_table("transport")) {
+    // the injected brine's mass fraction, carried by the Darcy flux (depletion.h)
+    s.transport = true;
+    s.injected_concentration = tr->quantity("injected_concentration", dim::none, 1.0);
+    tr->require(s.injected_concentration > 0 && s.injected_concentration <= 1, "injected_concentration", "must lie in (0, 1]");
+    tr->finish();
+  }
   if (auto ob = top.optional_table("outer_boundary")) {
     const std::string type = ob->string("type");
     ob->require(type == "closed" || type == "constant_pressure", "type", "expected \"closed\" or \"constant_pressure\"");
@@ -393,7 +400,7 @@ Field load_field_text(const std::string& text, const std::string& path) {
   f.title = top.string("title", "");
   if (top.has("grid") || top.has("well") || top.has("rock")) read_depletion(top, f);
   // The keys read_depletion consumed (or they are absent).
-  for (const char* k : {"grid", "fluid", "rock", "initial", "well", "outer_boundary"}) top.has(k);
+  for (const char* k : {"grid", "fluid", "rock", "initial", "well", "outer_boundary", "transport"}) top.has(k);
   {
     const TomlTable sc = top.table("schedule");
     f.end_s = positive(sc, "end", dim::time);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "analytic.h"
 
@@ -85,6 +86,66 @@ CaseResult run_radial(int cells, double rtol, bool injection) {
       const double change = injection ? snap.pressure_Pa[i] - p_i : p_i - snap.pressure_Pa[i];
       r.error = std::max(r.error, std::abs(change - exact) / exact);
     }
+  });
+  return r;
+}
+
+namespace {
+constexpr double kTransportArea = 1, kTransportPorosity = 0.25, kTransportVelocity = 1.0 / 86400;  // m^2, 1, m/s
+}
+
+DepletionSetup transport_case(int cells) {
+  DepletionSetup s;
+  s.grid.geometry = Geometry::linear;
+  s.grid.cells = cells;
+  s.grid.inner = 0;
+  s.grid.outer = 100;
+  s.grid.thickness = 1;
+  s.grid.width = kTransportArea;
+  s.fluid.viscosity_Pa_s = 1e-3;
+  s.fluid.compressibility_per_Pa = 1e-10;
+  s.fluid.reference_density = 1000;
+  s.fluid.reference_pressure = 20e6;
+  s.initial_pressure_Pa = 20e6;
+  s.vertical_stress_Pa = 40e6;
+  s.rock = Rock::closed_form(20e6, kTransportPorosity, 0, 1e-12, 0);
+  s.well.model = WellModel::face;
+  s.well.control = Well::Control::rate;
+  s.well.rate_m3_per_s = -kTransportVelocity * kTransportArea * kTransportPorosity;
+  s.well.bhp_limit_Pa = 1e9;  // never reached
+  s.outer.constant_pressure = true;
+  s.outer.pressure_Pa = 20e6;
+  s.transport = true;
+  return s;
+}
+
+TransportResult run_transport(int cells, double rtol) {
+  const DepletionSetup s = transport_case(cells);
+  const double t_end = 50 * 86400.0, dx = s.grid.outer / cells;
+  Depletion model(s);
+  SolveOptions o;
+  o.rtol = rtol;
+  TransportResult r;
+  r.solve = model.run({t_end}, o, [&](const Snapshot& snap) {
+    if (snap.time_s == 0) return;
+    const auto& x = model.setup().grid.centre;
+    // the velocity the run has (the density varies by c_f dp ~ 3e-5 along the column)
+    const double v = -snap.well_rate_kg_per_s / (snap.pressure_Pa.empty() ? 1 : s.fluid.density(snap.pressure_Pa[0])) /
+                     (kTransportArea * kTransportPorosity);
+    const double d_num = v * dx / 2;
+    r.plug_front_m = v * snap.time_s;
+    r.predicted_l1_m = 2 * std::sqrt(d_num * snap.time_s / std::numbers::pi);
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double c = snap.concentration[i];
+      // the cell average of the plug-flow step
+      const double lo = x[i] - dx / 2;
+      const double plug = std::clamp((r.plug_front_m - lo) / dx, 0.0, 1.0);
+      r.plug_l1_m += std::abs(c - plug) * dx;
+      r.dispersion_error = std::max(r.dispersion_error, std::abs(c - analytic::advection_dispersion_step(x[i], snap.time_s, v, d_num)));
+    }
+    r.front_m = snap.front_position_m;
+    const double injected = -snap.tracer_produced_kg + snap.tracer_influx_kg;
+    r.tracer_balance_error = std::abs(snap.tracer_stored_kg - injected) / injected;
   });
   return r;
 }

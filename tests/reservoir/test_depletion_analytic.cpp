@@ -75,3 +75,25 @@ TEST(Depletion, JacobianChoicesAgree) {
     EXPECT_NEAR(finals[2][i], finals[0][i], 1e-6 * 1e7) << i;
   }
 }
+
+// Transport of injected brine (depletion.h): a step front in uniform flow.  The first-order upwind
+// scheme spreads it as the advection-dispersion solution with D_num = v dx / 2 (Ogata & Banks):
+// within 0.05 of it everywhere at 100 cells and 0.025 at 400, its L1 distance from plug flow within 10% of
+// 2 sqrt(D_num t / pi) and falling as sqrt(dx), the c = 1/2 point within a cell of v t, and the
+// tracer balanced to 1e-8.
+TEST(Transport, StepFrontAgainstAdvectionDispersion) {
+  const auto coarse = reservoir::verification::run_transport(100, 1e-7);
+  const auto fine = reservoir::verification::run_transport(400, 1e-7);
+  for (const auto* r : {&coarse, &fine}) {
+    std::printf("plug L1 %.4f m (predicted %.4f), max |c - c_AD| %.4f, front %.3f m (plug %.3f), tracer balance %.2e\n",
+                r->plug_l1_m, r->predicted_l1_m, r->dispersion_error, r->front_m, r->plug_front_m, r->tracer_balance_error);
+    EXPECT_NEAR(r->plug_l1_m / r->predicted_l1_m, 1.0, 0.10);
+    EXPECT_LT(r->dispersion_error, r == &coarse ? 0.05 : 0.025);
+    EXPECT_LT(r->tracer_balance_error, 1e-8);
+    EXPECT_NEAR(r->plug_front_m, 50.0, 0.01);
+  }
+  EXPECT_NEAR(coarse.front_m, coarse.plug_front_m, 1.0);
+  EXPECT_NEAR(fine.front_m, fine.plug_front_m, 0.25);
+  EXPECT_NEAR(coarse.plug_l1_m / fine.plug_l1_m, 2.0, 0.1);  // sqrt(dx)
+  EXPECT_LT(fine.dispersion_error, coarse.dispersion_error);
+}

@@ -97,3 +97,30 @@ TEST(Jacobian, LoadPathMemoryUnloadingAndLoadingCells) {
   model.set_max_past_stress(s_max);
   check_jacobian(model, random_state(12, 20.0));
 }
+
+// Transport: the tracer's upwind fluxes, the well's (producing: c_0 out; injecting: c_inj in), the
+// outflow at a constant-pressure boundary and the exposure rows.  State [u_P, W_P, (u_i, w_i,
+// tau_i)..., u_I, W_I] (depletion.h).
+TEST(Jacobian, TransportOfInjectedBrine) {
+  for (const double bhp : {30e6, 55e6}) {
+    DepletionSetup s = reservoir::test::ewing_table_setup(Geometry::linear, 8);
+    s.grid.outer = 200;
+    s.grid.width = 20;
+    s.well.model = WellModel::peaceman;
+    s.well.radius_m = 0.1;
+    s.well.bhp_Pa = bhp;
+    s.outer.constant_pressure = true;
+    s.outer.pressure_Pa = 50e6;
+    s.transport = true;
+    Depletion model(s);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> d(0.2, 1.0);
+    std::vector<double> u(2 + 3 * 8 + 2, 0.0);
+    for (size_t i = 0; i < 8; ++i) {
+      u[2 + 3 * i] = 20.0 * d(rng);        // removed mass, kg/m^3
+      u[3 + 3 * i] = 250.0 * d(rng) * 0.9;  // tracer, kg/m^3 (c up to ~0.8)
+      u[4 + 3 * i] = 1e6 * d(rng);         // exposure, s
+    }
+    check_jacobian(model, u);
+  }
+}
