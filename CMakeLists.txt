@@ -55,6 +55,18 @@ if(PORELAB_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Precompiled headers: the header-only libraries every folder includes (toml11, nlohmann/json,
+# fmt) and the standard headers most sources use, compiled once per library; the tests share one
+# (tests/CMakeLists.txt).  Off for the clang fuzz build.
+option(PORELAB_PCH "Precompile the common headers (faster builds)" ON)
+set(PORELAB_PCH_HEADERS <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <memory> <optional> <sstream>
+    <string> <vector> <fmt/format.h> <nlohmann/json.hpp> <toml.hpp>)
+function(porelab_pch target)
+  if(PORELAB_PCH AND NOT PORELAB_FUZZ)
+    target_precompile_headers(${target} PRIVATE ${PORELAB_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
+
 add_subdirectory(common)
 add_subdirectory(porescale)
 add_subdirectory(upscale)

@@ -1,0 +1,2 @@
+// Holds the tests' precompiled header (tests/CMakeLists.txt); does nothing.
+int main() { return 0; }
