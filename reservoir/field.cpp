@@ -286,61 +286,67 @@ void read_depletion(const TomlTable& top, Field& f) {
   f.depletion = s;
 }
 
-void read_stress_transfer(const TomlTable& st, Field& f) {
-  StressTransferConfig c;
-  c.friction = st.quantity("friction", dim::none);
-  st.require(c.friction > 0 && c.friction < 2, "friction", "must lie in (0, 2)");
-  c.threshold_Pa = st.quantity("threshold", dim::pressure, 0.1e6);
-  const TomlTable lam = st.table("lambda");
+// A lambda law: first order (initial, final, rate) or a schedule (times_key, values), over time or
+// exposure time.
+LambdaLaw read_lambda_law(const TomlTable& lam, const char* times_key) {
+  LambdaLaw law;
   const std::string model = lam.string("model");
   lam.require(model == "first_order" || model == "schedule", "model", "expected \"first_order\" or \"schedule\"");
   if (model == "first_order") {
-    c.lambda.kind = LambdaLaw::Kind::first_order;
-    c.lambda.initial = lam.quantity("initial", dim::none);
-    c.lambda.final_value = lam.quantity("final", dim::none);
-    c.lambda.rate_per_s = positive(lam, "rate", dim::rate);
+    law.kind = LambdaLaw::Kind::first_order;
+    law.initial = lam.quantity("initial", dim::none);
+    law.final_value = lam.quantity("final", dim::none);
+    law.rate_per_s = positive(lam, "rate", dim::rate);
   } else {
-    c.lambda.kind = LambdaLaw::Kind::schedule;
-    c.lambda.times_s = lam.quantities("times", dim::time);
-    c.lambda.values = lam.quantities("values", dim::none);
-    lam.require(c.lambda.times_s.size() == c.lambda.values.size() && c.lambda.times_s.size() >= 2, "values",
-                "needs as many values as times, at least 2");
-    for (size_t k = 1; k < c.lambda.times_s.size(); ++k)
-      lam.require(c.lambda.times_s[k] > c.lambda.times_s[k - 1], "times", "must increase strictly");
-    c.lambda.initial = c.lambda.values.front();
+    law.kind = LambdaLaw::Kind::schedule;
+    law.times_s = lam.quantities(times_key, dim::time);
+    law.values = lam.quantities("values", dim::none);
+    lam.require(law.times_s.size() == law.values.size() && law.times_s.size() >= 2, "values",
+                std::string("needs as many values as ") + times_key + ", at least 2");
+    for (size_t k = 1; k < law.times_s.size(); ++k)
+      lam.require(law.times_s[k] > law.times_s[k - 1], times_key, "must increase strictly");
+    law.initial = law.values.front();
   }
-  lam.finish();
-  // Dissolution-weakening table: a file (columns lambda, youngs_Pa[, sigma_xx_over_initial]) or inline arrays.
+  return law;
+}
+
+// The rows of a two-axis table (lambda x sigma3_Pa, upscale run) at one confinement, `table_sigma3`
+// (needed where the table has several).
+upscale::TableData at_one_confinement(const TomlTable& st, upscale::TableData t) {
+  if (!(t.has("sigma3_Pa") && t.has("lambda"))) return t;
+  const auto& s3 = t.column("sigma3_Pa");
+  std::vector<double> levels(s3);
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  double pick = levels.front();
+  if (st.has("table_sigma3")) {
+    pick = st.quantity("table_sigma3", dim::pressure);
+    st.require(std::find(levels.begin(), levels.end(), pick) != levels.end(), "table_sigma3",
+               "must be one of the table's confinements (sigma3_Pa)");
+  } else {
+    st.require(levels.size() == 1, "table", "has rows at several confinements (sigma3_Pa): give table_sigma3 = the one to use");
+  }
+  upscale::TableData at = t;
+  for (auto& [name, column] : at.columns) {
+    column.clear();
+    for (size_t r = 0; r < s3.size(); ++r)
+      if (s3[r] == pick) column.push_back(t.columns.at(name)[r]);
+  }
+  at.source = t.source + " at sigma3 = " + std::to_string(pick) + " Pa";
+  return at;
+}
+
+// Weakening over lambda (E and sigma_xx at unchanged strain) from `table` (+ `stress_table` for
+// sigma_xx_over_initial where the first has none) or an inline [<section>.weakening]; checked
+// over the lambda law's range.  Returns the stressed_dissolution table's data too (for strain_zz).
+WeakeningTable read_weakening(const TomlTable& st, const Field& f, const LambdaLaw& law, std::string& source,
+                              upscale::TableData* stress_data = nullptr) {
   upscale::TableData t;
   if (st.has("table")) {
-    t = read_table_key(st, "table", f.path, "table_name");
-    // a two-axis dissolution_weakening table (lambda x sigma3_Pa, upscale run): the rows at one
-    // confinement, `table_sigma3` (needed where the table has several)
-    if (t.has("sigma3_Pa") && t.has("lambda")) {
-      const auto& s3 = t.column("sigma3_Pa");
-      std::vector<double> levels(s3);
-      std::sort(levels.begin(), levels.end());
-      levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
-      double pick = levels.front();
-      if (st.has("table_sigma3")) {
-        pick = st.quantity("table_sigma3", dim::pressure);
-        st.require(std::find(levels.begin(), levels.end(), pick) != levels.end(), "table_sigma3",
-                   "must be one of the table's confinements (sigma3_Pa)");
-      } else {
-        st.require(levels.size() == 1, "table", "has rows at several confinements (sigma3_Pa): give table_sigma3 = the one to use");
-      }
-      upscale::TableData at = t;
-      for (auto& [name, column] : at.columns) {
-        column.clear();
-        for (size_t r = 0; r < s3.size(); ++r)
-          if (s3[r] == pick) column.push_back(t.columns.at(name)[r]);
-      }
-      at.source = t.source + " at sigma3 = " + std::to_string(pick) + " Pa";
-      t = std::move(at);
-    }
+    t = at_one_confinement(st, read_table_key(st, "table", f.path, "table_name"));
   } else {
     const TomlTable w = st.table("weakening");
-    t.source = f.path + " [stress_transfer.weakening]";
+    t.source = f.path + " " + st.where().substr(0, st.where().size() - 1) + ".weakening]";
     t.column_order = {"lambda", "youngs_Pa", "sigma_xx_over_initial"};
     t.columns["lambda"] = w.quantities("lambda", dim::none);
     t.columns["youngs_Pa"] = w.quantities("youngs", dim::pressure);
@@ -352,21 +358,89 @@ void read_stress_transfer(const TomlTable& st, Field& f) {
   upscale::TableData ts;
   if (st.has("stress_table")) ts = read_table_key(st, "stress_table", f.path, "stress_table_name");
   const upscale::TableData& tsig = st.has("stress_table") ? ts : t;
-  c.table_source = t.source + (st.has("stress_table") ? " + " + ts.source : "");
+  source = t.source + (st.has("stress_table") ? " + " + ts.source : "");
+  WeakeningTable table;
   try {
     using upscale::Interpolation;
-    c.table.youngs = std::make_shared<upscale::Table1D>(t.source + " youngs_Pa", t.column("lambda"), t.column("youngs_Pa"), false,
-                                                        Interpolation::monotone_cubic);
-    c.table.sigma_ratio = std::make_shared<upscale::Table1D>(tsig.source + " sigma_xx_over_initial", tsig.column("lambda"),
-                                                             tsig.column("sigma_xx_over_initial"), false,
-                                                             Interpolation::monotone_cubic);
-    for (double lambda : {c.lambda.initial,
-                          c.lambda.kind == LambdaLaw::Kind::first_order ? c.lambda.final_value : c.lambda.values.back()}) {
-      (*c.table.youngs)(lambda);
-      (*c.table.sigma_ratio)(lambda);
+    const char* e_col = t.has("youngs_Pa") ? "youngs_Pa" : "youngs_over_intact";
+    table.youngs = std::make_shared<upscale::Table1D>(t.source + " " + e_col, t.column("lambda"), t.column(e_col), false,
+                                                      Interpolation::monotone_cubic);
+    table.sigma_ratio = std::make_shared<upscale::Table1D>(tsig.source + " sigma_xx_over_initial", tsig.column("lambda"),
+                                                           tsig.column("sigma_xx_over_initial"), false, Interpolation::monotone_cubic);
+    for (double lambda : {law.initial, law.kind == LambdaLaw::Kind::first_order ? law.final_value : law.values.back()}) {
+      (*table.youngs)(lambda);
+      (*table.sigma_ratio)(lambda);
     }
   } catch (const std::exception& e) {
     st.fail(st.has("table") ? "table" : "weakening", std::string(e.what()) + " (the lambda law must stay inside the table)");
+  }
+  if (stress_data) *stress_data = tsig;
+  return table;
+}
+
+void read_dissolution(const TomlTable& d, Field& f) {
+  if (!f.depletion || !f.depletion->transport)
+    d.fail("model", "exposure-driven dissolution needs [transport] (the injected brine whose exposure advances lambda)");
+  DissolutionConfig c;
+  c.law = read_lambda_law(d, "exposure_times");
+  d.require(d.has("table") || d.has("weakening"), "table",
+            "exposure-driven dissolution needs a weakening table (a dissolution_weakening table, or [dissolution.weakening])");
+  upscale::TableData stress;
+  c.table = read_weakening(d, f, c.law, c.table_source, &stress);
+  if (stress.has("strain_zz")) {
+    try {
+      c.strain = std::make_shared<upscale::Table1D>(stress.source + " strain_zz", stress.column("lambda"), stress.column("strain_zz"), false,
+                                                    upscale::Interpolation::monotone_cubic);
+      (*c.strain)(c.law.initial);
+      (*c.strain)(c.law.kind == LambdaLaw::Kind::first_order ? c.law.final_value : c.law.values.back());
+    } catch (const std::exception& e) {
+      d.fail("stress_table", std::string(e.what()) + " (the lambda law must stay inside the table)");
+    }
+  }
+  d.finish();
+  f.dissolution = c;
+}
+
+void read_stress_transfer(const TomlTable& st, Field& f) {
+  StressTransferConfig c;
+  c.friction = st.quantity("friction", dim::none);
+  st.require(c.friction > 0 && c.friction < 2, "friction", "must lie in (0, 2)");
+  c.threshold_Pa = st.quantity("threshold", dim::pressure, 0.1e6);
+  c.lambda_from_dissolution = f.dissolution.has_value();
+  if (c.lambda_from_dissolution) {
+    for (const char* key : {"lambda", "table", "weakening", "stress_table"})
+      st.require(!st.has(key), key, "the column takes lambda and its weakening from [dissolution] (exposure-driven)");
+    c.lambda = f.dissolution->law;
+    c.table = f.dissolution->table;
+    c.table_source = f.dissolution->table_source;
+  } else {
+    const TomlTable lam = st.table("lambda");
+    c.lambda = read_lambda_law(lam, "times");
+    lam.finish();
+    c.table = read_weakening(st, f, c.lambda, c.table_source);
+  }
+  c.coupled = f.depletion.has_value();
+  if (c.coupled) {
+    const Grid& g = f.depletion->grid;
+    if (st.has("position")) {
+      const double x = st.quantity("position", dim::length);
+      st.require(x >= g.inner && x <= g.outer, "position", "must lie on the grid");
+      Grid built = g;
+      built.build();
+      size_t best = 0;
+      for (size_t i = 0; i < built.centre.size(); ++i)
+        if (std::abs(built.centre[i] - x) < std::abs(built.centre[best] - x)) best = i;
+      c.cell = best;
+    }
+    const std::string k0 = st.string("k0", f.rock_table && f.rock_table->has("k0_ratio") ? "table" : "poroelastic");
+    st.require(k0 == "table" || k0 == "poroelastic", "k0", "expected \"table\" (the rock table's k0_ratio) or \"poroelastic\" (nu/(1 - nu))");
+    if (k0 == "table") {
+      st.require(f.rock_table && f.rock_table->has("k0_ratio"), "k0", "\"table\" needs a [rock] table with a k0_ratio column");
+      c.k0_ratio = std::make_shared<upscale::Table1D>(f.rock_table->source + " k0_ratio", f.rock_table->column("effective_stress_Pa"),
+                                                      f.rock_table->column("k0_ratio"), false, upscale::Interpolation::monotone_cubic);
+    }
+  } else {
+    for (const char* key : {"position", "k0"}) st.require(!st.has(key), key, "only with the depletion model (the column's pore pressure)");
   }
   for (const TomlTable& l : st.tables("layers")) {
     Layer layer;
@@ -433,6 +507,7 @@ Field load_field_text(const std::string& text, const std::string& path) {
     sb->finish();
     f.subsidence = c;
   }
+  if (auto d = top.optional_table("dissolution")) read_dissolution(*d, f);
   if (auto st = top.optional_table("stress_transfer")) read_stress_transfer(*st, f);
   if (auto ex = top.optional_table("export")) {
     f.export_rocktab = ex->boolean("rocktab", false);

@@ -6,9 +6,11 @@
 //   [grid] [fluid] [rock] [initial] [well] [outer_boundary]   the depletion model (depletion.h)
 //   [schedule] [solver]                                      output times, CVODE settings
 //   [subsidence]                                             Geertsma (geomechanics.h), optional
+//   [transport] [dissolution]                                injected brine, exposure-driven lambda, optional
 //   [stress_transfer] + [[stress_transfer.layers]]           layered column (geomechanics.h), optional
 //   [export]                                                 ROCKTAB include file, optional
 #pragma once
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,13 +27,33 @@ struct SubsidenceConfig {
   double radius_m = 0;  // linear grids: the disc radius (radial grids use their rings)
 };
 
+// [dissolution]: each cell's lambda against its exposure time tau (depletion.h, needs [transport]):
+// first order, lambda = lambda_f + (lambda_0 - lambda_f) exp(-rate tau) (d lambda/dt = -rate c
+// (lambda - lambda_f)), or a schedule lambda(tau); weakening over lambda (E, sigma_xx at unchanged
+// strain) from a dissolution_weakening table or inline; compaction from a stressed_dissolution
+// table's strain_zz, e_d = (eps(lambda) - eps(lambda_0)) / (1 - eps(lambda_0)), added to the
+// poroelastic compaction.
+struct DissolutionConfig {
+  LambdaLaw law;  // over exposure time
+  WeakeningTable table;
+  std::string table_source;
+  std::shared_ptr<const upscale::Table1D> strain;  // optional
+};
+
 struct StressTransferConfig {
   std::vector<Layer> layers;
   WeakeningTable table;
   std::string table_source;
   LambdaLaw lambda;
+  bool lambda_from_dissolution = false;  // lambda and tables from [dissolution] at the column's cell
   double friction = 0.6;
   double threshold_Pa = 0.1e6;  // dCFS that flags possible reactivation
+  // Coupled to the depletion model (when the field has one): the column stands at `cell`
+  // (nearest to [stress_transfer] position; the well cell by default); K0 from the rock table's
+  // k0_ratio (k0 = "table") or poroelastic nu/(1 - nu) of the weakening layer.
+  bool coupled = false;
+  size_t cell = 0;
+  std::shared_ptr<const upscale::Table1D> k0_ratio;  // null: poroelastic
 };
 
 struct Field {
@@ -42,6 +64,7 @@ struct Field {
   SolveOptions solver;
   std::optional<SubsidenceConfig> subsidence;
   std::optional<StressTransferConfig> stress_transfer;
+  std::optional<DissolutionConfig> dissolution;
   bool export_rocktab = false;
   std::vector<double> output_times() const;  // output_interval, 2 output_interval, ..., end
 };

@@ -35,8 +35,15 @@ struct DepletionRun {
   std::unique_ptr<porelab::SeriesWriter> series;
   std::vector<std::vector<double>> prof_p, prof_s, prof_smax, prof_phi, prof_k, prof_dh;
   SolveResult solve;
-  double switch_time = -1, max_mass_error = 0, mass_scale = 0;
+  double switch_time = -1, max_mass_error = 0, mass_scale = 0, max_tracer_error = 0;
   std::vector<double> switch_times;
+  // the column's drivers at each output (t = 0 first): its cell's effective stress change, pore
+  // pressure change and lambda
+  struct Drivers {
+    double time_s, dsigma_v_Pa, dp_Pa, sigma_v_Pa, lambda;
+  };
+  std::vector<Drivers> column;
+  std::vector<std::vector<double>> prof_c, prof_lambda;
   std::string error;
   bool interrupted = false;
 };
@@ -45,15 +52,31 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
   std::optional<Depletion>& model = r.model;
   model.emplace(*f.depletion);
   const DepletionSetup& s = model->setup();
-  r.series = std::make_unique<porelab::SeriesWriter>(
-      out / "forecast.csv",
-      std::vector<std::string>{"time_s", "time_yr", "well_rate_kg_per_s", "rate_m3_per_s", "bhp_Pa", "on_pressure_limit_1",
-                               "cumulative_kg", "cumulative_m3", "influx_kg", "stored_change_kg", "mean_pressure_Pa", "depletion_Pa",
-                               "well_cell_pressure_Pa", "k_over_k0_well_1", "k_over_k0_mean_1", "porosity_well_1", "porosity_mean_1",
-                               "compaction_mean_m", "compaction_max_m", "subsidence_m"},
-      std::nullopt, /*keep=*/true);
-  porelab::SeriesWriter profiles(out / "profiles.csv", {"time_s", "cell_1", "position_m", "pressure_Pa", "effective_stress_Pa",
-                                                        "max_effective_stress_Pa", "porosity_1", "k_over_k0_1", "compaction_m"});
+  std::vector<std::string> series_cols{"time_s", "time_yr", "well_rate_kg_per_s", "rate_m3_per_s", "bhp_Pa", "on_pressure_limit_1",
+                                       "cumulative_kg", "cumulative_m3", "influx_kg", "stored_change_kg", "mean_pressure_Pa", "depletion_Pa",
+                                       "well_cell_pressure_Pa", "k_over_k0_well_1", "k_over_k0_mean_1", "porosity_well_1", "porosity_mean_1",
+                                       "compaction_mean_m", "compaction_max_m", "subsidence_m"};
+  std::vector<std::string> profile_cols{"time_s", "cell_1", "position_m", "pressure_Pa", "effective_stress_Pa",
+                                        "max_effective_stress_Pa", "porosity_1", "k_over_k0_1", "compaction_m"};
+  const bool transport = s.transport, dissolution = f.dissolution.has_value();
+  if (transport) {
+    series_cols.insert(series_cols.end(), {"front_position_m", "tracer_injected_kg", "tracer_in_place_kg"});
+    profile_cols.insert(profile_cols.end(), {"concentration_1", "exposure_s"});
+  }
+  if (dissolution) {
+    series_cols.insert(series_cols.end(), {"lambda_well_1", "dissolution_compaction_mean_m"});
+    profile_cols.insert(profile_cols.end(), {"lambda_1", "youngs_over_initial_1", "dissolution_compaction_m"});
+  }
+  r.series = std::make_unique<porelab::SeriesWriter>(out / "forecast.csv", series_cols, std::nullopt, /*keep=*/true);
+  porelab::SeriesWriter profiles(out / "profiles.csv", profile_cols);
+  // Dissolution per cell from its exposure: lambda, E/E(lambda_0), compaction strain added.
+  auto lambda_of = [&](double exposure) { return f.dissolution->law(exposure); };
+  auto dissolution_strain = [&](double lambda) {
+    const auto& e = f.dissolution->strain;
+    if (!e) return 0.0;
+    const double e0 = (*e)(f.dissolution->law.initial);
+    return ((*e)(lambda) - e0) / (1 - e0);
+  };
   const Grid& g = s.grid;
   const double vt = g.total_volume();
   auto& series = r.series;
@@ -63,7 +86,33 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
   auto& prof_phi = r.prof_phi;
   auto& prof_k = r.prof_k;
   auto& prof_dh = r.prof_dh;
-  auto report = [&](const Snapshot& o) {
+  auto report = [&](const Snapshot& snap) {
+    Snapshot o = snap;
+    std::vector<double> lambda, e_ratio, dh_diss;
+    double dh_diss_mean = 0;
+    if (dissolution) {
+      const WeakeningTable& w = f.dissolution->table;
+      const double e0 = (*w.youngs)(f.dissolution->law.initial);
+      o.compaction_mean_m = o.compaction_max_m = 0;
+      for (size_t i = 0; i < o.compaction_m.size(); ++i) {
+        lambda.push_back(lambda_of(o.exposure_s[i]));
+        e_ratio.push_back((*w.youngs)(lambda.back()) / e0);
+        dh_diss.push_back(g.thickness * dissolution_strain(lambda.back()));
+        o.compaction_m[i] += dh_diss.back();
+        dh_diss_mean += dh_diss.back() * g.volume[i] / vt;
+        o.compaction_mean_m += o.compaction_m[i] * g.volume[i] / vt;
+        o.compaction_max_m = std::max(o.compaction_max_m, o.compaction_m[i]);
+      }
+      r.prof_lambda.push_back(lambda);
+    }
+    if (transport) r.prof_c.push_back(o.concentration);
+    if (f.stress_transfer && f.stress_transfer->coupled) {
+      const size_t c = f.stress_transfer->cell;
+      const StressTransferConfig& st = *f.stress_transfer;
+      const double lam = st.lambda_from_dissolution ? lambda_of(o.exposure_s[c]) : st.lambda(o.time_s);
+      r.column.push_back({o.time_s, o.effective_stress_Pa[c] - s.rock.initial_effective_stress(), o.pressure_Pa[c] - s.initial_pressure_Pa,
+                          o.effective_stress_Pa[c], lam});
+    }
     double kmean = 0, phimean = 0, subs = 0;
     for (size_t i = 0; i < o.k_over_k0.size(); ++i) {
       kmean += o.k_over_k0[i] * g.volume[i] / vt;
@@ -79,17 +128,28 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
       }
     }
     const double rate_m3 = o.well_rate_kg_per_s / s.fluid.reference_density;
-    series->row({o.time_s, o.time_s / (365.25 * 86400), o.well_rate_kg_per_s, rate_m3, o.bhp_Pa, o.on_pressure_limit ? 1.0 : 0.0,
-                 o.produced_kg, o.produced_kg / s.fluid.reference_density, o.influx_kg, o.stored_change_kg, o.mean_pressure_Pa,
-                 s.initial_pressure_Pa - o.mean_pressure_Pa,
-                 o.pressure_Pa[0], o.k_over_k0[0], kmean, o.porosity[0], phimean, o.compaction_mean_m, o.compaction_max_m, subs});
+    std::vector<double> row{o.time_s, o.time_s / (365.25 * 86400), o.well_rate_kg_per_s, rate_m3, o.bhp_Pa, o.on_pressure_limit ? 1.0 : 0.0,
+                            o.produced_kg, o.produced_kg / s.fluid.reference_density, o.influx_kg, o.stored_change_kg, o.mean_pressure_Pa,
+                            s.initial_pressure_Pa - o.mean_pressure_Pa,
+                            o.pressure_Pa[0], o.k_over_k0[0], kmean, o.porosity[0], phimean, o.compaction_mean_m, o.compaction_max_m, subs};
+    if (transport) {
+      const double injected = o.tracer_influx_kg - o.tracer_produced_kg;
+      row.insert(row.end(), {o.front_position_m, injected, o.tracer_stored_kg});
+      if (std::abs(injected) > 0) r.max_tracer_error = std::max(r.max_tracer_error, std::abs(o.tracer_stored_kg - injected) / std::abs(injected));
+    }
+    if (dissolution) row.insert(row.end(), {lambda[0], dh_diss_mean});
+    series->row(row);
     // relative to the largest mass moved so far (net production passes 0 when a well injects back)
     r.mass_scale = std::max({r.mass_scale, std::abs(o.produced_kg), std::abs(o.influx_kg)});
     if (r.mass_scale > 0)
       max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / r.mass_scale);
-    for (size_t i = 0; i < o.pressure_Pa.size(); ++i)
-      profiles.row({o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i], o.max_effective_stress_Pa[i],
-                    o.porosity[i], o.k_over_k0[i], o.compaction_m[i]});
+    for (size_t i = 0; i < o.pressure_Pa.size(); ++i) {
+      std::vector<double> prow{o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i],
+                               o.max_effective_stress_Pa[i], o.porosity[i], o.k_over_k0[i], o.compaction_m[i]};
+      if (transport) prow.insert(prow.end(), {o.concentration[i], o.exposure_s[i]});
+      if (dissolution) prow.insert(prow.end(), {lambda[i], e_ratio[i], dh_diss[i]});
+      profiles.row(prow);
+    }
     prof_p.push_back(o.pressure_Pa);
     prof_s.push_back(o.effective_stress_Pa);
     r.prof_smax.push_back(o.max_effective_stress_Pa);
@@ -114,42 +174,93 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
   r.switch_times = model->switch_times();
 }
 
-// Stress transfer on the output times (and t = 0): stress_transfer.csv and its summary.
+// Stress transfer on the output times (and t = 0): stress_transfer.csv and its summary.  Coupled to
+// the depletion model, the column is driven at each output by its cell's pressure and effective
+// stress (the uniaxial-strain path) and lambda, and also by each cause alone: dCFS from the pressure
+// change at lambda_0 (`_dcfs_pressure_Pa`), from dissolution at the initial pressure
+// (`_dcfs_dissolution_Pa`) and from both (`_dcfs_Pa`).
 std::unique_ptr<porelab::SeriesWriter> run_stress_transfer(const Field& f, const std::filesystem::path& out, const std::vector<double>& times,
-                                                           nlohmann::json& st_summary) {
+                                                           const DepletionRun& d, nlohmann::json& st_summary) {
   std::unique_ptr<porelab::SeriesWriter> stress;
   const StressTransferConfig& c = *f.stress_transfer;
   const StressTransfer column(c.layers, c.table, c.lambda.initial, c.friction);
   std::vector<std::string> cols{"time_s", "lambda_1", "strain_increment_1", "force_N_per_m"};
-  for (const Layer& l : c.layers)
-    for (const char* q : {"_sigma_h_Pa", "_dsigma_h_Pa", "_dcfs_Pa"}) cols.push_back(l.name + q);
+  if (c.coupled) cols.insert(cols.end(), {"pressure_change_Pa", "dsigma_v_Pa", "dsigma_h_path_Pa"});
+  std::vector<std::string> mechanisms{""};
+  if (c.coupled) mechanisms = {"", "_pressure", "_dissolution"};
+  for (const Layer& l : c.layers) {
+    for (const char* q : {"_sigma_h_Pa", "_dsigma_h_Pa"}) cols.push_back(l.name + q);
+    for (const auto& m : mechanisms) cols.push_back(l.name + "_dcfs" + m + "_Pa");
+  }
   stress = std::make_unique<porelab::SeriesWriter>(out / "stress_transfer.csv", cols, std::nullopt, /*keep=*/true);
-  std::vector<double> first_cross(c.layers.size(), -1), max_dcfs(c.layers.size(), -1e300);
-  std::vector<double> all{0.0};
-  all.insert(all.end(), times.begin(), times.end());
+  const size_t nm = mechanisms.size();
+  std::vector<std::vector<double>> first_cross(nm, std::vector<double>(c.layers.size(), -1)),
+      max_dcfs(nm, std::vector<double>(c.layers.size(), -1e300));
+  // the drivers at each time
+  std::vector<DepletionRun::Drivers> drivers = d.column;
+  if (!c.coupled) {
+    drivers.push_back({0.0, 0, 0, 0, c.lambda(0.0)});
+    for (double t : times) drivers.push_back({t, 0, 0, 0, c.lambda(t)});
+  }
+  double biot = f.depletion ? f.depletion->biot : 1.0;
+  const Layer* reservoir = nullptr;
+  for (const Layer& l : c.layers)
+    if (l.weakens) reservoir = &l;
   double max_force_error = 0;
-  for (double t : all) {
-    const ColumnState cs = column.at(c.lambda(t));
-    std::vector<double> row{t, cs.lambda, cs.strain_increment, cs.force_N_per_m};
-    for (size_t j = 0; j < c.layers.size(); ++j) {
-      row.insert(row.end(), {cs.sigma_h_Pa[j], cs.dsigma_h_Pa[j], cs.dcfs_Pa[j]});
-      max_dcfs[j] = std::max(max_dcfs[j], cs.dcfs_Pa[j]);
-      if (cs.dcfs_Pa[j] >= c.threshold_Pa && first_cross[j] < 0) first_cross[j] = t;
+  for (const auto& dr : drivers) {
+    ColumnDrivers both{dr.lambda};
+    if (c.coupled) {
+      // the uniaxial-strain path of the reservoir's horizontal effective stress
+      const double s_i = f.depletion->rock.initial_effective_stress();
+      const double path = c.k0_ratio ? (*c.k0_ratio)(dr.sigma_v_Pa) * dr.sigma_v_Pa - (*c.k0_ratio)(s_i) * s_i
+                                     : reservoir->poisson / (1 - reservoir->poisson) * dr.dsigma_v_Pa;
+      both = {dr.lambda, dr.dsigma_v_Pa, path, dr.dp_Pa, biot};
     }
-    max_force_error = std::max(max_force_error, std::abs(cs.force_N_per_m - column.initial_force()) / column.initial_force());
+    const ColumnState cs = column.at(both);
+    std::vector<const ColumnState*> states{&cs};
+    ColumnState pressure_only, dissolution_only;
+    if (c.coupled) {
+      ColumnDrivers p = both;
+      p.lambda = column.lambda0();
+      pressure_only = column.at(p);
+      dissolution_only = column.at(ColumnDrivers{dr.lambda});
+      states = {&cs, &pressure_only, &dissolution_only};
+    }
+    std::vector<double> row{dr.time_s, cs.lambda, cs.strain_increment, cs.force_N_per_m};
+    if (c.coupled) row.insert(row.end(), {dr.dp_Pa, both.dsigma_v_Pa, both.dsigma_h_path_Pa});
+    for (size_t j = 0; j < c.layers.size(); ++j) {
+      row.insert(row.end(), {cs.sigma_h_Pa[j], cs.dsigma_h_Pa[j]});
+      for (size_t m = 0; m < nm; ++m) {
+        const double v = states[m]->dcfs_Pa[j];
+        row.push_back(v);
+        max_dcfs[m][j] = std::max(max_dcfs[m][j], v);
+        if (v >= c.threshold_Pa && first_cross[m][j] < 0) first_cross[m][j] = dr.time_s;
+      }
+    }
+    for (const ColumnState* st : states)
+      max_force_error = std::max(max_force_error, std::abs(st->force_N_per_m - column.initial_force()) / column.initial_force());
     stress->row(row);
   }
   st_summary["friction"] = c.friction;
   st_summary["threshold_Pa"] = c.threshold_Pa;
   st_summary["table"] = c.table_source;
   st_summary["force_relative_change"] = max_force_error;
+  st_summary["coupled"] = c.coupled;
+  if (c.coupled) {
+    st_summary["cell"] = c.cell;
+    st_summary["k0"] = c.k0_ratio ? "table k0_ratio" : "poroelastic nu/(1 - nu)";
+    st_summary["lambda"] = c.lambda_from_dissolution ? "exposure-driven ([dissolution])" : "prescribed ([stress_transfer.lambda])";
+  }
   bool flagged = false;
   for (size_t j = 0; j < c.layers.size(); ++j) {
     nlohmann::json l;
-    l["max_dcfs_Pa"] = max_dcfs[j];
-    l["threshold_crossed"] = first_cross[j] >= 0;
-    l["crossing_time_s"] = first_cross[j] >= 0 ? nlohmann::json(first_cross[j]) : nlohmann::json(nullptr);
-    flagged = flagged || first_cross[j] >= 0;
+    for (size_t m = 0; m < nm; ++m) {
+      const std::string tag = m == 0 ? "" : mechanisms[m];
+      l["max_dcfs" + tag + "_Pa"] = max_dcfs[m][j];
+      l["crossing_time" + tag + "_s"] = first_cross[m][j] >= 0 ? nlohmann::json(first_cross[m][j]) : nlohmann::json(nullptr);
+    }
+    l["threshold_crossed"] = first_cross[0][j] >= 0;
+    flagged = flagged || first_cross[0][j] >= 0;
     st_summary["layers"][c.layers[j].name] = l;
   }
   st_summary["reactivation_flagged"] = flagged;
@@ -178,6 +289,8 @@ void write_forecast_files(const Field& f, const std::filesystem::path& out, cons
     write2d("porosity", d.prof_phi, "1");
     write2d("k_over_k0", d.prof_k, "1");
     write2d("compaction_m", d.prof_dh, "m");
+    if (!d.prof_c.empty()) write2d("concentration", d.prof_c, "1");
+    if (!d.prof_lambda.empty()) write2d("lambda", d.prof_lambda, "1");
   }
   if (stress) {
     porelab::h5::Group tg = h5.create_group("stress_transfer");
@@ -215,6 +328,15 @@ void summarise_depletion(const Field& f, const DepletionRun& d, nlohmann::json& 
   summary["switch_to_pressure_limit_s"] = d.switch_time >= 0 ? nlohmann::json(d.switch_time) : nlohmann::json(nullptr);
   summary["pressure_limit_switches_s"] = d.switch_times;  // every period's switch to its limit
   summary["mass_balance_relative_error"] = d.max_mass_error;
+  if (s.transport) {
+    summary["tracer_balance_relative_error"] = d.max_tracer_error;
+    summary["final_front_position_m"] = last("front_position_m");
+    summary["tracer_injected_kg"] = last("tracer_injected_kg");
+  }
+  if (f.dissolution) {
+    summary["final_lambda_well"] = last("lambda_well_1");
+    summary["final_dissolution_compaction_mean_m"] = last("dissolution_compaction_mean_m");
+  }
   summary["outputs"] = series.rows();
   summary["cvode"] = {{"steps", solve.stats.steps},           {"rhs_evals", solve.stats.rhs_evals},
                       {"newton_iters", solve.stats.newton_iters}, {"newton_conv_fails", solve.stats.newton_conv_fails},
@@ -245,7 +367,7 @@ nlohmann::json run_forecast(const Field& f, const std::filesystem::path& out, bo
   std::unique_ptr<porelab::SeriesWriter> stress;
   if (f.stress_transfer) {
     nlohmann::json st_summary;
-    stress = run_stress_transfer(f, out, times, st_summary);
+    stress = run_stress_transfer(f, out, times, depletion, st_summary);
     summary["stress_transfer"] = st_summary;
   }
 

@@ -34,29 +34,31 @@ double StressTransfer::initial_force() const {
   return f;
 }
 
-ColumnState StressTransfer::at(double lambda) const {
-  const double e_ratio = (*table_.youngs)(lambda) / (*table_.youngs)(lambda0_);
-  const double s_ratio = (*table_.sigma_ratio)(lambda) / (*table_.sigma_ratio)(lambda0_);
+ColumnState StressTransfer::at(const ColumnDrivers& d) const {
+  const double e_ratio = (*table_.youngs)(d.lambda) / (*table_.youngs)(lambda0_);
+  const double s_ratio = (*table_.sigma_ratio)(d.lambda) / (*table_.sigma_ratio)(lambda0_);
   const size_t n = layers_.size();
-  std::vector<double> free(n), modulus(n);
+  std::vector<double> free(n), modulus(n), dp(n);  // free: effective
   double shed = 0, stiffness = 0;
   for (size_t j = 0; j < n; ++j) {
     const Layer& l = layers_[j];
-    free[j] = l.weakens ? l.sigma_h_Pa * s_ratio : l.sigma_h_Pa;
+    free[j] = l.weakens ? (l.sigma_h_Pa + d.dsigma_h_path_Pa) * s_ratio : l.sigma_h_Pa;
+    dp[j] = l.weakens ? d.biot * d.dp_Pa : 0.0;
     modulus[j] = l.weakens ? l.modulus() * e_ratio : l.modulus();
-    shed += l.thickness * (l.sigma_h_Pa - free[j]);
+    shed += l.thickness * (l.sigma_h_Pa - free[j] - dp[j]);
     stiffness += l.thickness * modulus[j];
   }
   ColumnState c;
-  c.lambda = lambda;
+  c.lambda = d.lambda;
   c.strain_increment = shed / stiffness;
   for (size_t j = 0; j < n; ++j) {
     const Layer& l = layers_[j];
     const double s = free[j] + modulus[j] * c.strain_increment;
+    const double sv = l.weakens ? l.sigma_v_Pa + d.dsigma_v_Pa : l.sigma_v_Pa;
     c.sigma_h_Pa.push_back(s);
     c.dsigma_h_Pa.push_back(s - l.sigma_h_Pa);
-    c.dcfs_Pa.push_back(coulomb(s, l.sigma_v_Pa, friction_) - coulomb(l.sigma_h_Pa, l.sigma_v_Pa, friction_));
-    c.force_N_per_m += l.thickness * s;
+    c.dcfs_Pa.push_back(coulomb(s, sv, friction_) - coulomb(l.sigma_h_Pa, l.sigma_v_Pa, friction_));
+    c.force_N_per_m += l.thickness * (s + dp[j]);
   }
   return c;
 }

@@ -56,13 +56,28 @@ struct WeakeningTable {
 struct ColumnState {
   double lambda = 0, strain_increment = 0;
   std::vector<double> sigma_h_Pa, dsigma_h_Pa, dcfs_Pa;
-  double force_N_per_m = 0;  // sum_j h_j sigma_j
+  double force_N_per_m = 0;  // sum_j h_j sigma_j in total stress (effective plus the reservoir's alpha dp)
+};
+
+// What drives the column at one time.  The weakening layers (`weakens`, the reservoir) also carry
+// the reservoir's pore-pressure change dp: their effective vertical stress changes by dsigma_v and,
+// at unchanged lateral strain (the uniaxial-strain path), their effective horizontal stress by
+// dsigma_h_path (K0 dsigma_v from the table's k0_ratio, or the poroelastic nu/(1 - nu) dsigma_v,
+// i.e. a total-stress change alpha (1 - 2 nu)/(1 - nu) dp).  Their free stress at unchanged strain
+// is then (sigma_h0 + dsigma_h_path) r(lambda)/r(lambda_0) effective, plus alpha dp in total; the
+// force balance is on total stress, sum_j h_j (sigma'_j + alpha_j dp_j) = F, so
+//   de = sum_j h_j (sigma_j0 - sigma_j^free,total) / sum_j h_j M_j(lambda),  sigma'_j = sigma'_j^free + M_j de.
+struct ColumnDrivers {
+  double lambda = 0;
+  double dsigma_v_Pa = 0, dsigma_h_path_Pa = 0, dp_Pa = 0, biot = 1;
 };
 
 class StressTransfer {
  public:
   StressTransfer(std::vector<Layer> layers, WeakeningTable table, double lambda0, double friction);
-  ColumnState at(double lambda) const;
+  ColumnState at(double lambda) const { return at(ColumnDrivers{lambda}); }
+  ColumnState at(const ColumnDrivers& drivers) const;
+  double lambda0() const { return lambda0_; }
   const std::vector<Layer>& layers() const { return layers_; }
   double initial_force() const;
   static double coulomb(double sigma_h, double sigma_v, double friction);

@@ -330,3 +330,70 @@ TEST(Forecast, ProduceShutInInjectSchedule) {
   ASSERT_FALSE(r["pressure_limit_switches_s"].empty());
   EXPECT_GT(r["pressure_limit_switches_s"].back().get<double>(), 3 * 365.25 * day);
 }
+
+// data/fields/ewing_bank_schedule.toml: produce, shut in, inject on the DEM table with its
+// unloading branch, against the same schedule reversible.  Identical while every cell loads (to 15
+// years); then the crushing stays: at 30 years the memory run keeps most of its compaction and
+// permeability loss, the reversible one gives them back.
+TEST(Forecast, EwingBankScheduleKeepsItsCompaction) {
+  const std::string text = read(fields + "ewing_bank_schedule.toml");
+  const Field memory = load_field_text(text, fields + "ewing_bank_schedule.toml");
+  ASSERT_EQ(memory.depletion->rock.unloading(), Rock::Unloading::table);
+  const Field reversible = load_field_text(replace(text, "biot = 1.0\n", "biot = 1.0\nunloading = \"reversible\"\n"),
+                                           fields + "ewing_bank_schedule.toml");
+  const auto dm = scratch("ews_memory"), dr = scratch("ews_reversible");
+  const nlohmann::json m = run_forecast(memory, dm, true);
+  const nlohmann::json r = run_forecast(reversible, dr, true);
+  for (const auto* s : {&m, &r}) {
+    ASSERT_EQ((*s)["status"], "ok");
+    EXPECT_LT((*s)["mass_balance_relative_error"].get<double>(), 1e-8);
+  }
+  auto at = [](const std::filesystem::path& dir, int month, const std::string& name) {
+    std::ifstream in(dir / "forecast.csv");
+    std::string header, line;
+    std::getline(in, header);
+    std::stringstream h(header);
+    int col = -1;
+    std::string c;
+    for (int k = 0; std::getline(h, c, ','); ++k)
+      if (c == name) col = k;
+    for (int row = 0; std::getline(in, line); ++row)
+      if (row == month) {
+        std::stringstream ss(line);
+        for (int k = 0; std::getline(ss, c, ','); ++k)
+          if (k == col) return std::stod(c);
+      }
+    ADD_FAILURE() << name << " at month " << month;
+    return std::nan("");
+  };
+  EXPECT_NEAR(at(dm, 15 * 12, "compaction_mean_m"), at(dr, 15 * 12, "compaction_mean_m"), 1e-4);
+  EXPECT_GT(at(dm, 360, "compaction_mean_m"), 1.0);
+  EXPECT_LT(at(dr, 360, "compaction_mean_m"), 0.4);
+  EXPECT_LT(at(dm, 360, "k_over_k0_well_1"), 0.7);
+  EXPECT_GT(at(dr, 360, "k_over_k0_well_1"), 0.9);
+}
+
+// data/fields/decatur_co2_injection.toml: injection with transport, exposure-driven dissolution and
+// the coupled column.  Fluid and tracer balance to 1e-8; the front where the injected volume fills
+// the pore space (plug flow, r_f = sqrt(V / (pi phi h) + r_w^2)) within 5%; lambda at the well near its
+// final 0.4; the column's total force conserved; dCFS from each cause apart and together.
+TEST(Forecast, DecaturCo2InjectionCoupled) {
+  const Field f = load_field(fields + "decatur_co2_injection.toml");
+  ASSERT_TRUE(f.dissolution && f.stress_transfer && f.stress_transfer->coupled);
+  const nlohmann::json s = run_forecast(f, scratch("decatur_co2"), true);
+  ASSERT_EQ(s["status"], "ok");
+  EXPECT_LT(s["mass_balance_relative_error"].get<double>(), 1e-8);
+  EXPECT_LT(s["tracer_balance_relative_error"].get<double>(), 1e-8);
+  const double v = -s["cumulative_m3"].get<double>();  // volume at the reference density
+  const double plug = std::sqrt(v / (std::acos(-1.0) * 0.2 * 150) + 0.01);
+  EXPECT_NEAR(s["final_front_position_m"].get<double>() / plug, 1.0, 0.05);
+  EXPECT_LT(s["final_lambda_well"].get<double>(), 0.45);
+  const auto& st = s["stress_transfer"];
+  EXPECT_LT(st["force_relative_change"].get<double>(), 1e-12);
+  for (const char* layer : {"caprock", "reservoir", "basement"}) {
+    const auto& l = st["layers"][layer];
+    for (const char* k : {"max_dcfs_Pa", "max_dcfs_pressure_Pa", "max_dcfs_dissolution_Pa"}) EXPECT_TRUE(l.contains(k)) << layer << k;
+  }
+  // dissolution sheds the reservoir's load onto the stiffer basement
+  EXPECT_GT(st["layers"]["basement"]["max_dcfs_dissolution_Pa"].get<double>(), 1e6);
+}

@@ -105,3 +105,31 @@ TEST(Geertsma, RingsSumToDiscAndWideDiscLimit) {
   // 1 - D/sqrt(D^2 + R^2) -> 1 - D/R for R >> D.
   EXPECT_NEAR(geertsma_ring_subsidence(0, 1e7, dh, D, nu), 2 * (1 - nu) * dh * (1 - D / 1e7), 1e-9);
 }
+
+// The uniaxial-strain stress path of a depleting reservoir layer (ColumnDrivers).  Laterally
+// confined (neighbours 1e6 times stiffer, so the common strain increment vanishes), uniform
+// depletion dp gives dsigma'_h = K0 dsigma'_v, and with the poroelastic K0 = nu/(1 - nu) the total
+// horizontal stress changes by alpha (1 - 2 nu)/(1 - nu) dp (the closed form).  In a compliant
+// column the force in total stress is conserved to rounding and the bounding layers take up what
+// the reservoir sheds; injection (dp > 0) reverses every sign.
+TEST(StressTransfer, DepletionStressPath) {
+  const double nu = 0.25, alpha = 0.8, dp = -10e6, dsv = -alpha * dp, k0 = nu / (1 - nu);
+  std::vector<Layer> rigid = column();
+  rigid[0].youngs_Pa = rigid[2].youngs_Pa = 1e6 * 20e9;
+  const StressTransfer confined(rigid, weakening(), 0.8, 0.6);
+  const ColumnState c = confined.at(ColumnDrivers{0.8, dsv, k0 * dsv, dp, alpha});
+  EXPECT_NEAR(c.dsigma_h_Pa[1], k0 * dsv, 1e-5 * k0 * dsv);
+  const double total = c.dsigma_h_Pa[1] + alpha * dp;
+  EXPECT_NEAR(total, alpha * (1 - 2 * nu) / (1 - nu) * dp, 1e-5 * std::abs(dp));
+  const StressTransfer st(column(), weakening(), 0.8, 0.6);
+  const double f0 = st.initial_force();
+  for (const double p : {-10e6, 5e6}) {
+    const ColumnDrivers d{0.6, -alpha * p, -k0 * alpha * p, p, alpha};
+    const ColumnState s = st.at(d);
+    EXPECT_NEAR(s.force_N_per_m, f0, 8 * 1e-16 * f0) << p;
+    // depletion lowers the reservoir's total horizontal stress: the neighbours gain (injection: lose)
+    const double sign = p < 0 ? 1.0 : -1.0;
+    EXPECT_GT(sign * (s.dsigma_h_Pa[0] - st.at(0.6).dsigma_h_Pa[0]), 0.0) << p;
+    EXPECT_GT(sign * (s.dsigma_h_Pa[2] - st.at(0.6).dsigma_h_Pa[2]), 0.0) << p;
+  }
+}
