@@ -125,34 +125,70 @@ void Cvode::reinit(double t, const std::vector<double>& y) {
   for (size_t k = 0; k < y.size(); ++k) NV_Ith_S(m.y, static_cast<sunindextype>(k)) = y[k];
   carried_ = stats();
   m.check(CVodeReInit(m.mem, t, m.y), "CVodeReInit", t);
+  pending_ = pending_root_ = false;
   t_ = t;
   y_ = y;
 }
 
-const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_step) {
+const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_step, bool stop_at_t_out) {
   Impl& m = *impl_;
   sunrealtype t = t_;
-  auto copy_out = [&] {
-    t_ = t;
-    for (size_t k = 0; k < y_.size(); ++k) y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
+  auto copy_out = [&](N_Vector v) {
+    for (size_t k = 0; k < y_.size(); ++k) y_[k] = NV_Ith_S(v, static_cast<sunindextype>(k));
   };
   if (!after_step) {
     const int flag = CVode(m.mem, t_out, m.y, &t, CV_NORMAL);
     t_ = t;
     m.check(flag, "CVode", t);
     root_found_ = flag == CV_ROOT_RETURN;
-    copy_out();
+    copy_out(m.y);
     return y_;
   }
-  m.check(CVodeSetStopTime(m.mem, t_out), "CVodeSetStopTime", t);
+  // the step that passed the last output: its history update (or its root) is due now
+  if (pending_ && pending_t_ > t_out) {  // that step covers this output too
+    m.check(CVodeGetDky(m.mem, t_out, 0, m.y), "CVodeGetDky", t_out);
+    copy_out(m.y);
+    t_ = t_out;
+    root_found_ = false;
+    return y_;
+  }
+  if (pending_) {
+    pending_ = false;
+    if (pending_root_) {
+      pending_root_ = false;
+      t_ = pending_t_;
+      y_ = pending_y_;
+      root_found_ = true;
+      after_step(t_, y_.data());
+      return y_;
+    }
+    after_step(pending_t_, pending_y_.data());
+  }
+  if (stop_at_t_out) m.check(CVodeSetStopTime(m.mem, t_out), "CVodeSetStopTime", t);
   for (long step = 0;; ++step) {
     if (step >= max_steps_)
       throw SolverError(fmt::format("CVode failed with CV_TOO_MUCH_WORK at t = {:.6g} s: {} steps without reaching t = {:.6g} s",
                                     static_cast<double>(t), max_steps_, t_out));
     const int flag = CVode(m.mem, t_out, m.y, &t, CV_ONE_STEP);
     m.check(flag, "CVode", t);
-    copy_out();
     root_found_ = flag == CV_ROOT_RETURN;
+    if (t > t_out) {
+      // past the output: the state there by CVODE's interpolant (of this step, taken with the
+      // history before it), the step's own update deferred
+      pending_ = true;
+      pending_root_ = root_found_;  // a root past the output: returned by the next call
+      root_found_ = false;
+      pending_t_ = t;
+      pending_y_.resize(y_.size());
+      for (size_t k = 0; k < y_.size(); ++k) pending_y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
+      m.check(CVodeGetDky(m.mem, t_out, 0, m.y), "CVodeGetDky", t_out);
+      copy_out(m.y);
+      // m.y is CVODE's output vector only: the integrator keeps its own state
+      t_ = t_out;
+      return y_;
+    }
+    t_ = t;
+    copy_out(m.y);
     after_step(t_, y_.data());
     if (root_found_ || flag == CV_TSTOP_RETURN || t_ >= t_out) return y_;
   }

@@ -63,11 +63,15 @@ class Cvode {
 
   // Integrates to t_out (normal mode), or to an earlier root of the event functions, and returns
   // the state there; root_found() says which.  time() is where it stopped.
-  // With after_step, CVODE stops after every internal step (one-step mode, stop time t_out) and
-  // calls after_step(t, y) there, also at a root: the place to update history variables that the
-  // right-hand side reads (e.g. the largest past stress of a cell), between steps, never inside one.
+  // With after_step, CVODE returns after every internal step (one-step mode) and after_step(t, y)
+  // is called there, also at a root: the place to update history variables that the right-hand
+  // side reads (e.g. the largest past stress of a cell), between steps, never inside one.  The step
+  // that passes t_out is not cut short (unless stop_at_t_out, CVODE's stop time): the state at
+  // t_out comes from its interpolant, consistent with the history before that step, and that
+  // step's after_step is deferred to the next advance() (dropped by reinit()); a root past t_out
+  // is returned by the next advance().
   using StepHook = std::function<void(double t, const double* y)>;
-  const std::vector<double>& advance(double t_out, const StepHook& after_step = {});
+  const std::vector<double>& advance(double t_out, const StepHook& after_step = {}, bool stop_at_t_out = false);
   bool root_found() const { return root_found_; }
   // Restarts the integration at (t, y) (after a discontinuity, e.g. a well switching control):
   // order 1, history dropped; stats() keeps counting across restarts.
@@ -84,6 +88,10 @@ class Cvode {
   std::vector<double> y_;
   double t_;
   long max_steps_ = 100000;  // per advance() in one-step mode
+  bool pending_ = false;     // a step's after_step deferred past an output
+  bool pending_root_ = false;  // ... and it ended at a root
+  double pending_t_ = 0;
+  std::vector<double> pending_y_;
   bool root_found_ = false;
   CvodeStats carried_;  // counters of the integrations before the last reinit()
 };

@@ -55,7 +55,9 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
   const double rho = s_.fluid.density(s_.initial_pressure_Pa);
   const double phi = s_.rock.porosity(s_.vertical_stress_Pa - s_.biot * s_.initial_pressure_Pa);
   content0_.assign(n_, rho * phi);  // uniform initial state
+  rho_i_ = rho;
   s_max_.assign(n_, s_.rock.initial_effective_stress());  // normally consolidated
+  unloading_.assign(n_, 0);
   p_guess_.assign(n_, s_.initial_pressure_Pa);
   p_.assign(n_, 0);
   k_.assign(n_, 0);
@@ -91,7 +93,7 @@ Depletion::Depletion(DepletionSetup setup) : s_(std::move(setup)) {
 double Depletion::dcontent_dp(size_t i, double p) const {
   const double sig = s_.vertical_stress_Pa - s_.biot * p;
   double dphi, dphi_ds;
-  s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds, s_max_[i]);
+  s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds, branch_stress(i), unloading_[i]);
   return s_.fluid.density(p) * (s_.fluid.compressibility_per_Pa * (s_.rock.initial_porosity() + dphi) - s_.biot * dphi_ds);
 }
 
@@ -99,26 +101,40 @@ double Depletion::pressure_from_removed(size_t i, double removed) const {
   const Fluid& f = s_.fluid;
   const double p_i = s_.initial_pressure_Pa, phi_i = s_.rock.initial_porosity();
   double p = p_guess_[i];
-  bool last = false;
-  for (int it = 0; it < 60; ++it) {
+  // g falls with p (the content rises): a bracket [lo, hi] of the root, narrowed at every iterate,
+  // and bisection where a Newton step would leave it (a rock with memory has a kink at s_max)
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 100; ++it) {
     const double sig = s_.vertical_stress_Pa - s_.biot * p;
     double dphi, dphi_ds;
-    s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds, s_max_[i]);
-    const double rho = f.density(p);
+    s_.rock.porosity_change_and_derivative(sig, dphi, dphi_ds, branch_stress(i), unloading_[i]);
+    // rho(p) = rho_i (1 + x), rho - rho_i = rho_i x, x = expm1(c_f (p - p_i)): one expm1 for both
+    const double x = std::expm1(f.compressibility_per_Pa * (p - p_i));
+    const double rho = rho_i_ * (1 + x);
     // content_0 - content(p) = -(rho (phi - phi_i) + phi_i (rho - rho_i))
-    const double g = -(rho * dphi + phi_i * f.density_change(p, p_i)) - removed;
+    const double g = -(rho * dphi + phi_i * rho_i_ * x) - removed;
     const double dg = -rho * (f.compressibility_per_Pa * (phi_i + dphi) - s_.biot * dphi_ds);  // -d content/dp
     if (!(dg < 0))
       throw SolverError("cell " + std::to_string(i) + ": stored mass does not increase with pressure at p = " + std::to_string(p) +
                         " Pa (porosity table not monotone?)");
-    const double dp = -g / dg;
+    if (g > 0) lo = std::max(lo, p);
+    else hi = std::min(hi, p);
+    double dp = -g / dg;
+    if (std::isfinite(lo) && std::isfinite(hi) && !(p + dp > lo && p + dp < hi)) {
+      dp = 0.5 * (lo + hi) - p;
+      p += dp;
+      if (hi - lo <= 4 * std::numeric_limits<double>::epsilon() * (std::abs(p) + 1e5)) {
+        p_guess_[i] = p;
+        return p;
+      }
+      continue;
+    }
     p += dp;
-    if (last || dp == 0) {
+    // Quadratic convergence: a step below 1e-9 leaves an error of order 1e-18, below rounding.
+    if (std::abs(dp) <= 1e-9 * (std::abs(p) + 1e5)) {
       p_guess_[i] = p;
       return p;
     }
-    // Quadratic convergence: one more step after 1e-10 reaches rounding.
-    last = std::abs(dp) <= 1e-10 * (std::abs(p) + 1e5);
   }
   throw SolverError("cell " + std::to_string(i) + ": pressure from stored mass did not converge");
 }
@@ -164,7 +180,7 @@ int Depletion::rhs(double, const double* u, double* du) {
     std::fill(du, du + state_size(), 0.0);
     for (size_t i = 0; i < n_; ++i) {
       p_[i] = pressure_from_removed(i, u[iu(i)]);
-      k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i], s_max_[i]);
+      k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i], branch_stress(i), unloading_[i]);
       rho_[i] = s_.fluid.density(p_[i]);
       if (transport_) {
         c_[i] = u[iw(i)] / (content0_[i] - u[iu(i)]);
@@ -219,7 +235,7 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
       p_[i] = pressure_from_removed(i, u[iu(i)]);
       const double sig = s_.vertical_stress_Pa - alpha * p_[i];
       double dk_ds;
-      s_.rock.permeability_and_derivative(sig, s_max_[i], k_[i], dk_ds);
+      s_.rock.permeability_and_derivative(sig, branch_stress(i), k_[i], dk_ds, unloading_[i]);
       rho_[i] = s_.fluid.density(p_[i]);
       dpdu[i] = -1.0 / dcontent_dp(i, p_[i]);
       dk[i] = -alpha * dk_ds;  // dk/dp
@@ -314,6 +330,7 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
   o.k_over_k0.resize(n_);
   o.compaction_m.resize(n_);
   o.max_effective_stress_Pa.resize(n_);
+  o.unloading_branch.resize(n_);
   if (transport_) {
     o.concentration.assign(n_, 0.0);
     o.exposure_s.assign(n_, 0.0);
@@ -324,10 +341,11 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
     const double s = s_.vertical_stress_Pa - s_.biot * p;
     o.pressure_Pa[i] = p;
     o.effective_stress_Pa[i] = s;
-    o.max_effective_stress_Pa[i] = std::max(s_max_[i], s);
-    o.porosity[i] = s_.rock.porosity(s, s_max_[i]);
-    o.k_over_k0[i] = s_.rock.permeability(s, s_max_[i]) / s_.rock.initial_permeability();
-    o.compaction_m[i] = g.thickness * s_.rock.compaction_strain(s, s_max_[i]);
+    o.max_effective_stress_Pa[i] = unloading_[i] ? s_max_[i] : std::max(s_max_[i], s);
+    o.unloading_branch[i] = unloading_[i] ? 1.0 : 0.0;
+    o.porosity[i] = s_.rock.porosity(s, branch_stress(i), unloading_[i]);
+    o.k_over_k0[i] = s_.rock.permeability(s, branch_stress(i), unloading_[i]) / s_.rock.initial_permeability();
+    o.compaction_m[i] = g.thickness * s_.rock.compaction_strain(s, branch_stress(i), unloading_[i]);
     pv += o.porosity[i] * g.volume[i];
     pv_p += o.porosity[i] * g.volume[i] * p;
     vol_dh += g.volume[i] * o.compaction_m[i];
@@ -360,7 +378,7 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
     if (o.concentration[0] < 0.5) o.front_position_m = g.geometry == Geometry::radial ? g.inner : 0.0;
   }
   o.stored_change_kg = stored;
-  const double k0 = s_.rock.permeability(o.effective_stress_Pa[0], s_max_[0]);
+  const double k0 = s_.rock.permeability(o.effective_stress_Pa[0], branch_stress(0), unloading_[0]);
   o.well_rate_kg_per_s = well_mass_rate(o.pressure_Pa[0], k0);
   o.on_pressure_limit = on_limit_;
   o.bhp_Pa = period().control == WellPeriod::Control::shut ? NAN
@@ -384,14 +402,15 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   CvodeOptions o;
   o.rtol = opt.rtol;
   s_max_.assign(n_, s_.rock.initial_effective_stress());
+  unloading_.assign(n_, 0);
   const double atol_u = opt.rtol * dcontent_dp(0, p0) * dp;
   o.atol = {atol_u};
   if (transport_) {
     // tracer: rtol of the content (a concentration of rtol); exposure: rtol of a day
     o.atol.assign(state_size(), atol_u);
     for (size_t i = 0; i < n_; ++i) {
-      o.atol[iw(i)] = opt.rtol * content0_[i];
-      o.atol[it(i)] = opt.rtol * 86400;
+      o.atol[iw(i)] = std::max(opt.rtol, kConcentrationTolerance) * content0_[i];
+      o.atol[it(i)] = std::max(opt.rtol, kConcentrationTolerance) * 86400;
     }
     o.atol[kTracerProduced] = o.atol[i_tracer_influx()] = opt.rtol * content0_[0];
   }
@@ -415,7 +434,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
         return 0;
       }
       const double p0 = pressure_from_removed(0, y[iu(0)]);
-      g[0] = limit_margin(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0, s_max_[0]));
+      g[0] = limit_margin(p0, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p0, branch_stress(0), unloading_[0]));
       return 0;
     } catch (const std::exception& e) {
       rhs_failure_ = e.what();
@@ -428,7 +447,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
     on_limit_ = false;
     if (period().control != WellPeriod::Control::rate) return;
     const double pw = pressure_from_removed(0, y[iu(0)]);
-    if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw, s_max_[0])) <= 0) {
+    if (limit_margin(pw, s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * pw, branch_stress(0), unloading_[0])) <= 0) {
       on_limit_ = true;
       switch_times_.push_back(t);
     }
@@ -436,10 +455,28 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   // Load-path memory: each cell's largest past effective stress, updated after every internal step
   // (the right-hand side is continuous there, since s = s_max puts a cell on both branches).
   Cvode::StepHook remember;
+  // Each cell is on one branch for a whole step, chosen between steps from the accepted state, so
+  // that no step's Newton iterates straddle the branches' kink.  On the loading branch s_max follows
+  // the state; a fall of more than kMemoryLag below it turns the cell onto its unloading branch,
+  // anchored at the current state (s_max = s: continuous); on the unloading branch a rise past
+  // s_max returns it to the loading branch.
   if (s_.rock.has_memory())
     remember = [this](double, const double* y) {
-      for (size_t i = 0; i < n_; ++i)
-        s_max_[i] = std::max(s_max_[i], s_.vertical_stress_Pa - s_.biot * pressure_from_removed(i, y[iu(i)]));
+      const double lag = memory_lag();
+      for (size_t i = 0; i < n_; ++i) {
+        const double s_now = s_.vertical_stress_Pa - s_.biot * pressure_from_removed(i, y[iu(i)]);
+        if (!unloading_[i]) {
+          if (s_now >= s_max_[i]) {
+            s_max_[i] = s_now;
+          } else if (s_now < s_max_[i] - lag) {
+            unloading_[i] = 1;
+            s_max_[i] = s_now;
+          }
+        } else if (s_now > s_max_[i]) {
+          unloading_[i] = 0;
+          s_max_[i] = s_now;
+        }
+      }
     };
   last_ = SolveResult{};
   start_period(u, 0.0);
@@ -456,13 +493,15 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
         if (cvode.time() >= t) break;
         // to t, or to the end of the period first
         const double goal = period_ + 1 < periods_.size() ? std::min(t, period().end_s) : t;
-        y = cvode.advance(goal, remember);
+        // the right-hand side changes at a period's end: stop exactly there
+        const bool period_end = period_ + 1 < periods_.size() && goal >= period().end_s;
+        y = cvode.advance(goal, remember, period_end);
         while (cvode.root_found()) {
           // The bottom-hole pressure reached the period's limit: switch, restart, go on.
           on_limit_ = true;
           switch_times_.push_back(cvode.time());
           cvode.reinit(cvode.time(), y);
-          y = cvode.advance(goal, remember);
+          y = cvode.advance(goal, remember, period_end);
         }
       }
       if (report) report(snapshot(t, y));

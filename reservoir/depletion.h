@@ -31,8 +31,12 @@
 // spent in injected brine, weighted by its fraction (a reaction first-order in it advances by
 // tau).  States W_P (tracer out through the well) and W_I (in at the boundary) close the tracer
 // balance sum_i V_i w_i = V (W_I - W_P).  Order [u_P, W_P, (u_i, w_i, tau_i)..., u_I, W_I]: band 4/3.
-// Load-path memory (Rock::has_memory): phi, k and compaction of cell i depend on its largest past
-// effective stress s_max_i too, a history variable updated after every accepted CVODE step.
+// Load-path memory (Rock::has_memory): each cell is on its loading branch (s_max = the largest
+// stress so far) or on its unloading branch through s_max, one branch for a whole CVODE step,
+// switched between steps: a loading cell whose stress falls kMemoryLag (1e-4 s_i) below s_max
+// turns onto its unloading branch anchored at its current stress (so the state is continuous), an
+// unloading cell that rises past s_max returns to loading.  A turning cell thus follows its loading
+// branch back for at most one step and the lag; no Newton iterate straddles the branches' kink.
 #pragma once
 #include <functional>
 #include <string>
@@ -121,7 +125,9 @@ struct DepletionSetup {
 struct Snapshot {
   double time_s = 0;
   std::vector<double> pressure_Pa, effective_stress_Pa, porosity, k_over_k0, compaction_m;
-  std::vector<double> max_effective_stress_Pa;  // the largest past effective stress (load-path memory)
+  std::vector<double> max_effective_stress_Pa;  // the largest past effective stress (load-path memory; on
+                                                // the unloading branch its anchor)
+  std::vector<double> unloading_branch;         // 1 where the cell is on its unloading/reloading branch
   double well_rate_kg_per_s = 0, bhp_Pa = 0;
   bool on_pressure_limit = false;   // rate control switched to the limit
   double produced_kg = 0, influx_kg = 0, stored_change_kg = 0;
@@ -159,10 +165,14 @@ class Depletion {
   double switch_time() const { return switch_times_.empty() ? -1.0 : switch_times_.front(); }
   // Every switch to a period's pressure limit (s).
   const std::vector<double>& switch_times() const { return switch_times_; }
-  // Each cell's largest past effective stress (Pa): the load-path memory, as the last run left it,
-  // or as set here (run() starts from the initial state again).
+  // Each cell's branch stress (Pa; the largest past stress on the loading branch, the anchor on the
+  // unloading one) and branch, as the last run left them, or as set here (run() starts from the
+  // initial state again).
   const std::vector<double>& max_past_stress() const { return s_max_; }
-  void set_max_past_stress(std::vector<double> s_max) { s_max_ = std::move(s_max); }
+  void set_branches(std::vector<double> s_max, std::vector<char> unloading) {
+    s_max_ = std::move(s_max);
+    unloading_ = std::move(unloading);
+  }
   // Counters of the last run(), also after it failed.
   const SolveResult& last_result() const { return last_; }
   int rhs(double t, const double* u, double* du);
@@ -183,6 +193,13 @@ class Depletion {
   const WellPeriod& period() const { return periods_[period_]; }
   // State layout: [u_P, (W_P), then per cell u_i (, w_i, tau_i), then u_I (, W_I)].
   static constexpr size_t kProduced = 0, kTracerProduced = 1;
+  // The tracer's absolute tolerance, as a concentration: 1e-3, or rtol where that is larger (the
+  // upwind scheme's own error is of order 1e-2, verification.h)
+  static constexpr double kConcentrationTolerance = 1e-3;
+  static constexpr double kMemoryLag = 1e-4;  // of the initial effective stress (at least 1 MPa): 2.6 kPa at 26 MPa
+  double memory_lag() const { return kMemoryLag * std::max(s_.rock.initial_effective_stress(), 1e6); }
+  // The branch argument of cell i's rock calls: its anchor on the unloading branch, else loading.
+  double branch_stress(size_t i) const { return unloading_[i] ? s_max_[i] : Rock::kLoading; }
   size_t block() const { return transport_ ? 3 : 1; }
   size_t front() const { return transport_ ? 2 : 1; }
   size_t iu(size_t i) const { return front() + block() * i; }
@@ -195,8 +212,10 @@ class Depletion {
   DepletionSetup s_;
   size_t n_;
   std::vector<double> content0_;          // (rho phi)_i at t = 0
+  double rho_i_ = 0;                      // the density at the initial pressure
   mutable std::vector<double> p_guess_;   // last pressures, Newton's starting point
   std::vector<double> s_max_;             // each cell's largest past effective stress (Rock::has_memory)
+  std::vector<char> unloading_;           // the cell is on its unloading branch (anchored at s_max_)
   std::vector<double> p_, k_, rho_, c_;   // scratch
   bool transport_ = false;
   std::vector<WellPeriod> periods_;

@@ -367,9 +367,15 @@ WeakeningTable read_weakening(const TomlTable& st, const Field& f, const LambdaL
                                                       Interpolation::monotone_cubic);
     table.sigma_ratio = std::make_shared<upscale::Table1D>(tsig.source + " sigma_xx_over_initial", tsig.column("lambda"),
                                                            tsig.column("sigma_xx_over_initial"), false, Interpolation::monotone_cubic);
+    if (t.has("peak_over_intact") || t.has("peak_Pa")) {
+      const char* p_col = t.has("peak_over_intact") ? "peak_over_intact" : "peak_Pa";
+      table.strength = std::make_shared<upscale::Table1D>(t.source + " " + p_col, t.column("lambda"), t.column(p_col), false,
+                                                          Interpolation::monotone_cubic);
+    }
     for (double lambda : {law.initial, law.kind == LambdaLaw::Kind::first_order ? law.final_value : law.values.back()}) {
       (*table.youngs)(lambda);
       (*table.sigma_ratio)(lambda);
+      if (table.strength) (*table.strength)(lambda);
     }
   } catch (const std::exception& e) {
     st.fail(st.has("table") ? "table" : "weakening", std::string(e.what()) + " (the lambda law must stay inside the table)");

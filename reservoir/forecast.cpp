@@ -57,7 +57,7 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
                                        "well_cell_pressure_Pa", "k_over_k0_well_1", "k_over_k0_mean_1", "porosity_well_1", "porosity_mean_1",
                                        "compaction_mean_m", "compaction_max_m", "subsidence_m"};
   std::vector<std::string> profile_cols{"time_s", "cell_1", "position_m", "pressure_Pa", "effective_stress_Pa",
-                                        "max_effective_stress_Pa", "porosity_1", "k_over_k0_1", "compaction_m"};
+                                        "max_effective_stress_Pa", "unloading_branch_1", "porosity_1", "k_over_k0_1", "compaction_m"};
   const bool transport = s.transport, dissolution = f.dissolution.has_value();
   if (transport) {
     series_cols.insert(series_cols.end(), {"front_position_m", "tracer_injected_kg", "tracer_in_place_kg"});
@@ -66,6 +66,7 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
   if (dissolution) {
     series_cols.insert(series_cols.end(), {"lambda_well_1", "dissolution_compaction_mean_m"});
     profile_cols.insert(profile_cols.end(), {"lambda_1", "youngs_over_initial_1", "dissolution_compaction_m"});
+    if (f.dissolution->table.strength) profile_cols.push_back("strength_over_initial_1");
   }
   r.series = std::make_unique<porelab::SeriesWriter>(out / "forecast.csv", series_cols, std::nullopt, /*keep=*/true);
   porelab::SeriesWriter profiles(out / "profiles.csv", profile_cols);
@@ -145,11 +146,15 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
       max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / r.mass_scale);
     for (size_t i = 0; i < o.pressure_Pa.size(); ++i) {
       std::vector<double> prow{o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i],
-                               o.max_effective_stress_Pa[i], o.porosity[i], o.k_over_k0[i], o.compaction_m[i]};
+                               o.max_effective_stress_Pa[i], o.unloading_branch[i], o.porosity[i], o.k_over_k0[i], o.compaction_m[i]};
       if (transport) prow.insert(prow.end(), {o.concentration[i], o.exposure_s[i]});
-      if (dissolution) prow.insert(prow.end(), {lambda[i], e_ratio[i], dh_diss[i]});
-      profiles.row(prow);
+      if (dissolution) {
+        prow.insert(prow.end(), {lambda[i], e_ratio[i], dh_diss[i]});
+        if (const auto& st = f.dissolution->table.strength) prow.push_back((*st)(lambda[i]) / (*st)(f.dissolution->law.initial));
+      }
+      profiles.row(prow, /*flush=*/false);
     }
+    profiles.flush();  // one output time at once
     prof_p.push_back(o.pressure_Pa);
     prof_s.push_back(o.effective_stress_Pa);
     r.prof_smax.push_back(o.max_effective_stress_Pa);

@@ -2,7 +2,8 @@
 //   forecast.csv        one row per output time (every column names its unit, e.g. time_s,
 //                       rate_m3_per_s (volume at the reference density), cumulative_kg, depletion_Pa, compaction_mean_m)
 //   profiles.csv        one row per cell and output time: position_m, pressure_Pa, effective_stress_Pa,
-//                       max_effective_stress_Pa (the load-path memory), porosity, k_over_k0, compaction_m
+//                       max_effective_stress_Pa, unloading_branch_1 (the load-path memory), porosity,
+//                       k_over_k0, compaction_m
 //   stress_transfer.csv per layer sigma_h_Pa, dsigma_h_Pa, dcfs_Pa, and the column force (with [stress_transfer])
 //   forecast.h5         the same: series/<column> and profiles/<quantity> (times x cells), unit attributes,
 //                       the field text and version as attributes

@@ -51,6 +51,7 @@ struct LambdaLaw {
 
 struct WeakeningTable {
   std::shared_ptr<const upscale::Table1D> youngs, sigma_ratio;  // over lambda
+  std::shared_ptr<const upscale::Table1D> strength;            // peak_over_intact or peak_Pa over lambda, where the table has it
 };
 
 struct ColumnState {

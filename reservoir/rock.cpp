@@ -151,8 +151,8 @@ void Rock::set_unloading_closed_form(double c_u, double gamma_u) {
                   "k = k_L(s_max) exp(-gamma_u (s - s_max))";
 }
 
-void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_ds, double s_max) const {
-  if (!unloads(s, s_max)) return loading_porosity(s, dphi, dphi_ds);
+void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_ds, double s_max, bool unloading) const {
+  if (!unloads(s, s_max, unloading)) return loading_porosity(s, dphi, dphi_ds);
   double dphi_m, d_m;
   loading_porosity(s_max, dphi_m, d_m);
   switch (unloading_) {
@@ -178,24 +178,24 @@ void Rock::porosity_change_and_derivative(double s, double& dphi, double& dphi_d
   }
 }
 
-double Rock::porosity(double s, double s_max) const {
+double Rock::porosity(double s, double s_max, bool unloading) const {
   double dphi = 0, d = 0;
-  porosity_change_and_derivative(s, dphi, d, s_max);
+  porosity_change_and_derivative(s, dphi, d, s_max, unloading);
   return phi_i_ + dphi;
 }
-double Rock::dporosity_ds(double s, double s_max) const {
+double Rock::dporosity_ds(double s, double s_max, bool unloading) const {
   double dphi = 0, d = 0;
-  porosity_change_and_derivative(s, dphi, d, s_max);
+  porosity_change_and_derivative(s, dphi, d, s_max, unloading);
   return d;
 }
-double Rock::porosity_change(double s, double s_max) const {
+double Rock::porosity_change(double s, double s_max, bool unloading) const {
   double dphi = 0, d = 0;
-  porosity_change_and_derivative(s, dphi, d, s_max);
+  porosity_change_and_derivative(s, dphi, d, s_max, unloading);
   return dphi;
 }
 
-void Rock::permeability_and_derivative(double s, double s_max, double& k, double& dk_ds) const {
-  if (!unloads(s, s_max)) return loading_permeability(s, k, dk_ds);
+void Rock::permeability_and_derivative(double s, double s_max, double& k, double& dk_ds, bool unloading) const {
+  if (!unloads(s, s_max, unloading)) return loading_permeability(s, k, dk_ds);
   double k_m, dk_m;
   loading_permeability(s_max, k_m, dk_m);
   switch (unloading_) {
@@ -207,9 +207,9 @@ void Rock::permeability_and_derivative(double s, double s_max, double& k, double
       return;
     }
     case Unloading::elastic: {
-      const double phi_m = porosity(s_max), phi = porosity(s, s_max);
+      const double phi_m = porosity(s_max), phi = porosity(s, s_max, true);
       k = k_m * kozeny(phi) / kozeny(phi_m);
-      dk_ds = k * dln_kozeny(phi) * dporosity_ds(s, s_max);
+      dk_ds = k * dln_kozeny(phi) * dporosity_ds(s, s_max, true);
       return;
     }
     case Unloading::closed_form:
@@ -220,25 +220,25 @@ void Rock::permeability_and_derivative(double s, double s_max, double& k, double
       break;
   }
 }
-double Rock::permeability(double s, double s_max) const {
+double Rock::permeability(double s, double s_max, bool unloading) const {
   double k, d;
-  permeability_and_derivative(s, s_max, k, d);
+  permeability_and_derivative(s, s_max, k, d, unloading);
   return k;
 }
-double Rock::dpermeability_ds(double s, double s_max) const {
+double Rock::dpermeability_ds(double s, double s_max, bool unloading) const {
   double k, d;
-  permeability_and_derivative(s, s_max, k, d);
+  permeability_and_derivative(s, s_max, k, d, unloading);
   return d;
 }
 
-double Rock::compaction_strain(double s, double s_max) const {
-  if (!unloads(s, s_max)) return loading_strain(s);
+double Rock::compaction_strain(double s, double s_max, bool unloading) const {
+  if (!unloads(s, s_max, unloading)) return loading_strain(s);
   if (unloading_ == Unloading::elastic) return loading_strain(s_max) - (s_max - s) / m_u_;
   if (unloading_ == Unloading::table && eps_u_) {
     const double eps = (*eps_)(s_max) + (*eps_u_)(s) - (*eps_u_)(s_max);
     return (eps - eps_i_) / (1 - eps_i_);
   }
-  const double phi = porosity(s, s_max);
+  const double phi = porosity(s, s_max, true);
   return (phi_i_ - phi) / (1 - phi);
 }
 

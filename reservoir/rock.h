@@ -77,16 +77,18 @@ class Rock {
   // Every property at effective stress s after a largest past stress s_max (kLoading: the loading
   // branch whatever s is, as a rock without memory).
   static constexpr double kLoading = -1e300;
-  double porosity(double s, double s_max = kLoading) const;
-  double dporosity_ds(double s, double s_max = kLoading) const;
-  double porosity_change(double s, double s_max = kLoading) const;  // phi(s) - phi_i
+  // With `unloading` the unloading branch through s_max holds above s_max too (a cell that the
+  // model keeps on its unloading branch for a step, depletion.h).
+  double porosity(double s, double s_max = kLoading, bool unloading = false) const;
+  double dporosity_ds(double s, double s_max = kLoading, bool unloading = false) const;
+  double porosity_change(double s, double s_max = kLoading, bool unloading = false) const;  // phi(s) - phi_i
   // phi(s) - phi_i and dphi/ds in one table search.
-  void porosity_change_and_derivative(double s, double& dphi, double& dphi_ds, double s_max = kLoading) const;
-  double permeability(double s, double s_max = kLoading) const;
-  double dpermeability_ds(double s, double s_max = kLoading) const;
+  void porosity_change_and_derivative(double s, double& dphi, double& dphi_ds, double s_max = kLoading, bool unloading = false) const;
+  double permeability(double s, double s_max = kLoading, bool unloading = false) const;
+  double dpermeability_ds(double s, double s_max = kLoading, bool unloading = false) const;
   // k and dk/ds together.
-  void permeability_and_derivative(double s, double s_max, double& k, double& dk_ds) const;
-  double compaction_strain(double s, double s_max = kLoading) const;  // e(s), relative to the initial state
+  void permeability_and_derivative(double s, double s_max, double& k, double& dk_ds, bool unloading = false) const;
+  double compaction_strain(double s, double s_max = kLoading, bool unloading = false) const;  // e(s), relative to the initial state
   double initial_effective_stress() const { return s_i_; }
   double initial_porosity() const { return phi_i_; }
   double initial_permeability() const { return k_i_; }
@@ -97,7 +99,9 @@ class Rock {
 
  private:
   Rock() = default;
-  bool unloads(double s, double s_max) const { return unloading_ != Unloading::reversible && s < s_max; }
+  bool unloads(double s, double s_max, bool forced) const {
+    return unloading_ != Unloading::reversible && s_max > kLoading && (forced || s < s_max);
+  }
   // The loading branch.
   void loading_porosity(double s, double& dphi, double& dphi_ds) const;
   void loading_permeability(double s, double& k, double& dk_ds) const;

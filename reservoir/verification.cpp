@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "analytic.h"
@@ -150,4 +151,35 @@ TransportResult run_transport(int cells, double rtol) {
   return r;
 }
 
+DepletionSetup load_path_case(int cells) {
+  DepletionSetup s = linear_case(cells);
+  s.fluid.compressibility_per_Pa = 1e-10;
+  s.rock.set_unloading_closed_form(c_phi / 5, 0);
+  const double tau = s.grid.outer * s.grid.outer / eta;
+  WellPeriod produce, inject;
+  produce.end_s = 0.2 * tau;
+  produce.control = inject.control = WellPeriod::Control::bhp;
+  produce.bhp_Pa = 20e6;
+  inject.end_s = std::numeric_limits<double>::infinity();
+  inject.bhp_Pa = 40e6;
+  s.well.schedule = {produce, inject};
+  return s;
+}
+
+CycleResult run_load_path_cycle(int cells, double rtol) {
+  const DepletionSetup s = load_path_case(cells);
+  const double tau = s.grid.outer * s.grid.outer / eta;
+  Depletion model(s);
+  SolveOptions o;
+  o.rtol = rtol;
+  o.pressure_scale_Pa = 10e6;
+  CycleResult r;
+  r.solve = model.run({0.2 * tau, 0.4 * tau}, o, [&](const Snapshot& snap) {
+    r.residual_compaction_m = snap.compaction_mean_m;
+    for (double x : snap.max_effective_stress_Pa) r.max_past_stress_Pa = std::max(r.max_past_stress_Pa, x);
+  });
+  return r;
+}
+
 }  // namespace reservoir::verification
+

@@ -42,4 +42,14 @@ struct TransportResult {
 DepletionSetup transport_case(int cells);
 TransportResult run_transport(int cells, double rtol);
 
+// load-path cycle: the linear case's rock with a closed-form unloading branch (c_u = c_phi / 5),
+// produced at 20 MPa BHP for 0.2 L^2/eta, then injected at 40 MPa (above the initial 30 MPa) as
+// long again: the mean compaction left at the end (m) and the largest past stress reached.
+struct CycleResult {
+  double residual_compaction_m = 0, max_past_stress_Pa = 0;
+  SolveResult solve;
+};
+DepletionSetup load_path_case(int cells);
+CycleResult run_load_path_cycle(int cells, double rtol);
+
 }  // namespace reservoir::verification

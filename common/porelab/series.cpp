@@ -51,7 +51,7 @@ SeriesWriter::SeriesWriter(std::filesystem::path csv, std::vector<std::string> c
   if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
 }
 
-void SeriesWriter::row(const std::vector<double>& v) {
+void SeriesWriter::row(const std::vector<double>& v, bool flush) {
   if (v.size() != names_.size())
     throw Error(fmt::format("output: series row has {} values, but {} columns are declared ({})", v.size(), names_.size(),
                             fmt::join(names_, ", ")));
@@ -59,12 +59,17 @@ void SeriesWriter::row(const std::vector<double>& v) {
   if (keep_)
     for (size_t c = 0; c < v.size(); ++c) kept_[c].push_back(v[c]);
   errno = 0;
-  out_ << fmt::format("{:.17g}\n", fmt::join(v, ",")) << std::flush;
+  out_ << fmt::format("{}\n", fmt::join(v, ","));
+  if (flush) out_ << std::flush;
   if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
   ++rows_;
 }
 
-void SeriesWriter::flush() { out_.flush(); }
+void SeriesWriter::flush() {
+  errno = 0;
+  out_.flush();
+  if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
+}
 
 const std::vector<double>& SeriesWriter::column(const std::string& name) const {
   if (keep_)

@@ -33,8 +33,9 @@ class SeriesWriter {
   SeriesWriter(const SeriesWriter&) = delete;
   SeriesWriter& operator=(const SeriesWriter&) = delete;
 
-  // One value per column, in order.
-  void row(const std::vector<double>& values);
+  // One value per column, in order; flushed to the file unless `flush` is false (then flush()
+  // once after a block of rows, e.g. every cell of one output time).
+  void row(const std::vector<double>& values, bool flush = true);
   void flush();
 
   const std::vector<std::string>& columns() const { return names_; }

@@ -2,9 +2,11 @@
 //   reservoir run FIELD.toml --out DIR [--set section.key=value ...]
 //                                          forecast.csv/.h5, profiles.csv, summary.json (forecast.h)
 //   reservoir check FIELD.toml             validate a field file
-//   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions
-//   reservoir bench [--cells N] [--years Y] [--jacobian analytic|difference_quotient|dense]
-//                                          1,000 cells, 30 years, monthly output of the Ewing Bank field
+//   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions,
+//                                          the transport front and the load-path cycle
+//   reservoir bench [--cells N] [--years Y] [--field F ...] [--jacobian analytic|difference_quotient|dense]
+//                                          1,000 cells, 30 years, monthly output: the whole forecast of the
+//                                          Ewing Bank field and of the Decatur-like coupled injection
 // Exit status: 0 done, 2 bad input, 3 the solver failed (outputs written, summary status "failed"),
 // 130 interrupted by SIGINT/SIGTERM (outputs written, status "interrupted").
 #include <fmt/format.h>
@@ -15,6 +17,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <unistd.h>
 
 #include "porelab/cli.h"
 #include "porelab/key_catalogue.h"
@@ -59,48 +62,85 @@ int accuracy(const std::string& csv_path) {
   csv << "knob,value,metric,relative_error_1,wall_s,cells_1,rtol_1,steps_1,rhs_evals_1,newton_iters_1,jac_evals_1\n";
   fmt::print("{:8s} {:>6s} {:>8s} {:>12s} {:>9s} {:>7s} {:>8s} {:>7s} {:>5s}\n", "case", "cells", "rtol", "rel. error", "wall s",
              "steps", "rhs", "newton", "jac");
-  auto row = [&](const char* name, bool by_cells, int cells, double rtol, const verification::CaseResult& r) {
+  auto row = [&](const char* name, bool by_cells, int cells, double rtol, const verification::CaseResult& r,
+                 const char* metric = "pressure vs analytic") {
     const auto& s = r.solve.stats;
     fmt::print("{:8s} {:6d} {:8.0e} {:12.4e} {:9.4f} {:7d} {:8d} {:7d} {:5d}\n", name, cells, rtol, r.error, r.solve.wall_s, s.steps,
                s.rhs_evals, s.newton_iters, s.jac_evals);
-    csv << fmt::format("{},{},{} pressure vs analytic,{:.6e},{:.6f},{},{:g},{},{},{},{}\n", by_cells ? "cells" : "rtol",
-                       by_cells ? fmt::format("{}", cells) : fmt::format("{:g}", rtol), name, r.error, r.solve.wall_s, cells, rtol, s.steps,
+    csv << fmt::format("{},{},{} {},{:.6e},{:.6f},{},{:g},{},{},{},{}\n", by_cells ? "cells" : "rtol",
+                       by_cells ? fmt::format("{}", cells) : fmt::format("{:g}", rtol), name, metric, r.error, r.solve.wall_s, cells, rtol, s.steps,
                        s.rhs_evals, s.newton_iters, s.jac_evals);
   };
   for (int n : {25, 50, 100, 200, 400}) row("linear", true, n, 1e-10, verification::run_linear(n, 1e-10));
   for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("linear", false, 400, rtol, verification::run_linear(400, rtol));
   for (int n : {50, 100, 200, 400, 800}) row("radial", true, n, 1e-10, verification::run_radial(n, 1e-10));
   for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("radial", false, 800, rtol, verification::run_radial(800, rtol));
+  // transport: the front against the advection-dispersion solution with D_num = v dx/2, and its
+  // L1 distance from plug flow (the numerical dispersion itself, falling as sqrt(dx))
+  auto transport = [&](bool by_cells, int n, double rtol) {
+    const auto t = verification::run_transport(n, rtol);
+    row("front", by_cells, n, rtol, {t.dispersion_error, t.solve}, "concentration vs advection-dispersion (D_num)");
+    csv << fmt::format("{},{},front L1 from plug flow (m),{:.6e},{:.6f},{},{:g},{},{},{},{}\n", by_cells ? "cells" : "rtol",
+                       by_cells ? fmt::format("{}", n) : fmt::format("{:g}", rtol), t.plug_l1_m, t.solve.wall_s, n, rtol,
+                       t.solve.stats.steps, t.solve.stats.rhs_evals, t.solve.stats.newton_iters, t.solve.stats.jac_evals);
+    fmt::print("{:8s} {:6d} {:8.0e}   front L1 from plug flow {:.4f} m (2 sqrt(D_num t / pi) = {:.4f} m)\n", "", n, rtol, t.plug_l1_m,
+               t.predicted_l1_m);
+  };
+  for (int n : {50, 100, 200, 400, 800}) transport(true, n, 1e-8);
+  for (double rtol : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) transport(false, 400, rtol);
+  // load-path cycle: the compaction a produce-inject cycle leaves, against the finest run
+  const double ref = verification::run_load_path_cycle(1600, 1e-10).residual_compaction_m;
+  auto cycle = [&](bool by_cells, int n, double rtol) {
+    const auto c = verification::run_load_path_cycle(n, rtol);
+    row("cycle", by_cells, n, rtol, {std::abs(c.residual_compaction_m - ref) / std::abs(ref), c.solve}, "residual compaction vs finest");
+  };
+  fmt::print("cycle: residual compaction {:.6e} m at 1600 cells, rtol 1e-10 (the reference)\n", ref);
+  for (int n : {25, 50, 100, 200, 400, 800}) cycle(true, n, 1e-10);
+  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) cycle(false, 1600, rtol);
   fmt::print("csv: {}\n", csv_path);
   return 0;
 }
 
-int bench(int cells, double years, const std::string& field_path, const std::string& jacobian) {
-  Field f = load_field_text(porelab::read_text_file(field_path, "bench field"), field_path);
-  f.depletion->grid.cells = cells;
-  f.end_s = years * 365.25 * 86400;
-  f.output_interval_s = 365.25 * 86400 / 12;
-  f.solver.jacobian = jacobian == "analytic"              ? SolveOptions::Jacobian::analytic
-                      : jacobian == "difference_quotient" ? SolveOptions::Jacobian::difference_quotient
-                                                          : SolveOptions::Jacobian::dense;
-  const std::vector<double> times = f.output_times();
-  fmt::print("bench: {} ({} cells, {:.0f} years, {} monthly outputs, rtol {:g}, {} Jacobian, one core)\n", field_path, cells,
-             years, times.size(), f.solver.rtol, jacobian);
-  double best = 1e300;
-  SolveResult r;
-  for (int rep = 0; rep < 3; ++rep) {
-    Depletion model(*f.depletion);
-    double sink = 0;
-    r = model.run(times, f.solver, [&](const Snapshot& s) { sink += s.produced_kg; });
-    best = std::min(best, r.wall_s);
-    if (!(sink > 0)) throw porelab::Error("bench produced nothing");
+// The whole forecast (files written to a scratch directory, as a user's run) of a field on N cells
+// for Y years with monthly output, best of 3.
+int bench(int cells, double years, const std::vector<std::string>& fields, const std::string& jacobian) {
+  bool all_met = true;
+  for (const std::string& field_path : fields) {
+    Field f = load_field_text(porelab::read_text_file(field_path, "bench field"), field_path);
+    f.depletion->grid.cells = cells;
+    f.end_s = years * 365.25 * 86400;
+    f.output_interval_s = 365.25 * 86400 / 12;
+    f.solver.jacobian = jacobian == "analytic"              ? SolveOptions::Jacobian::analytic
+                        : jacobian == "difference_quotient" ? SolveOptions::Jacobian::difference_quotient
+                                                            : SolveOptions::Jacobian::dense;
+    std::string with = f.depletion->rock.has_memory() ? "load-path memory" : "no load-path memory";
+    if (f.depletion->transport) with += ", transport";
+    if (f.dissolution) with += ", exposure-driven dissolution";
+    if (f.stress_transfer) with += f.stress_transfer->coupled ? ", coupled stress transfer" : ", stress transfer";
+    fmt::print("bench: {} ({} cells, {:.0f} years, {} monthly outputs, rtol {:g}, {} Jacobian, one core; {})\n", field_path, cells,
+               years, f.output_times().size(), f.solver.rtol, jacobian, with);
+    const auto dir = std::filesystem::temp_directory_path() / fmt::format("porelab_reservoir_bench_{}", ::getpid());
+    double best = 1e300, best_solver = 0;
+    nlohmann::json s;
+    for (int rep = 0; rep < 3; ++rep) {
+      s = run_forecast(f, dir, /*quiet=*/true, /*overwrite=*/true);
+      if (s["wall_s"].get<double>() < best) {
+        best = s["wall_s"].get<double>();
+        best_solver = s["solver_wall_s"].get<double>();
+      }
+    }
+    std::filesystem::remove_all(dir);
+    fmt::print("wall time (best of 3): {:.4f} s, of which the solver {:.4f} s {}\n", best, best_solver,
+               best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
+    const auto& c = s["cvode"];
+    fmt::print("CVODE: {} steps, {} rhs evaluations (+{} for Jacobians), {} Newton iterations ({} convergence failures), "
+               "{} Jacobian evaluations, {} error-test failures; mass balance {:.1e}\n",
+               c["steps"].get<long>(), c["rhs_evals"].get<long>(), c["jac_rhs_evals"].get<long>(), c["newton_iters"].get<long>(),
+               c["newton_conv_fails"].get<long>(), c["jac_evals"].get<long>(), c["error_test_fails"].get<long>(),
+               s["mass_balance_relative_error"].get<double>());
+    all_met = all_met && best < 1;
   }
-  fmt::print("wall time (best of 3): {:.4f} s {}\n", best, best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
-  fmt::print("CVODE: {} steps, {} rhs evaluations (+{} for Jacobians), {} Newton iterations ({} convergence failures), "
-             "{} Jacobian evaluations, {} error-test failures\n",
-             r.stats.steps, r.stats.rhs_evals, r.stats.jac_rhs_evals, r.stats.newton_iters, r.stats.newton_conv_fails,
-             r.stats.jac_evals, r.stats.error_test_fails);
-  return best < 1 ? 0 : 1;
+  return all_met ? 0 : 1;
 }
 
 }  // namespace
@@ -129,11 +169,13 @@ int main(int argc, char** argv) {
   acc->add_option("--csv", csv, "CSV file")->capture_default_str();
   int cells = 1000;
   double years = 30;
-  std::string bench_field = std::string(PORELAB_DATA_DIR) + "/fields/ewing_bank.toml";
-  auto* b = app.add_subcommand("bench", "1,000 cells, 30 years, monthly output (target < 1 s on one core)");
+  std::vector<std::string> bench_fields{std::string(PORELAB_DATA_DIR) + "/fields/ewing_bank.toml",
+                                        std::string(PORELAB_DATA_DIR) + "/fields/decatur_co2_injection.toml"};
+  auto* b = app.add_subcommand("bench", "1,000 cells, 30 years, monthly output, the whole forecast (target < 1 s on one core)");
   b->add_option("--cells", cells)->check(CLI::Range(1, 10'000'000))->capture_default_str();
   b->add_option("--years", years)->check(CLI::Range(1e-6, 1e4))->capture_default_str();
-  b->add_option("--field", bench_field)->capture_default_str();
+  b->add_option("--field", bench_fields, "Field file(s); default: Ewing Bank (depletion) and the Decatur-like injection (transport, dissolution, coupled column)")
+      ->capture_default_str();
   std::string jacobian = "analytic";
   b->add_option("--jacobian", jacobian, "analytic (banded), difference_quotient (banded) or dense")
       ->check(CLI::IsMember({"analytic", "difference_quotient", "dense"}))
@@ -178,7 +220,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*acc) return accuracy(csv);
-    if (*b) return bench(cells, years, bench_field, jacobian);
+    if (*b) return bench(cells, years, bench_fields, jacobian);
   } catch (const std::exception& e) {
     std::cerr << "reservoir: " << e.what() << "\n";
     return 2;

@@ -341,12 +341,12 @@ TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {
     write(dir / "damaged.h5", t);
     const Outcome rc = spawn(args({PORESCALE_EXE, "run", sc.string(), "--restart", (dir / "damaged_checkpoint.h5").string(), "--out",
                                    (dir / ("r" + std::to_string(k))).string(), "--steps", "10", "--quiet"}),
-                             dir, SpawnOptions{20});
+                             dir, SpawnOptions{.timeout_s = 20, .file_size_limit = -1, .env = {}, .kill_after_s = -1});
     EXPECT_FALSE(rc.timed_out) << "mutant " << k;
     EXPECT_EQ(rc.signal, 0) << "mutant " << k << ": " << rc.err;
     EXPECT_TRUE(rc.code == 0 || rc.code == 2) << rc.code << " " << rc.err;
     refused_checkpoints += rc.code == 2;
-    const Outcome rt = spawn(args({RESERVOIR_EXE, "check", (dir / "field.toml").string()}), dir, SpawnOptions{20});
+    const Outcome rt = spawn(args({RESERVOIR_EXE, "check", (dir / "field.toml").string()}), dir, SpawnOptions{.timeout_s = 20, .file_size_limit = -1, .env = {}, .kill_after_s = -1});
     EXPECT_FALSE(rt.timed_out) << "mutant " << k;
     EXPECT_EQ(rt.signal, 0) << "mutant " << k << ": " << rt.err;
     EXPECT_TRUE(rt.code == 0 || rt.code == 2) << rt.code << " " << rt.err;
@@ -354,7 +354,7 @@ TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {
     std::string r = run;
     r[rng() % r.size()] ^= static_cast<char>(1u << (rng() % 8));
     write(dir / "damaged_run.h5", r);
-    const Outcome rf = spawn(args({PORESCALE_EXE, "check", sf.string()}), dir, SpawnOptions{20});
+    const Outcome rf = spawn(args({PORESCALE_EXE, "check", sf.string()}), dir, SpawnOptions{.timeout_s = 20, .file_size_limit = -1, .env = {}, .kill_after_s = -1});
     EXPECT_FALSE(rf.timed_out) << "mutant " << k;
     EXPECT_EQ(rf.signal, 0) << "mutant " << k << ": " << rf.err;
     // 3: a flipped bit in a position that makes spheres overlap is found by the start-up check

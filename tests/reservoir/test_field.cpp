@@ -283,12 +283,16 @@ TEST(Forecast, ProduceShutInInjectSchedule) {
       std::stringstream ss(row);
       std::vector<double> v;
       for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
-      // time_s, cell_1, position_m, pressure_Pa, effective_stress_Pa, max_effective_stress_Pa, porosity_1, k_over_k0_1, compaction_m
+      // time_s, cell_1, position_m, pressure_Pa, effective_stress_Pa, max_effective_stress_Pa, unloading_branch_1,
+      // porosity_1, k_over_k0_1, compaction_m
       const double s = v[4], smax = v[5];
-      ASSERT_GE(smax, s);
-      const double e = s < smax ? rock.compaction_strain(smax) - (smax - s) / m : rock.compaction_strain(s);
-      EXPECT_NEAR(v[8], h * e, 1e-9 * h) << row;
-      unloaded += s < smax - 1e5;
+      const bool unloading = v[6] == 1;
+      if (!unloading) {
+        ASSERT_GE(smax, s);
+      }
+      const double e = unloading ? rock.compaction_strain(smax) - (smax - s) / m : rock.compaction_strain(s);
+      EXPECT_NEAR(v[9], h * e, 1e-9 * h) << row;
+      unloaded += unloading && s < smax - 1e5;
       ++checked;
     }
     EXPECT_GT(unloaded, 100);
@@ -396,4 +400,23 @@ TEST(Forecast, DecaturCo2InjectionCoupled) {
   }
   // dissolution sheds the reservoir's load onto the stiffer basement
   EXPECT_GT(st["layers"]["basement"]["max_dcfs_dissolution_Pa"].get<double>(), 1e6);
+}
+
+// Every example field in data/fields/ runs and balances its fluid (and, with transport, its
+// injected brine) to 1e-8 relative.
+TEST(Forecast, EveryExampleBalancesMass) {
+  int with_depletion = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(fields)) {
+    if (entry.path().extension() != ".toml") continue;
+    const Field f = load_field(entry.path().string());
+    const nlohmann::json s = run_forecast(f, scratch("every_example"), true, /*overwrite=*/true);
+    ASSERT_EQ(s["status"], "ok") << entry.path();
+    if (!f.depletion) continue;
+    ++with_depletion;
+    EXPECT_LT(s["mass_balance_relative_error"].get<double>(), 1e-8) << entry.path();
+    if (f.depletion->transport) {
+      EXPECT_LT(s["tracer_balance_relative_error"].get<double>(), 1e-8) << entry.path();
+    }
+  }
+  EXPECT_GE(with_depletion, 5);
 }

@@ -84,8 +84,8 @@ TEST(Jacobian, InjectionAboveTheReservoirPressure) {
   check_jacobian(model, random_state(10, 20.0));
 }
 
-// Load-path memory: cells on the elastic unloading branch (largest past stress 45 MPa, above their
-// state) beside cells on the loading branch (20 MPa, below it).
+// Load-path memory: cells on the elastic unloading branch (anchored at 45 MPa, above their state)
+// beside cells on the loading branch (their largest past stress 20 MPa, below it).
 TEST(Jacobian, LoadPathMemoryUnloadingAndLoadingCells) {
   DepletionSetup s = reservoir::test::ewing_table_setup(Geometry::radial, 12);
   s.grid.outer = 300;
@@ -93,8 +93,12 @@ TEST(Jacobian, LoadPathMemoryUnloadingAndLoadingCells) {
   s.rock.set_unloading_elastic(2e9);
   Depletion model(s);
   std::vector<double> s_max(12);
-  for (size_t i = 0; i < 12; ++i) s_max[i] = i % 2 ? 45e6 : 20e6;
-  model.set_max_past_stress(s_max);
+  std::vector<char> unloading(12);
+  for (size_t i = 0; i < 12; ++i) {
+    s_max[i] = i % 2 ? 45e6 : 20e6;
+    unloading[i] = i % 2;
+  }
+  model.set_branches(s_max, unloading);
   check_jacobian(model, random_state(12, 20.0));
 }
 

@@ -122,6 +122,10 @@ PROFILE_PANELS = [("pressure", "pore pressure p", "pressure"),
                   ("effective_stress", "vertical effective stress σ′ᵥ", "effective stress"),
                   ("porosity", "porosity φ", "porosity"), ("k_over_k0", "k/k₀", "permeability"),
                   ("compaction", "compaction", "compaction")]
+# drawn where the forecast has them (transport, dissolution, load-path memory)
+OPTIONAL_PANELS = [("max_effective_stress", "largest past σ′ᵥ", "load-path memory"),
+                   ("concentration", "injected brine fraction c", "injected brine"),
+                   ("lambda", "bond radius ratio λ", "dissolution")]
 
 
 def pick_times(times, times_yr, source):
@@ -140,12 +144,18 @@ def pick_times(times, times_yr, source):
 
 
 def _plot_profiles(profiles, picks, out):
-    fig, axes = new_figure(2, 3, f"Reservoir profiles — {joined_names([r for r, _ in profiles])}")
+    bases = {split_unit(c)[0] for _, (_, _, fields) in profiles for c in fields}
+    # the memory panel only where a cell has unloaded (else it repeats the effective stress)
+    unloaded = any("max_effective_stress_Pa" in f and "effective_stress_Pa" in f and
+                   np.any(f["max_effective_stress_Pa"] > f["effective_stress_Pa"] + 1e3) for _, (_, _, f) in profiles)
+    panels = PROFILE_PANELS + [p for p in OPTIONAL_PANELS if p[0] in bases and (p[0] != "max_effective_stress" or unloaded)]
+    ncols = max(3, math.ceil((len(panels) + 1) / 2))
+    fig, axes = new_figure(2, ncols, f"Reservoir profiles — {joined_names([r for r, _ in profiles])}")
     n = len(profiles)
     for i, (run, (times, pos, fields)) in enumerate(profiles):
         by_base = {split_unit(c)[0]: c for c in fields}
         radial = run["summary"].get("geometry") == "radial"
-        for ax, (base, name, title) in zip(axes, PROFILE_PANELS):
+        for ax, (base, name, title) in zip(axes, panels):
             col = by_base.get(base)
             if col is None:
                 continue
@@ -156,7 +166,8 @@ def _plot_profiles(profiles, picks, out):
             ax.set(xlabel="radius r (m)" if radial else "position x (m)", ylabel=label, title=title)
             if radial and pos.min() > 0:
                 log_axis(ax, "x")
-    axes[-1].axis("off")
+    for ax in axes[len(panels):]:
+        ax.axis("off")
     handles, labels = axes[0].get_legend_handles_labels()
     if n > 1:
         handles += [proxy(r["label"], linestyle=["-", "--", ":", "-."][i % 4]) for i, (r, _) in enumerate(profiles)]
@@ -177,6 +188,11 @@ def _plot_stress_transfer(transfer, out):
             raise PlotError(st.source, "no <layer>_dcfs_Pa columns (expects caprock_dcfs_Pa, ...)")
         for k, layer in enumerate(layers):
             ad.plot(t, st[f"{layer}_dcfs_Pa"] * 1e-6, lw=1.3, **style(i, k, n), label=curve_label(run["label"], layer, n))
+            # a column coupled to the depletion: each cause alone
+            for cause, ls in (("pressure", "--"), ("dissolution", ":")):
+                col = f"{layer}_dcfs_{cause}_Pa"
+                if col in st and n == 1:
+                    ad.plot(t, st[col] * 1e-6, lw=1.0, color=colour(k), ls=ls, label=f"{layer}, {cause} alone")
             if f"{layer}_dsigma_h_Pa" in st:
                 ah.plot(t, st[f"{layer}_dsigma_h_Pa"] * 1e-6, lw=1.3, **style(i, k, n),
                         label=curve_label(run["label"], layer, n))
