@@ -1,6 +1,6 @@
 #include "cvode.h"
 
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -18,7 +18,7 @@ namespace reservoir {
 
 struct Cvode::Impl {
   SUNContext ctx = nullptr;
-  N_Vector y = nullptr, atol = nullptr;
+  N_Vector y = nullptr, atol = nullptr, q = nullptr;  // q: quadratures
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   void* mem = nullptr;
@@ -28,6 +28,7 @@ struct Cvode::Impl {
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (atol) N_VDestroy(atol);
+    if (q) N_VDestroy(q);
     if (y) N_VDestroy(y);
     if (ctx) SUNContext_Free(&ctx);
   }
@@ -120,11 +121,39 @@ void Cvode::set_roots(int count, Roots roots) {
   impl_->check(CVodeRootInit(impl_->mem, count, g), "CVodeRootInit", t_);
 }
 
+void Cvode::set_quadratures(const std::vector<double>& q0, QuadRhs rhs) {
+  Impl& m = *impl_;
+  quad_rhs_ = std::move(rhs);
+  q_ = q0;
+  m.q = check_ptr(N_VNew_Serial(static_cast<sunindextype>(q0.size()), m.ctx), "N_VNew_Serial");
+  for (size_t k = 0; k < q0.size(); ++k) NV_Ith_S(m.q, static_cast<sunindextype>(k)) = q0[k];
+  auto fq = [](sunrealtype t, N_Vector y, N_Vector qdot, void* self) -> int {
+    return static_cast<Cvode*>(self)->quad_rhs_(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot));
+  };
+  m.check(CVodeQuadInit(m.mem, fq, m.q), "CVodeQuadInit", t_);
+}
+
+void Cvode::read_quadratures(double t, bool interpolate) {
+  if (q_.empty()) return;
+  Impl& m = *impl_;
+  if (interpolate) {
+    m.check(CVodeGetQuadDky(m.mem, t, 0, m.q), "CVodeGetQuadDky", t);
+  } else {
+    sunrealtype tret = t;
+    m.check(CVodeGetQuad(m.mem, &tret, m.q), "CVodeGetQuad", t);
+  }
+  for (size_t k = 0; k < q_.size(); ++k) q_[k] = NV_Ith_S(m.q, static_cast<sunindextype>(k));
+}
+
 void Cvode::reinit(double t, const std::vector<double>& y) {
   Impl& m = *impl_;
   for (size_t k = 0; k < y.size(); ++k) NV_Ith_S(m.y, static_cast<sunindextype>(k)) = y[k];
   carried_ = stats();
   m.check(CVodeReInit(m.mem, t, m.y), "CVodeReInit", t);
+  if (!q_.empty()) {
+    for (size_t k = 0; k < q_.size(); ++k) NV_Ith_S(m.q, static_cast<sunindextype>(k)) = q_[k];
+    m.check(CVodeQuadReInit(m.mem, m.q), "CVodeQuadReInit", t);
+  }
   pending_ = pending_root_ = false;
   t_ = t;
   y_ = y;
@@ -142,6 +171,7 @@ const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_st
     m.check(flag, "CVode", t);
     root_found_ = flag == CV_ROOT_RETURN;
     copy_out(m.y);
+    read_quadratures(t_, false);
     return y_;
   }
   // the step that passed the last output: its history update (or its root) is due now
@@ -150,6 +180,7 @@ const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_st
     copy_out(m.y);
     t_ = t_out;
     root_found_ = false;
+    read_quadratures(t_out, true);
     return y_;
   }
   if (pending_) {
@@ -158,6 +189,7 @@ const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_st
       pending_root_ = false;
       t_ = pending_t_;
       y_ = pending_y_;
+      q_ = pending_q_;
       root_found_ = true;
       after_step(t_, y_.data());
       return y_;
@@ -181,14 +213,20 @@ const std::vector<double>& Cvode::advance(double t_out, const StepHook& after_st
       pending_t_ = t;
       pending_y_.resize(y_.size());
       for (size_t k = 0; k < y_.size(); ++k) pending_y_[k] = NV_Ith_S(m.y, static_cast<sunindextype>(k));
+      if (pending_root_) {
+        read_quadratures(t, false);  // at the root
+        pending_q_ = q_;
+      }
       m.check(CVodeGetDky(m.mem, t_out, 0, m.y), "CVodeGetDky", t_out);
       copy_out(m.y);
+      read_quadratures(t_out, true);
       // m.y is CVODE's output vector only: the integrator keeps its own state
       t_ = t_out;
       return y_;
     }
     t_ = t;
     copy_out(m.y);
+    read_quadratures(t_, false);
     after_step(t_, y_.data());
     if (root_found_ || flag == CV_TSTOP_RETURN || t_ >= t_out) return y_;
   }

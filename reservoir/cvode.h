@@ -1,5 +1,6 @@
-// The one thin wrapper over SUNDIALS CVODE (6.x) used by the reservoir model: y' = f(t, y),
-// integrated by variable-order, variable-step BDF (orders 1-5) with a modified Newton iteration.
+// The one thin wrapper over SUNDIALS CVODES (6.x; CVODE with quadratures) used by the reservoir
+// model: y' = f(t, y), integrated by variable-order, variable-step BDF (orders 1-5) with a
+// modified Newton iteration.
 // The Newton systems (I - gamma J) dx = r use a direct linear solver: dense, or banded
 // (SUNBandMatrix + SUNLinSol_Band) with either a user Jacobian (set_band_jacobian) or CVODE's
 // banded difference quotients, which cost (lower + upper + 1) right-hand-side evaluations per
@@ -73,8 +74,13 @@ class Cvode {
   using StepHook = std::function<void(double t, const double* y)>;
   const std::vector<double>& advance(double t_out, const StepHook& after_step = {}, bool stop_at_t_out = false);
   bool root_found() const { return root_found_; }
+  // Quadratures q' = g(t, y) (CVODE's, integrated alongside y but outside its Newton systems and,
+  // here, outside its error test): quadratures() are their values wherever advance() returned.
+  using QuadRhs = std::function<int(double t, const double* y, double* qdot)>;
+  void set_quadratures(const std::vector<double>& q0, QuadRhs rhs);
+  const std::vector<double>& quadratures() const { return q_; }
   // Restarts the integration at (t, y) (after a discontinuity, e.g. a well switching control):
-  // order 1, history dropped; stats() keeps counting across restarts.
+  // order 1, history dropped, the quadratures kept; stats() keeps counting across restarts.
   void reinit(double t, const std::vector<double>& y);
   double time() const { return t_; }
   CvodeStats stats() const;
@@ -90,6 +96,10 @@ class Cvode {
   long max_steps_ = 100000;  // per advance() in one-step mode
   bool pending_ = false;     // a step's after_step deferred past an output
   bool pending_root_ = false;  // ... and it ended at a root
+  std::vector<double> pending_q_;
+  QuadRhs quad_rhs_;
+  std::vector<double> q_;
+  void read_quadratures(double t, bool interpolate);
   double pending_t_ = 0;
   std::vector<double> pending_y_;
   bool root_found_ = false;

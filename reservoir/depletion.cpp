@@ -182,10 +182,7 @@ int Depletion::rhs(double, const double* u, double* du) {
       p_[i] = pressure_from_removed(i, u[iu(i)]);
       k_[i] = s_.rock.permeability(s_.vertical_stress_Pa - s_.biot * p_[i], branch_stress(i), unloading_[i]);
       rho_[i] = s_.fluid.density(p_[i]);
-      if (transport_) {
-        c_[i] = u[iw(i)] / (content0_[i] - u[iu(i)]);
-        du[it(i)] = c_[i];  // exposure
-      }
+      if (transport_) c_[i] = u[iw(i)] / (content0_[i] - u[iu(i)]);
     }
     for (size_t i = 0; i + 1 < n_; ++i) {
       const double T = 1.0 / (mu * (1.0 / (k_[i] * g.g_plus[i]) + 1.0 / (k_[i + 1] * g.g_minus[i + 1])));
@@ -245,8 +242,6 @@ int Depletion::jacobian(const double* u, const Cvode::BandSetter& set) {
         c_[i] = u[iw(i)] / content;
         dc_du[i] = c_[i] / content;
         dc_dw[i] = 1.0 / content;
-        set(static_cast<long>(it(i)), static_cast<long>(iu(i)), dc_du[i]);
-        set(static_cast<long>(it(i)), static_cast<long>(iw(i)), dc_dw[i]);
       }
     }
     // Entries are accumulated (a cell's row gathers from both faces), then set once each.
@@ -352,7 +347,7 @@ Snapshot Depletion::snapshot(double t, const std::vector<double>& u) const {
     stored += g.volume[i] * u[iu(i)];
     if (transport_) {
       o.concentration[i] = u[iw(i)] / (content0_[i] - u[iu(i)]);
-      o.exposure_s[i] = u[it(i)];
+      o.exposure_s[i] = exposure_.empty() ? 0.0 : exposure_[i];
       o.tracer_stored_kg += g.volume[i] * u[iw(i)];
     }
     o.compaction_max_m = std::max(o.compaction_max_m, o.compaction_m[i]);
@@ -406,25 +401,29 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
   const double atol_u = opt.rtol * dcontent_dp(0, p0) * dp;
   o.atol = {atol_u};
   if (transport_) {
-    // tracer: rtol of the content (a concentration of rtol); exposure: rtol of a day
+    // tracer: a concentration of kConcentrationTolerance (or rtol) of the content
     o.atol.assign(state_size(), atol_u);
-    for (size_t i = 0; i < n_; ++i) {
-      o.atol[iw(i)] = std::max(opt.rtol, kConcentrationTolerance) * content0_[i];
-      o.atol[it(i)] = std::max(opt.rtol, kConcentrationTolerance) * 86400;
-    }
+    for (size_t i = 0; i < n_; ++i) o.atol[iw(i)] = std::max(opt.rtol, kConcentrationTolerance) * content0_[i];
     o.atol[kTracerProduced] = o.atol[i_tracer_influx()] = opt.rtol * content0_[0];
   }
   o.max_steps = opt.max_steps;
   o.exact_linear_invariants = true;  // mass balance to rounding (see the header)
   if (opt.jacobian != SolveOptions::Jacobian::dense) {
-    o.lower_bandwidth = transport_ ? 4 : 1;
-    o.upper_bandwidth = transport_ ? 3 : 1;
+    o.lower_bandwidth = transport_ ? 3 : 1;
+    o.upper_bandwidth = transport_ ? 2 : 1;
   }
   std::vector<double> u(state_size(), 0.0);
   period_ = 0;
   on_limit_ = false;
   switch_times_.clear();
   Cvode cvode([this](double t, const double* y, double* ydot) { return rhs(t, y, ydot); }, u, 0.0, o);
+  // exposure: a quadrature of each cell's concentration
+  exposure_.clear();
+  if (transport_)
+    cvode.set_quadratures(std::vector<double>(n_, 0.0), [this](double, const double* y, double* q) {
+      for (size_t i = 0; i < n_; ++i) q[i] = y[iw(i)] / (content0_[i] - y[iu(i)]);
+      return 0;
+    });
   if (opt.jacobian == SolveOptions::Jacobian::analytic)
     cvode.set_band_jacobian([this](double, const double* y, const Cvode::BandSetter& set) { return jacobian(y, set); });
   cvode.set_roots(1, [this](double, const double* y, double* g) {
@@ -464,6 +463,14 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
     remember = [this](double, const double* y) {
       const double lag = memory_lag();
       for (size_t i = 0; i < n_; ++i) {
+        // The last pressure computed for the cell (the last Newton iterate, within CVODE's Newton
+        // tolerance of the accepted state) decides; the exact one only where the branch changes.
+        const double s_est = s_.vertical_stress_Pa - s_.biot * p_guess_[i];
+        const bool turns = unloading_[i] ? s_est > s_max_[i] - 0.5 * lag : s_est < s_max_[i] - 0.5 * lag;
+        if (!turns) {
+          if (!unloading_[i]) s_max_[i] = std::max(s_max_[i], s_est);
+          continue;
+        }
         const double s_now = s_.vertical_stress_Pa - s_.biot * pressure_from_removed(i, y[iu(i)]);
         if (!unloading_[i]) {
           if (s_now >= s_max_[i]) {
@@ -504,6 +511,7 @@ SolveResult Depletion::run(const std::vector<double>& times, const SolveOptions&
           y = cvode.advance(goal, remember, period_end);
         }
       }
+      exposure_ = cvode.quadratures();
       if (report) report(snapshot(t, y));
     } catch (const SolverError& e) {
       last_.stats = cvode.stats();

@@ -29,8 +29,9 @@
 // a step front spreads as the advection-dispersion solution with D_num (Ogata & Banks 1961);
 // verification.h measures it.  Exposure tau_i = integral of c_i dt (s): the time the cell has
 // spent in injected brine, weighted by its fraction (a reaction first-order in it advances by
-// tau).  States W_P (tracer out through the well) and W_I (in at the boundary) close the tracer
-// balance sum_i V_i w_i = V (W_I - W_P).  Order [u_P, W_P, (u_i, w_i, tau_i)..., u_I, W_I]: band 4/3.
+// tau), a CVODE quadrature (outside the Newton systems).  States W_P (tracer out through the
+// well) and W_I (in at the boundary) close the tracer balance sum_i V_i w_i = V (W_I - W_P).
+// Order [u_P, W_P, (u_i, w_i)..., u_I, W_I]: band 3/2.
 // Load-path memory (Rock::has_memory): each cell is on its loading branch (s_max = the largest
 // stress so far) or on its unloading branch through s_max, one branch for a whole CVODE step,
 // switched between steps: a loading cell whose stress falls kMemoryLag (1e-4 s_i) below s_max
@@ -191,7 +192,8 @@ class Depletion {
   double limit_margin(double p0, double k0) const;
   double held_pressure() const;
   const WellPeriod& period() const { return periods_[period_]; }
-  // State layout: [u_P, (W_P), then per cell u_i (, w_i, tau_i), then u_I (, W_I)].
+  // State layout: [u_P, (W_P), then per cell u_i (, w_i), then u_I (, W_I)]; exposure tau_i is a
+  // CVODE quadrature.
   static constexpr size_t kProduced = 0, kTracerProduced = 1;
   // The tracer's absolute tolerance, as a concentration: 1e-3, or rtol where that is larger (the
   // upwind scheme's own error is of order 1e-2, verification.h)
@@ -200,11 +202,10 @@ class Depletion {
   double memory_lag() const { return kMemoryLag * std::max(s_.rock.initial_effective_stress(), 1e6); }
   // The branch argument of cell i's rock calls: its anchor on the unloading branch, else loading.
   double branch_stress(size_t i) const { return unloading_[i] ? s_max_[i] : Rock::kLoading; }
-  size_t block() const { return transport_ ? 3 : 1; }
+  size_t block() const { return transport_ ? 2 : 1; }
   size_t front() const { return transport_ ? 2 : 1; }
   size_t iu(size_t i) const { return front() + block() * i; }
   size_t iw(size_t i) const { return iu(i) + 1; }
-  size_t it(size_t i) const { return iu(i) + 2; }
   size_t i_influx() const { return front() + block() * n_; }
   size_t i_tracer_influx() const { return i_influx() + 1; }
   size_t state_size() const { return i_influx() + (transport_ ? 2 : 1); }
@@ -217,6 +218,7 @@ class Depletion {
   std::vector<double> s_max_;             // each cell's largest past effective stress (Rock::has_memory)
   std::vector<char> unloading_;           // the cell is on its unloading branch (anchored at s_max_)
   std::vector<double> p_, k_, rho_, c_;   // scratch
+  std::vector<double> exposure_;          // tau_i at the last output (transport)
   bool transport_ = false;
   std::vector<WellPeriod> periods_;
   size_t period_ = 0;

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <iterator>
 #include <set>
 
 #include "porelab/types.h"
@@ -59,7 +60,13 @@ void SeriesWriter::row(const std::vector<double>& v, bool flush) {
   if (keep_)
     for (size_t c = 0; c < v.size(); ++c) kept_[c].push_back(v[c]);
   errno = 0;
-  out_ << fmt::format("{}\n", fmt::join(v, ","));
+  line_.clear();
+  for (size_t c = 0; c < v.size(); ++c) {
+    if (c) line_.push_back(',');
+    fmt::format_to(std::back_inserter(line_), "{}", v[c]);
+  }
+  line_.push_back('\n');
+  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
   if (flush) out_ << std::flush;
   if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
   ++rows_;

@@ -50,6 +50,7 @@ class SeriesWriter {
   std::filesystem::path path_;
   std::vector<std::string> names_;
   std::ofstream out_;
+  std::string line_;  // one row's text, reused
   std::vector<h5::Dataset> appended_;
   bool keep_;
   std::vector<std::vector<double>> kept_;

@@ -119,6 +119,16 @@ int bench(int cells, double years, const std::vector<std::string>& fields, const
     if (f.stress_transfer) with += f.stress_transfer->coupled ? ", coupled stress transfer" : ", stress transfer";
     fmt::print("bench: {} ({} cells, {:.0f} years, {} monthly outputs, rtol {:g}, {} Jacobian, one core; {})\n", field_path, cells,
                years, f.output_times().size(), f.solver.rtol, jacobian, with);
+    // the model alone: every output taken (a snapshot per month), no files
+    double best_model = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+      Depletion model(*f.depletion);
+      double sink = 0;
+      const SolveResult r = model.run(f.output_times(), f.solver, [&](const Snapshot& o) { sink += o.pressure_Pa.back(); });
+      best_model = std::min(best_model, r.wall_s);
+      if (!(sink > 0)) throw porelab::Error("bench: no pressures");
+    }
+    fmt::print("model alone (every monthly state, no files), best of 3: {:.4f} s\n", best_model);
     const auto dir = std::filesystem::temp_directory_path() / fmt::format("porelab_reservoir_bench_{}", ::getpid());
     double best = 1e300, best_solver = 0;
     nlohmann::json s;
@@ -130,8 +140,9 @@ int bench(int cells, double years, const std::vector<std::string>& fields, const
       }
     }
     std::filesystem::remove_all(dir);
-    fmt::print("wall time (best of 3): {:.4f} s, of which the solver {:.4f} s {}\n", best, best_solver,
-               best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
+    fmt::print("whole forecast (series, profiles of every cell at every output, HDF5, stress column), best of 3: {:.4f} s, "
+               "of which the solve with its outputs {:.4f} s {}\n",
+               best, best_solver, best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
     const auto& c = s["cvode"];
     fmt::print("CVODE: {} steps, {} rhs evaluations (+{} for Jacobians), {} Newton iterations ({} convergence failures), "
                "{} Jacobian evaluations, {} error-test failures; mass balance {:.1e}\n",

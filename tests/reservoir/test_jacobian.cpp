@@ -103,8 +103,8 @@ TEST(Jacobian, LoadPathMemoryUnloadingAndLoadingCells) {
 }
 
 // Transport: the tracer's upwind fluxes, the well's (producing: c_0 out; injecting: c_inj in), the
-// outflow at a constant-pressure boundary and the exposure rows.  State [u_P, W_P, (u_i, w_i,
-// tau_i)..., u_I, W_I] (depletion.h).
+// outflow at a constant-pressure boundary.  State [u_P, W_P, (u_i, w_i)..., u_I, W_I] (depletion.h;
+// the exposure is a quadrature).
 TEST(Jacobian, TransportOfInjectedBrine) {
   for (const double bhp : {30e6, 55e6}) {
     DepletionSetup s = reservoir::test::ewing_table_setup(Geometry::linear, 8);
@@ -119,11 +119,10 @@ TEST(Jacobian, TransportOfInjectedBrine) {
     Depletion model(s);
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> d(0.2, 1.0);
-    std::vector<double> u(2 + 3 * 8 + 2, 0.0);
+    std::vector<double> u(2 + 2 * 8 + 2, 0.0);
     for (size_t i = 0; i < 8; ++i) {
-      u[2 + 3 * i] = 20.0 * d(rng);        // removed mass, kg/m^3
-      u[3 + 3 * i] = 250.0 * d(rng) * 0.9;  // tracer, kg/m^3 (c up to ~0.8)
-      u[4 + 3 * i] = 1e6 * d(rng);         // exposure, s
+      u[2 + 2 * i] = 20.0 * d(rng);        // removed mass, kg/m^3
+      u[3 + 2 * i] = 250.0 * d(rng) * 0.9;  // tracer, kg/m^3 (c up to ~0.8)
     }
     check_jacobian(model, u);
   }
