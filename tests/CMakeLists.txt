@@ -7,24 +7,10 @@ if(PORELAB_FUZZ)
 endif()
 include(GoogleTest)
 
-# One precompiled header for every test, held by an empty executable (the tests are executables
-# too, so the flags match; every one compiles with OpenMP's flags and fmt's FMT_SHARED, as
-# porescale's tests must)
-# that depends on no project library.
-if(PORELAB_PCH)
-  add_executable(porelab_test_pch_host common/pch_host.cpp)
-  target_link_libraries(porelab_test_pch_host PRIVATE GTest::gtest OpenMP::OpenMP_CXX fmt::fmt)
-  porelab_pch(porelab_test_pch_host <gtest/gtest.h>)
-endif()
-
 function(porelab_test name source)
   cmake_parse_arguments(T "" "LABEL" "LIBS" ${ARGN})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
-  if(PORELAB_PCH)
-    target_link_libraries(${name} PRIVATE OpenMP::OpenMP_CXX fmt::fmt)  # the header host's flags (-fopenmp, FMT_SHARED)
-    target_precompile_headers(${name} REUSE_FROM porelab_test_pch_host)
-  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
   if(NOT T_LABEL)
     set(T_LABEL fast)

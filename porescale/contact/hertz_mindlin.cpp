@@ -32,6 +32,6 @@ TimeScale ContactLawImpl<HertzMindlin>::own_time_scale(const ParticleStore& p, c
   return stiff.time < ts.time ? stiff : ts;
 }
 
-static const bool registered = register_granular_law<HertzMindlin>();
+static const bool hertz_mindlin_registered = register_granular_law<HertzMindlin>();
 
 }  // namespace porescale

@@ -41,6 +41,6 @@ TimeScale ContactLawImpl<LinearSpringDashpot>::own_time_scale(const ParticleStor
   return ts;
 }
 
-static const bool registered = register_granular_law<LinearSpringDashpot>();
+static const bool linear_registered = register_granular_law<LinearSpringDashpot>();
 
 }  // namespace porescale

@@ -52,6 +52,6 @@ struct HertzMindlinRolling : GranularLaw<normal::Hertz, damping::Viscoelastic, t
   static constexpr const char* name = "hertz_mindlin_rolling";
 };
 
-static const bool registered = register_granular_law<HertzMindlinRolling>();
+static const bool hertz_mindlin_rolling_registered = register_granular_law<HertzMindlinRolling>();
 
 }  // namespace porescale

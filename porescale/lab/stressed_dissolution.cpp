@@ -290,7 +290,7 @@ class StressedDissolutionTest final : public BoxTest {
   json points_ = json::array();
 };
 
-const bool registered = [] {
+const bool stressed_dissolution_registered = [] {
   LabTestRegistry::instance().add(kStressedDissolution, [] { return std::make_unique<StressedDissolutionTest>(); });
   return true;
 }();

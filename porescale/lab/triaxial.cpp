@@ -416,7 +416,7 @@ void TriaxialTest::fields(Self& s, F&& f) {
 void TriaxialTest::write_fields(nlohmann::json& j) const { fields(*this, StateWriter{j}); }
 void TriaxialTest::read_fields(const nlohmann::json& j) { fields(*this, StateReader{j}); }
 
-static const bool registered = [] {
+static const bool triaxial_registered = [] {
   LabTestRegistry::instance().add("triaxial", [] { return std::make_unique<TriaxialTest>(); });
   return true;
 }();

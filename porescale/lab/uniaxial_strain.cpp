@@ -335,7 +335,7 @@ class UniaxialStrainTest final : public BoxTest {
   json load_points_ = json::array(), unload_points_ = json::array(), end_of_loading_;
 };
 
-const bool registered = [] {
+const bool uniaxial_strain_registered = [] {
   LabTestRegistry::instance().add(kUniaxialStrain, [] { return std::make_unique<UniaxialStrainTest>(); });
   return true;
 }();

@@ -2,7 +2,7 @@
 //   reservoir run FIELD.toml --out DIR [--set section.key=value ...]
 //                                          forecast.csv/.h5, profiles.csv, summary.json (forecast.h)
 //   reservoir check FIELD.toml             validate a field file
-//   reservoir accuracy [--csv FILE]        error vs cells and vs CVODE rtol against the analytic solutions,
+//   reservoir accuracy [--csv FILE] [--quick]  error vs cells and vs CVODE rtol against the analytic solutions,
 //                                          the transport front and the load-path cycle
 //   reservoir bench [--cells N] [--years Y] [--field F ...] [--jacobian analytic|difference_quotient|dense]
 //                                          1,000 cells, 30 years, monthly output: the whole forecast of the
@@ -56,7 +56,7 @@ void print_forecast(const nlohmann::json& j) {
   fmt::print("wall time           {:.3f} s\n", j["wall_s"].get<double>());
 }
 
-int accuracy(const std::string& csv_path) {
+int accuracy(const std::string& csv_path, bool quick) {
   std::ofstream csv(csv_path);
   // the CSV layout of `porescale accuracy` (knob, its value, the metric), so `porelab plot` draws both
   csv << "knob,value,metric,relative_error_1,wall_s,cells_1,rtol_1,steps_1,rhs_evals_1,newton_iters_1,jac_evals_1\n";
@@ -71,10 +71,15 @@ int accuracy(const std::string& csv_path) {
                        by_cells ? fmt::format("{}", cells) : fmt::format("{:g}", rtol), name, metric, r.error, r.solve.wall_s, cells, rtol, s.steps,
                        s.rhs_evals, s.newton_iters, s.jac_evals);
   };
-  for (int n : {25, 50, 100, 200, 400}) row("linear", true, n, 1e-10, verification::run_linear(n, 1e-10));
-  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("linear", false, 400, rtol, verification::run_linear(400, rtol));
-  for (int n : {50, 100, 200, 400, 800}) row("radial", true, n, 1e-10, verification::run_radial(n, 1e-10));
-  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10}) row("radial", false, 800, rtol, verification::run_radial(800, rtol));
+  // --quick: the coarser half of every series (a smoke run of the whole table)
+  auto pick = [&](std::vector<double> v) {
+    if (quick) v.resize((v.size() + 1) / 2);
+    return v;
+  };
+  for (double n : pick({25, 50, 100, 200, 400})) row("linear", true, int(n), 1e-10, verification::run_linear(int(n), 1e-10));
+  for (double rtol : pick({1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10})) row("linear", false, 400, rtol, verification::run_linear(400, rtol));
+  for (double n : pick({50, 100, 200, 400, 800})) row("radial", true, int(n), 1e-10, verification::run_radial(int(n), 1e-10));
+  for (double rtol : pick({1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-10})) row("radial", false, 800, rtol, verification::run_radial(800, rtol));
   // transport: the front against the advection-dispersion solution with D_num = v dx/2, and its
   // L1 distance from plug flow (the numerical dispersion itself, falling as sqrt(dx))
   auto transport = [&](bool by_cells, int n, double rtol) {
@@ -86,17 +91,18 @@ int accuracy(const std::string& csv_path) {
     fmt::print("{:8s} {:6d} {:8.0e}   front L1 from plug flow {:.4f} m (2 sqrt(D_num t / pi) = {:.4f} m)\n", "", n, rtol, t.plug_l1_m,
                t.predicted_l1_m);
   };
-  for (int n : {50, 100, 200, 400, 800}) transport(true, n, 1e-8);
-  for (double rtol : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) transport(false, 400, rtol);
+  for (double n : pick({50, 100, 200, 400, 800})) transport(true, int(n), 1e-8);
+  for (double rtol : pick({1e-4, 1e-5, 1e-6, 1e-7, 1e-8})) transport(false, 400, rtol);
   // load-path cycle: the compaction a produce-inject cycle leaves, against the finest run
-  const double ref = verification::run_load_path_cycle(1600, 1e-10).residual_compaction_m;
+  const int ref_cells = quick ? 400 : 1600;
+  const double ref = verification::run_load_path_cycle(ref_cells, quick ? 1e-8 : 1e-10).residual_compaction_m;
   auto cycle = [&](bool by_cells, int n, double rtol) {
     const auto c = verification::run_load_path_cycle(n, rtol);
     row("cycle", by_cells, n, rtol, {std::abs(c.residual_compaction_m - ref) / std::abs(ref), c.solve}, "residual compaction vs finest");
   };
-  fmt::print("cycle: residual compaction {:.6e} m at 1600 cells, rtol 1e-10 (the reference)\n", ref);
-  for (int n : {25, 50, 100, 200, 400, 800}) cycle(true, n, 1e-10);
-  for (double rtol : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) cycle(false, 1600, rtol);
+  fmt::print("cycle: residual compaction {:.6e} m at {} cells, rtol {:g} (the reference)\n", ref, ref_cells, quick ? 1e-8 : 1e-10);
+  for (double n : pick({25, 50, 100, 200, 400, 800})) cycle(true, int(n), quick ? 1e-8 : 1e-10);
+  for (double rtol : pick({1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8})) cycle(false, ref_cells, rtol);
   fmt::print("csv: {}\n", csv_path);
   return 0;
 }
@@ -178,6 +184,8 @@ int main(int argc, char** argv) {
   keys->add_option("--out,-o", keys_out, "Write the page to this file instead of standard output");
   auto* acc = app.add_subcommand("accuracy", "Error vs cells and CVODE rtol against the analytic solutions (table + CSV)");
   acc->add_option("--csv", csv, "CSV file")->capture_default_str();
+  bool quick = false;
+  acc->add_flag("--quick", quick, "The coarser half of every series");
   int cells = 1000;
   double years = 30;
   std::vector<std::string> bench_fields{std::string(PORELAB_DATA_DIR) + "/fields/ewing_bank.toml",
@@ -230,7 +238,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    if (*acc) return accuracy(csv);
+    if (*acc) return accuracy(csv, quick);
     if (*b) return bench(cells, years, bench_fields, jacobian);
   } catch (const std::exception& e) {
     std::cerr << "reservoir: " << e.what() << "\n";

@@ -111,7 +111,7 @@ def case_runs(args):
         print(f"ok {name}")
     run_ok([porescale, "accuracy", "--quick", "--csv", os.path.join(args.work, "accuracy.csv")])
     print("ok accuracy.csv")
-    run_ok([reservoir, "accuracy", "--csv", os.path.join(args.work, "reservoir_accuracy.csv")])
+    run_ok([reservoir, "accuracy", "--quick", "--csv", os.path.join(args.work, "reservoir_accuracy.csv")])
     print("ok reservoir_accuracy.csv")
 
 

@@ -89,7 +89,9 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
     EXPECT_LT(q, 2.0 * d.peak_MPa);
     // the scene's moment_contribution was calibrated on this case's peak (as the seed calibrated
     // its parameters at 0.69 MPa): it must stay within 15% of the seed's DEM there
-    if (s3_MPa < 1) EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
+    if (s3_MPa < 1) {
+      EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
+    }
   }
 }
 
