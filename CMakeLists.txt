@@ -59,9 +59,10 @@ endif()
 # (toml11, nlohmann/json, fmt, Eigen) dominate the compile, and a fresh build takes 7.8 instead of
 # 10.5 min on 2 cores.  Each source keeps its own anonymous-namespace names distinct.
 option(PORELAB_UNITY "Compile each library's sources in batches (unity build)" ON)
+set(PORELAB_UNITY_BATCH 8 CACHE STRING "Sources per unity translation unit")
 if(PORELAB_UNITY)
   set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE ${PORELAB_UNITY_BATCH})
 endif()
 
 add_subdirectory(common)
