@@ -167,9 +167,8 @@ class Depletion {
   // Every switch to a period's pressure limit (s).
   const std::vector<double>& switch_times() const { return switch_times_; }
   // Each cell's branch stress (Pa; the largest past stress on the loading branch, the anchor on the
-  // unloading one) and branch, as the last run left them, or as set here (run() starts from the
-  // initial state again).
-  const std::vector<double>& max_past_stress() const { return s_max_; }
+  // unloading one) and branch, as set here for a Jacobian check (run() starts from the initial
+  // state again).
   void set_branches(std::vector<double> s_max, std::vector<char> unloading) {
     s_max_ = std::move(s_max);
     unloading_ = std::move(unloading);

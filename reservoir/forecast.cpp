@@ -207,7 +207,7 @@ std::unique_ptr<porelab::SeriesWriter> run_stress_transfer(const Field& f, const
     drivers.push_back({0.0, 0, 0, 0, c.lambda(0.0)});
     for (double t : times) drivers.push_back({t, 0, 0, 0, c.lambda(t)});
   }
-  double biot = f.depletion ? f.depletion->biot : 1.0;
+  const double biot = f.depletion ? f.depletion->biot : 1.0;
   const Layer* reservoir = nullptr;
   for (const Layer& l : c.layers)
     if (l.weakens) reservoir = &l;
