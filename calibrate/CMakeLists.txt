@@ -1,6 +1,11 @@
-# calibrate: parameter spaces, objectives against lab curves, NLopt drivers.
-add_library(calibrate_lib SHARED minimize.cpp)
+# calibrate: parameter spaces, objectives against lab curves, NLopt drivers, the run store, reports.
+add_library(calibrate_lib SHARED minimize.cpp lab_data.cpp calibration_file.cpp objective.cpp run_store.cpp calibration.cpp)
 set_target_properties(calibrate_lib PROPERTIES OUTPUT_NAME calibrate)
 target_include_directories(calibrate_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(calibrate_lib PUBLIC NLopt::nlopt)
+target_link_libraries(calibrate_lib PUBLIC NLopt::nlopt porelab::common nlohmann_json::nlohmann_json PRIVATE porelab::upscale_sweep fmt::fmt Eigen3::Eigen)
 add_library(porelab::calibrate ALIAS calibrate_lib)
+
+add_executable(calibrate_app app/main.cpp)
+set_target_properties(calibrate_app PROPERTIES OUTPUT_NAME calibrate)
+target_compile_definitions(calibrate_app PRIVATE PORELAB_PLOT_TOOL="${PROJECT_SOURCE_DIR}/tools/plot/porelab_plot.py")
+target_link_libraries(calibrate_app PRIVATE calibrate_lib CLI11::CLI11 fmt::fmt)

@@ -53,8 +53,9 @@ target_compile_definitions(test_cli PRIVATE PORESCALE_EXE="$<TARGET_FILE:poresca
 add_dependencies(test_cli porescale_app)
 porelab_test(test_bad_input porescale/test_bad_input.cpp LIBS toml11::toml11)
 target_compile_definitions(test_bad_input PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>" RESERVOIR_EXE="$<TARGET_FILE:reservoir_app>"
-                           UPSCALE_EXE="$<TARGET_FILE:upscale_app>" PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_dependencies(test_bad_input porescale_app reservoir_app upscale_app)
+                           UPSCALE_EXE="$<TARGET_FILE:upscale_app>" CALIBRATE_EXE="$<TARGET_FILE:calibrate_app>"
+                           PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(test_bad_input porescale_app reservoir_app upscale_app calibrate_app)
 porelab_test(test_faults porescale/test_faults.cpp LIBS porelab::common nlohmann_json::nlohmann_json)
 target_compile_definitions(test_faults PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>" RESERVOIR_EXE="$<TARGET_FILE:reservoir_app>"
                            UPSCALE_EXE="$<TARGET_FILE:upscale_app>")
@@ -62,6 +63,9 @@ add_dependencies(test_faults porescale_app reservoir_app upscale_app)
 porelab_test(test_validate_convergence porescale/test_validate_convergence.cpp LIBS porelab::porescale LABEL validate)
 porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)
 porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
+porelab_test(test_calibration calibrate/test_calibration.cpp LIBS porelab::calibrate porelab::upscale_sweep nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_definitions(test_calibration PRIVATE PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" CALIBRATE_EXE="$<TARGET_FILE:calibrate_app>")
+add_dependencies(test_calibration calibrate_app)
 porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)
 porelab_test(test_depletion_analytic reservoir/test_depletion_analytic.cpp LIBS porelab::reservoir)
 porelab_test(test_mass_balance reservoir/test_mass_balance.cpp LIBS porelab::reservoir)

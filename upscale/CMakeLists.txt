@@ -11,7 +11,7 @@ add_library(porelab::upscale ALIAS upscale_lib)
 add_custom_target(porelab_commit COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/porelab_commit.h
                                          -P ${PROJECT_SOURCE_DIR}/cmake/write_commit.cmake
                   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/porelab_commit.h)
-add_library(upscale_sweep_lib SHARED sweep/sweep_file.cpp sweep/sweep_tables.cpp sweep/sweep_runner.cpp sweep/mpi_ranks.cpp)
+add_library(upscale_sweep_lib SHARED sweep/scene_run.cpp sweep/sweep_file.cpp sweep/sweep_tables.cpp sweep/sweep_runner.cpp sweep/mpi_ranks.cpp)
 set_target_properties(upscale_sweep_lib PROPERTIES OUTPUT_NAME upscale_sweep)
 target_include_directories(upscale_sweep_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(upscale_sweep_lib PUBLIC porelab::upscale porelab::porescale nlohmann_json::nlohmann_json fmt::fmt toml11::toml11)

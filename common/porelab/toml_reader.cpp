@@ -108,6 +108,11 @@ bool TomlTable::has(const std::string& key) const {
   return v_->as_table().count(key) > 0;
 }
 
+const toml::value* TomlTable::raw(const std::string& key) const {
+  if (!has(key)) return nullptr;
+  return &v_->as_table().at(key);
+}
+
 bool TomlTable::is_table(const std::string& key) const { return has(key) && get(key).is_table(); }
 
 const toml::value& TomlTable::get(const std::string& key) const {
@@ -308,7 +313,17 @@ std::string override_toml_key(const std::string& text, const std::string& dotted
   const size_t dot = dotted_key.find('.');
   if (dot == std::string::npos || dot == 0 || dot + 1 == dotted_key.size() || dotted_key.find('.', dot + 1) != std::string::npos)
     throw Error(fmt::format("--set '{}': expected section.key", dotted_key));
-  const std::string section = dotted_key.substr(0, dot), key = dotted_key.substr(dot + 1);
+  std::string section = dotted_key.substr(0, dot);
+  const std::string key = dotted_key.substr(dot + 1);
+  // "material[1].youngs": the second [[material]] table; "material.youngs": the only one
+  long index = -1;
+  if (const size_t open = section.find('['); open != std::string::npos) {
+    const std::string n = section.substr(open + 1, section.size() - open - 2);
+    if (section.back() != ']' || n.empty() || n.find_first_not_of("0123456789") != std::string::npos || n.size() > 6)
+      throw Error(fmt::format("--set '{}': expected section.key or section[i].key (i from 0)", dotted_key));
+    index = std::stol(n);
+    section = section.substr(0, open);
+  }
   auto trim = [](std::string s) {
     const size_t a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
     return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
@@ -318,12 +333,17 @@ std::string override_toml_key(const std::string& text, const std::string& dotted
     std::istringstream in(text);
     for (std::string l; std::getline(in, l);) lines.push_back(l);
   }
-  long header = -1, found = -1;
+  long header = -1, found = -1, tables = 0;
   bool inside = false;
   for (size_t k = 0; k < lines.size(); ++k) {
     const std::string l = trim(lines[k]);
     if (!l.empty() && l[0] == '[') {
-      inside = l == "[" + section + "]";
+      if (l == "[[" + section + "]]") {
+        inside = index >= 0 ? tables == index : tables == 0;
+        ++tables;
+      } else {
+        inside = index < 0 && l == "[" + section + "]";
+      }
       if (inside) header = static_cast<long>(k);
       continue;
     }
@@ -331,7 +351,12 @@ std::string override_toml_key(const std::string& text, const std::string& dotted
     const size_t eq = l.find('=');
     if (eq != std::string::npos && trim(l.substr(0, eq)) == key) found = static_cast<long>(k);
   }
-  if (header < 0) throw Error(fmt::format("--set '{}': there is no [{}] section", dotted_key, section));
+  if (index < 0 && tables > 1)
+    throw Error(fmt::format("--set '{}': there are {} [[{}]] tables; name one as {}[i].{} (i from 0)", dotted_key, tables, section, section, key));
+  if (header < 0) {
+    if (index >= 0) throw Error(fmt::format("--set '{}': there is no [[{}]] table number {} (from 0; {} in the file)", dotted_key, section, index, tables));
+    throw Error(fmt::format("--set '{}': there is no [{}] section", dotted_key, section));
+  }
   const std::string line = key + " = " + value + "  # set on the command line";
   if (found >= 0) lines[static_cast<size_t>(found)] = line;
   else lines.insert(lines.begin() + header + 1, line);
@@ -347,6 +372,26 @@ std::string apply_toml_sets(std::string text, const std::vector<std::string>& se
     text = override_toml_key(text, s.substr(0, eq), s.substr(eq + 1));
   }
   return text;
+}
+
+std::string toml_value_text(const toml::value& v) {
+  const auto loc = v.location();
+  const std::string line = loc.line_str();
+  if (loc.column() >= 1 && loc.region() > 0 && loc.column() - 1 + loc.region() <= line.size())
+    return line.substr(loc.column() - 1, loc.region());
+  std::string s = toml::format(v, 0, 17, true, true);
+  while (!s.empty() && s.back() == '\n') s.pop_back();
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+
+std::vector<std::string> keys_in_file_order(const toml::value& table) {
+  std::vector<std::pair<std::pair<size_t, size_t>, std::string>> keyed;
+  for (const auto& [k, v] : table.as_table()) keyed.push_back({{v.location().line(), v.location().column()}, k});
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::string> out;
+  for (const auto& [at, k] : keyed) out.push_back(k);
+  return out;
 }
 
 }  // namespace porelab

@@ -48,6 +48,8 @@ class TomlTable {
   TomlTable table(const std::string& key) const;
   std::optional<TomlTable> optional_table(const std::string& key) const;
   std::vector<TomlTable> tables(const std::string& key) const;  // array of tables; empty if absent
+  // The value itself (marked as read), null when absent: for values passed on as TOML text.
+  const toml::value* raw(const std::string& key) const;
 
   // Throws Error "<file>:<line>: <section> key '<key>' = <value>: <constraint>".
   [[noreturn]] void fail(const std::string& key, const std::string& constraint) const;
@@ -86,10 +88,18 @@ class TomlTable {
 // Sets one key of a TOML text, `section.key` (a top-level table; `key` alone for the top level is
 // not supported), to `value` (TOML syntax: 0.5, "6.9 MPa", [10, 12]): replaces the key's line in
 // that section or adds it right after the section header, so every other line keeps its number
-// for error messages.  Throws Error when the section does not exist or the key is malformed.
+// for error messages.  An array of tables is named by its only table ("material.youngs") or by
+// its index from 0 ("material[1].youngs").  Throws Error when the section does not exist or the
+// key is malformed.
 // (`porescale run --set test.confining_stress='"6.9 MPa"'`, `reservoir run --set ...`, sweeps.)
 std::string override_toml_key(const std::string& text, const std::string& dotted_key, const std::string& value);
 // Every "section.key=value" of a --set option in turn (Error "--set '<s>': expected section.key=value").
 std::string apply_toml_sets(std::string text, const std::vector<std::string>& sets);
+
+// A value's text as written in the file (one line: `"6.9 MPa"`, `[10, 12]`), else toml11's inline
+// form; for overrides that pass values through as TOML text.
+std::string toml_value_text(const toml::value& v);
+// The keys of a table in file order (toml11 keeps no order).
+std::vector<std::string> keys_in_file_order(const toml::value& table);
 
 }  // namespace porelab

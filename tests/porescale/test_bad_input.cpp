@@ -1,6 +1,6 @@
 // The bad-input catalogue (tests/data/bad_input/catalogue.toml): over 100 bad scenes, fields,
-// particle files, tables, ROCKTAB files and command lines, each run through the built
-// `porescale`, `reservoir` or `upscale` binary.  Every case asserts the exit status (2 for bad input, 3 for
+// particle files, tables, ROCKTAB files, calibration files and command lines, each run through the
+// built `porescale`, `reservoir`, `upscale` or `calibrate` binary.  Every case asserts the exit status (2 for bad input, 3 for
 // a run found unstable), that no signal ended the program, that it finished within 60 s, and
 // that stderr names the file, key or line and the broken constraint (each `expect` string,
 // case-insensitive).  Every child runs with OMP_NUM_THREADS=1 and a private scratch directory.
@@ -18,8 +18,8 @@
 #include "scratch.h"
 #include "spawn.h"
 
-#if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE) || !defined(UPSCALE_EXE) || !defined(PORELAB_TEST_DATA_DIR)
-#error "tests/CMakeLists.txt defines PORESCALE_EXE, RESERVOIR_EXE, UPSCALE_EXE and PORELAB_TEST_DATA_DIR"
+#if !defined(PORESCALE_EXE) || !defined(RESERVOIR_EXE) || !defined(UPSCALE_EXE) || !defined(CALIBRATE_EXE) || !defined(PORELAB_TEST_DATA_DIR)
+#error "tests/CMakeLists.txt defines PORESCALE_EXE, RESERVOIR_EXE, UPSCALE_EXE, CALIBRATE_EXE and PORELAB_TEST_DATA_DIR"
 #endif
 
 namespace fs = std::filesystem;
@@ -38,7 +38,7 @@ std::string file_name(const std::string& key) {
   static const std::map<std::string, std::string> names = {
       {"scene", "scene.toml"},          {"scene_particles", "scene_particles.toml"}, {"particles", "particles.csv"},
       {"field", "field.toml"},          {"field_table", "field_table.toml"},         {"field_rocktab", "field_rocktab.toml"},
-      {"table", "table.csv"},           {"rocktab", "rocktab.inc"}};
+      {"table", "table.csv"},           {"rocktab", "rocktab.inc"},                  {"calib", "calib.toml"}};
   if (auto it = names.find(key); it != names.end()) return it->second;
   std::string n = key;
   if (const size_t u = n.rfind('_'); u != std::string::npos) n[u] = '.';
@@ -111,6 +111,7 @@ TEST_P(BadInput, ExitsWithItsCodeAndNamesTheProblem) {
   if (argv[0] == "porescale") argv[0] = PORESCALE_EXE;
   else if (argv[0] == "reservoir") argv[0] = RESERVOIR_EXE;
   else if (argv[0] == "upscale") argv[0] = UPSCALE_EXE;
+  else if (argv[0] == "calibrate") argv[0] = CALIBRATE_EXE;
   else FAIL() << "unknown program " << argv[0];
 
   const porelab_test::Outcome r = porelab_test::spawn(argv, dir);
@@ -132,7 +133,7 @@ INSTANTIATE_TEST_SUITE_P(Catalogue, BadInput, testing::ValuesIn(load_cases()), [
 TEST(BadInputCatalogue, HasAtLeastAHundredCasesOverEveryReader) {
   const std::vector<Case> cases = load_cases();
   EXPECT_GE(cases.size(), 100u);
-  for (const char* reader : {"scene ", "particle file", "cli ", "field ", "table ", "rocktab", "reservoir cli"}) {
+  for (const char* reader : {"scene ", "particle file", "cli ", "field ", "table ", "rocktab", "reservoir cli", "calibrate "}) {
     const long n = std::count_if(cases.begin(), cases.end(), [&](const Case& c) { return c.name.rfind(reader, 0) == 0; });
     EXPECT_GE(n, 5) << reader;
   }

@@ -22,6 +22,9 @@ What PATH may be, and what is written for it:
     stress_transfer.{png,svg} (ΔCFS, Δσₕ per layer and λ against time).
   constitutive table: an .h5 with tables/<name>/<column>, a table .csv ('# kind = ...' lines, then a
     header), or a directory holding tables.h5 or exactly one table file: table_<name>.{png,svg}.
+  calibrate output directory (report.json + trajectory.csv): calibration.{png,svg}: the objective against
+    evaluation, simulated / data of every target at the optimum (fitted and blind), each lab curve
+    against its run at the optimum.
   porescale bench --csv file: bench.{png,svg};  porescale accuracy --csv file: accuracy.{png,svg}.
 
 Several PATHs of one kind share the figures, one colour per run, each labelled from the run
@@ -38,6 +41,7 @@ sys.dont_write_bytecode = True
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 try:
+    import plot_calibration
     import plot_lab
     import plot_misc
     import plot_reservoir
@@ -53,7 +57,8 @@ LOOKS_FOR = ("looks for a porescale run directory (summary.json + series.csv), a
 
 KIND_TEXT = {"triaxial": "a triaxial run", "oedometer": "an oedometer run", "dissolution": "a stressed-dissolution run",
              "run": "a porescale run without a lab test", "reservoir": "a reservoir output", "table": "a constitutive table",
-             "bench": "a bench CSV", "accuracy": "an accuracy CSV"}
+             "bench": "a bench CSV", "accuracy": "an accuracy CSV",
+             "calibration": "a calibration report"}
 
 RUN_FILES = ("summary.json", "series.csv", "run.h5", "run.xdmf", "forecast.csv", "forecast.h5",
              "stress_transfer.csv", "profiles.csv")
@@ -154,7 +159,7 @@ def detect_accuracy(path):
     return {"kind": "accuracy", "path": path, "csv": read_csv(path), "name": os.path.basename(path)}
 
 
-DETECTORS = (detect_porescale_run, detect_reservoir, detect_table, detect_bench, detect_accuracy)
+DETECTORS = (detect_porescale_run, detect_reservoir, plot_calibration.detect_calibration, detect_table, detect_bench, detect_accuracy)
 
 
 def detect(path):
@@ -201,6 +206,7 @@ def plot(runs, out, args):
         "table": lambda: plot_misc.plot_tables(runs, out),
         "bench": lambda: plot_misc.plot_bench(runs, out),
         "accuracy": lambda: plot_misc.plot_accuracy(runs, out),
+        "calibration": lambda: plot_calibration.plot_calibration(runs, out),
     }
     return draw[kind]()
 

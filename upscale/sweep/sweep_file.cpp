@@ -20,18 +20,6 @@ using porelab::Error;
 
 namespace {
 
-// The value's text as written in the file (one line), else toml11's inline form.
-std::string toml_text(const toml::value& v) {
-  const auto loc = v.location();
-  const std::string line = loc.line_str();
-  if (loc.column() >= 1 && loc.region() > 0 && loc.column() - 1 + loc.region() <= line.size())
-    return line.substr(loc.column() - 1, loc.region());
-  std::string s = toml::format(v, 0, 17, true, true);
-  while (!s.empty() && s.back() == '\n') s.pop_back();
-  std::replace(s.begin(), s.end(), '\n', ' ');
-  return s;
-}
-
 nlohmann::json to_json(const toml::value& v) {
   if (v.is_string()) return v.as_string().str;
   if (v.is_integer()) return static_cast<int64_t>(v.as_integer());
@@ -42,7 +30,7 @@ nlohmann::json to_json(const toml::value& v) {
     for (const auto& e : v.as_array()) a.push_back(to_json(e));
     return a;
   }
-  return toml_text(v);  // tables, dates: their text
+  return porelab::toml_value_text(v);  // tables, dates: their text
 }
 
 // A number in SI from a plain number (taken as SI, as the scene does) or a quantity string;
@@ -59,16 +47,6 @@ std::optional<double> si_value(const toml::value& v, std::optional<porelab::Dime
   } catch (const std::invalid_argument&) {
     return std::nullopt;
   }
-}
-
-// Keys of a table in file order (toml11 keeps no order).
-std::vector<std::string> keys_in_file_order(const toml::value& table) {
-  std::vector<std::pair<std::pair<size_t, size_t>, std::string>> keyed;
-  for (const auto& [k, v] : table.as_table()) keyed.push_back({{v.location().line(), v.location().column()}, k});
-  std::sort(keyed.begin(), keyed.end());
-  std::vector<std::string> out;
-  for (const auto& [at, k] : keyed) out.push_back(k);
-  return out;
 }
 
 const toml::value* find(const toml::value& table, const std::string& key) {
@@ -116,11 +94,11 @@ Sweep read_sweep(const std::filesystem::path& path) {
   }
   if (set_table) {
     const toml::value& set_v = root.as_table().at("set");
-    for (const auto& key : keys_in_file_order(set_v)) {
+    for (const auto& key : porelab::keys_in_file_order(set_v)) {
       set_table->has(key);
       const toml::value& v = set_v.as_table().at(key);
       if (key == "run.seed" && !v.is_integer()) set_table->fail(key, "expected an integer (the seed of replicate 0)");
-      FixedValue f{key, toml_text(v), v.location().line()};
+      FixedValue f{key, porelab::toml_value_text(v), v.location().line()};
       try {
         base = porescale::override_scene_text(base, key, f.toml);
       } catch (const Error& e) {
@@ -181,7 +159,7 @@ Sweep read_sweep(const std::filesystem::path& path) {
   // Axes.
   if (axes_table) {
     const toml::value& axes_v = root.as_table().at("axes");
-    for (const auto& key : keys_in_file_order(axes_v)) {
+    for (const auto& key : porelab::keys_in_file_order(axes_v)) {
       axes_table->has(key);
       const toml::value& v = axes_v.as_table().at(key);
       if (key == "run.seed") axes_table->fail(key, "the seed is not an axis: give [sweep] replicates (seeds [run] seed + 0, 1, ...)");
@@ -192,7 +170,7 @@ Sweep read_sweep(const std::filesystem::path& path) {
       std::optional<porelab::Dimension> dimension;
       bool numeric = true, mixed = false;
       for (const auto& e : v.as_array()) {
-        AxisValue av{toml_text(e), to_json(e), si_value(e, dimension, mixed)};
+        AxisValue av{porelab::toml_value_text(e), to_json(e), si_value(e, dimension, mixed)};
         numeric = numeric && av.si.has_value();
         axis.values.push_back(std::move(av));
       }

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -18,13 +16,10 @@
 #include <set>
 #include <thread>
 
-#include "porelab/h5.h"
 #include "porelab/interrupt.h"
 #include "porelab/output_dir.h"
-#include "porelab/sha256.h"
 #include "porelab/types.h"
-#include "run/runner.h"
-#include "scene/scene.h"
+#include "sweep/scene_run.h"
 #include "sweep/sweep_tables.h"
 #include "table_io.h"
 #include "porelab_commit.h"  // PORELAB_COMMIT, written by every build (cmake/write_commit.cmake)
@@ -55,18 +50,10 @@ json read_json(const fs::path& p) {
   return json::parse(in);
 }
 
-// A point finished by an earlier invocation: its manifest status, its summary and the scene its
-// run.h5 holds all say so.
+// A point finished by an earlier invocation: its manifest status says so, and its directory
+// holds a completed run of the point's scene.
 bool finished_earlier(const fs::path& dir, const Point& p, const json& old_point) {
-  try {
-    if (old_point.value("status", "") != "completed") return false;
-    const json summary = read_json(dir / point_dir(p.index) / "summary.json");
-    if (summary.value("status", "") != "completed") return false;
-    const porelab::h5::File f = porelab::h5::File::open(dir / point_dir(p.index) / "run.h5");
-    return porelab::sha256_hex(f.string_attribute("scene")) == p.scene_sha256;
-  } catch (const std::exception&) {
-    return false;
-  }
+  return old_point.value("status", "") == "completed" && completed_run(dir / point_dir(p.index), p.scene_sha256);
 }
 
 std::string format_seconds(double s) {
@@ -81,37 +68,10 @@ std::string format_seconds(double s) {
 // unless options.threads is given); its outcome in `result`.
 void run_point(const Sweep& sweep, const RunnerOptions& options, const fs::path& dir, int share, const std::atomic<bool>& stop,
                const Point& p, PointState& result) {
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    // The packing a scene builds while loading runs on this thread's OpenMP default, so that
-    // default is the point's share too (several points at once must not oversubscribe).
-    omp_set_num_threads(share);
-    porescale::Simulation sim;
-    porescale::Scene scene = porescale::load_scene_text(p.scene_text, sweep.scene_path.string(), sim);
-    if (options.threads > 0) sim.settings().threads = options.threads;
-    else if (sim.settings().threads <= 0) sim.settings().threads = share;
-    if (stop) {  // Ctrl-C while the packing was built
-      result.status = "interrupted";
-      result.message = "interrupted before the run started";
-      result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return;
-    }
-    porescale::RunOptions o;
-    o.out = dir / point_dir(p.index);
-    o.overwrite = true;  // the sweep's own directory: a half-written earlier attempt is replaced
-    o.progress = false;
-    o.install_signal_handlers = false;
-    const porescale::RunResult r = porescale::run_scene(scene, sim, o);
-    result.status = r.status == "completed" ? "completed" : r.status == "interrupted" ? "interrupted" : "failed";
-    result.message = r.status == "completed" ? "" : "run ended with status " + r.status;
-  } catch (const porescale::InstabilityError& e) {
-    result.status = "failed";
-    result.message = std::string("unstable: ") + e.what();
-  } catch (const std::exception& e) {
-    result.status = "failed";
-    result.message = e.what();
-  }
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const SceneRunResult r = run_scene_text(p.scene_text, sweep.scene_path, dir / point_dir(p.index), options.threads, share, stop);
+  result.status = r.status;
+  result.message = r.message;
+  result.wall_s = r.wall_s;
 }
 
 // Engine threads per point: --threads, else the cores of this node shared by the points that

@@ -1,0 +1,281 @@
+// Calibration (calibrate/): lab data read into SI from the units of its header; calibration files
+// and the scene texts they make; the NLopt wrapper's repeatability; and the twin experiment: data
+// made by the model itself on a ~120-sphere bonded triaxial sample with known bond modulus and
+// tensile strength (4 GPa, 20 MPa): its pre-peak curve and its peak, recovered from a start 50% off within 2%, the 95% intervals
+// holding the truth; the calibration killed (SIGKILL) part-way and rerun reuses every finished
+// run and ends at the identical optimum, and a third run makes no run at all.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "calibration.h"
+#include "calibration_file.h"
+#include "lab_data.h"
+#include "objective.h"
+#include "minimize.h"
+#include <fmt/format.h>
+
+#include "porelab/h5.h"
+#include "porelab/sha256.h"
+#include "porelab/text_file.h"
+#include "porelab/toml_reader.h"
+#include "porelab/types.h"
+#include "scratch.h"
+#include "spawn.h"
+#include "sweep/scene_run.h"
+
+#if !defined(PORELAB_TEST_DATA_DIR) || !defined(CALIBRATE_EXE)
+#error "tests/CMakeLists.txt defines PORELAB_TEST_DATA_DIR and CALIBRATE_EXE"
+#endif
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+const std::string kScene = std::string(PORELAB_TEST_DATA_DIR) + "/calibrate/twin_triaxial.toml";
+
+}  // namespace
+
+TEST(LabData, ColumnsInSIFromTheirUnits) {
+  const fs::path d = porelab_test::scratch_dir("lab_units");
+  write(d / "lab.csv", "# source: a test\naxial_strain_percent, deviatoric_stress_MPa,density_kg_per_m3,poisson_1\n0.5,12.5,2650,0.2\n1.0,20,2650,0.21\n");
+  const calibrate::LabTable t = calibrate::read_lab_csv(d / "lab.csv");
+  ASSERT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.notes.at(0), "source: a test");
+  EXPECT_DOUBLE_EQ(t.column("axial_strain_percent").si[1], 0.01);
+  EXPECT_DOUBLE_EQ(t.column("deviatoric_stress_MPa").si[0], 12.5e6);
+  EXPECT_TRUE(t.column("deviatoric_stress_MPa").dimension == porelab::dim::pressure);
+  EXPECT_TRUE(t.column("density_kg_per_m3").dimension == porelab::dim::density);
+  EXPECT_DOUBLE_EQ(t.column("poisson_1").si[1], 0.21);
+  EXPECT_EQ(t.row_lines[1], 4u);
+}
+
+TEST(LabData, RefusesWhatItCannotRead) {
+  const fs::path d = porelab_test::scratch_dir("lab_bad");
+  auto err = [&](const std::string& text) {
+    write(d / "bad.csv", text);
+    return error_of([&] { (void)calibrate::read_lab_csv(d / "bad.csv"); });
+  };
+  EXPECT_NE(err("strain,stress_MPa\n0,1\n").find("bad.csv:1: column 'strain' has no unit"), std::string::npos);
+  EXPECT_NE(err("strain_1,stress_furlong\n0,1\n").find("'furlong' is not a unit"), std::string::npos);
+  EXPECT_NE(err("strain_1,stress_MPa\n0,1,2\n").find("bad.csv:2: 3 values in the row, 2 columns"), std::string::npos);
+  EXPECT_NE(err("strain_1,stress_MPa\n0,abc\n").find("bad.csv:2: column 'stress_MPa': 'abc' is not a finite number"), std::string::npos);
+  EXPECT_NE(err("# only notes\n").find("no header"), std::string::npos);
+  EXPECT_NE(err("strain_1,stress_MPa\n").find("no data rows"), std::string::npos);
+}
+
+TEST(OverrideKey, ArraysOfTablesByTheirOnlyTableOrTheirIndex) {
+  const std::string text = "[[material]]\nname = \"a\"\nyoungs = 1\n[[material]]\nname = \"b\"\nyoungs = 2\n[run]\nseed = 1\n";
+  const std::string second = porelab::override_toml_key(text, "material[1].youngs", "5.0");
+  EXPECT_NE(second.find("name = \"b\"\nyoungs = 5.0"), std::string::npos);
+  EXPECT_NE(second.find("name = \"a\"\nyoungs = 1\n"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)porelab::override_toml_key(text, "material.youngs", "5.0"); }).find("there are 2 [[material]] tables"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { (void)porelab::override_toml_key(text, "material[2].youngs", "5.0"); }).find("no [[material]] table number 2"),
+            std::string::npos);
+  const std::string one = porelab::override_toml_key("[[material]]\nyoungs = 1\n", "material.youngs", "3.0");
+  EXPECT_NE(one.find("youngs = 3.0"), std::string::npos);
+}
+
+TEST(CalibrationFile, ReadsTheDocumentedKeysAndMakesTheScenes) {
+  const fs::path d = porelab_test::scratch_dir("calib_read");
+  write(d / "targets.csv", "# Table-5.2-like\nconfining_stress_MPa,youngs_GPa,peak_MPa\n0.69,5.5,60\n6.9,12.4,115\n");
+  write(d / "c.toml", "[calibration]\nscene = \"" + kScene +
+                          "\"\nalgorithm = \"sbplx\"\nstarts = 3\nseed = 9\nmax_evaluations = 12\n[set]\n\"bonds.lambda\" = 0.7\n"
+                          "[[parameter]]\nkey = \"bonds.youngs\"\nlower = \"1 GPa\"\nupper = \"16 GPa\"\nscale = \"log\"\n"
+                          "[[parameter]]\nkey = \"material.friction\"\nlower = 0.2\nupper = 0.8\n"
+                          "[[test]]\nname = \"low\"\nset = { \"test.confining_stress\" = \"0.69 MPa\" }\n"
+                          "[[test]]\nname = \"high\"\nrole = \"predict\"\nset = { \"test.confining_stress\" = \"6.9 MPa\" }\n"
+                          "[[target]]\ntest = \"low\"\nquantity = \"youngs_Pa\"\nfile = \"targets.csv\"\ncolumn = \"youngs_GPa\"\n"
+                          "row = { confining_stress_MPa = 0.69 }\nuncertainty = 0.1\n"
+                          "[[target]]\ntest = \"high\"\nquantity = \"peak_Pa\"\nfile = \"targets.csv\"\ncolumn = \"peak_MPa\"\n"
+                          "row = { confining_stress_MPa = \"6.9 MPa\" }\n"
+                          "[[fidelity]]\nname = \"coarse\"\nset = { \"test.axial_strain_rate\" = \"2000 1/s\" }\nmax_evaluations = 5\n");
+  const calibrate::CalibrationFile c = calibrate::read_calibration(d / "c.toml");
+  EXPECT_EQ(c.options.algorithm, "LN_SBPLX");
+  EXPECT_EQ(c.options.starts, 3);
+  ASSERT_EQ(c.parameters.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.parameters[0].start, 4e9);  // geometric middle of 1 .. 16 GPa
+  EXPECT_EQ(c.parameters[0].column, "bonds_youngs_Pa");
+  EXPECT_DOUBLE_EQ(c.parameters[1].start, 0.5);
+  EXPECT_EQ(c.parameters[1].column, "material_friction_1");
+  EXPECT_NEAR(c.parameters[0].from_unit(c.parameters[0].to_unit(3e9)), 3e9, 1e-3);
+  EXPECT_DOUBLE_EQ(c.parameters[0].from_unit(0.5), 4e9);
+  ASSERT_EQ(c.targets.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.targets[0].value, 5.5e9);
+  EXPECT_DOUBLE_EQ(c.targets[0].uncertainty, 0.1);
+  EXPECT_DOUBLE_EQ(c.targets[1].value, 115e6);
+  EXPECT_NE(c.targets[1].source.find("line 4"), std::string::npos);
+  EXPECT_TRUE(c.tests[1].predict);
+  EXPECT_EQ(c.levels(), 2u);
+  const std::string coarse = c.scene_text(0, 0, {2e9, 0.3}), full = c.scene_text(1, 1, {2e9, 0.3});
+  EXPECT_NE(coarse.find("axial_strain_rate = \"2000 1/s\""), std::string::npos);
+  EXPECT_NE(coarse.find("lambda = 0.7"), std::string::npos);
+  EXPECT_NE(coarse.find("youngs = 2000000000.0"), std::string::npos);
+  EXPECT_NE(coarse.find("friction = 0.3"), std::string::npos);
+  EXPECT_NE(full.find("confining_stress = \"6.9 MPa\""), std::string::npos);
+  EXPECT_EQ(full.find("2000 1/s"), std::string::npos);
+  EXPECT_NO_THROW(calibrate::check_scenes(c));
+}
+
+TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
+  auto f = [](const std::vector<double>& x) { return (x[0] - 0.3) * (x[0] - 0.3) + (x[1] - 0.7) * (x[1] - 0.7); };
+  calibrate::MinimizeOptions o;
+  o.algorithm = "crs2";
+  o.lower = {0, 0};
+  o.upper = {1, 1};
+  o.max_evaluations = 300;
+  o.seed = 5;
+  const auto a = calibrate::minimize(f, {0.5, 0.5}, o), b = calibrate::minimize(f, {0.5, 0.5}, o);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_NEAR(a.x[0], 0.3, 0.02);
+  EXPECT_NEAR(a.x[1], 0.7, 0.02);
+  struct Custom : std::runtime_error {
+    using std::runtime_error::runtime_error;
+  };
+  o.algorithm = "bobyqa";
+  EXPECT_THROW(calibrate::minimize([](const std::vector<double>&) -> double { throw Custom("from the objective"); }, {0.5, 0.5}, o), Custom);
+  EXPECT_THROW(calibrate::nlopt_algorithm_name("LD_LBFGS"), calibrate::OptimizerError);
+  EXPECT_EQ(calibrate::nlopt_algorithm_name("direct_l"), "GN_DIRECT_L");
+}
+
+// The twin: the model's own curve and peak at E_b = 4 GPa, sigma_c = 20 MPa; the calibration starts
+// at 6 GPa and 30 MPa.  Killed after 8 s, then run to the end, then run once more.
+TEST(Twin, RecoversBondModulusAndStrengthAndResumesAfterAKill) {
+  const fs::path d = porelab_test::scratch_dir("twin");
+  const double e_true = 4e9, s_true = 20e6;
+  {
+    std::string text = porelab::read_text_file(kScene, "scene");
+    const std::atomic<bool> stop{false};
+    const auto r = upscale::sweep::run_scene_text(text, kScene, d / "truth", 1, 1, stop);
+    ASSERT_EQ(r.status, "completed") << r.message;
+  }
+  // the lab data: 20 points of the truth's q - axial strain curve up to its peak, and the peak (the
+  // curve past the peak follows the order in which bonds break, too rough a function of the
+  // parameters for a local search)
+  const json truth = read_json(d / "truth" / "summary.json");
+  const double peak = truth["test"]["peak_Pa"].get<double>();
+  {
+    const porelab::h5::File h5 = porelab::h5::File::open(d / "truth" / "run.h5");
+    const auto ea = h5.group("series").read<double>("axial_strain_1"), q = h5.group("series").read<double>("deviatoric_stress_Pa");
+    std::vector<double> ex, ey;
+    for (size_t i = 0; i < ea.size(); ++i)
+      if (ex.empty() || ea[i] > ex.back()) {
+        ex.push_back(ea[i]);
+        ey.push_back(q[i]);
+      }
+    const size_t at_peak = static_cast<size_t>(std::max_element(ey.begin(), ey.end()) - ey.begin());
+    std::string csv = "# the twin's own curve\naxial_strain_percent,deviatoric_stress_MPa\n";
+    for (int k = 1; k <= 20; ++k) {
+      const double x = ex[at_peak] * k / 20.0;
+      csv += fmt::format("{},{}\n", 100 * x, calibrate::envelope_at(ex, ey, x) / 1e6);
+    }
+    write(d / "curve.csv", csv);
+  }
+  write(d / "twin.toml", fmt::format(R"([calibration]
+name = "twin"
+scene = "{}"
+algorithm = "bobyqa"
+max_evaluations = 40
+xtol = 1e-4
+jobs = 2
+threads = 1
+
+[[parameter]]
+key = "bonds.youngs"
+lower = "1 GPa"
+upper = "16 GPa"
+start = "6 GPa"
+scale = "log"
+
+[[parameter]]
+key = "bonds.tensile_strength"
+lower = "5 MPa"
+upper = "80 MPa"
+start = "30 MPa"
+scale = "log"
+
+[[test]]
+name = "0.69 MPa"
+
+[[curve]]
+test = "0.69 MPa"
+file = "curve.csv"
+x = "axial_strain_percent"
+y = "deviatoric_stress_MPa"
+uncertainty = 0.02
+
+[[target]]
+test = "0.69 MPa"
+quantity = "peak_Pa"
+value = {}
+uncertainty = 0.02
+)",
+                                     kScene, calibrate::toml_number(peak)));
+  const std::vector<std::string> argv{CALIBRATE_EXE, "run", (d / "twin.toml").string(), "--out", (d / "out").string(), "--no-plots"};
+  porelab_test::SpawnOptions killed;
+  killed.kill_after_s = 8;
+  killed.timeout_s = 120;
+  const porelab_test::Outcome first = porelab_test::spawn(argv, d, killed);
+  ASSERT_TRUE(first.killed) << "the calibration ended before the kill: " << first.err;
+  long finished_before = 0;
+  for (const auto& e : fs::directory_iterator(d / "out" / "runs")) {
+    try {  // the run the kill cut short may have no readable run.h5
+      const std::string scene = porelab::h5::File::open(e.path() / "run.h5").string_attribute("scene");
+      finished_before += upscale::sweep::completed_run(e.path(), porelab::sha256_hex(scene));
+    } catch (const std::exception&) {
+    }
+  }
+  ASSERT_GE(finished_before, 3) << "too few runs before the kill to test the reuse";
+
+  porelab_test::SpawnOptions to_end;
+  to_end.timeout_s = 300;
+  const porelab_test::Outcome second = porelab_test::spawn(argv, d, to_end);
+  ASSERT_EQ(second.code, 0) << second.err;
+  const json r2 = read_json(d / "out" / "report.json");
+  ASSERT_EQ(r2["status"], "completed");
+  const long evaluations = r2["evaluations"].get<long>(), made = r2["runs_made"].get<long>();
+  // the rerun replays the evaluations before the kill from the store
+  EXPECT_LE(made, evaluations - finished_before + 1);
+  const double e = r2["optimum"]["bonds.youngs"].get<double>(), s = r2["optimum"]["bonds.tensile_strength"].get<double>();
+  EXPECT_NEAR(e / e_true, 1.0, 0.02) << "E_b " << e;
+  EXPECT_NEAR(s / s_true, 1.0, 0.02) << "sigma_c " << s;
+  EXPECT_LE(evaluations, 45);  // 40 search evaluations at most, then 4 for the Jacobian
+  const json& q = r2["jacobian"]["parameters"];
+  ASSERT_TRUE(q.is_array()) << r2["jacobian"].dump();
+  EXPECT_LE(q[0]["lower_95"].get<double>(), e_true);
+  EXPECT_GE(q[0]["upper_95"].get<double>(), e_true);
+  EXPECT_LE(q[1]["lower_95"].get<double>(), s_true);
+  EXPECT_GE(q[1]["upper_95"].get<double>(), s_true);
+  EXPECT_TRUE(fs::exists(d / "out" / "best.toml"));
+  EXPECT_NE(porelab_test::read_file(d / "out" / "best.toml").find("[bonds]\nyoungs = "), std::string::npos);
+
+  // once more: every run comes from the store, the same optimum to the last bit
+  const porelab_test::Outcome third = porelab_test::spawn(argv, d, to_end);
+  ASSERT_EQ(third.code, 0) << third.err;
+  const json r3 = read_json(d / "out" / "report.json");
+  EXPECT_EQ(r3["runs_made"].get<long>(), 0);
+  EXPECT_EQ(r3["optimum"], r2["optimum"]);
+  EXPECT_EQ(r3["objective"], r2["objective"]);
+}

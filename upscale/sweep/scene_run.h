@@ -1,0 +1,26 @@
+// One lab run of a scene text, in-process, as every sweep point and every calibration run is
+// made: porescale's scene loader and step loop (run/runner.h) writing DIR/summary.json, run.h5,
+// series.csv, ... (DIR overwritten), with `share` OpenMP threads for the packing the scene builds
+// and for the engine unless `threads` (> 0) or the scene's [run] threads says otherwise.  Nothing
+// is thrown: an unstable run, a lab test that cannot go on or a scene refused at load is
+// "failed" with its message; `stop` (set while the scene loads) gives "interrupted".
+// completed_run: DIR holds a completed run of exactly this scene (summary.json says completed,
+// and the scene text run.h5 keeps hashes to `scene_sha256`), so it need not run again.
+#pragma once
+#include <atomic>
+#include <filesystem>
+#include <string>
+
+namespace upscale::sweep {
+
+struct SceneRunResult {
+  std::string status = "pending", message;  // completed | failed | interrupted
+  double wall_s = 0.0;
+};
+
+SceneRunResult run_scene_text(const std::string& scene_text, const std::filesystem::path& scene_path, const std::filesystem::path& dir,
+                              int threads, int share, const std::atomic<bool>& stop);
+
+bool completed_run(const std::filesystem::path& dir, const std::string& scene_sha256);
+
+}  // namespace upscale::sweep
