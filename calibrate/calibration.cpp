@@ -68,7 +68,7 @@ class Calibrator {
     for (size_t n = 0; n < xs.size(); ++n)
       for (size_t k = 0; k < c_.tests.size(); ++k) {
         if (c_.tests[k].predict != predict) continue;
-        requests.push_back({c_.scene_text(k, level, xs[n]), c_.tests[k].scene_path});
+        requests.push_back({c_.scene_text(k, level, xs[n]), c_.scene_path(k, level)});
         which.emplace_back(n, k);
       }
     const std::vector<StoredRun> runs = store_.run(requests, stop_);
@@ -313,9 +313,11 @@ std::string best_fragment(const CalibrationFile& c, const std::vector<double>& x
 std::string percent(double v) { return std::isfinite(v) ? fmt::format("{:+.1f}%", 100 * v) : "—"; }
 
 std::string report_markdown(const CalibrationFile& c, const json& r) {
-  std::string s = fmt::format("# Calibration: {}\n\n{} ({}), {} evaluations, {} lab runs made here, status {}, {} .. {}\n\n", c.name, c.path.string(),
-                              r["algorithm"].get<std::string>(), r["evaluations"].get<long>(), r["runs_made"].get<long>(),
-                              r["status"].get<std::string>(), r["started"].get<std::string>(), r["finished"].get<std::string>());
+  std::string s = fmt::format("# Calibration: {}\n\n{} ({}), {} evaluations, {} lab runs made here, status {}, {} .. {}; the optimum, "
+                              "intervals and predictions are those of level {}\n\n",
+                              c.name, c.path.string(), r["algorithm"].get<std::string>(), r["evaluations"].get<long>(), r["runs_made"].get<long>(),
+                              r["status"].get<std::string>(), r["started"].get<std::string>(), r["finished"].get<std::string>(),
+                              r["last_level"].get<std::string>());
   // a table header: the leading columns, then one per parameter
   auto header = [&](const std::vector<std::string>& lead) {
     std::string h = "|", rule = "|";
@@ -394,6 +396,16 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   const auto t0 = std::chrono::steady_clock::now();
   const porelab::InterruptGuard guard(true);
   RunCalibrationOptions o = options;
+  // the last level run: the full one unless --level names a coarse one
+  size_t last = c.levels() - 1;
+  if (!o.level.empty()) {
+    std::string names;
+    for (size_t l = 0; l < c.levels(); ++l) {
+      if (c.level_name(l) == o.level) last = l;
+      names += (l ? ", " : "") + c.level_name(l);
+    }
+    if (c.level_name(last) != o.level) throw Error(fmt::format("--level '{}': {} has no such level (levels: {})", o.level, c.path.string(), names));
+  }
   const porelab::OutputDir claim(o.out, {}, false);  // the lock; what is there is judged here
   const bool ours = fs::exists(o.out / "report.json") || fs::exists(o.out / "trajectory.csv");
   if (!ours && !o.overwrite)
@@ -414,6 +426,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   report["calibration_text"] = c.text;
   report["porelab_version"] = PORELAB_VERSION;
   report["algorithm"] = c.options.algorithm;
+  report["last_level"] = c.level_name(last);
   report["started"] = porelab::utc_now();
   report["run_store"] = store.dir().string();
   report["status"] = "running";
@@ -428,7 +441,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   std::map<size_t, fs::path> optimum_dirs;
   std::string status = "completed";
   try {
-    for (size_t level = 0; level < c.levels(); ++level) {
+    for (size_t level = 0; level <= last; ++level) {
       LevelResult L;
       L.name = c.level_name(level);
       const auto tl = std::chrono::steady_clock::now();
@@ -454,7 +467,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
           if (e.objective < L.best) {
             L.best = e.objective;
             L.best_x = e.x;
-            if (level + 1 == c.levels()) best_eval = e;
+            if (level == last) best_eval = e;
           }
           return e.objective;
         };
@@ -497,7 +510,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       xs.push_back(up);
       xs.push_back(down);
     }
-    const std::vector<Evaluation> around = cal.evaluate(c.levels() - 1, xs, 1, -1);
+    const std::vector<Evaluation> around = cal.evaluate(last, xs, 1, -1);
     std::vector<Evaluation> plus, minus;
     for (size_t k = 0; k < p; ++k) {
       plus.push_back(around[2 * k]);
@@ -508,7 +521,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       if (!c.tests[k].predict) optimum_dirs[k] = best_eval.dirs[k];
     // the held-out tests at the optimum
     if (std::any_of(c.tests.begin(), c.tests.end(), [](const Test& t) { return t.predict; })) {
-      const Evaluation pe = cal.evaluate(c.levels() - 1, {x_best}, 2, -1, /*predict=*/true).front();
+      const Evaluation pe = cal.evaluate(last, {x_best}, 2, -1, /*predict=*/true).front();
       if (pe.failed) flags.push_back("prediction failed: " + pe.failure);
       prediction = fit_table(c, pe, true);
       for (size_t k = 0; k < c.tests.size(); ++k)
@@ -531,7 +544,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
                   {"optimum", x_json(c, L.best_x)}, {"nlopt_status", L.status}});
   report["levels"] = lv;
   json diffs = json::array();
-  if (levels.size() == c.levels() && levels.size() > 1)
+  if (levels.size() == last + 1 && levels.size() > 1)
     for (size_t l = 0; l + 1 < levels.size(); ++l) {
       json rel = json::object();
       for (size_t k = 0; k < c.parameters.size(); ++k)

@@ -42,6 +42,8 @@ struct RunCalibrationOptions {
   long jobs = 0, threads = -1;  // overrides of [calibration] jobs / threads (0 / -1: the file's)
   bool overwrite = false;       // use a DIR that holds other files
   bool progress = false;        // a line per evaluation on stderr
+  std::string level;            // stop after this level (its optimum gets the Jacobian and the
+                                // predictions); empty: every level up to the full one
 };
 
 struct CalibrationOutcome {

@@ -43,7 +43,7 @@ std::vector<double> CalibrationFile::starts() const {
 }
 
 std::string CalibrationFile::scene_text(size_t test, size_t level, const std::vector<double>& x) const {
-  std::string text = tests[test].text;
+  std::string text = tests[test].level_text.at(level);
   if (level < fidelities.size())
     for (const auto& s : fidelities[level].set) text = porescale::override_scene_text(text, s.key, s.toml);
   for (size_t j = 0; j < parameters.size(); ++j) text = porescale::override_scene_text(text, parameters[j].key, toml_number(x[j]));
@@ -126,6 +126,28 @@ LabTable lab_file(const TomlTable& t, const fs::path& f) {
   } catch (const Error& e) {
     t.fail("file", e.what());
   }
+}
+
+// A test's scene text from `scene`: the file with [set], then the test's own set; errors as the
+// key's of `where` (the test, or the level that names the scene).
+std::string base_text(const CalibrationFile& c, const Test& test, const fs::path& scene, const TomlTable& where, const std::string& key,
+                      const TomlTable& top) {
+  std::string text;
+  try {
+    text = porelab::read_text_file(scene, "scene");
+  } catch (const Error& e) {
+    where.fail(key, e.what());
+  }
+  auto apply = [&](const SceneSet& s, const TomlTable& at, const std::string& at_key) {
+    try {
+      text = porescale::override_scene_text(text, s.key, s.toml);
+    } catch (const Error& e) {
+      at.fail(at_key, fmt::format("cannot set '{}' in the scene '{}' (test '{}'): {}", s.key, scene.string(), test.name, e.what()));
+    }
+  };
+  for (const auto& s : c.fixed) apply(s, top, "set");
+  for (const auto& s : test.set) apply(s, where, key == "scene" ? "set" : key);
+  return text;
 }
 
 }  // namespace
@@ -226,20 +248,7 @@ CalibrationFile read_calibration(const fs::path& path) {
     test.predict = role == "predict";
     if (const toml::value* s = t.raw("set")) test.set = scene_sets(t, "set", *s);
     t.finish();
-    try {
-      test.text = porelab::read_text_file(test.scene_path, "scene");
-    } catch (const Error& e) {
-      t.fail("scene", e.what());
-    }
-    auto apply = [&](const SceneSet& s, const TomlTable& where, const std::string& key) {
-      try {
-        test.text = porescale::override_scene_text(test.text, s.key, s.toml);
-      } catch (const Error& e) {
-        where.fail(key, fmt::format("cannot set '{}' in the scene '{}': {}", s.key, test.scene_path.string(), e.what()));
-      }
-    };
-    for (const auto& s : c.fixed) apply(s, top, "set");
-    for (const auto& s : test.set) apply(s, t, "set");
+    test.text = base_text(c, test, test.scene_path, t, "scene", top);
     for (const auto& p : c.parameters) {
       try {
         (void)porescale::override_scene_text(test.text, p.key, toml_number(p.start));
@@ -373,17 +382,22 @@ CalibrationFile read_calibration(const fs::path& path) {
     if (fl.name == "full") t.fail("name", "\"full\" is the level of the tests as given (the last one); name the coarse level otherwise");
     for (const auto& other : c.fidelities)
       if (other.name == fl.name) t.fail("name", fmt::format("is the name of another level (line {})", other.line));
+    if (t.has("scene")) fl.scene_path = rel(t.string("scene"));
     const toml::value* s = t.raw("set");
-    if (!s) t.fail("set", "required: the scene keys that make this level coarse");
-    fl.set = scene_sets(t, "set", *s);
+    if (!s && fl.scene_path.empty()) t.fail("set", "required (or scene): what makes this level coarse");
+    if (s) fl.set = scene_sets(t, "set", *s);
     fl.max_evaluations = t.integer_in("max_evaluations", 1, 1000000);
     t.finish();
+    for (auto& test : c.tests) {
+      test.level_path.push_back(fl.scene_path.empty() ? test.scene_path : fl.scene_path);
+      test.level_text.push_back(fl.scene_path.empty() ? test.text : base_text(c, test, fl.scene_path, t, "scene", top));
+    }
     for (const auto& ss : fl.set) {
       for (const auto& p : c.parameters)
         if (p.key == ss.key) t.fail("set", fmt::format("'{}' is a free parameter", ss.key));
       for (const auto& test : c.tests) {
         try {
-          (void)porescale::override_scene_text(test.text, ss.key, ss.toml);
+          (void)porescale::override_scene_text(test.level_text.back(), ss.key, ss.toml);
         } catch (const Error& e) {
           t.fail("set", fmt::format("cannot set '{}' in the scene of test '{}': {}", ss.key, test.name, e.what()));
         }
@@ -391,46 +405,56 @@ CalibrationFile read_calibration(const fs::path& path) {
     }
     c.fidelities.push_back(std::move(fl));
   }
+  for (auto& test : c.tests) {  // the full level
+    test.level_path.push_back(test.scene_path);
+    test.level_text.push_back(test.text);
+  }
   return c;
 }
 
 void check_scenes(const CalibrationFile& c) {
   const std::string file = c.path.string();
+  // every test at every level with the parameters at their starts; then each parameter at each
+  // bound (the others at their start) in the first test's full-level scene (a key's range does not
+  // depend on the test or the level, and the full scenes are the ones a range refers to)
+  struct Case {
+    size_t test, level;
+    std::vector<double> x;
+    size_t parameter;  // the one at a bound (parameters.size(): none)
+    const char* bound;
+  };
+  std::vector<Case> cases;
   for (size_t k = 0; k < c.tests.size(); ++k)
-    for (size_t level = 0; level < c.levels(); ++level) {
-      if (c.tests[k].predict && level + 1 < c.levels()) continue;  // held-out tests run at the full level only
-      // the starts, then each parameter at each bound (others at their start)
-      std::vector<std::pair<std::vector<double>, std::string>> cases{{c.starts(), ""}};
-      for (size_t j = 0; j < c.parameters.size(); ++j)
-        for (const bool upper : {false, true}) {
-          std::vector<double> x = c.starts();
-          x[j] = upper ? c.parameters[j].upper : c.parameters[j].lower;
-          cases.push_back({x, upper ? "upper" : "lower"});
-        }
-      for (size_t n = 0; n < cases.size(); ++n) {
-        const std::string text = c.scene_text(k, level, cases[n].first);
-        try {
-          porescale::Simulation sim;
-          (void)porescale::load_scene_text(text, c.tests[k].scene_path.string(), sim);
-        } catch (const std::exception& e) {
-          const std::string what = e.what();
-          const std::string at = fmt::format("test '{}'{}", c.tests[k].name, c.fidelities.empty() ? "" : ", level " + c.level_name(level));
-          auto about = [&](const std::string& key) {
-            const size_t dot = key.find('.');
-            return what.find("[" + key.substr(0, dot)) != std::string::npos && what.find("key '" + key.substr(dot + 1) + "'") != std::string::npos;
-          };
-          const size_t j = n == 0 ? c.parameters.size() : (n - 1) / 2;
-          if (j < c.parameters.size() && about(c.parameters[j].key))
-            throw Error(fmt::format("{}:{}: [[parameter]] key '{}' {} = {}: the scene refuses it ({}): {}", file, c.parameters[j].line,
-                                    c.parameters[j].key, cases[n].second, toml_number(cases[n].first[j]), at, what));
-          for (const auto& p : c.parameters)
-            if (about(p.key))
-              throw Error(fmt::format("{}:{}: [[parameter]] key '{}' start = {}: the scene refuses it ({}): {}", file, p.line, p.key,
-                                      toml_number(p.start), at, what));
-          throw Error(fmt::format("{}: the scene of {} refuses it: {}", file, at, what));
-        }
-      }
+    for (size_t level = 0; level < c.levels(); ++level)
+      if (!c.tests[k].predict || level + 1 == c.levels()) cases.push_back({k, level, c.starts(), c.parameters.size(), "start"});
+  for (size_t j = 0; j < c.parameters.size(); ++j)
+    for (const bool upper : {false, true}) {
+      std::vector<double> x = c.starts();
+      x[j] = upper ? c.parameters[j].upper : c.parameters[j].lower;
+      cases.push_back({0, c.levels() - 1, x, j, upper ? "upper" : "lower"});
     }
+  for (const Case& cs : cases) {
+    const std::string text = c.scene_text(cs.test, cs.level, cs.x);
+    try {
+      porescale::Simulation sim;
+      (void)porescale::load_scene_text(text, c.scene_path(cs.test, cs.level).string(), sim);
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      const std::string at = fmt::format("test '{}'{}", c.tests[cs.test].name, c.fidelities.empty() ? "" : ", level " + c.level_name(cs.level));
+      auto about = [&](const std::string& key) {
+        const size_t dot = key.find('.');
+        return what.find("[" + key.substr(0, dot)) != std::string::npos && what.find("key '" + key.substr(dot + 1) + "'") != std::string::npos;
+      };
+      if (cs.parameter < c.parameters.size() && about(c.parameters[cs.parameter].key))
+        throw Error(fmt::format("{}:{}: [[parameter]] key '{}' {} = {}: the scene refuses it ({}): {}", file, c.parameters[cs.parameter].line,
+                                c.parameters[cs.parameter].key, cs.bound, toml_number(cs.x[cs.parameter]), at, what));
+      for (const auto& p : c.parameters)
+        if (about(p.key))
+          throw Error(fmt::format("{}:{}: [[parameter]] key '{}' start = {}: the scene refuses it ({}): {}", file, p.line, p.key,
+                                  toml_number(p.start), at, what));
+      throw Error(fmt::format("{}: the scene of {} refuses it: {}", file, at, what));
+    }
+  }
 }
 
 }  // namespace calibrate

@@ -52,13 +52,14 @@
 //   uncertainty = 0.05     # relative to the lab curve's largest |y|; residual per lab point
 //   weight = 1             # the curve's weight, shared by its points
 //
-//   [[fidelity]]           # multi-fidelity: coarse levels first, each a set of scene keys for every
-//   name = "reduced"       # test, explored before the full level (the tests as given), each level
-//   set = { "particles.file" = "../bench/bonded1k_particles.txt" }   # starting at the one before's
-//   max_evaluations = 40   # optimum
+//   [[fidelity]]           # multi-fidelity: coarse levels first, explored before the full level (the
+//   name = "reduced"       # tests as given), each starting at the optimum of the one before
+//   scene = "triaxial_small.toml"   # this level's base scene for every test (default: the test's own)
+//   set = { "test.axial_strain_rate" = "100 1/s" }   # and/or scene keys of every test at this level
+//   max_evaluations = 40
 //
-// Each [[test]]'s scene text is its base scene with [set], then the test's own set, then (per
-// level) the fidelity's set, then the parameters.  Checks, each a porelab::Error naming the file,
+// Each [[test]]'s scene text is its base scene (or its level's) with [set], then the test's own
+// set, then (per level) the fidelity's set, then the parameters.  Checks, each a porelab::Error naming the file,
 // the line and the key: unknown keys and sections, a missing or unknown value, bounds inverted or
 // equal, a start outside them, log scale with lower <= 0, a parameter given twice or also fixed,
 // an unknown algorithm, a global algorithm with several starts, test names missing or twice, a
@@ -99,6 +100,8 @@ struct Test {
   std::filesystem::path scene_path;
   std::string text;  // the base scene with [set] and the test's own set
   std::vector<SceneSet> set;
+  std::vector<std::string> level_text;             // the same per level (a level may name its own scene)
+  std::vector<std::filesystem::path> level_path;
   bool predict = false;
 };
 
@@ -121,6 +124,7 @@ struct Curve {
 struct Fidelity {
   std::string name;
   size_t line = 0;
+  std::filesystem::path scene_path;  // empty: each test's own scene
   std::vector<SceneSet> set;
   long max_evaluations = 0;
 };
@@ -148,6 +152,7 @@ struct CalibrationFile {
   // The scene text of a test at a level with the parameters at x (SI).
   std::string scene_text(size_t test, size_t level, const std::vector<double>& x) const;
   std::vector<double> starts() const;  // every parameter's start
+  const std::filesystem::path& scene_path(size_t test, size_t level) const { return tests[test].level_path.at(level); }
 };
 
 // A parameter value as the TOML text written into a scene (SI, shortest round trip, always a float).
@@ -155,9 +160,10 @@ std::string toml_number(double x);
 
 CalibrationFile read_calibration(const std::filesystem::path& path);
 
-// Loads every test's scene (each level) with the parameters at their starts, and with each
-// parameter at its lower and its upper bound, into a throwaway simulation; a refusal names the
-// calibration file, the line and key it is about and the scene's own message.
+// Loads every test's scene (each level) with the parameters at their starts, and the first test's
+// full-level scene with each parameter at its lower and its upper bound, into a throwaway
+// simulation; a refusal names the calibration file, the line and key it is about and the scene's
+// own message.
 void check_scenes(const CalibrationFile& c);
 
 }  // namespace calibrate

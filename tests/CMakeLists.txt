@@ -64,7 +64,8 @@ porelab_test(test_validate_convergence porescale/test_validate_convergence.cpp L
 porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)
 porelab_test(test_nlopt_smoke calibrate/test_nlopt_smoke.cpp LIBS porelab::calibrate)
 porelab_test(test_calibration calibrate/test_calibration.cpp LIBS porelab::calibrate porelab::upscale_sweep nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_definitions(test_calibration PRIVATE PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" CALIBRATE_EXE="$<TARGET_FILE:calibrate_app>")
+target_compile_definitions(test_calibration PRIVATE PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                           CALIBRATE_EXE="$<TARGET_FILE:calibrate_app>")
 add_dependencies(test_calibration calibrate_app)
 porelab_test(test_table upscale/test_table.cpp LIBS porelab::upscale)
 porelab_test(test_depletion_analytic reservoir/test_depletion_analytic.cpp LIBS porelab::reservoir)

@@ -1,5 +1,5 @@
 // calibrate: fitting scene keys (DEM micro-parameters) to lab data with NLopt (docs/calibration.md).
-//   calibrate run CALIB.toml --out DIR [--jobs K] [--threads T] [--cache DIR2] [--overwrite] [--quiet]
+//   calibrate run CALIB.toml --out DIR [--jobs K] [--threads T] [--cache DIR2] [--level NAME] [--overwrite] [--quiet]
 //   calibrate check CALIB.toml     reads the file and loads every scene at the bounds, runs nothing
 // Calibration files: calibrate/calibration_file.h; DIR layout and resume: calibrate/calibration.h.
 // Exit status: 0 done; 2 bad input (the message names file, line and key) or a DIR that cannot be
@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", o.overwrite, "Use a DIR that holds other files");
   run->add_flag("--quiet,-q", quiet, "No line per evaluation");
   run->add_flag("--no-plots", no_plots, "Do not draw the figures");
+  run->add_option("--level", o.level, "Stop after this level (a [[fidelity]] name, or full); a later run to the full level reuses its runs");
   auto* check = app.add_subcommand("check", "Validate a calibration file and load its scenes at the bounds (runs nothing)");
   check->add_option("calibration", path, "Calibration file (TOML)")->required()->check(CLI::ExistingFile);
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "calibrate")) return *rc;

@@ -28,8 +28,8 @@
 #include "spawn.h"
 #include "sweep/scene_run.h"
 
-#if !defined(PORELAB_TEST_DATA_DIR) || !defined(CALIBRATE_EXE)
-#error "tests/CMakeLists.txt defines PORELAB_TEST_DATA_DIR and CALIBRATE_EXE"
+#if !defined(PORELAB_TEST_DATA_DIR) || !defined(CALIBRATE_EXE) || !defined(PORELAB_DATA_DIR)
+#error "tests/CMakeLists.txt defines PORELAB_TEST_DATA_DIR, PORELAB_DATA_DIR and CALIBRATE_EXE"
 #endif
 
 namespace fs = std::filesystem;
@@ -137,6 +137,18 @@ TEST(CalibrationFile, ReadsTheDocumentedKeysAndMakesTheScenes) {
   EXPECT_NE(full.find("confining_stress = \"6.9 MPa\""), std::string::npos);
   EXPECT_EQ(full.find("2000 1/s"), std::string::npos);
   EXPECT_NO_THROW(calibrate::check_scenes(c));
+}
+
+// The seed's calibrations of data/calibrations/ read, and every scene loads at the bounds.
+TEST(CalibrationFile, TheSeedWorkflowsCheck) {
+  for (const char* name : {"entrada_069.toml", "entrada_joint.toml"}) {
+    const calibrate::CalibrationFile c = calibrate::read_calibration(std::string(PORELAB_DATA_DIR) + "/calibrations/" + name);
+    EXPECT_EQ(c.parameters.size(), 4u) << name;
+    EXPECT_EQ(c.targets.size(), 6u) << name;
+    EXPECT_EQ(c.levels(), 2u) << name;
+    EXPECT_DOUBLE_EQ(c.targets[1].value, 60e6) << name;  // Table 5.2: the experimental peak at 0.69 MPa
+    EXPECT_NO_THROW(calibrate::check_scenes(c)) << name;
+  }
 }
 
 TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
