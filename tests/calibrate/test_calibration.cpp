@@ -139,6 +139,43 @@ TEST(CalibrationFile, ReadsTheDocumentedKeysAndMakesTheScenes) {
   EXPECT_NO_THROW(calibrate::check_scenes(c));
 }
 
+// The misfit of a run against a target and a curve, by hand: a fake run directory whose series
+// has a consolidation stage at x = 0 (counted once on the rising envelope) and ends before the
+// lab curve's last point (its last value is taken there).
+TEST(Objective, TargetAndCurveResidualsByHand) {
+  const fs::path d = porelab_test::scratch_dir("objective");
+  write(d / "curve.csv", "axial_strain_percent,deviatoric_stress_MPa\n0.5,10\n1.0,20\n3.0,20\n");
+  write(d / "c.toml", "[calibration]\nscene = \"" + kScene +
+                          "\"\n[[parameter]]\nkey = \"bonds.youngs\"\nlower = \"1 GPa\"\nupper = \"8 GPa\"\n[[test]]\nname = \"t\"\n"
+                          "[[target]]\ntest = \"t\"\nquantity = \"peak_Pa\"\nvalue = \"50 MPa\"\nuncertainty = 0.1\nweight = 4\n"
+                          "[[curve]]\ntest = \"t\"\nfile = \"curve.csv\"\nx = \"axial_strain_percent\"\ny = \"deviatoric_stress_MPa\"\n"
+                          "uncertainty = 0.05\nweight = 3\n");
+  const calibrate::CalibrationFile c = calibrate::read_calibration(d / "c.toml");
+  EXPECT_EQ(c.curves.at(0).series_x, "axial_strain_1");
+  EXPECT_EQ(c.curves.at(0).series_y, "deviatoric_stress_Pa");
+  const fs::path run = d / "run";
+  fs::create_directories(run);
+  write(run / "summary.json", R"({"status": "completed", "test": {"peak_Pa": 55e6}})");
+  {
+    porelab::h5::File h5 = porelab::h5::File::create(run / "run.h5");
+    porelab::h5::Group g = h5.create_group("series");
+    g.write("axial_strain_1", std::vector<double>{0, 0, 0, 0.004, 0.008, 0.02});
+    g.write("deviatoric_stress_Pa", std::vector<double>{0, 1e6, 2e6, 8e6, 16e6, 22e6});
+    h5.close();
+  }
+  const calibrate::TestMisfit m = calibrate::test_misfit(c, 0, run);
+  ASSERT_EQ(m.residuals.size(), 4u);
+  EXPECT_DOUBLE_EQ(m.residuals[0], 2.0 * (55e6 - 50e6) / (0.1 * 50e6));  // sqrt(4) (s - d) / (u d)
+  // envelope (0, 0), (0.004, 8), (0.008, 16), (0.02, 22) MPa: s(0.005) = 10, s(0.01) = 17, s(0.03) = 22
+  const double scale = std::sqrt(3.0 / 3.0) / (0.05 * 20e6);
+  EXPECT_NEAR(m.residuals[1], scale * (10e6 - 10e6), 1e-9);
+  EXPECT_NEAR(m.residuals[2], scale * (17e6 - 20e6), 1e-9);
+  EXPECT_NEAR(m.residuals[3], scale * (22e6 - 20e6), 1e-9);
+  EXPECT_NEAR(m.misfit[1], std::sqrt((0.0 + 9.0 + 4.0) / 3.0) / 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(m.misfit[0], 0.1);
+  EXPECT_EQ(calibrate::residual_count(c, 0), 4u);
+}
+
 // The seed's calibrations of data/calibrations/ read, and every scene loads at the bounds.
 TEST(CalibrationFile, TheSeedWorkflowsCheck) {
   for (const char* name : {"entrada_069.toml", "entrada_joint.toml"}) {

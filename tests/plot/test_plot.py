@@ -11,6 +11,7 @@
   table            the Ewing Bank table as HDF5 and as CSV, a CSV table with _std spreads, reproducible SVG
   accuracy         the accuracy CSV of the fixture
   bench            bench CSVs of both layouts, written by the test
+  calibration      a calibration report (written by the test around the triaxial fixture run)
   unknown          inputs it cannot use: exit status 2 and one 'porelab plot: error:' line, no traceback
 
 Each figure case checks exit 0, that each PNG and SVG exists, is non-empty and was printed, that the
@@ -229,6 +230,32 @@ def case_bench(args):
          {"bench": ["threads (–)", "porelab settle", "porelab dense", "liggghts settle"]})
 
 
+def case_calibration(args):
+    """A calibrate output directory: report.json and trajectory.csv written here, its curve against
+    the triaxial fixture run."""
+    import json
+    out = os.path.join(args.work, "calibration_report")
+    os.makedirs(out, exist_ok=True)
+    curve = os.path.join(out, "lab_curve.csv")
+    with open(curve, "w", encoding="utf-8") as f:
+        f.write("# a lab curve\naxial_strain_percent,deviatoric_stress_MPa\n0.1,5\n0.2,10\n0.3,14\n")
+    with open(os.path.join(out, "trajectory.csv"), "w", encoding="utf-8") as f:
+        f.write("evaluation_1,level_1,start_1,phase_1,bonds_youngs_Pa,objective_1,new_runs_1,failed_runs_1,wall_s\n"
+                "1,0,0,0,4e9,120,1,0,1.0\n2,0,0,0,5e9,30,1,0,1.0\n3,0,0,0,4.5e9,2,1,0,1.0\n4,0,-1,1,4.7e9,3,1,0,1.0\n")
+    report = {"format": "porelab calibration report 1", "name": "plot check",
+              "fit": [{"test": "0.69 MPa", "quantity": "peak_Pa", "simulated": 61e6, "data": 60e6, "misfit": 0.0167, "source": "value"}],
+              "prediction": [{"test": "6.9 MPa", "quantity": "peak_Pa", "simulated": 100e6, "data": 115e6, "misfit": -0.13,
+                              "source": "value"}],
+              "curves": [{"test": "0.69 MPa", "file": curve, "x": "axial_strain_percent", "y": "deviatoric_stress_MPa",
+                          "series_x": "axial_strain_1", "series_y": "deviatoric_stress_Pa"}],
+              "runs_at_optimum": {"0.69 MPa": {"dir": work_dir(args, "triaxial"), "role": "fit"}}}
+    with open(os.path.join(out, "report.json"), "w", encoding="utf-8") as f:
+        json.dump(report, f)
+    plot(args, os.path.join(args.work, "plots", "calibration"), [out],
+         {"calibration": ["evaluation", "best so far", "simulated / data (1)", "fitted", "blind prediction",
+                          "0.69 MPa: peak_Pa", "6.9 MPa: peak_Pa", "lab", "simulated at the optimum", "axial strain"]})
+
+
 def case_unknown(args):
     base = os.path.join(args.work, "unknown")
     shutil.rmtree(base, ignore_errors=True)
@@ -264,7 +291,7 @@ def case_unknown(args):
         print(f"ok {what}: exit 2, {p.stderr.strip().splitlines()[-1]}")
 
 
-CASES = {"runs": case_runs, "triaxial": case_triaxial, "oedometer": case_oedometer, "dissolution": case_dissolution,
+CASES = {"calibration": case_calibration, "runs": case_runs, "triaxial": case_triaxial, "oedometer": case_oedometer, "dissolution": case_dissolution,
          "forecast": case_forecast, "stress_transfer": case_stress_transfer, "table": case_table,
          "accuracy": case_accuracy, "bench": case_bench, "unknown": case_unknown}
 

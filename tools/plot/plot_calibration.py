@@ -61,12 +61,13 @@ def plot_calibration(runs, out):
     ax.set_xticks([i for i, _ in labels])
     ax.set_xticklabels([t for _, t in labels], rotation=60, ha="right", fontsize=6)
     ax.set_ylabel("simulated / data (1)")
+    ax.ticklabel_format(axis="y", useOffset=False)
     legend(ax, fontsize=7)
     for ax, (name, curve, dirpath) in zip(axes[2:], curves):
         lab = read_csv(curve["file"])
         xq, xf = quantity(curve["x"], lab[curve["x"]])
         yq, yf = quantity(curve["y"], lab[curve["y"]])
-        ax.plot(lab[curve["x"]], lab[curve["y"]], "k:", label="lab")
+        ax.plot(lab[curve["x"]], lab[curve["y"]], "o", ms=3, mfc="none", color="k", label="lab", zorder=3)
         series = os.path.join(dirpath, "series.csv")
         if os.path.isfile(series):
             s = read_csv(series)
