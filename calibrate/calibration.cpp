@@ -8,9 +8,11 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 #include <memory>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "minimize.h"
 #include "objective.h"
@@ -92,6 +94,7 @@ class Calibrator {
         continue;
       }
       e.tests[k] = test_misfit(c_, k, runs[r].dir);
+      if (level_runs_.emplace(runs[r].sha256).second) level_run_wall_ += e.tests[k].run_wall_s;
     }
     const double wall = seconds_since(t0) / static_cast<double>(std::max<size_t>(1, xs.size()));
     for (Evaluation& e : out) {
@@ -133,8 +136,18 @@ class Calibrator {
   }
 
   long evaluations() const { return evaluations_; }
+  // the distinct lab runs since the last call, and their own wall time summed (what they cost
+  // when they were made, also when this invocation took them from the store)
+  std::pair<long, double> take_level_runs() {
+    const std::pair<long, double> r{static_cast<long>(level_runs_.size()), level_run_wall_};
+    level_runs_.clear();
+    level_run_wall_ = 0;
+    return r;
+  }
 
  private:
+  std::set<std::string> level_runs_;
+  double level_run_wall_ = 0;
   const CalibrationFile& c_;
   const RunCalibrationOptions& o_;
   RunStore& store_;
@@ -160,8 +173,8 @@ struct LevelResult {
   std::string name;
   std::vector<double> best_x;
   double best = HUGE_VAL;
-  long evaluations = 0, runs = 0;
-  double wall_s = 0;
+  long evaluations = 0, runs = 0, distinct_runs = 0;
+  double wall_s = 0, run_wall_s = 0;
   std::vector<std::string> status;  // per start
 };
 
@@ -236,11 +249,17 @@ json jacobian_report(const CalibrationFile& c, const Evaluation& best, const std
   const double emax = ev.maxCoeff(), emin = ev.minCoeff();
   j["jtj_condition"] = emin > 0 ? emax / emin : INFINITY;
   if (!(emin > 1e-12 * emax) || m < p) {
-    Eigen::VectorXd v = eig.eigenvectors().col(0);
-    std::string combo;
-    for (size_t k = 0; k < p; ++k) combo += fmt::format("{}{:+.3f} {}", k ? " " : "", v(static_cast<long>(k)), c.parameters[k].key);
-    j["error"] = fmt::format("J^T J is singular (condition {:.3g}): the data do not fix the combination {} ({} residuals, {} parameters)",
-                             emin > 0 ? emax / emin : INFINITY, combo, m, p);
+    // the directions the data leave free: the eigenvectors of the (near-)zero eigenvalues
+    std::string combos;
+    long free = 0;
+    for (long e = 0; e < static_cast<long>(p); ++e) {
+      if (ev(e) > 1e-12 * emax && !(m < p && e < static_cast<long>(p - m))) continue;
+      std::string combo;
+      for (size_t k = 0; k < p; ++k) combo += fmt::format("{}{:+.3f} {}", k ? " " : "", eig.eigenvectors()(static_cast<long>(k), e), c.parameters[k].key);
+      combos += (free++ ? "; " : "") + combo;
+    }
+    j["error"] = fmt::format("J^T J is singular: the data ({} residuals) fix {} of the {} parameter directions; free: {}", m,
+                             static_cast<long>(p) - free, p, combos);
     flags.push_back("no intervals: " + j["error"].get<std::string>());
     return j;
   }
@@ -331,13 +350,17 @@ std::string report_markdown(const CalibrationFile& c, const json& r) {
     }
     return h + "\n" + rule + "\n";
   };
-  s += "## Levels\n\n" + header({"level", "evaluations", "runs made", "wall s", "objective"});
+  s += "## Levels\n\n" + header({"level", "evaluations", "lab runs", "made here", "lab-run time s", "wall s here", "objective"});
   for (const auto& l : r["levels"]) {
-    s += fmt::format("| {} | {} | {} | {:.1f} | {:.6g} |", l["name"].get<std::string>(), l["evaluations"].get<long>(), l["runs"].get<long>(),
-                     l["wall_s"].get<double>(), l["objective"].get<double>());
+    s += fmt::format("| {} | {} | {} | {} | {:.1f} | {:.1f} | {:.6g} |", l["name"].get<std::string>(), l["evaluations"].get<long>(),
+                     l["distinct_runs"].get<long>(), l["runs"].get<long>(), l["run_wall_s"].get<double>(), l["wall_s"].get<double>(),
+                     l["objective"].get<double>());
     for (const auto& p : c.parameters) s += fmt::format(" {:.6g} |", l["optimum"][p.key].get<double>());
     s += "\n";
   }
+  if (const json& a = r["jacobian_and_prediction_runs"]; a.is_object())
+    s += fmt::format("\nAfter the search, the Jacobian and the predictions: {} lab runs, {:.1f} s of lab-run time.\n", a["distinct_runs"].get<long>(),
+                     a["run_wall_s"].get<double>());
   if (r.contains("level_differences") && !r["level_differences"].empty()) {
     s += "\nOptimum of each coarse level against the full one (relative difference):\n\n";
     for (const auto& d : r["level_differences"]) {
@@ -493,6 +516,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       L.evaluations = cal.evaluations() - evals_before;
       L.runs = store.runs_made() - runs_before;
       L.wall_s = seconds_since(tl);
+      std::tie(L.distinct_runs, L.run_wall_s) = cal.take_level_runs();
       levels.push_back(L);
     }
     // the residual Jacobian at the optimum: central differences (one-sided at a bound)
@@ -530,6 +554,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   } catch (const Interrupted&) {
     status = "interrupted";
   }
+  const std::pair<long, double> after = cal.take_level_runs();  // the Jacobian's and the predictions' runs
   // the report, from what was done
   report["status"] = status;
   report["finished"] = porelab::utc_now();
@@ -540,7 +565,8 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   report["optimum"] = x_json(c, best_eval.x.empty() ? x_best : best_eval.x);
   json lv = json::array();
   for (const auto& L : levels)
-    lv.push_back({{"name", L.name}, {"evaluations", L.evaluations}, {"runs", L.runs}, {"wall_s", L.wall_s}, {"objective", L.best},
+    lv.push_back({{"name", L.name}, {"evaluations", L.evaluations}, {"runs", L.runs}, {"distinct_runs", L.distinct_runs}, {"wall_s", L.wall_s},
+                  {"run_wall_s", L.run_wall_s}, {"objective", L.best},
                   {"optimum", x_json(c, L.best_x)}, {"nlopt_status", L.status}});
   report["levels"] = lv;
   json diffs = json::array();
@@ -552,6 +578,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       diffs.push_back({{"level", levels[l].name}, {"relative", rel}});
     }
   report["level_differences"] = diffs;
+  report["jacobian_and_prediction_runs"] = {{"distinct_runs", after.first}, {"run_wall_s", after.second}};
   report["jacobian"] = jac;
   report["fit"] = best_eval.x.empty() ? json::array() : fit_table(c, best_eval, false);
   report["prediction"] = prediction;

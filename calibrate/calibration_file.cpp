@@ -164,7 +164,7 @@ CalibrationFile read_calibration(const fs::path& path) {
                                curves = top.tables("curve"), fidelities = top.tables("fidelity");
   const toml::value* set_v = top.raw("set");
   top.finish();
-  auto rel = [&](const std::string& p) { return fs::path(p).is_absolute() ? fs::path(p) : path.parent_path() / p; };
+  auto rel = [&](const std::string& p) { return (fs::path(p).is_absolute() ? fs::path(p) : path.parent_path() / p).lexically_normal(); };
 
   // [calibration]
   c.name = cal.string("name", path.stem().string());

@@ -40,6 +40,7 @@ TestMisfit test_misfit(const CalibrationFile& c, size_t k, const std::filesystem
     summary = nlohmann::json::parse(in);
   }
   const nlohmann::json test = summary.value("test", nlohmann::json::object());
+  m.run_wall_s = summary.value("wall_s", 0.0);
   for (const auto& g : c.targets) {
     if (g.test != k) continue;
     if (!test.contains(g.quantity) || !test[g.quantity].is_number()) {
