@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 #include <memory>
@@ -352,9 +353,9 @@ std::string report_markdown(const CalibrationFile& c, const json& r) {
   };
   s += "## Levels\n\n" + header({"level", "evaluations", "lab runs", "made here", "lab-run time s", "wall s here", "objective"});
   for (const auto& l : r["levels"]) {
-    s += fmt::format("| {} | {} | {} | {} | {:.1f} | {:.1f} | {:.6g} |", l["name"].get<std::string>(), l["evaluations"].get<long>(),
+    s += fmt::format("| {} | {} | {} | {} | {:.1f} | {:.1f} | {} |", l["name"].get<std::string>(), l["evaluations"].get<long>(),
                      l["distinct_runs"].get<long>(), l["runs"].get<long>(), l["run_wall_s"].get<double>(), l["wall_s"].get<double>(),
-                     l["objective"].get<double>());
+                     l["objective"].is_number() ? fmt::format("{:.6g}", l["objective"].get<double>()) : "—");
     for (const auto& p : c.parameters) s += fmt::format(" {:.6g} |", l["optimum"][p.key].get<double>());
     s += "\n";
   }
@@ -463,12 +464,19 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   json prediction = json::array();
   std::map<size_t, fs::path> optimum_dirs;
   std::string status = "completed";
+  std::function<void()> finish_level;  // closes the level being searched (also when it is cut short)
   try {
     for (size_t level = 0; level <= last; ++level) {
-      LevelResult L;
+      LevelResult& L = levels.emplace_back();  // a level cut short by Ctrl-C stays in the report with what it did
       L.name = c.level_name(level);
       const auto tl = std::chrono::steady_clock::now();
       const long runs_before = store.runs_made(), evals_before = cal.evaluations();
+      finish_level = [&, tl, runs_before, evals_before] {
+        L.evaluations = cal.evaluations() - evals_before;
+        L.runs = store.runs_made() - runs_before;
+        L.wall_s = seconds_since(tl);
+        std::tie(L.distinct_runs, L.run_wall_s) = cal.take_level_runs();
+      };
       const long budget = level < c.fidelities.size() ? c.fidelities[level].max_evaluations : c.options.max_evaluations;
       // starts in [0, 1]^p: the file's (or the previous level's optimum), then a Latin hypercube
       std::vector<std::vector<double>> starts;
@@ -513,11 +521,8 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         L.status.push_back(r.status);
       }
       x_best = L.best_x;
-      L.evaluations = cal.evaluations() - evals_before;
-      L.runs = store.runs_made() - runs_before;
-      L.wall_s = seconds_since(tl);
-      std::tie(L.distinct_runs, L.run_wall_s) = cal.take_level_runs();
-      levels.push_back(L);
+      finish_level();
+      finish_level = nullptr;
     }
     // the residual Jacobian at the optimum: central differences (one-sided at a bound)
     if (best_eval.failed) flags.push_back("every evaluation failed: " + best_eval.failure);
@@ -553,6 +558,10 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
     }
   } catch (const Interrupted&) {
     status = "interrupted";
+    if (finish_level) {
+      finish_level();
+      levels.back().status.push_back("INTERRUPTED");
+    }
   }
   const std::pair<long, double> after = cal.take_level_runs();  // the Jacobian's and the predictions' runs
   // the report, from what was done
@@ -566,11 +575,11 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   json lv = json::array();
   for (const auto& L : levels)
     lv.push_back({{"name", L.name}, {"evaluations", L.evaluations}, {"runs", L.runs}, {"distinct_runs", L.distinct_runs}, {"wall_s", L.wall_s},
-                  {"run_wall_s", L.run_wall_s}, {"objective", L.best},
-                  {"optimum", x_json(c, L.best_x)}, {"nlopt_status", L.status}});
+                  {"run_wall_s", L.run_wall_s}, {"objective", std::isfinite(L.best) ? json(L.best) : json(nullptr)},
+                  {"optimum", x_json(c, L.best_x.empty() ? x_best : L.best_x)}, {"nlopt_status", L.status}});
   report["levels"] = lv;
   json diffs = json::array();
-  if (levels.size() == last + 1 && levels.size() > 1)
+  if (status == "completed" && levels.size() == last + 1 && levels.size() > 1)
     for (size_t l = 0; l + 1 < levels.size(); ++l) {
       json rel = json::object();
       for (size_t k = 0; k < c.parameters.size(); ++k)
