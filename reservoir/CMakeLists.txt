@@ -1,5 +1,5 @@
 # reservoir: 1-D depletion / compaction / stress-transfer model on SUNDIALS (CVODE), reading tables.
-add_library(reservoir_lib SHARED cvode.cpp rock.cpp depletion.cpp analytic.cpp verification.cpp geomechanics.cpp field.cpp forecast.cpp)
+add_library(reservoir_lib SHARED band_lu.cpp cvode.cpp rock.cpp depletion.cpp analytic.cpp verification.cpp geomechanics.cpp field.cpp forecast.cpp)
 set_target_properties(reservoir_lib PROPERTIES OUTPUT_NAME reservoir)
 target_include_directories(reservoir_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(reservoir_lib PUBLIC porelab::upscale porelab::common SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared

@@ -10,9 +10,13 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
+
+#include "band_lu.h"
 
 namespace reservoir {
 
@@ -47,6 +51,173 @@ struct Cvode::Impl {
 };
 
 namespace {
+
+// Debian 12's SUNDIALS (6.4.1) is compiled without optimisation, and CVODE spends much of a
+// reservoir solve in its serial vector kernels and band LU.  The kernels CVODE calls per Newton
+// iteration and step are replaced here by the same operations compiled with the project's flags:
+// the serial vector's ops table (copied by every clone, so CVODE's own work vectors inherit it)
+// and the band linear solver (band_lu.h on SUNBandMatrix storage).  Semantics are SUNDIALS' own;
+// results agree to rounding.
+namespace kernels {
+inline double* data(N_Vector v) { return NV_DATA_S(v); }
+inline sunindextype size(N_Vector v) { return NV_LENGTH_S(v); }
+
+// z[i] = f(x[i]) and z[i] = f(x[i], y[i]), inlined
+template <class F>
+void unary(N_Vector x, N_Vector z, F f) {
+  const double* xd = data(x);
+  double* zd = data(z);
+  const sunindextype n = size(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = f(xd[i]);
+}
+template <class F>
+void binary(N_Vector x, N_Vector y, N_Vector z, F f) {
+  const double *xd = data(x), *yd = data(y);
+  double* zd = data(z);
+  const sunindextype n = size(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = f(xd[i], yd[i]);
+}
+
+void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
+  binary(x, y, z, [a, b](double u, double v) { return a * u + b * v; });
+}
+void constant(sunrealtype c, N_Vector z) { unary(z, z, [c](double) { return c; }); }
+void prod(N_Vector x, N_Vector y, N_Vector z) {
+  binary(x, y, z, [](double u, double v) { return u * v; });
+}
+void div(N_Vector x, N_Vector y, N_Vector z) {
+  binary(x, y, z, [](double u, double v) { return u / v; });
+}
+void scale(sunrealtype c, N_Vector x, N_Vector z) { unary(x, z, [c](double u) { return c * u; }); }
+void abs(N_Vector x, N_Vector z) { unary(x, z, [](double u) { return std::abs(u); }); }
+void inv(N_Vector x, N_Vector z) { unary(x, z, [](double u) { return 1.0 / u; }); }
+void add_const(N_Vector x, sunrealtype b, N_Vector z) { unary(x, z, [b](double u) { return u + b; }); }
+void compare(sunrealtype c, N_Vector x, N_Vector z) {
+  unary(x, z, [c](double u) { return std::abs(u) >= c ? 1.0 : 0.0; });
+}
+sunrealtype wrms_norm(N_Vector x, N_Vector w) {
+  const double *xd = data(x), *wd = data(w);
+  const sunindextype n = size(x);
+  double sum = 0;
+  for (sunindextype i = 0; i < n; ++i) sum += (xd[i] * wd[i]) * (xd[i] * wd[i]);
+  return std::sqrt(sum / static_cast<double>(n));
+}
+sunrealtype max_norm(N_Vector x) {
+  const double* xd = data(x);
+  const sunindextype n = size(x);
+  double m = 0;
+  for (sunindextype i = 0; i < n; ++i) m = std::max(m, std::abs(xd[i]));
+  return m;
+}
+// z = sum_k c[k] X[k] (z may be any X[k]: each entry reads all inputs before it is written)
+int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
+  if (nv < 1) return -1;
+  double* zd = data(z);
+  const sunindextype n = size(z);
+  if (nv == 1) {
+    scale(c[0], X[0], z);
+    return 0;
+  }
+  if (nv == 2) {
+    linear_sum(c[0], X[0], c[1], X[1], z);
+    return 0;
+  }
+  // in groups of three vectors: one pass over z per group
+  const double* x0 = data(X[0]);
+  int k = 1;
+  {
+    const double *x1 = data(X[1]), *x2 = data(X[2]);
+    const double c0 = c[0], c1 = c[1], c2 = c[2];
+    for (sunindextype i = 0; i < n; ++i) zd[i] = c0 * x0[i] + c1 * x1[i] + c2 * x2[i];
+    k = 3;
+  }
+  for (; k + 1 < nv; k += 2) {
+    const double *xa = data(X[k]), *xb = data(X[k + 1]);
+    const double ca = c[k], cb = c[k + 1];
+    for (sunindextype i = 0; i < n; ++i) zd[i] += ca * xa[i] + cb * xb[i];
+  }
+  if (k < nv) {
+    const double* xa = data(X[k]);
+    const double ca = c[k];
+    for (sunindextype i = 0; i < n; ++i) zd[i] += ca * xa[i];
+  }
+  return 0;
+}
+// Z[k] = a[k] x + Y[k]
+int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  if (nv < 1) return -1;
+  const double* xd = data(x);
+  const sunindextype n = size(x);
+  for (int k = 0; k < nv; ++k) {
+    const double* yd = data(Y[k]);
+    double* zd = data(Z[k]);
+    const double ak = a[k];
+    for (sunindextype i = 0; i < n; ++i) zd[i] = ak * xd[i] + yd[i];
+  }
+  return 0;
+}
+
+// A serial vector whose hot operations are the ones above.
+N_Vector optimised(N_Vector v) {
+  N_Vector_Ops o = v->ops;
+  o->nvlinearsum = linear_sum;
+  o->nvconst = constant;
+  o->nvprod = prod;
+  o->nvdiv = div;
+  o->nvscale = scale;
+  o->nvabs = abs;
+  o->nvinv = inv;
+  o->nvaddconst = add_const;
+  o->nvcompare = compare;
+  o->nvwrmsnorm = wrms_norm;
+  o->nvmaxnorm = max_norm;
+  o->nvlinearcombination = linear_combination;
+  o->nvscaleaddmulti = scale_add_multi;
+  return v;
+}
+
+// The band direct solver: LU of the SUNBandMatrix CVODE hands to setup, solved in place.
+struct BandSolver {
+  std::vector<std::int64_t> pivots;
+  int last_flag = SUNLS_SUCCESS;
+};
+BandSolver* content(SUNLinearSolver s) { return static_cast<BandSolver*>(s->content); }
+
+SUNLinearSolver band_solver(sunindextype n, SUNContext ctx) {
+  SUNLinearSolver s = SUNLinSolNewEmpty(ctx);
+  if (!s) return nullptr;
+  s->content = new BandSolver{std::vector<std::int64_t>(static_cast<size_t>(n)), SUNLS_SUCCESS};
+  s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  s->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  s->ops->initialize = [](SUNLinearSolver ls) { return content(ls)->last_flag = SUNLS_SUCCESS; };
+  s->ops->setup = [](SUNLinearSolver ls, SUNMatrix A) {
+    BandSolver& b = *content(ls);
+    if (SUNMatGetID(A) != SUNMATRIX_BAND || SM_COLUMNS_B(A) != static_cast<sunindextype>(b.pivots.size()))
+      return b.last_flag = SUNLS_ILL_INPUT;
+    const long zero_pivot =
+        band_lu_factor(SM_COLS_B(A), SM_COLUMNS_B(A), SM_UBAND_B(A), SM_LBAND_B(A), SM_SUBAND_B(A), b.pivots.data());
+    return b.last_flag = zero_pivot > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;  // > 0: recoverable
+  };
+  s->ops->solve = [](SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype) {
+    BandSolver& c = *content(ls);
+    scale(1.0, b, x);
+    band_lu_solve(SM_COLS_B(A), SM_COLUMNS_B(A), SM_LBAND_B(A), SM_SUBAND_B(A), c.pivots.data(), NV_DATA_S(x));
+    return c.last_flag = SUNLS_SUCCESS;
+  };
+  s->ops->lastflag = [](SUNLinearSolver ls) { return static_cast<sunindextype>(content(ls)->last_flag); };
+  s->ops->free = [](SUNLinearSolver ls) {
+    if (!ls) return 0;
+    delete content(ls);
+    ls->content = nullptr;
+    SUNLinSolFreeEmpty(ls);
+    return 0;
+  };
+  return s;
+}
+}  // namespace kernels
+}  // namespace
+
+namespace {
 template <class P>
 P* check_ptr(P* p, const char* call) {
   if (!p) throw SolverError(std::string("CVODE: ") + call + " returned no object (out of memory?)");
@@ -62,7 +233,7 @@ Cvode::Cvode(Rhs rhs, const std::vector<double>& y0, double t0, const CvodeOptio
   Impl& m = *impl_;
   m.check(SUNContext_Create(nullptr, &m.ctx), "SUNContext_Create", t0);
   const auto n = static_cast<sunindextype>(y0.size());
-  m.y = check_ptr(N_VNew_Serial(n, m.ctx), "N_VNew_Serial");
+  m.y = kernels::optimised(check_ptr(N_VNew_Serial(n, m.ctx), "N_VNew_Serial"));
   for (sunindextype k = 0; k < n; ++k) NV_Ith_S(m.y, k) = y0[static_cast<size_t>(k)];
   m.mem = check_ptr(CVodeCreate(CV_BDF, m.ctx), "CVodeCreate");
   // CVODE's message goes into the exception instead of stderr.
@@ -84,13 +255,13 @@ Cvode::Cvode(Rhs rhs, const std::vector<double>& y0, double t0, const CvodeOptio
     if (o.atol.size() != y0.size())
       throw SolverError("CVODE: " + std::to_string(o.atol.size()) + " absolute tolerances for " +
                         std::to_string(y0.size()) + " components");
-    m.atol = check_ptr(N_VNew_Serial(n, m.ctx), "N_VNew_Serial");
+    m.atol = kernels::optimised(check_ptr(N_VNew_Serial(n, m.ctx), "N_VNew_Serial"));
     for (sunindextype k = 0; k < n; ++k) NV_Ith_S(m.atol, k) = o.atol[static_cast<size_t>(k)];
     m.check(CVodeSVtolerances(m.mem, o.rtol, m.atol), "CVodeSVtolerances", t0);
   }
   if (o.lower_bandwidth >= 0 && o.upper_bandwidth >= 0) {
     m.A = check_ptr(SUNBandMatrix(n, o.upper_bandwidth, o.lower_bandwidth, m.ctx), "SUNBandMatrix");
-    m.LS = check_ptr(SUNLinSol_Band(m.y, m.A, m.ctx), "SUNLinSol_Band");
+    m.LS = check_ptr(kernels::band_solver(n, m.ctx), "band linear solver");
   } else {
     m.A = check_ptr(SUNDenseMatrix(n, n, m.ctx), "SUNDenseMatrix");
     m.LS = check_ptr(SUNLinSol_Dense(m.y, m.A, m.ctx), "SUNLinSol_Dense");
@@ -125,7 +296,7 @@ void Cvode::set_quadratures(const std::vector<double>& q0, QuadRhs rhs) {
   Impl& m = *impl_;
   quad_rhs_ = std::move(rhs);
   q_ = q0;
-  m.q = check_ptr(N_VNew_Serial(static_cast<sunindextype>(q0.size()), m.ctx), "N_VNew_Serial");
+  m.q = kernels::optimised(check_ptr(N_VNew_Serial(static_cast<sunindextype>(q0.size()), m.ctx), "N_VNew_Serial"));
   for (size_t k = 0; k < q0.size(); ++k) NV_Ith_S(m.q, static_cast<sunindextype>(k)) = q0[k];
   auto fq = [](sunrealtype t, N_Vector y, N_Vector qdot, void* self) -> int {
     return static_cast<Cvode*>(self)->quad_rhs_(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot));

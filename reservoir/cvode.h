@@ -2,7 +2,8 @@
 // model: y' = f(t, y), integrated by variable-order, variable-step BDF (orders 1-5) with a
 // modified Newton iteration.
 // The Newton systems (I - gamma J) dx = r use a direct linear solver: dense, or banded
-// (SUNBandMatrix + SUNLinSol_Band) with either a user Jacobian (set_band_jacobian) or CVODE's
+// (a SUNBandMatrix factored by band_lu.h: SUNDIALS' band algorithm built with the project's flags,
+// as are the serial vectors' hot kernels) with either a user Jacobian (set_band_jacobian) or CVODE's
 // banded difference quotients, which cost (lower + upper + 1) right-hand-side evaluations per
 // Jacobian.  Optional root finding (set_roots) and restarts (reinit).  Owns the SUNContext, vectors,
 // matrix, linear solver and integrator memory; every failing call becomes a

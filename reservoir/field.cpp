@@ -487,6 +487,12 @@ Field load_field_text(const std::string& text, const std::string& path) {
     f.output_interval_s = positive(sc, "output_interval", dim::time);
     sc.require(f.output_interval_s <= f.end_s, "output_interval", "must not exceed end");
     sc.require(f.end_s / f.output_interval_s <= 1e6, "output_interval", "gives more than 1e6 outputs");
+    if (sc.has("profile_interval")) {
+      const double every = positive(sc, "profile_interval", dim::time) / f.output_interval_s;
+      sc.require(every >= 1 - 1e-9 && std::abs(every - std::round(every)) <= 1e-6 * every, "profile_interval",
+                 "must be a whole multiple of output_interval");
+      f.profile_every = std::lround(every);
+    }
     sc.finish();
   }
   if (auto so = top.optional_table("solver")) {

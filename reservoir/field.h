@@ -61,6 +61,10 @@ struct Field {
   std::optional<DepletionSetup> depletion;
   std::optional<upscale::TableData> rock_table;  // when the rock comes from a table
   double end_s = 0, output_interval_s = 0;
+  // profiles.csv holds every cell at every profile_every-th output time (t = 0 and the last always);
+  // forecast.h5 holds every cell at every output ([schedule] profile_interval, a whole multiple of
+  // output_interval; default every output)
+  long profile_every = 1;
   SolveOptions solver;
   std::optional<SubsidenceConfig> subsidence;
   std::optional<StressTransferConfig> stress_transfer;

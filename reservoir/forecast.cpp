@@ -43,7 +43,7 @@ struct DepletionRun {
     double time_s, dsigma_v_Pa, dp_Pa, sigma_v_Pa, lambda;
   };
   std::vector<Drivers> column;
-  std::vector<std::vector<double>> prof_c, prof_lambda;
+  std::vector<std::vector<double>> prof_c, prof_lambda, prof_branch, prof_exposure, prof_e_ratio, prof_dh_diss, prof_strength;
   std::string error;
   bool interrupted = false;
 };
@@ -87,6 +87,7 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
   auto& prof_phi = r.prof_phi;
   auto& prof_k = r.prof_k;
   auto& prof_dh = r.prof_dh;
+  std::vector<double> profile_row;
   auto report = [&](const Snapshot& snap) {
     Snapshot o = snap;
     std::vector<double> lambda, e_ratio, dh_diss;
@@ -105,8 +106,20 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
         o.compaction_max_m = std::max(o.compaction_max_m, o.compaction_m[i]);
       }
       r.prof_lambda.push_back(lambda);
+      r.prof_e_ratio.push_back(e_ratio);
+      r.prof_dh_diss.push_back(dh_diss);
+      if (const auto& st = f.dissolution->table.strength) {
+        std::vector<double> ratio(lambda.size());
+        const double s0 = (*st)(f.dissolution->law.initial);
+        for (size_t i = 0; i < lambda.size(); ++i) ratio[i] = (*st)(lambda[i]) / s0;
+        r.prof_strength.push_back(std::move(ratio));
+      }
     }
-    if (transport) r.prof_c.push_back(o.concentration);
+    if (transport) {
+      r.prof_c.push_back(o.concentration);
+      r.prof_exposure.push_back(o.exposure_s);
+    }
+    r.prof_branch.push_back(o.unloading_branch);
     if (f.stress_transfer && f.stress_transfer->coupled) {
       const size_t c = f.stress_transfer->cell;
       const StressTransferConfig& st = *f.stress_transfer;
@@ -144,17 +157,21 @@ void run_depletion(const Field& f, const std::filesystem::path& out, bool quiet,
     r.mass_scale = std::max({r.mass_scale, std::abs(o.produced_kg), std::abs(o.influx_kg)});
     if (r.mass_scale > 0)
       max_mass_error = std::max(max_mass_error, std::abs(o.produced_kg - o.influx_kg - o.stored_change_kg) / r.mass_scale);
-    for (size_t i = 0; i < o.pressure_Pa.size(); ++i) {
-      std::vector<double> prow{o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i],
-                               o.max_effective_stress_Pa[i], o.unloading_branch[i], o.porosity[i], o.k_over_k0[i], o.compaction_m[i]};
+    // profiles.csv at every profile_every-th output (forecast.h5 has them all)
+    const long k = series->rows() - 1;  // this output's index, t = 0 being 0
+    const bool text_profile = k % f.profile_every == 0 || o.time_s >= times.back();
+    std::vector<double>& prow = profile_row;  // reused: one row per cell
+    for (size_t i = 0; text_profile && i < o.pressure_Pa.size(); ++i) {
+      prow.assign({o.time_s, static_cast<double>(i), g.centre[i], o.pressure_Pa[i], o.effective_stress_Pa[i], o.max_effective_stress_Pa[i],
+                   o.unloading_branch[i], o.porosity[i], o.k_over_k0[i], o.compaction_m[i]});
       if (transport) prow.insert(prow.end(), {o.concentration[i], o.exposure_s[i]});
       if (dissolution) {
         prow.insert(prow.end(), {lambda[i], e_ratio[i], dh_diss[i]});
-        if (const auto& st = f.dissolution->table.strength) prow.push_back((*st)(lambda[i]) / (*st)(f.dissolution->law.initial));
+        if (f.dissolution->table.strength) prow.push_back(r.prof_strength.back()[i]);
       }
       profiles.row(prow, /*flush=*/false);
     }
-    profiles.flush();  // one output time at once
+    if (text_profile) profiles.flush();  // one output time at once
     prof_p.push_back(o.pressure_Pa);
     prof_s.push_back(o.effective_stress_Pa);
     r.prof_smax.push_back(o.max_effective_stress_Pa);
@@ -296,6 +313,11 @@ void write_forecast_files(const Field& f, const std::filesystem::path& out, cons
     write2d("compaction_m", d.prof_dh, "m");
     if (!d.prof_c.empty()) write2d("concentration", d.prof_c, "1");
     if (!d.prof_lambda.empty()) write2d("lambda", d.prof_lambda, "1");
+    write2d("unloading_branch", d.prof_branch, "1");
+    if (!d.prof_exposure.empty()) write2d("exposure_s", d.prof_exposure, "s");
+    if (!d.prof_e_ratio.empty()) write2d("youngs_over_initial", d.prof_e_ratio, "1");
+    if (!d.prof_dh_diss.empty()) write2d("dissolution_compaction_m", d.prof_dh_diss, "m");
+    if (!d.prof_strength.empty()) write2d("strength_over_initial", d.prof_strength, "1");
   }
   if (stress) {
     porelab::h5::Group tg = h5.create_group("stress_transfer");

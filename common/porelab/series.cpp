@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <iterator>
 #include <set>
@@ -52,21 +53,26 @@ SeriesWriter::SeriesWriter(std::filesystem::path csv, std::vector<std::string> c
   if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
 }
 
-void SeriesWriter::row(const std::vector<double>& v, bool flush) {
-  if (v.size() != names_.size())
-    throw Error(fmt::format("output: series row has {} values, but {} columns are declared ({})", v.size(), names_.size(),
+void SeriesWriter::row(const std::vector<double>& v, bool flush) { row(v.data(), v.size(), flush); }
+
+void SeriesWriter::row(const double* v, size_t n, bool flush) {
+  if (n != names_.size())
+    throw Error(fmt::format("output: series row has {} values, but {} columns are declared ({})", n, names_.size(),
                             fmt::join(names_, ", ")));
   for (size_t c = 0; c < appended_.size(); ++c) appended_[c].append(v[c]);
   if (keep_)
-    for (size_t c = 0; c < v.size(); ++c) kept_[c].push_back(v[c]);
+    for (size_t c = 0; c < n; ++c) kept_[c].push_back(v[c]);
   errno = 0;
-  line_.clear();
-  for (size_t c = 0; c < v.size(); ++c) {
-    if (c) line_.push_back(',');
-    fmt::format_to(std::back_inserter(line_), "{}", v[c]);
+  // the shortest text that reads back to the same double (std::to_chars), at most 24 characters
+  line_.resize(25 * n + 1);
+  char* p = line_.data();
+  char* const end = p + line_.size();
+  for (size_t c = 0; c < n; ++c) {
+    if (c) *p++ = ',';
+    p = std::to_chars(p, end, v[c]).ptr;
   }
-  line_.push_back('\n');
-  out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+  *p++ = '\n';
+  out_.write(line_.data(), static_cast<std::streamsize>(p - line_.data()));
   if (flush) out_ << std::flush;
   if (!out_) throw Error(fmt::format("output: cannot write '{}': {}", path_.string(), errno ? std::strerror(errno) : "write failed"));
   ++rows_;

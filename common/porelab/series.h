@@ -1,5 +1,5 @@
 // Time series, one row per output, as every porelab program writes them: a CSV (header row = the
-// column names; values with 17 significant digits, so they read back exactly; flushed and checked
+// column names; each value as the shortest text that reads back to the same double; flushed and checked
 // after each row, so a full disk ends the run naming the file) and HDF5 datasets with a `unit`
 // attribute, either appended row by row (an extendible dataset per column in a group: a run killed
 // between rows leaves every row before it) or written at the end from the rows kept in memory.
@@ -36,6 +36,7 @@ class SeriesWriter {
   // One value per column, in order; flushed to the file unless `flush` is false (then flush()
   // once after a block of rows, e.g. every cell of one output time).
   void row(const std::vector<double>& values, bool flush = true);
+  void row(const double* values, size_t count, bool flush = true);
   void flush();
 
   const std::vector<std::string>& columns() const { return names_; }

@@ -136,19 +136,32 @@ int bench(int cells, double years, const std::vector<std::string>& fields, const
     }
     fmt::print("model alone (every monthly state, no files), best of 3: {:.4f} s\n", best_model);
     const auto dir = std::filesystem::temp_directory_path() / fmt::format("porelab_reservoir_bench_{}", ::getpid());
-    double best = 1e300, best_solver = 0;
     nlohmann::json s;
-    for (int rep = 0; rep < 3; ++rep) {
-      s = run_forecast(f, dir, /*quiet=*/true, /*overwrite=*/true);
-      if (s["wall_s"].get<double>() < best) {
-        best = s["wall_s"].get<double>();
-        best_solver = s["solver_wall_s"].get<double>();
+    // best of 3 whole forecasts: wall time and the solve's share
+    auto forecast = [&](const Field& field) {
+      double best = 1e300, best_solver = 0;
+      for (int rep = 0; rep < 3; ++rep) {
+        s = run_forecast(field, dir, /*quiet=*/true, /*overwrite=*/true);
+        if (s["wall_s"].get<double>() < best) {
+          best = s["wall_s"].get<double>();
+          best_solver = s["solver_wall_s"].get<double>();
+        }
       }
+      return std::pair{best, best_solver};
+    };
+    const auto [best, best_solver] = forecast(f);
+    const double text_every = f.profile_every * f.output_interval_s / (365.25 * 86400);
+    fmt::print("whole forecast (series and every cell at every output in forecast.h5, profiles.csv every {:g} yr, stress column, "
+               "summary), best of 3: {:.4f} s, of which the solve with its outputs {:.4f} s {}\n",
+               text_every, best, best_solver, best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
+    if (f.profile_every > 1) {
+      Field every = f;
+      every.profile_every = 1;
+      const auto [all, all_solver] = forecast(every);
+      fmt::print("  with profiles.csv at every output as well ({:.0f} MB of text), best of 3: {:.4f} s\n",
+                 static_cast<double>(std::filesystem::file_size(dir / "profiles.csv")) / 1e6, all);
     }
     std::filesystem::remove_all(dir);
-    fmt::print("whole forecast (series, profiles of every cell at every output, HDF5, stress column), best of 3: {:.4f} s, "
-               "of which the solve with its outputs {:.4f} s {}\n",
-               best, best_solver, best < 1 ? "(< 1 s target met)" : "(over the 1 s target)");
     const auto& c = s["cvode"];
     fmt::print("CVODE: {} steps, {} rhs evaluations (+{} for Jacobians), {} Newton iterations ({} convergence failures), "
                "{} Jacobian evaluations, {} error-test failures; mass balance {:.1e}\n",

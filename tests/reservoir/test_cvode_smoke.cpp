@@ -1,11 +1,21 @@
 // SUNDIALS smoke test: CVODE (BDF + dense Newton) on y' = -k y, y(0) = 1 against y = exp(-k t)
 // (weighted global error |err| / (rtol |y| + atol) < 100: CVODE controls the local error, the
 // global one accumulates over ~100 steps; cf. SUNDIALS' check_ans), and a failing
-// right-hand side surfacing as an error that names the call and the time.
+// right-hand side surfacing as an error that names the call and the time; the band LU of the
+// Newton systems against SUNDIALS' own.
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <sundials/sundials_band.h>
+#include <sundials/sundials_context.h>
+#include <sunmatrix/sunmatrix_band.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "band_lu.h"
 #include "cvode.h"
 
 TEST(CvodeSmoke, ExponentialDecay) {
@@ -70,4 +80,65 @@ TEST(CvodeSmoke, BandedJacobianAndRoot) {
   EXPECT_EQ(y[n / 2], 0.0);
   EXPECT_GT(solver.stats().jac_evals, 0);
   EXPECT_EQ(solver.stats().jac_rhs_evals, 0) << "the user Jacobian replaces difference quotients";
+}
+
+// The band LU that solves CVODE's Newton systems (band_lu.h) against SUNDIALS' own band LU
+// (SUNDlsMat_bandGBTRF/GBTRS, the algorithm SUNLinSol_Band runs) on the same storage, and by the
+// residual |A x - b| computed from the matrix entries: random band matrices, including weak
+// diagonals (row interchanges on most columns) and bandwidths clipped by a small n.
+TEST(BandLu, AgreesWithSundialsBandSolverAndSolves) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  SUNContext ctx = nullptr;
+  ASSERT_EQ(SUNContext_Create(nullptr, &ctx), 0);
+  struct Case {
+    sunindextype n, mu, ml;
+    double diagonal;
+  };
+  for (const Case c : {Case{2004, 2, 3, 10.0}, Case{2004, 2, 3, 0.01}, Case{50, 5, 1, 0.0}, Case{4, 3, 3, 0.5}, Case{1, 0, 0, 2.0}}) {
+    SUNMatrix a = SUNBandMatrix(c.n, c.mu, c.ml, ctx), b = SUNBandMatrix(c.n, c.mu, c.ml, ctx);
+    std::vector<std::vector<double>> dense(static_cast<size_t>(c.n), std::vector<double>(static_cast<size_t>(c.n), 0.0));
+    for (sunindextype j = 0; j < c.n; ++j)
+      for (sunindextype i = std::max<sunindextype>(0, j - c.mu); i <= std::min(c.n - 1, j + c.ml); ++i) {
+        const double v = i == j ? c.diagonal + 0.1 * u(rng) : u(rng);
+        SM_ELEMENT_B(a, i, j) = SM_ELEMENT_B(b, i, j) = v;
+        dense[static_cast<size_t>(i)][static_cast<size_t>(j)] = v;
+      }
+    std::vector<double> rhs(static_cast<size_t>(c.n));
+    for (double& r : rhs) r = u(rng);
+    std::vector<std::int64_t> ours(static_cast<size_t>(c.n));
+    std::vector<sunindextype> theirs(static_cast<size_t>(c.n));
+    ASSERT_EQ(reservoir::band_lu_factor(SM_COLS_B(a), c.n, c.mu, c.ml, SM_SUBAND_B(a), ours.data()), 0) << "n " << c.n;
+    ASSERT_EQ(SUNDlsMat_bandGBTRF(SM_COLS_B(b), c.n, c.mu, c.ml, SM_SUBAND_B(b), theirs.data()), 0);
+    std::vector<double> x = rhs, y = rhs;
+    reservoir::band_lu_solve(SM_COLS_B(a), c.n, c.ml, SM_SUBAND_B(a), ours.data(), x.data());
+    SUNDlsMat_bandGBTRS(SM_COLS_B(b), c.n, SM_SUBAND_B(b), c.ml, theirs.data(), y.data());
+    long interchanges = 0;
+    double worst_residual = 0, worst_difference = 0, scale = 0;
+    for (sunindextype i = 0; i < c.n; ++i) {
+      const auto k = static_cast<size_t>(i);
+      EXPECT_EQ(ours[k], theirs[k]) << "pivot of column " << i << ", n " << c.n;
+      interchanges += ours[k] != i;
+      double r = -rhs[k];
+      for (size_t j = 0; j < dense.size(); ++j) r += dense[k][j] * x[j];
+      worst_residual = std::max(worst_residual, std::abs(r));
+      worst_difference = std::max(worst_difference, std::abs(x[k] - y[k]));
+      scale = std::max(scale, std::abs(y[k]));
+    }
+    EXPECT_LT(worst_residual, 1e-12 * std::max(1.0, scale)) << "n " << c.n << " diagonal " << c.diagonal;
+    EXPECT_LE(worst_difference, 1e-13 * scale) << "n " << c.n << " diagonal " << c.diagonal;
+    if (c.diagonal < 0.1 && c.n > 10) {
+      EXPECT_GT(interchanges, c.n / 4) << "the weak-diagonal case must pivot";
+    }
+    SUNMatDestroy(a);
+    SUNMatDestroy(b);
+  }
+  // an exactly singular column: reported as its 1-based index
+  SUNMatrix s = SUNBandMatrix(3, 1, 1, ctx);
+  SM_ELEMENT_B(s, 0, 0) = 1;
+  SM_ELEMENT_B(s, 2, 2) = 1;  // column 1 all zero
+  std::vector<std::int64_t> p(3);
+  EXPECT_EQ(reservoir::band_lu_factor(SM_COLS_B(s), 3, 1, 1, SM_SUBAND_B(s), p.data()), 2);
+  SUNMatDestroy(s);
+  SUNContext_Free(&ctx);
 }

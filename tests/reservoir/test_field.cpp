@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -118,8 +119,21 @@ TEST(Forecast, WritesEveryOutputWithUnits) {
   const auto h5 = porelab::h5::File::open(dir / "forecast.h5");
   EXPECT_EQ(h5.group("series").dataset("bhp_Pa").string_attribute("unit"), "Pa");
   std::vector<hsize_t> dims;
-  h5.group("profiles").read<double>("pressure_Pa", &dims);
-  EXPECT_EQ(dims, (std::vector<hsize_t>{25, 30}));
+  for (const char* q : {"pressure_Pa", "max_effective_stress_Pa", "unloading_branch", "compaction_m"}) {
+    h5.group("profiles").read<double>(q, &dims);
+    EXPECT_EQ(dims, (std::vector<hsize_t>{25, 30})) << q;  // every cell at every output
+  }
+  // profiles.csv at the field's profile_interval (1 yr): t = 0, 1 and 2 yr, every cell
+  std::ifstream prof(dir / "profiles.csv");
+  std::getline(prof, header);
+  std::set<std::string> times;
+  rows = 0;
+  for (std::string line; std::getline(prof, line); ++rows) times.insert(line.substr(0, line.find(',')));
+  EXPECT_EQ(rows, 3 * 30);
+  EXPECT_EQ(times, (std::set<std::string>{"0", "31557600", "63115200"}));
+  // the interval must be a whole number of outputs
+  EXPECT_THROW(load_field_text(replace(text, "profile_interval = \"1 yr\"", "profile_interval = \"45 d\""), fields + "bad.toml"),
+               porelab::Error);
   std::filesystem::remove_all(dir);
 }
 
