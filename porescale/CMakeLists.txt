@@ -26,6 +26,7 @@ add_library(porescale_lib SHARED
   lab/analysis.cpp
   lab/lab_test.cpp
   lab/cell.cpp
+  lab/isotropic_compaction.cpp
   lab/triaxial.cpp
   lab/lattice_elastic.cpp
   lab/uniaxial_strain.cpp

@@ -48,6 +48,7 @@ porelab_test(test_lab_servo porescale/test_lab_servo.cpp LIBS porelab::porescale
 porelab_test(test_lab_triaxial porescale/test_lab_triaxial.cpp LIBS porelab::porescale)
 porelab_test(test_lab_lattice porescale/test_lab_lattice.cpp LIBS porelab::porescale)
 porelab_test(test_lab_oedometer porescale/test_lab_oedometer.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
+porelab_test(test_lab_compaction porescale/test_lab_compaction.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 porelab_test(test_cli porescale/test_cli.cpp LIBS porelab::porescale nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>")
 add_dependencies(test_cli porescale_app)

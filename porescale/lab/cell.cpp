@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace porescale::lab {
@@ -242,6 +243,51 @@ double BoxCell::lateral_size() const { return 0.5 * (length_x() + length_y()); }
 
 nlohmann::json BoxCell::describe() const {
   return {{"shape", "cuboid"}, {"lo_m", {lo_.x(), lo_.y(), lo_.z()}}, {"hi_m", {hi_.x(), hi_.y(), hi_.z()}}};
+}
+
+ParticleExtent particle_extent(const ParticleStore& P) {
+  ParticleExtent e{Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY), Vec3::Zero(), 0.0};
+  for (size_t p = 0; p < P.size(); ++p) {
+    e.lo = e.lo.cwiseMin(P.position[p] - Vec3::Constant(P.radius[p]));
+    e.hi = e.hi.cwiseMax(P.position[p] + Vec3::Constant(P.radius[p]));
+  }
+  e.centre = Vec3(0.5 * (e.lo.x() + e.hi.x()), 0.5 * (e.lo.y() + e.hi.y()), e.lo.z());
+  for (size_t p = 0; p < P.size(); ++p) {
+    const Vec3 d = P.position[p] - e.centre;
+    e.radius = std::max(e.radius, std::hypot(d.x(), d.y()) + P.radius[p]);
+  }
+  return e;
+}
+
+std::unique_ptr<Cell> read_cell(const porelab::TomlTable& t, const ParticleStore& P, const std::string& shape, bool lateral,
+                                std::array<int, 2>& segments) {
+  const ParticleExtent e = particle_extent(P);
+  if (shape == "cylinder") {
+    t.document_default("radius", "the largest distance of a particle's surface from the axis");
+    t.document_default("height", "the particles' extent along the axis");
+    t.document_default("centre", "the centre of the particles' extent");
+    const double radius = t.quantity("radius", porelab::dim::length, e.radius);
+    t.require(radius > 0, "radius", "must be > 0");
+    const double height = t.quantity("height", porelab::dim::length, e.hi.z() - e.lo.z());
+    t.require(height > 0, "height", "must be > 0");
+    const Vec3 centre = t.vector("centre", porelab::dim::length, e.centre);
+    if (t.has("membrane_segments")) {
+      const std::vector<double> n = t.quantities("membrane_segments", porelab::dim::none);
+      t.require(n.size() == 2 && n[0] >= 3 && n[1] >= 1 && n[0] <= 10000 && n[1] <= 10000 && n[0] == std::floor(n[0]) &&
+                    n[1] == std::floor(n[1]),
+                "membrane_segments", "expected [around, along] integers, 3 <= around <= 10000, 1 <= along <= 10000");
+      segments = {static_cast<int>(n[0]), static_cast<int>(n[1])};
+    }
+    return std::make_unique<CylinderCell>(centre, radius, height, segments[0], lateral ? segments[1] : 0);
+  }
+  Vec3 lo = e.lo, hi = e.hi;
+  if (auto b = t.optional_table("box")) {
+    lo = b->vector("lo", porelab::dim::length);
+    hi = b->vector("hi", porelab::dim::length);
+    b->require((hi - lo).minCoeff() > 0, "hi", "must exceed lo in every component");
+    b->finish();
+  }
+  return std::make_unique<BoxCell>(lo, hi);
 }
 
 }  // namespace porescale::lab

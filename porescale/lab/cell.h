@@ -22,6 +22,7 @@
 // stress is its own normal force over its own patch, so a membrane holds sigma_3 segment by
 // segment, not just on average.
 #pragma once
+#include <array>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -127,5 +128,21 @@ class BoxCell final : public Cell {
  private:
   Vec3 lo_, hi_;
 };
+
+// The particles' extent: their bounding box, the centre of its base (the box's xy centre at its
+// lowest z) and the largest horizontal distance of a sphere's surface from the vertical axis
+// through that centre, m.
+struct ParticleExtent {
+  Vec3 lo, hi, centre;
+  double radius = 0.0;
+};
+ParticleExtent particle_extent(const ParticleStore& P);
+
+// A lab test's sample cell from its [test] keys: shape = "cylinder" (radius, height, centre;
+// default: the particles' extent; membrane_segments = [around, along], default `segments`) or
+// "cuboid" (box = {lo, hi}; default: the particles' bounding box).  lateral = false: a cylinder
+// with platens only (a UCS).  `segments` returns the cylinder's [around, along].
+std::unique_ptr<Cell> read_cell(const porelab::TomlTable& t, const ParticleStore& P, const std::string& shape, bool lateral,
+                                std::array<int, 2>& segments);
 
 }  // namespace porescale::lab

@@ -1,5 +1,6 @@
 // Virtual lab tests as registered models: `[test] kind = "triaxial"` (triaxial.cpp),
-// "uniaxial_strain" and "stressed_dissolution" (one file each, on box_test.h).  A LabTest builds the sample's
+// "uniaxial_strain" and "stressed_dissolution" (one file each, on box_test.h) and
+// "isotropic_compaction" (isotropic_compaction.cpp).  A LabTest builds the sample's
 // boundary (its own walls), drives the loading stages (wall servo targets and velocities, bond
 // changes), measures what a rock-mechanics lab reports and writes its own series columns and
 // summary keys.  Adding a test means one .cpp with a registrar (LabTestRegistry::add).

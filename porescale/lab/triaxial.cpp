@@ -10,30 +10,6 @@
 #include "lab/analysis.h"
 
 namespace porescale::lab {
-namespace {
-
-
-struct Extent {
-  Vec3 lo, hi, centre;
-  double radius;  // largest horizontal distance of a sphere surface from the centre axis
-};
-
-Extent particle_extent(const ParticleStore& P) {
-  Extent e{Vec3::Constant(INFINITY), Vec3::Constant(-INFINITY), Vec3::Zero(), 0.0};
-  for (size_t p = 0; p < P.size(); ++p) {
-    e.lo = e.lo.cwiseMin(P.position[p] - Vec3::Constant(P.radius[p]));
-    e.hi = e.hi.cwiseMax(P.position[p] + Vec3::Constant(P.radius[p]));
-  }
-  e.centre = Vec3(0.5 * (e.lo.x() + e.hi.x()), 0.5 * (e.lo.y() + e.hi.y()), e.lo.z());
-  for (size_t p = 0; p < P.size(); ++p) {
-    const Vec3 d = P.position[p] - e.centre;
-    e.radius = std::max(e.radius, std::hypot(d.x(), d.y()) + P.radius[p]);
-  }
-  return e;
-}
-
-
-}  // namespace
 
 // A curve point in checkpoints: its fields in order.
 void to_json(nlohmann::json& j, const TriaxialPoint& q) {
@@ -86,38 +62,13 @@ void TriaxialTest::configure(const porelab::TomlTable& t, Simulation& sim, uint6
   eq_.criterion = s_.equilibrium;
   if (sim.particles().size() == 0) t.fail("kind", "the triaxial test needs particles");
   const CellMaterials materials = cell_materials(t, sim);
-  const Extent e = particle_extent(sim.particles());
   has_membrane_ = s_.confining_stress > 0.0;
-  if (s_.shape == "cylinder") {
-    t.document_default("radius", "the largest distance of a particle's surface from the axis");
-    t.document_default("height", "the particles' extent along the axis");
-    t.document_default("centre", "the centre of the particles' extent");
-    const double radius = t.quantity("radius", porelab::dim::length, e.radius);
-    t.require(radius > 0, "radius", "must be > 0");
-    const double height = t.quantity("height", porelab::dim::length, e.hi.z() - e.lo.z());
-    t.require(height > 0, "height", "must be > 0");
-    const Vec3 centre = t.vector("centre", porelab::dim::length, e.centre);
-    if (t.has("membrane_segments")) {
-      const std::vector<double> n = t.quantities("membrane_segments", porelab::dim::none);
-      t.require(n.size() == 2 && n[0] >= 3 && n[1] >= 1 && n[0] <= 10000 && n[1] <= 10000 && n[0] == std::floor(n[0]) &&
-                    n[1] == std::floor(n[1]),
-                "membrane_segments", "expected [around, along] integers, 3 <= around <= 10000, 1 <= along <= 10000");
-      s_.segments_theta = static_cast<int>(n[0]);
-      s_.segments_z = static_cast<int>(n[1]);
-    }
-    // a UCS has platens only (no membrane rows)
-    cell_ = std::make_unique<CylinderCell>(centre, radius, height, s_.segments_theta, has_membrane_ ? s_.segments_z : 0);
-  } else {
+  if (s_.shape == "cuboid")
     t.require(has_membrane_, "confining_stress", "must be > 0 for a cuboid sample (its side walls cannot stand back for a UCS)");
-    Vec3 lo = e.lo, hi = e.hi;
-    if (auto b = t.optional_table("box")) {
-      lo = b->vector("lo", porelab::dim::length);
-      hi = b->vector("hi", porelab::dim::length);
-      b->require((hi - lo).minCoeff() > 0, "hi", "must exceed lo in every component");
-      b->finish();
-    }
-    cell_ = std::make_unique<BoxCell>(lo, hi);
-  }
+  std::array<int, 2> segments{s_.segments_theta, s_.segments_z};
+  cell_ = read_cell(t, sim.particles(), s_.shape, has_membrane_, segments);
+  s_.segments_theta = segments[0];
+  s_.segments_z = segments[1];
   cell_->build(sim, materials);
   t.finish();
   // quasi-static indicator inputs
@@ -168,7 +119,7 @@ void TriaxialTest::begin_shear(const Simulation& sim) {
   size0_ = cell_->lateral_size();
   // the particle ring at mid-height
   const ParticleStore& P = sim.particles();
-  const Extent e = particle_extent(P);
+  const ParticleExtent e = particle_extent(P);
   ring_centre_ = e.centre;
   double dmax = 0.0;
   for (double r : P.radius) dmax = std::max(dmax, 2.0 * r);

@@ -37,6 +37,7 @@
 #include "engine/simulation.h"
 #include "lab/lab_test.h"
 #include "run/runner.h"
+#include "lab_run.h"
 #include "scene/scene.h"
 #include "scratch.h"
 
@@ -45,18 +46,7 @@ using nlohmann::json;
 
 namespace {
 
-// The runner's loop (run/runner.cpp) without output: control, step, observe until the test ends.
-json run_test(const std::string& text, long max_steps = 2000000) {
-  Simulation sim;
-  Scene scene = load_scene_text(text, "test.toml", sim);
-  initialize_scene(scene, sim);
-  scene.test->start(sim);
-  for (long s = 0; s < max_steps && scene.test->control(sim); ++s) {
-    sim.step();
-    scene.test->observe(sim);
-  }
-  return scene.test->summary(sim);
-}
+json run_test(const std::string& text, long max_steps = 2000000) { return porelab_test::run_lab_test(text, max_steps); }
 
 // Through the runner (outputs; a checkpoint at the end), optionally restarted from `restart`.
 json run(const std::string& text, const std::filesystem::path& out, const std::filesystem::path& restart = {}) {
