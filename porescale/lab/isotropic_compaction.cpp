@@ -32,6 +32,7 @@ class IsotropicCompactionTest final : public StagedTest {
       t.require(target_porosity_ > 0 && target_porosity_ < 1, "target_porosity", "must be in (0, 1)");
     }
     if (t.has("unload_to")) {
+      t.require(!std::isfinite(target_porosity_), "unload_to", "not with target_porosity (the test ends on reaching it)");
       unload_to_ = t.quantity("unload_to", porelab::dim::pressure);
       t.require(unload_to_ > 0 && unload_to_ < stresses_.front(), "unload_to", "must be in (0, the first of stresses)");
     }
@@ -47,15 +48,32 @@ class IsotropicCompactionTest final : public StagedTest {
   }
 
   void start(Simulation& sim) override {
-    begin_stage(stage_name(0), sim);
     row_wanted_ = false;
-    servo(stresses_[0]);
+    next(sim, 0);
+    row_wanted_ = false;
   }
 
   bool control(Simulation&) override { return begin_step(); }
 
   void observe(const Simulation& sim) override {
     ++stage().steps;
+    const long n = static_cast<long>(stresses_.size());
+    if (index_ == n + 1) {  // settling between the stopped walls
+      if (!settled(sim)) return;
+      points_.push_back(point(sim, 0.0));
+      stage().end["porosity_1"] = porosity();
+      row_wanted_ = true;
+      finished_ = true;
+      return;
+    }
+    if (index_ < n && std::isfinite(target_porosity_) && porosity() <= target_porosity_) {
+      // reached while loading: the walls stop here and the sample settles between them
+      reached_at_ = stress_of(index_);
+      stop_energy_ = sim.elastic_energy();
+      stage().end = {{"criterion", fmt::format("porosity reached target_porosity = {:g}", target_porosity_)}, {"porosity_1", porosity()}};
+      next(sim, n + 1);
+      return;
+    }
     const double target = stress_of(index_);
     const bool done = equilibrated(sim, [&] {
       double dev = std::max(std::abs(cell_->axial_stress() / target - 1.0), std::abs(cell_->lateral_stress() / target - 1.0));
@@ -66,16 +84,12 @@ class IsotropicCompactionTest final : public StagedTest {
     stage().end["porosity_1"] = p["porosity_1"];
     points_.push_back(std::move(p));
     row_wanted_ = true;
-    const bool reached = std::isfinite(target_porosity_) && porosity() <= target_porosity_;
-    if (reached && !std::isfinite(reached_at_)) reached_at_ = target;
-    const bool loading = index_ < static_cast<long>(stresses_.size());
-    if (loading && !reached && index_ + 1 < static_cast<long>(stresses_.size())) {
+    if (index_ + 1 < n)
       next(sim, index_ + 1);
-    } else if (loading && unload_to_ > 0) {
-      next(sim, static_cast<long>(stresses_.size()));
-    } else {
-      finished_ = true;
-    }
+    else if (index_ < n && unload_to_ > 0)
+      next(sim, n);
+    else
+      finished_ = true;  // the last stage held (a target porosity not reached: target_reached_at_Pa null)
   }
 
   std::vector<std::string> series_columns() const override {
@@ -122,27 +136,60 @@ class IsotropicCompactionTest final : public StagedTest {
   void update_cell() override { cell_->update(); }
 
  private:
+  // Settled between stopped walls: the kinetic energy below equilibrium_kinetic_ratio times the
+  // elastic energy stored when the walls stopped, for `hold` checks in a row.  (Not the kinetic
+  // ratio of lab::Equilibrium: a frictionless packing held above its jamming density relaxes
+  // towards zero stored energy, and that ratio grows without bound.)
+  bool settled(const Simulation& sim) {
+    const EquilibriumCriterion& c = eq_.criterion;
+    if (++eq_steps_ % c.check_every != 0) return false;
+    const double ratio = (sim.translational_energy() + sim.rotational_energy()) / stop_energy_;
+    eq_.last_kinetic = ratio;
+    eq_.last_deviation = 0.0;
+    eq_.streak = ratio < c.kinetic_tolerance ? eq_.streak + 1 : 0;
+    if (eq_.streak >= c.hold) {
+      stage().end = {{"criterion", fmt::format("kinetic energy below {:g} of the elastic energy at the stop for {} checks {} steps apart",
+                                               c.kinetic_tolerance, c.hold, c.check_every)},
+                     {"kinetic_over_stop_energy", ratio}};
+      return true;
+    }
+    if (eq_steps_ >= c.max_steps)
+      throw Error(fmt::format("{} test: stage '{}' did not settle in {} steps (equilibrium_max_steps): kinetic energy {:.3g} of the "
+                              "elastic energy at the stop",
+                              kind(), stage().name, c.max_steps, ratio));
+    return false;
+  }
+
   template <class Self, class F>
   static void fields(Self& s, F&& f) {
+    f("stop_energy", s.stop_energy_);
     f("index", s.index_);
     f("points", s.points_);
     f("reached_at", s.reached_at_);
   }
 
-  // stage k: stresses_[k]; k == stresses_.size(): the unloading
-  double stress_of(long k) const { return k < static_cast<long>(stresses_.size()) ? stresses_[static_cast<size_t>(k)] : unload_to_; }
-  std::string stage_name(long k) const {
-    return k < static_cast<long>(stresses_.size()) ? fmt::format("compact {:g} MPa", 1e-6 * stress_of(k))
-                                                   : fmt::format("unload {:g} MPa", 1e-6 * unload_to_);
+  // stage k < n: stresses_[k]; k == n: the unloading; k == n + 1: settling at the target porosity
+  // between stopped walls (no stress target: 0)
+  double stress_of(long k) const {
+    const long n = static_cast<long>(stresses_.size());
+    return k < n ? stresses_[static_cast<size_t>(k)] : k == n ? unload_to_ : 0.0;
   }
-  void servo(double stress) {
-    cell_->axial_servo(stress, max_velocity_);
-    cell_->lateral_servo(stress, max_velocity_);
+  std::string stage_name(long k) const {
+    const long n = static_cast<long>(stresses_.size());
+    return k < n    ? fmt::format("compact {:g} MPa", 1e-6 * stress_of(k))
+           : k == n ? fmt::format("unload {:g} MPa", 1e-6 * unload_to_)
+                    : fmt::format("settle at porosity {:g}", target_porosity_);
   }
   void next(const Simulation& sim, long k) {
     index_ = k;
     begin_stage(stage_name(k), sim);
-    servo(stress_of(k));
+    if (k == static_cast<long>(stresses_.size()) + 1) {
+      cell_->axial_fixed();
+      cell_->lateral_fixed();
+    } else {
+      cell_->axial_servo(stress_of(k), max_velocity_);
+      cell_->lateral_servo(stress_of(k), max_velocity_);
+    }
   }
   double porosity() const { return 1.0 - solid_ / cell_->volume(); }
   static double coordination(const Simulation& sim) {
@@ -160,7 +207,7 @@ class IsotropicCompactionTest final : public StagedTest {
   }
 
   std::vector<double> stresses_;
-  double target_porosity_ = kNaN, unload_to_ = 0.0, max_velocity_ = 0.5, solid_ = 0.0, reached_at_ = kNaN;
+  double target_porosity_ = kNaN, unload_to_ = 0.0, max_velocity_ = 0.5, solid_ = 0.0, reached_at_ = kNaN, stop_energy_ = 0.0;
   std::unique_ptr<Cell> cell_;
   long index_ = 0;
   json points_ = json::array();

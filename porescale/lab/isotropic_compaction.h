@@ -9,12 +9,17 @@
 //   radius, height, centre          #   triaxial test's, default from the particles' extent
 //   membrane_segments = [8, 4]      # around x along the axis
 //   stresses = ["1 MPa", "10 MPa"]  # increasing; platens and lateral walls servo to each in turn
-//   target_porosity = 0.39          # optional: stop after the first stage at or below it
-//   unload_to = "0.1 MPa"           # optional: a last stage back down to this stress
+//   target_porosity = 0.39          # optional: once the porosity reaches it the walls stop and
+//                                   #   the sample settles between them (its kinetic energy below
+//                                   #   equilibrium_kinetic_ratio of the elastic energy stored at
+//                                   #   the stop); the test ends there
+//   unload_to = "0.1 MPa"           # optional, not with target_porosity: a last stage back down
 //   max_velocity = "0.5 m/s"        # servo speed limit
 //   wall_material, platen_material, lateral_material, equilibrium_* keys (lab_test.h)
 //
-// Each stage is held to lab::Equilibrium on the platens' mean stress, the lateral walls' mean
+// A frictionless packing under a constant stress keeps rearranging towards its random close
+// packing (creep; the kinetic ratio stays at 1e-2 for 1e5 steps), so target_porosity is the way to
+// a given porosity.  Each stage is held to lab::Equilibrium on the platens' mean stress, the lateral walls' mean
 // stress and every wall within 5x the tolerance.  At its end it records (compression positive):
 //   n = 1 - sum_i (4/3) pi r_i^3 / V,   V = A H (the cell's volume between its walls; spheres whole)
 //   Z = 2 N_c / N                       (mean coordination number: N_c touching pairs, N spheres)

@@ -7,8 +7,8 @@
 // and the porosity n = 1 - N^3 (4/3) pi R^3 / L^3.  Checked at each held stress (1 and 10 MPa, the
 // unloading to 0.5 MPa) within 1e-4 of the closed form at the measured platen stress; the servo
 // holds each target within the equilibrium tolerance (1%), the porosity falls on loading and comes
-// back on unloading (frictionless contacts are elastic), and target_porosity stops the loading
-// after the first stage at or below it.  Scene key errors name the key.
+// back on unloading (frictionless contacts are elastic), and target_porosity stops the walls
+// within a step of it, the sample then settling between them.  Scene key errors name the key.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -83,12 +83,15 @@ TEST(IsotropicCompaction, SimpleCubicBlockFollowsTheClosedFormAndRecoversOnUnloa
   EXPECT_NEAR(1 - std::numbers::pi / 6, lattice_porosity(1e-3), 1e-8);  // the closed form's zero-stress limit
 }
 
-TEST(IsotropicCompaction, TargetPorosityEndsTheLoading) {
+TEST(IsotropicCompaction, TargetPorosityStopsTheWallsThere) {
   const json s = run_test(block("stresses = [\"1 MPa\", \"10 MPa\", \"20 MPa\"]\ntarget_porosity = 0.47\n"));
   ASSERT_TRUE(s["complete"].get<bool>()) << s.dump(1);
-  ASSERT_EQ(s["points"].size(), 2u) << "stops after 10 MPa, the first stage at or below 0.47";
+  ASSERT_EQ(s["points"].size(), 2u) << "1 MPa held, then 0.47 reached on the way to 10 MPa and settled: " << s.dump(1);
   EXPECT_EQ(s["target_reached_at_Pa"].get<double>(), 10e6);
-  EXPECT_LE(s["points"][1]["porosity_1"].get<double>(), 0.47);
+  const double n = s["points"][1]["porosity_1"].get<double>();
+  EXPECT_LE(n, 0.47);
+  EXPECT_GT(n, 0.47 - 1e-5) << "the walls stop within a step of the target";
+  EXPECT_EQ(s["stages"].back()["name"], "settle at porosity 0.47");
 }
 
 TEST(IsotropicCompaction, BadKeysNameTheKey) {
@@ -108,4 +111,6 @@ TEST(IsotropicCompaction, BadKeysNameTheKey) {
   EXPECT_NE(e.find("'unload_to'"), std::string::npos) << e;
   e = error_of(block("stresses = [\"1 MPa\"]\ntarget_porosity = 1.5\n"));
   EXPECT_NE(e.find("'target_porosity'"), std::string::npos) << e;
+  e = error_of(block("stresses = [\"1 MPa\"]\ntarget_porosity = 0.4\nunload_to = \"0.5 MPa\"\n"));
+  EXPECT_NE(e.find("'unload_to'"), std::string::npos) << e;
 }
