@@ -31,6 +31,9 @@ class ContactLaw {
   virtual void set_materials(const MaterialTable& materials) = 0;
   // The [[material]] coefficients its sub-models read (Material::model), beyond the common ones.
   virtual std::vector<MaterialKey> material_keys() const = 0;
+  // Whether each contact keeps a rolling spring beside its tangential one (a rolling model with
+  // history, contact/rolling.h): the pair list's and the walls' `rolling` slots.
+  virtual bool rolling_history() const = 0;
   // Normal force floor.  false (default, as LIGGGHTS and LAMMPS): F_N = k delta - d v_n may turn
   // attractive just before separation (the dashpot pulling), which keeps the restitution exactly e;
   // true (LAMMPS `limit_damping`, LIGGGHTS `limitForce on`): F_N >= 0, so friction in a sliding
@@ -41,9 +44,9 @@ class ContactLaw {
   // One contact (particle-wall, tests): force on i, history updated with the step dt.
   virtual void contact(int mat_i, int mat_j, const ContactInput& c, Vec3& history, double dt,
                        ContactOutput& out) const = 0;
-  // Stored elastic energy of one contact, J.
+  // Stored elastic energy of one contact, J (rolling: its rolling spring, zero without one).
   virtual double energy(int mat_i, int mat_j, double overlap, double r_eff, double r_sum,
-                        const Vec3& history) const = 0;
+                        const Vec3& history, const Vec3& rolling) const = 0;
 
   // Particle-particle pass; force/torque are zeroed by the caller.  Each touching pair adds +F to
   // i and -F to j (and its torques) in pair order.  One thread: straight into force/torque.
@@ -60,11 +63,11 @@ class ContactLaw {
   virtual double pair_share(const ParticleStore& p, PairList& pairs, double dt, Vec3* force, Vec3* torque, size_t thread) const = 0;
 
   // Particle-wall contacts of the candidates [c0, c1) of one wall (material wall_material), from
-  // the batch's geometry; each candidate's spring history is history[particle] (zeroed when it
-  // does not touch).  The same arithmetic as contact() with the wall as a body of infinite mass
+  // the batch's geometry; each candidate's spring history is history[particle] and its rolling
+  // spring rolling[particle] (read only when rolling_history(); both zeroed when it does not touch).  The same arithmetic as contact() with the wall as a body of infinite mass
   // and radius (r_eff = R, r_sum = 2 R, m_eff = m).  Returns the largest overlap / radius.
   virtual double wall_pass(const ParticleStore& p, int wall_material, const WallBatch& b, size_t c0, size_t c1, Vec3* history,
-                           double dt) const = 0;
+                           Vec3* rolling, double dt) const = 0;
 
   // Characteristic time of the stiffest contact the scene can produce (translational and
   // rotational), for overlaps up to max_overlap_fraction * R.

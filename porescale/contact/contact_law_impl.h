@@ -25,6 +25,7 @@ class ContactLawImpl final : public ContactLaw {
 
   const char* name() const override { return Kernel::name; }
   std::vector<MaterialKey> material_keys() const override { return Kernel::material_keys(); }
+  bool rolling_history() const override { return Kernel::rolling_history; }
 
   void set_materials(const MaterialTable& table) override {
     n_ = table.size();
@@ -46,13 +47,15 @@ class ContactLawImpl final : public ContactLaw {
     Kernel::force(params(a, b), c, history, dt, out);
   }
 
-  double energy(int a, int b, double overlap, double r_eff, double r_sum, const Vec3& history) const override {
-    return overlap > 0.0 ? Kernel::energy(params(a, b), overlap, r_eff, r_sum, history) : 0.0;
+  double energy(int a, int b, double overlap, double r_eff, double r_sum, const Vec3& history, const Vec3& rolling) const override {
+    return overlap > 0.0 ? Kernel::energy(params(a, b), overlap, r_eff, r_sum, history, rolling) : 0.0;
   }
 
   void prepare_pairs(const ParticleStore& p, PairList& pl, int nthreads) const override {
     pl.active.resize(pl.size() + 8 * (static_cast<size_t>(nthreads) + 1));  // + slack of the SIMD compaction
     pl.active_out.resize(9 * kBlock * static_cast<size_t>(nthreads));
+    // (the neighbour build carries the springs over; a list made without them starts them at zero)
+    if (Kernel::rolling_history && pl.rolling.size() != pl.size()) pl.rolling.resize(pl.size(), Vec3::Zero());
     if (nthreads > 1) {
       // (re-partitioned only here, before the pass: the gather reads the split this pass used)
       if (!pl.partitioned(p.size(), nthreads)) pl.partition(p.position.data(), p.radius.data(), p.size(), nthreads);
@@ -79,20 +82,23 @@ class ContactLawImpl final : public ContactLaw {
     const uint32_t* pi = pl.i.data();
     const uint32_t* pj = pl.j.data();
     Vec3* hist = pl.history.data();
+    // the rolling springs, kept only for a law with a rolling history (null otherwise; sized by prepare_pairs)
+    Vec3* roll = Kernel::rolling_history ? pl.rolling.data() : nullptr;
     uint8_t* touch = pl.touching.data();
     uint32_t* active = pl.active.data();
     // (Vec3 is three packed doubles; a cast, not ->data(), since an empty list's data() is null)
     const PassArrays arrays{pi, pj, reinterpret_cast<const double*>(x), reinterpret_cast<const double*>(p.velocity.data()),
                             reinterpret_cast<const double*>(p.angular_velocity.data()), r, p.mass.data(), p.material.data(),
-                            reinterpret_cast<double*>(hist), sf, st, pl.force.data(), pl.torque_i.data(), pl.torque_j.data()};
+                            reinterpret_cast<double*>(hist), reinterpret_cast<double*>(roll), sf, st, pl.force.data(),
+                            pl.torque_i.data(), pl.torque_j.data()};
     if constexpr (Scatter) {
-      const size_t count = compact_range(0, pl.size(), pi, pj, x, r, active, touch, hist, arrays.f, arrays.ti, arrays.tj);
+      const size_t count = compact_range(0, pl.size(), pi, pj, x, r, active, touch, hist, roll, arrays.f, arrays.ti, arrays.tj);
       return forces_and_scatter<false>(arrays, active, count, pl.active_out.data(), dt, 0, nullptr);
     } else {
       const uint32_t* own = pl.owner_start.data();
       const size_t k0 = pl.start[own[t]], k1 = pl.start[own[t + 1]];
       uint32_t* mine = active + k0 + 8 * t;  // each share has its own slack
-      const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, arrays.f, arrays.ti, arrays.tj);
+      const size_t count = compact_range(k0, k1, pi, pj, x, r, mine, touch, hist, roll, arrays.f, arrays.ti, arrays.tj);
       return forces_and_scatter<true>(arrays, mine, count, pl.active_out.data() + 9 * kBlock * t, dt, own[t + 1], pl.boundary.data());
     }
   }
@@ -119,6 +125,7 @@ class ContactLawImpl final : public ContactLaw {
     const double *X, *V, *W, *r, *mass;
     const int32_t* mat;
     double* H;
+    double* HR;             // rolling springs (null unless the law keeps them)
     Vec3 *sf, *st;          // particle force and torque
     Vec3 *f, *ti, *tj;      // per-pair results (threaded: pairs of boundary particles)
   };
@@ -132,7 +139,7 @@ class ContactLawImpl final : public ContactLaw {
     double worst = 0.0;
     for (size_t a0 = 0; a0 < count; a0 += kBlock) {
       const size_t nb = std::min(kBlock, count - a0);
-      worst = std::max(worst, touching_forces(active + a0, nb, A.pi, A.pj, A.X, A.V, A.W, A.r, A.mass, A.mat, A.H, buf, kBlock, dt));
+      worst = std::max(worst, touching_forces(active + a0, nb, A.pi, A.pj, A.X, A.V, A.W, A.r, A.mass, A.mat, A.H, A.HR, buf, kBlock, dt));
       for (size_t a = 0; a < nb; ++a) {
         const uint32_t k = active[a0 + a];
         const double* o = buf + a;
@@ -160,7 +167,7 @@ class ContactLawImpl final : public ContactLaw {
   // AVX-512 eight pairs at a time (gathers, a register compress); `active` needs 8 slots of slack.
   // The same test, |x_i - x_j|^2 < (R_i + R_j)^2 summed in the same order, on either path.
   static size_t compact_range(size_t k0, size_t k1, const uint32_t* pi, const uint32_t* pj, const Vec3* x, const double* r,
-                              uint32_t* active, uint8_t* touch, Vec3* hist, Vec3* f, Vec3* ti, Vec3* tj) {
+                              uint32_t* active, uint8_t* touch, Vec3* hist, Vec3* roll, Vec3* f, Vec3* ti, Vec3* tj) {
     size_t count = 0, k = k0;
 #if PORESCALE_AVX512_COMPACT
     const double* X = x->data();
@@ -191,7 +198,7 @@ class ContactLawImpl final : public ContactLaw {
       while (stopped) {
         const size_t q = k + static_cast<size_t>(__builtin_ctz(stopped));
         stopped &= stopped - 1;
-        clear(q, hist, f, ti, tj);
+        clear(q, hist, roll, f, ti, tj);
       }
     }
 #endif
@@ -201,15 +208,16 @@ class ContactLawImpl final : public ContactLaw {
       const double rs = r[i] + r[j];
       const bool touching = (dx * dx + dy * dy) + dz * dz < rs * rs;
       active[count] = static_cast<uint32_t>(k);
-      if (!touching && touch[k]) clear(k, hist, f, ti, tj);
+      if (!touching && touch[k]) clear(k, hist, roll, f, ti, tj);
       touch[k] = touching;
       count += touching;
     }
     return count;
   }
 
-  static void clear(size_t k, Vec3* hist, Vec3* f, Vec3* ti, Vec3* tj) {
+  static void clear(size_t k, Vec3* hist, Vec3* roll, Vec3* f, Vec3* ti, Vec3* tj) {
     hist[k].setZero();
+    if (roll) roll[k].setZero();
     f[k].setZero();
     ti[k].setZero();
     tj[k].setZero();
@@ -224,18 +232,18 @@ class ContactLawImpl final : public ContactLaw {
   double touching_forces(const uint32_t* __restrict active, size_t n, const uint32_t* __restrict pi, const uint32_t* __restrict pj,
                          const double* __restrict X, const double* __restrict V, const double* __restrict W,
                          const double* __restrict r, const double* __restrict mass, const int32_t* __restrict mat,
-                         double* __restrict H, double* __restrict out, size_t stride, double dt) const {
+                         double* __restrict H, double* __restrict HR, double* __restrict out, size_t stride, double dt) const {
     double worst = 0.0;
     if (n_ == 1) {
       const Params prm = params_[0];
 #pragma omp simd reduction(max : worst)
       for (size_t a = 0; a < n; ++a)
-        worst = std::max(worst, one_pair(prm, active[a], pi, pj, X, V, W, r, mass, H, out + a, stride, dt));
+        worst = std::max(worst, one_pair(prm, active[a], pi, pj, X, V, W, r, mass, H, HR, out + a, stride, dt));
     } else {
       for (size_t a = 0; a < n; ++a) {
         const uint32_t k = active[a];
         const Params& prm = params(mat[pi[k]], mat[pj[k]]);
-        worst = std::max(worst, one_pair(prm, k, pi, pj, X, V, W, r, mass, H, out + a, stride, dt));
+        worst = std::max(worst, one_pair(prm, k, pi, pj, X, V, W, r, mass, H, HR, out + a, stride, dt));
       }
     }
     return worst;
@@ -246,7 +254,8 @@ class ContactLawImpl final : public ContactLaw {
                                                        const uint32_t* __restrict pj, const double* __restrict X,
                                                        const double* __restrict V, const double* __restrict W,
                                                        const double* __restrict r, const double* __restrict mass,
-                                                       double* __restrict H, double* __restrict o, size_t s, double dt) {
+                                                       double* __restrict H, [[maybe_unused]] double* __restrict HR,
+                                                       double* __restrict o, size_t s, double dt) {
     // 32-bit signed indices, so that the lanes gather with 32-bit offsets (limit: 7e8 particles/pairs)
     const int32_t i = static_cast<int32_t>(pi[k]), j = static_cast<int32_t>(pj[k]);
     const int32_t i3 = 3 * i, j3 = 3 * j, k3 = 3 * static_cast<int32_t>(k);
@@ -265,12 +274,15 @@ class ContactLawImpl final : public ContactLaw {
     const double vy = V[i3 + 1] - V[j3 + 1] - (cz * nx - cx * nz);
     const double vz = V[i3 + 2] - V[j3 + 2] - (cx * ny - cy * nx);
     double hx = H[k3], hy = H[k3 + 1], hz = H[k3 + 2];
+    double hr[3] = {0.0, 0.0, 0.0};
+    if constexpr (Kernel::rolling_history) hr[0] = HR[k3], hr[1] = HR[k3 + 1], hr[2] = HR[k3 + 2];
     double f[3], ti[3], tj[3], fn;
     contact_tail<Kernel>(prm, overlap, ri * rj / rs, rs, mi * mj / (mi + mj), dt, nx, ny, nz, vx, vy, vz, W[i3] - W[j3], W[i3 + 1] - W[j3 + 1],
-                         W[i3 + 2] - W[j3 + 2], ai, aj, hx, hy, hz, f, ti, tj, fn);
+                         W[i3 + 2] - W[j3 + 2], ai, aj, hx, hy, hz, hr, f, ti, tj, fn);
     H[k3] = hx;
     H[k3 + 1] = hy;
     H[k3 + 2] = hz;
+    if constexpr (Kernel::rolling_history) HR[k3] = hr[0], HR[k3 + 1] = hr[1], HR[k3 + 2] = hr[2];
     for (int c = 0; c < 3; ++c) {
       o[c * s] = f[c];
       o[(3 + c) * s] = ti[c];
@@ -283,13 +295,14 @@ class ContactLawImpl final : public ContactLaw {
   // touching has its results and history cleared), then their forces in SIMD lanes with one
   // material (as touching_forces).
   double wall_pass(const ParticleStore& p, int wall_material, const WallBatch& b, size_t c0, size_t c1, Vec3* history,
-                   double dt) const override {
+                   Vec3* rolling, double dt) const override {
     const double* X = p.position.data()->data();
     const double* V = p.velocity.data()->data();
     const double* W = p.angular_velocity.data()->data();
     const double* r = p.radius.data();
     const double* mass = p.mass.data();
     double* H = history->data();
+    double* HR = Kernel::rolling_history ? rolling->data() : nullptr;
     const WallBatch B = b;  // a local copy: the flag stores (uint8_t) cannot alias its pointers
     uint32_t* active = B.active + c0;
     size_t count = 0;
@@ -299,6 +312,7 @@ class ContactLawImpl final : public ContactLaw {
       if (!touching && B.touch[c]) {
         B.fx[c] = B.fy[c] = B.fz[c] = B.tx[c] = B.ty[c] = B.tz[c] = B.normal[c] = B.stiffness[c] = 0.0;
         history[q].setZero();
+        if (Kernel::rolling_history) rolling[q].setZero();
       }
       B.touch[c] = touching;
       active[count] = static_cast<uint32_t>(c);
@@ -308,11 +322,11 @@ class ContactLawImpl final : public ContactLaw {
     if (n_ == 1) {
       const Params prm = params_[0];
 #pragma omp simd reduction(max : worst)
-      for (size_t a = 0; a < count; ++a) worst = std::max(worst, one_wall(prm, active[a], B, X, V, W, r, mass, H, dt));
+      for (size_t a = 0; a < count; ++a) worst = std::max(worst, one_wall(prm, active[a], B, X, V, W, r, mass, H, HR, dt));
     } else {
       const int32_t* mat = p.material.data();
       for (size_t a = 0; a < count; ++a)
-        worst = std::max(worst, one_wall(params(mat[B.particle[active[a]]], wall_material), active[a], B, X, V, W, r, mass, H, dt));
+        worst = std::max(worst, one_wall(params(mat[B.particle[active[a]]], wall_material), active[a], B, X, V, W, r, mass, H, HR, dt));
     }
     return worst;
   }
@@ -322,7 +336,7 @@ class ContactLawImpl final : public ContactLaw {
   [[gnu::always_inline]] static inline double one_wall(const Params& prm, uint32_t c, const WallBatch& b, const double* __restrict X,
                                                         const double* __restrict V, const double* __restrict W,
                                                         const double* __restrict r, const double* __restrict mass,
-                                                        double* __restrict H, double dt) {
+                                                        double* __restrict H, [[maybe_unused]] double* __restrict HR, double dt) {
     const int32_t q = static_cast<int32_t>(b.particle[c]), q3 = 3 * q;
     const double rq = r[q];
     const double overlap = rq - b.dist[c];
@@ -333,12 +347,15 @@ class ContactLawImpl final : public ContactLaw {
     const double cx = wy * nz - wz * ny, cy = wz * nx - wx * nz, cz = wx * ny - wy * nx;
     const double vx = (V[q3] - a * cx) - b.vsx[c], vy = (V[q3 + 1] - a * cy) - b.vsy[c], vz = (V[q3 + 2] - a * cz) - b.vsz[c];
     double hx = H[q3], hy = H[q3 + 1], hz = H[q3 + 2];
+    double hr[3] = {0.0, 0.0, 0.0};
+    if constexpr (Kernel::rolling_history) hr[0] = HR[q3], hr[1] = HR[q3 + 1], hr[2] = HR[q3 + 2];
     double f[3], ti[3], tj[3], fn;
     const ContactCoefficients cc =
-        contact_tail<Kernel>(prm, overlap, rq, 2.0 * rq, mass[q], dt, nx, ny, nz, vx, vy, vz, wx, wy, wz, a, 0.0, hx, hy, hz, f, ti, tj, fn);
+        contact_tail<Kernel>(prm, overlap, rq, 2.0 * rq, mass[q], dt, nx, ny, nz, vx, vy, vz, wx, wy, wz, a, 0.0, hx, hy, hz, hr, f, ti, tj, fn);
     H[q3] = hx;
     H[q3 + 1] = hy;
     H[q3 + 2] = hz;
+    if constexpr (Kernel::rolling_history) HR[q3] = hr[0], HR[q3 + 1] = hr[1], HR[q3 + 2] = hr[2];
     b.fx[c] = f[0];
     b.fy[c] = f[1];
     b.fz[c] = f[2];
@@ -417,7 +434,12 @@ TimeScale ContactLawImpl<Kernel>::generic_time_scale(const ParticleStore& p, con
       const ContactBodies k(mats, a, b, ra, rb, wall);
       const Params& q = params(a, b);
       const ContactCoefficients c = Kernel::coefficients(q, max_overlap_fraction * ra, k.r_eff, k.r_sum, k.m_eff);
-      const double w2 = std::max(c.s_n / k.m_eff, c.k_t * k.rot);
+      double w2 = std::max(c.s_n / k.m_eff, c.k_t * k.rot);
+      if constexpr (Kernel::rolling_history) {
+        // the rolling spring's mode k_r (1/I_a + 1/I_b), I = 2/5 m R^2
+        const double k_r = Kernel::rolling_model::rotational_stiffness(q.rolling, c.k_t, k.r_eff);
+        w2 = std::max(w2, k_r * (2.5 / (k.m_a * ra * ra) + (wall ? 0.0 : 2.5 / (k.m_b * rb * rb))));
+      }
       const double zeta = Kernel::damping_model::ratio(q.damping);
       const double t = M_PI / std::sqrt(w2) * (std::sqrt(1.0 + zeta * zeta) - zeta);
       if (t < ts.time) {

@@ -37,6 +37,10 @@ struct GranularLaw {
   using tangential_model = Tangential;
   using rolling_model = Rolling;
   using twisting_model = Twisting;
+  // whether a contact keeps a rolling history beside its tangential spring (one slot: a twisting
+  // model with a history of its own would need a second)
+  static constexpr bool rolling_history = Rolling::history;
+  static_assert(!Twisting::history, "a twisting history needs a slot of its own");
 
   struct Params {
     typename Normal::Params normal;
@@ -87,17 +91,24 @@ struct GranularLaw {
   }
 
   // Stored elastic energy, J: the normal model's (its -d/d(-delta) is the elastic normal force)
-  // plus the tangential spring 1/2 k_T |xi|^2 at the current overlap.
-  static double energy(const Params& p, double overlap, double r_eff, double r_sum, const Vec3& history) {
+  // plus the tangential spring 1/2 k_T |xi|^2 at the current overlap, plus a rolling spring's.
+  static double energy(const Params& p, double overlap, double r_eff, double r_sum, const Vec3& history, const Vec3& rolling) {
     const NormalState n = Normal::state(p.normal, overlap, r_eff, r_sum);
-    return Normal::energy(p.normal, overlap, r_eff, r_sum) + Tangential::energy(p.tangential, n, history.squaredNorm());
+    double e = Normal::energy(p.normal, overlap, r_eff, r_sum) + Tangential::energy(p.tangential, n, history.squaredNorm());
+    if constexpr (Rolling::history) {
+      double k_t, d_t;
+      Tangential::coefficients(p.tangential, n, 0.0, k_t, d_t);
+      e += Rolling::energy(p.rolling, k_t, r_eff, rolling.data());
+    }
+    return e;
   }
 };
 
 // The tail every contact shares (particle-particle and particle-wall): from the overlap, the unit
 // normal n (towards i), the relative velocity v at the contact point, the spring history h
 // (in/out), the relative angular velocity w = w_i - w_j (a wall: w_i; read only by rolling and
-// twisting models) and the lever arms a_i, a_j, the total force f on i, the torques t_i, t_j on
+// twisting models), the rolling history r (in/out; touched only by a model with history) and the
+// lever arms a_i, a_j, the total force f on i, the torques t_i, t_j on
 // the two bodies (-a_i n x F_T and -a_j n x F_T, then + m and - m of the rolling and twisting
 // models; for a wall t_j is not used), F_N and the coefficients.  Plain doubles, no branches: it
 // runs in SIMD lanes inside the passes.
@@ -106,7 +117,8 @@ template <class Law>
                                                               double m_eff, double dt, double nx, double ny, double nz, double vx,
                                                               double vy, double vz, [[maybe_unused]] double wx, [[maybe_unused]] double wy,
                                                               [[maybe_unused]] double wz, double ai, double aj, double& hx, double& hy,
-                                                              double& hz, double* f, double* ti, double* tj, double& fn) {
+                                                              double& hz, [[maybe_unused]] double* hr, double* f, double* ti, double* tj,
+                                                              double& fn) {
   const ContactCoefficients cc = Law::coefficients(prm, overlap, r_eff, r_sum, m_eff);
   double tx, ty, tz;
   bool sliding;
@@ -123,8 +135,8 @@ template <class Law>
   if constexpr (R::active || T::active) {
     const double n[3] = {nx, ny, nz}, w[3] = {wx, wy, wz};
     double m[3] = {0.0, 0.0, 0.0};
-    if constexpr (R::active) R::torque(prm.rolling, cc, fn, w, n, r_eff, dt, m);
-    if constexpr (T::active) T::torque(prm.twisting, cc, fn, w, n, r_eff, dt, m);
+    if constexpr (R::active) R::torque(prm.rolling, cc, fn, w, n, r_eff, dt, hr, m);
+    if constexpr (T::active) T::torque(prm.twisting, cc, fn, w, n, r_eff, dt, nullptr, m);
     for (int k = 0; k < 3; ++k) {
       ti[k] += m[k];
       tj[k] -= m[k];

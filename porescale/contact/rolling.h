@@ -3,14 +3,19 @@
 // relative rolling or twisting rotation of the two bodies at the contact.
 //   None: no resistance (the laws of the seed: spheres roll and twist freely; rotation is resisted
 //     only through tangential friction).
-// A model is a struct with `name`, `Params`, `mix(material, material)`, `active` true and
+// A model is a struct with `name`, `Params`, `mix(material, material)`, `active` true, `history`
+// (whether it keeps a rolling history per contact) and
 //   static void torque(const Params&, const ContactCoefficients&, double fn, const double w_rel[3],
-//                      const double n[3], double r_eff, double dt, double m[3])
-// giving the torque m on body i (the reaction -m acts on j) from the relative angular velocity
+//                      const double n[3], double r_eff, double dt, double hr[3], double m[3])
+// adding to m the torque on body i (the reaction -m acts on j) from the relative angular velocity
 // w_rel = w_i - w_j (a wall: w_i) and the unit normal n; the composition adds it to both bodies'
-// torques in the pair and wall passes.  Models that need their own spring history (e.g. the SDS
-// rolling spring of Luding 2008) need a history slot per contact as well, which the pair list does
-// not provide yet.
+// torques in the pair and wall passes.  hr is the contact's rolling history (in/out; the pair
+// list's and each wall's `rolling` slots, kept, carried over rebuilds and checkpointed only when
+// the law's model has `history`, and zeroed when the contact opens); a model with history also has
+//   static double energy(const Params&, double k_t, double r_eff, const double hr[3])
+// (its stored elastic energy, J, at the contact's tangential stiffness k_t) and
+// rotational_stiffness(Params, k_t, r_eff) (N m/rad, for the time step).  Models: None (below),
+// ConstantTorque (rolling_constant_torque.cpp), Epsd (rolling_epsd.h).
 #pragma once
 
 #include "contact/contact.h"
@@ -22,6 +27,7 @@ namespace rolling {
 struct None {
   static constexpr const char* name = "none";
   static constexpr bool active = false;
+  static constexpr bool history = false;
   struct Params {};
   static Params mix(const Material&, const Material&) { return {}; }
 };
@@ -31,6 +37,7 @@ namespace twisting {
 struct None {
   static constexpr const char* name = "none";
   static constexpr bool active = false;
+  static constexpr bool history = false;
   struct Params {};
   static Params mix(const Material&, const Material&) { return {}; }
 };

@@ -9,8 +9,7 @@
 // materials'), R* m, F_N N, M_r N m.
 // Limits: the torque has no stiffness, so it does not change the time step, but it does not
 // vanish as w_r -> 0: a sphere brought to rest rocks with |w_r| ~ M_r dt / I instead of stopping
-// exactly (model A's known shortcoming; a spring-dashpot rolling model needs a history slot per
-// contact).  No twisting resistance.
+// exactly (model A's known shortcoming; the spring-dashpot of rolling_epsd.h brings it to rest).  No twisting resistance.
 //
 // The law `hertz_mindlin_rolling` = Hertz + Viscoelastic + MindlinHistory + this model, registered
 // here: this file is all that adding the rolling resistance took.
@@ -27,6 +26,7 @@ namespace rolling {
 struct ConstantTorque {
   static constexpr const char* name = "constant_torque";
   static constexpr bool active = true;
+  static constexpr bool history = false;
   struct Params {
     double mu_r;  // rolling friction coefficient
   };
@@ -35,7 +35,7 @@ struct ConstantTorque {
   }
   static Params mix(const Material& a, const Material& b) { return {std::min(a.coefficient("rolling_friction"), b.coefficient("rolling_friction"))}; }
   [[gnu::always_inline]] static inline void torque(const Params& p, const ContactCoefficients&, double fn, const double w[3], const double n[3],
-                                                   double r_eff, double, double m[3]) {
+                                                   double r_eff, double, double*, double m[3]) {
     const double wn = w[0] * n[0] + w[1] * n[1] + w[2] * n[2];
     const double rx = w[0] - wn * n[0], ry = w[1] - wn * n[1], rz = w[2] - wn * n[2];
     const double len2 = rx * rx + ry * ry + rz * rz;

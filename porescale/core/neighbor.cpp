@@ -52,16 +52,20 @@ std::vector<uint32_t> NeighborSearch::cell_order(const ParticleStore& p) const {
 
 namespace {
 // Regroups a pair list after particle indices changed: pairs renamed through `inverse`, oriented
-// i < j (history of a swapped pair changes sign), grouped by i and sorted by j.
+// i < j (the springs of a swapped pair change sign), grouped by i and sorted by j.
 void remap_pairs(PairList& pl, const std::vector<uint32_t>& inverse, size_t n) {
   const size_t m = pl.size();
   std::vector<uint32_t> ni(m), nj(m);
   std::vector<Vec3> nh(m);
+  const bool rolling = pl.rolling.size() == m;
+  std::vector<Vec3> nr(rolling ? m : 0);
   for (size_t k = 0; k < m; ++k) {
     uint32_t a = inverse[pl.i[k]], b = inverse[pl.j[k]];
     Vec3 h = pl.history[k];
-    if (a > b) { std::swap(a, b); h = -h; }
+    const bool swap = a > b;
+    if (swap) { std::swap(a, b); h = -h; }
     ni[k] = a; nj[k] = b; nh[k] = h;
+    if (rolling) nr[k] = swap ? Vec3(-pl.rolling[k]) : pl.rolling[k];
   }
   std::vector<uint32_t> start(n + 1, 0);
   for (size_t k = 0; k < m; ++k) ++start[ni[k] + 1];
@@ -72,6 +76,8 @@ void remap_pairs(PairList& pl, const std::vector<uint32_t>& inverse, size_t n) {
     std::sort(idx.begin() + start[q], idx.begin() + start[q + 1], [&](uint32_t a, uint32_t b) { return nj[a] < nj[b]; });
   pl.i.resize(m); pl.j.resize(m); pl.history.resize(m);
   for (size_t k = 0; k < m; ++k) { pl.i[k] = ni[idx[k]]; pl.j[k] = nj[idx[k]]; pl.history[k] = nh[idx[k]]; }
+  if (rolling)
+    for (size_t k = 0; k < m; ++k) pl.rolling[k] = nr[idx[k]];
   pl.start = std::move(start);
 }
 }  // namespace
@@ -135,16 +141,18 @@ bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32
     }
   }
   const bool have_old = pairs.start.size() == n + 1;
+  // the rolling springs are carried where the old list has them (a law with a rolling history)
+  const bool rolling = have_old && !pairs.rolling.empty() && pairs.rolling.size() == pairs.size();
 
   // Each thread builds the pairs of a contiguous range of first particles; concatenating the
   // thread buffers in thread order gives a list grouped by i, identical for any thread count.
   std::vector<std::vector<uint32_t>> bi(nthreads), bj(nthreads);
-  std::vector<std::vector<Vec3>> bh(nthreads);
+  std::vector<std::vector<Vec3>> bh(nthreads), br(nthreads);
   std::vector<uint32_t> count(n + 1, 0);
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
-    auto& li = bi[t]; auto& lj = bj[t]; auto& lh = bh[t];
+    auto& li = bi[t]; auto& lj = bj[t]; auto& lh = bh[t]; auto& lr = br[t];
     std::vector<uint32_t> cand;
 #pragma omp for schedule(static)
     for (size_t a = 0; a < n; ++a) {
@@ -169,12 +177,16 @@ bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32
       uint32_t o = have_old ? pairs.start[a] : 0;
       const uint32_t oend = have_old ? pairs.start[a + 1] : 0;
       for (uint32_t b : cand) {
-        Vec3 h = Vec3::Zero();
+        Vec3 h = Vec3::Zero(), q = Vec3::Zero();
         while (o < oend && pairs.j[o] < b) ++o;
-        if (o < oend && pairs.j[o] == b) h = pairs.history[o];
+        if (o < oend && pairs.j[o] == b) {
+          h = pairs.history[o];
+          if (rolling) q = pairs.rolling[o];
+        }
         li.push_back(static_cast<uint32_t>(a));
         lj.push_back(b);
         lh.push_back(h);
+        if (rolling) lr.push_back(q);
       }
       count[a + 1] = static_cast<uint32_t>(cand.size());
     }
@@ -187,6 +199,7 @@ bool NeighborSearch::build(ParticleStore& p, PairList& pairs, std::vector<uint32
     out.i.insert(out.i.end(), bi[t].begin(), bi[t].end());
     out.j.insert(out.j.end(), bj[t].begin(), bj[t].end());
     out.history.insert(out.history.end(), bh[t].begin(), bh[t].end());
+    out.rolling.insert(out.rolling.end(), br[t].begin(), br[t].end());
   }
   for (size_t a = 0; a < n; ++a) count[a + 1] += count[a];
   out.start = std::move(count);

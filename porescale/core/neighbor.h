@@ -1,7 +1,8 @@
 // Verlet neighbour list over a uniform cell grid.  Pairs (i < j) whose gap is below the skin are
 // listed, grouped by i with j ascending, so the list is the same for any thread count.  The list is
 // rebuilt when some particle has moved more than skin/2 since the last build; the tangential
-// spring history of pairs present in both lists is carried over.  Every `sort_interval` builds the
+// spring history (and the rolling spring, where the list has one) of pairs present in both lists
+// is carried over.  Every `sort_interval` builds the
 // particles are re-sorted in cell order so that neighbours sit close in memory.
 #pragma once
 #include <cstdint>
@@ -19,6 +20,7 @@ struct PairList {
   std::vector<uint32_t> as_j_start;    // CSR of the pairs in which p is the second particle
   std::vector<uint32_t> as_j;
   std::vector<Vec3> history;           // tangential spring xi of i relative to j, m
+  std::vector<Vec3> rolling;           // rolling spring torque on i, N m (empty unless the law keeps one)
   // Written by the threaded pair pass for the pairs of boundary particles, read by the gather:
   // force on i (on j: -force), torques on i and j; zero for pairs not touching.
   std::vector<Vec3> force, torque_i, torque_j;

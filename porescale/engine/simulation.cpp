@@ -153,12 +153,18 @@ void Simulation::rebuild() {
     box_lo_ = box_lo_.cwiseMin(particles_.position[p] - Vec3::Constant(particles_.radius[p]));
     box_hi_ = box_hi_.cwiseMax(particles_.position[p] + Vec3::Constant(particles_.radius[p]));
   }
+  const bool rolling = law_ && law_->rolling_history();
   for (auto& w : walls_) {
     if (w->history.size() != n) w->history.assign(n, Vec3::Zero());
+    if (rolling && w->rolling.size() != n) w->rolling.assign(n, Vec3::Zero());
     if (sorted) {
-      std::vector<Vec3> h(n);
-      for (size_t k = 0; k < n; ++k) h[k] = w->history[order[k]];
-      w->history.swap(h);
+      const auto permute = [&](std::vector<Vec3>& v) {
+        std::vector<Vec3> h(n);
+        for (size_t k = 0; k < n; ++k) h[k] = v[order[k]];
+        v.swap(h);
+      };
+      permute(w->history);
+      if (rolling) permute(w->rolling);
     }
     w->candidates.clear();
     for (size_t p = 0; p < n; ++p) {
@@ -166,8 +172,10 @@ void Simulation::rebuild() {
       Vec3 nrm;
       if (w->selects(particles_.position[p], particles_.radius[p]) && w->distance(particles_.position[p], dist, nrm) && dist - particles_.radius[p] < neighbor_.skin())
         w->candidates.push_back(static_cast<uint32_t>(p));
-      else
+      else {
         w->history[p].setZero();
+        if (rolling) w->rolling[p].setZero();
+      }
     }
     w->moved_since_build = 0.0;
   }
@@ -234,7 +242,7 @@ double Simulation::wall_contacts(size_t p0, size_t p1, double history_dt) {
     if (c0 == c1) continue;
     const WallBatch& b = wall_scratch_[iw].batch;
     W.contact_geometry(particles_.position.data(), b, c0, c1);
-    worst = std::max(worst, law_->wall_pass(particles_, W.material, b, c0, c1, walls_[iw]->history.data(), history_dt));
+    worst = std::max(worst, law_->wall_pass(particles_, W.material, b, c0, c1, walls_[iw]->history.data(), walls_[iw]->rolling.data(), history_dt));
   }
   return worst;
 }
@@ -737,14 +745,17 @@ double Simulation::elastic_energy() const {
     const uint32_t i = pairs_.i[k], j = pairs_.j[k];
     const double rs = P.radius[i] + P.radius[j];
     const double ov = rs - (P.position[i] - P.position[j]).norm();
-    if (ov > 0.0) e += law_->energy(P.material[i], P.material[j], ov, P.radius[i] * P.radius[j] / rs, rs, pairs_.history[k]);
+    if (ov > 0.0)
+      e += law_->energy(P.material[i], P.material[j], ov, P.radius[i] * P.radius[j] / rs, rs, pairs_.history[k],
+                        pairs_.rolling.size() == pairs_.size() ? pairs_.rolling[k] : Vec3::Zero());
   }
   for (const auto& w : walls_)
     for (uint32_t p : w->candidates) {
       double dist;
       Vec3 nrm;
       if (w->distance(P.position[p], dist, nrm) && dist < P.radius[p])
-        e += law_->energy(P.material[p], w->material, P.radius[p] - dist, P.radius[p], 2.0 * P.radius[p], w->history[p]);
+        e += law_->energy(P.material[p], w->material, P.radius[p] - dist, P.radius[p], 2.0 * P.radius[p], w->history[p],
+                          w->rolling.empty() ? Vec3::Zero() : w->rolling[p]);
     }
   return e;
 }
@@ -762,7 +773,10 @@ double Simulation::bond_energy() const { return bonds_ ? bonds_->energy(particle
 void Simulation::remove_particles(const std::vector<uint8_t>& remove) {
   if (bonds_) bonds_->remove_particles(remove);
   particles_.remove_if(remove);
-  for (auto& w : walls_) w->history.clear();
+  for (auto& w : walls_) {
+    w->history.clear();
+    w->rolling.clear();
+  }
   pairs_ = PairList{};
   neighbor_.invalidate();
   travel_bound_ = INFINITY;

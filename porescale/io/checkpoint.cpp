@@ -112,6 +112,7 @@ void write_group(porelab::h5::Group& c, const Simulation& sim) {
   gq.write("i", pl.i);
   gq.write("j", pl.j);
   gq.write("history", pl.history);
+  if (!pl.rolling.empty()) gq.write("rolling", pl.rolling);
   gq.write("touching", pl.touching);
 
   porelab::h5::Group gn = c.create_group("neighbor");
@@ -161,6 +162,7 @@ void write_group(porelab::h5::Group& c, const Simulation& sim) {
     g.set_attribute("contacts", static_cast<int64_t>(w.contacts));
     g.write("candidates", w.candidates);
     g.write("history", w.history);
+    if (!w.rolling.empty()) g.write("rolling", w.rolling);
   }
 }
 
@@ -176,6 +178,7 @@ struct WallState {
   int contacts;
   std::vector<uint32_t> candidates;
   std::vector<Vec3> history;
+  std::vector<Vec3> rolling;
 };
 
 template <class T>
@@ -292,6 +295,7 @@ void read_group(const porelab::h5::Group& c, Simulation& sim) {
   const size_t m = pl.i.size();
   pl.j = read_rows<uint32_t>(gq, "j", m);
   pl.history = read_vec3_rows(gq, "history", m);
+  if (gq.exists("rolling")) pl.rolling = read_vec3_rows(gq, "rolling", m);
   const std::vector<uint8_t> touching = read_rows<uint8_t>(gq, "touching", m);
   for (size_t k = 0; k < m; ++k) {
     const bool ordered = pl.i[k] < pl.j[k] && pl.j[k] < n &&
@@ -374,6 +378,11 @@ void read_group(const porelab::h5::Group& c, Simulation& sim) {
     ws.history = g.read_vec3("history");
     if (ws.history.size() != n && !(ws.history.empty() && ws.candidates.empty()))
       throw Error(fmt::format("checkpoint: wall '{}' has history for {} particles, expected {}", name, ws.history.size(), n));
+    if (g.exists("rolling")) {
+      ws.rolling = g.read_vec3("rolling");
+      if (ws.rolling.size() != ws.history.size())
+        throw Error(fmt::format("checkpoint: wall '{}' has rolling springs for {} particles, expected {}", name, ws.rolling.size(), ws.history.size()));
+    }
   }
 
   const double time = c.double_attribute("time_s");
@@ -411,6 +420,7 @@ void read_group(const porelab::h5::Group& c, Simulation& sim) {
     w.servo_integral = ws.servo_integral;
     w.contacts = ws.contacts;
     w.history = std::move(ws.history);
+    w.rolling = std::move(ws.rolling);
   }
   sim.resume(time, steps, dt);
   // resume() re-derives the candidate lists conservatively; the stored ones are the exact lists of

@@ -502,7 +502,7 @@ StageResult run_stage(const Region& region, const RandomPackingOptions& o, const
   const double tolerance = final_stage ? o.overlap_tolerance : o.stage_overlap;
   // Kinetic energy scale: elastic energy of one contact of mean-radius spheres at the tolerance.
   const double contact_energy =
-      sim.contact_law().energy(mat, mat, tolerance * r_mean, 0.5 * r_mean, 2.0 * r_mean, Vec3::Zero());
+      sim.contact_law().energy(mat, mat, tolerance * r_mean, 0.5 * r_mean, 2.0 * r_mean, Vec3::Zero(), Vec3::Zero());
   StageResult res;
   // Elastic energy at every check, to see whether it still falls.
   std::vector<double> elastic;

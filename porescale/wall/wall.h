@@ -79,9 +79,11 @@ class Wall {
   double moved_since_build = 0.0; // for the neighbour-list rebuild criterion, m
   int contacts = 0;
 
-  // Contact bookkeeping (owned by the engine): candidate particles and per-particle history.
+  // Contact bookkeeping (owned by the engine): candidate particles and per-particle history (and
+  // rolling spring, kept only for a law with a rolling history).
   std::vector<uint32_t> candidates;
   std::vector<Vec3> history;
+  std::vector<Vec3> rolling;
 };
 
 // Plane through `point` with unit `normal` pointing to the particle side.  Finite when given

@@ -4,7 +4,8 @@
 // positions, velocities, spins, forces and wall states (EXPECT_EQ on doubles, particles matched by
 // id) to running N steps, writing a checkpoint, restoring it into a freshly built Simulation and
 // running M more.  The scene is set up so that contacts, neighbour rebuilds, spatial re-sorts and
-// the servo are all active in the M steps after the restart.
+// the servo are all active in the M steps after the restart.  The same with an elastic-plastic
+// rolling spring per contact (law hertz_mindlin_epsd), whose springs the checkpoint carries.
 #include <gtest/gtest.h>
 #include "scratch.h"
 #include <unistd.h>
@@ -40,7 +41,7 @@ std::unique_ptr<PlaneWall> plane(const std::string& name, const Vec3& point, con
 }
 
 // The scene, as a scene file would build it: same materials, law, walls and particles each time.
-void build_scene(Simulation& sim) {
+void build_scene(Simulation& sim, const std::string& law = "hertz_mindlin") {
   Material m;
   m.name = "quartz";
   m.density = 2650;
@@ -48,8 +49,9 @@ void build_scene(Simulation& sim) {
   m.poisson = 0.25;
   m.friction = 0.5;
   m.restitution = 0.5;
+  if (law != "hertz_mindlin") m.model["rolling_friction"] = 0.3;
   const int mat = sim.materials().add(m);
-  sim.set_contact_law("hertz_mindlin");
+  sim.set_contact_law(law);
   sim.settings().gravity_on = true;
   sim.settings().gravity = Vec3(0, 0, -9.81);
   sim.settings().local_damping = 0.05;
@@ -116,9 +118,9 @@ void expect_same_state(const Simulation& a, const Simulation& b) {
   }
 }
 
-TEST(Checkpoint, RestartIsBitIdentical) {
+static void restart_is_bit_identical(const std::string& law) {
   Simulation straight;
-  build_scene(straight);
+  build_scene(straight, law);
   straight.initialize();
   straight.run(kStepsBefore);
   const long builds_at_checkpoint = straight.neighbor_builds();
@@ -128,7 +130,7 @@ TEST(Checkpoint, RestartIsBitIdentical) {
   straight.run(kStepsAfter);
 
   Simulation restored;
-  build_scene(restored);  // same scene; its particles are replaced by the checkpoint's
+  build_scene(restored, law);  // same scene; its particles are replaced by the checkpoint's
   read_checkpoint(path, restored);
   EXPECT_EQ(restored.steps(), kStepsBefore);
   restored.run(kStepsAfter);
@@ -139,6 +141,27 @@ TEST(Checkpoint, RestartIsBitIdentical) {
   EXPECT_GT(straight.walls()[0]->contacts, 0);
   EXPECT_GT(straight.walls().back()->contacts, 0) << "the servo lid never reached the packing";
   expect_same_state(straight, restored);
+}
+
+TEST(Checkpoint, RestartIsBitIdentical) { restart_is_bit_identical("hertz_mindlin"); }
+
+TEST(Checkpoint, RestartIsBitIdenticalWithRollingSprings) {
+  {
+    // the springs are live at the checkpoint: some pair's and some wall contact's are loaded
+    Simulation sim;
+    build_scene(sim, "hertz_mindlin_epsd");
+    sim.initialize();
+    sim.run(kStepsBefore);
+    const PairList& pl = std::as_const(sim).pairs();
+    ASSERT_EQ(pl.rolling.size(), pl.size());
+    size_t loaded = 0;
+    for (const Vec3& m : pl.rolling) loaded += m.norm() > 0.0;
+    EXPECT_GT(loaded, 10u);
+    size_t wall_loaded = 0;
+    for (const Vec3& m : sim.walls()[0]->rolling) wall_loaded += m.norm() > 0.0;
+    EXPECT_GT(wall_loaded, 0u);
+  }
+  restart_is_bit_identical("hertz_mindlin_epsd");
 }
 
 TEST(Checkpoint, GroupInRunFileIsReplacedAndRestored) {

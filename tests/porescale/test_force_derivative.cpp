@@ -124,7 +124,7 @@ TEST(ForceDerivative, EveryRegisteredLaw) {
     law->set_materials(mats);
     for (auto [a, b] : {std::pair{0, 0}, std::pair{0, 1}, std::pair{1, 1}}) {
       ForceFn force = [&, a = a, b = b](const ContactInput& c, Vec3& h, ContactOutput& o) { law->contact(a, b, c, h, 0.0, o); };
-      EnergyFn energy = [&, a = a, b = b](double d, double re, double rs, const Vec3& h) { return law->energy(a, b, d, re, rs, h); };
+      EnergyFn energy = [&, a = a, b = b](double d, double re, double rs, const Vec3& h) { return law->energy(a, b, d, re, rs, h, Vec3::Zero()); };
       const std::string what = name + " materials " + std::to_string(a) + "-" + std::to_string(b);
       check_normal(force, energy, kPair, what + " pair");
       check_normal(force, energy, kWall, what + " wall");
@@ -139,7 +139,7 @@ TEST(ForceDerivative, Kernels) {
   {
     const auto p = HertzMindlin::mix(mats[0], mats[1]);
     ForceFn force = [&](const ContactInput& c, Vec3& h, ContactOutput& o) { HertzMindlin::force(p, c, h, 0.0, o); };
-    EnergyFn energy = [&](double d, double re, double rs, const Vec3& h) { return HertzMindlin::energy(p, d, re, rs, h); };
+    EnergyFn energy = [&](double d, double re, double rs, const Vec3& h) { return HertzMindlin::energy(p, d, re, rs, h, Vec3::Zero()); };
     check_normal(force, energy, kPair, "HertzMindlin kernel");
     check_tangential(force, energy, kPair, "HertzMindlin kernel");
     // and the elastic force is Hertz's 4/3 E* sqrt(R*) delta^1.5 (Johnson 1985, Eq. 4.23)
@@ -152,7 +152,7 @@ TEST(ForceDerivative, Kernels) {
   {
     const auto p = LinearSpringDashpot::mix(mats[0], mats[1]);
     ForceFn force = [&](const ContactInput& c, Vec3& h, ContactOutput& o) { LinearSpringDashpot::force(p, c, h, 0.0, o); };
-    EnergyFn energy = [&](double d, double re, double rs, const Vec3& h) { return LinearSpringDashpot::energy(p, d, re, rs, h); };
+    EnergyFn energy = [&](double d, double re, double rs, const Vec3& h) { return LinearSpringDashpot::energy(p, d, re, rs, h, Vec3::Zero()); };
     check_normal(force, energy, kPair, "LinearSpringDashpot kernel");
     check_tangential(force, energy, kPair, "LinearSpringDashpot kernel");
   }

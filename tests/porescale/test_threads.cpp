@@ -10,7 +10,8 @@
 // re-sorts (sort_interval 3): Hertz-Mindlin in a box of plane walls; linear law with Cundall local
 // damping in a cylinder with a floor; and the Hertz box again with the load balancer fed random
 // thread times every 7 steps, so that the threads' ranges move at random; and two of them with
-// particle groups (clamps, prescribed velocities, external loads).  Compared by stable id
+// particle groups (clamps, prescribed velocities, external loads); and the linear cylinder with a
+// rolling spring-dashpot per contact.  Compared by stable id
 // (particles().id); tolerance: exact.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -95,11 +96,12 @@ State run(const std::string& law, bool cylinder, int threads, bool resplit = fal
   Material m;
   m.name = "sand";
   m.density = 2650;
-  m.youngs = law == "linear" ? 1e7 : 1e8;
+  m.youngs = law.starts_with("linear") ? 1e7 : 1e8;
   m.poisson = 0.25;
   m.friction = 0.5;
   m.restitution = 0.5;
   m.stiffness_ratio = 2.0 / 7.0;
+  if (law.ends_with("_epsd")) m.model["rolling_friction"] = 0.3;
   sim.materials().add(m);
   sim.set_contact_law(law);
   sim.settings().gravity_on = true;
@@ -216,6 +218,8 @@ TEST(Threads, HertzBoxRandomSplitsBitIdentical) { compare("hertz_mindlin", false
 TEST(Threads, FusedStepHertzBoxBitIdentical) { compare("hertz_mindlin", false, false, true); }
 TEST(Threads, FusedStepLinearCylinderBitIdentical) { compare("linear", true, false, true); }
 TEST(Threads, FusedStepRandomSplitsBitIdentical) { compare("hertz_mindlin", false, true, true); }
+// A rolling spring per contact (contact/rolling_epsd.h), carried through rebuilds and re-sorts.
+TEST(Threads, FusedStepRollingSpringsBitIdentical) { compare("linear_epsd", true, false, true); }
 // Groups: clamped and prescribed degrees of freedom, external loads (core/groups.h), separate and fused.
 // The thread count is the engine's setting, not OpenMP's process-wide default: two threads by
 // settings().threads (with OpenMP at one) fuse their steps and give the serial numbers.
