@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <type_traits>
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__)
 #include <immintrin.h>
 #define PORESCALE_AVX512_COMPACT 1
@@ -17,6 +18,9 @@
 #include "core/neighbor.h"
 
 namespace porescale {
+
+// The Rayleigh-wave time of the smallest spheres (below), the Hertz compositions' bound.
+inline TimeScale rayleigh_time_scale(const ParticleStore& p, const MaterialTable& mats);
 
 template <class Kernel>
 class ContactLawImpl final : public ContactLaw {
@@ -369,11 +373,20 @@ class ContactLawImpl final : public ContactLaw {
   }
 
   // The law's own time scale where it has one (has_own_time_scale: defined in its .cpp, e.g. the
-  // Rayleigh time of Hertz), otherwise generic_time_scale.
+  // linear law's); a composition on normal::Hertz takes the shorter of the Rayleigh time of its
+  // smallest spheres (rayleigh_time_scale) and generic_time_scale; any other generic_time_scale.
   TimeScale time_scale(const ParticleStore& p, const MaterialTable& materials, const std::vector<int>& wall_materials,
                        double max_overlap_fraction) const override {
-    if constexpr (has_own_time_scale<Kernel>) return own_time_scale(p, materials, wall_materials, max_overlap_fraction);
-    else return generic_time_scale(p, materials, wall_materials, max_overlap_fraction);
+    if constexpr (has_own_time_scale<Kernel>) {
+      return own_time_scale(p, materials, wall_materials, max_overlap_fraction);
+    } else if constexpr (std::is_same_v<typename Kernel::normal_model, normal::Hertz>) {
+      // on a tie the Rayleigh time names the limit
+      const TimeScale rayleigh = rayleigh_time_scale(p, materials);
+      const TimeScale stiff = generic_time_scale(p, materials, wall_materials, max_overlap_fraction, "Hertz");
+      return stiff.time < rayleigh.time ? stiff : rayleigh;
+    } else {
+      return generic_time_scale(p, materials, wall_materials, max_overlap_fraction);
+    }
   }
   TimeScale own_time_scale(const ParticleStore& p, const MaterialTable& materials, const std::vector<int>& wall_materials,
                            double max_overlap_fraction) const;
@@ -453,6 +466,26 @@ TimeScale ContactLawImpl<Kernel>::generic_time_scale(const ParticleStore& p, con
         consider(b, ex.r_max[b], false);
       }
     for (int wm : wall_materials) consider(wm, 0.0, true);
+  }
+  return ts;
+}
+
+// The Rayleigh-wave time of the smallest sphere of each material present, T_R = pi R sqrt(rho / G) /
+// (0.1631 nu + 0.8766), G = E / (2 (1 + nu)) (as LIGGGHTS' check/timestep/gran).
+inline TimeScale rayleigh_time_scale(const ParticleStore& p, const MaterialTable& mats) {
+  const MaterialExtremes ex(p, mats.size());
+  TimeScale ts;
+  ts.time = INFINITY;
+  ts.limit = "no contacts possible";
+  for (int a = 0; a < mats.size(); ++a) {
+    if (!ex.present[a]) continue;
+    const Material& ma = mats[a];
+    const double shear = ma.youngs / (2.0 * (1.0 + ma.poisson));
+    const double t_r = M_PI * ex.r_min[a] * std::sqrt(ma.density / shear) / (0.1631 * ma.poisson + 0.8766);
+    if (t_r < ts.time) {
+      ts.time = t_r;
+      ts.limit = fmt::format("Rayleigh time of the smallest sphere (R = {:.4g} m) of material '{}'", ex.r_min[a], ma.name);
+    }
   }
   return ts;
 }

@@ -33,8 +33,5 @@ struct HertzMindlin : GranularLaw<normal::Hertz, damping::Viscoelastic, tangenti
     return std::pow(15.0 * m_eff * v * v / (16.0 * p.normal.youngs_eff * std::sqrt(r_eff)), 0.4);
   }
 };
-// the Rayleigh time as well as the stiffness (hertz_mindlin.cpp)
-template <>
-inline constexpr bool has_own_time_scale<HertzMindlin> = true;
 
 }  // namespace porescale
