@@ -188,6 +188,16 @@ TEST(CalibrationFile, TheSeedWorkflowsCheck) {
   }
 }
 
+// The joint fit of the bond strengths with the rolling spring-dashpot: its fixed keys reach the scenes.
+TEST(CalibrationFile, TheRollingWorkflowChecks) {
+  const calibrate::CalibrationFile c = calibrate::read_calibration(std::string(PORELAB_DATA_DIR) + "/calibrations/entrada_joint_rolling.toml");
+  EXPECT_EQ(c.parameters.size(), 2u);
+  EXPECT_EQ(c.targets.size(), 3u);
+  EXPECT_EQ(c.levels(), 2u);
+  EXPECT_DOUBLE_EQ(c.targets[0].value, 60e6);
+  EXPECT_NO_THROW(calibrate::check_scenes(c));
+}
+
 TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
   auto f = [](const std::vector<double>& x) { return (x[0] - 0.3) * (x[0] - 0.3) + (x[1] - 0.7) * (x[1] - 0.7); };
   calibrate::MinimizeOptions o;
