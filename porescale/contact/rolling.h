@@ -18,6 +18,8 @@
 // ConstantTorque (rolling_constant_torque.cpp), Epsd (rolling_epsd.h).
 #pragma once
 
+#include <algorithm>
+
 #include "contact/contact.h"
 #include "core/material.h"
 
@@ -30,6 +32,16 @@ struct None {
   static constexpr bool history = false;
   struct Params {};
   static Params mix(const Material&, const Material&) { return {}; }
+};
+// The one parameter of the rolling models with a friction limit (ConstantTorque, Epsd): mu_r,
+// dimensionless, the material key `rolling_friction` (0..1, default 0), mixed as the smaller of
+// the two materials' values.
+struct FrictionLimited {
+  struct Params {
+    double mu_r;  // rolling friction coefficient
+  };
+  static MaterialKey key(const char* meaning) { return {"rolling_friction", 0.0, 0.0, 1.0, meaning}; }
+  static Params mix(const Material& a, const Material& b) { return {std::min(a.coefficient("rolling_friction"), b.coefficient("rolling_friction"))}; }
 };
 }  // namespace rolling
 

@@ -23,17 +23,11 @@ namespace porescale {
 
 namespace rolling {
 
-struct ConstantTorque {
+struct ConstantTorque : FrictionLimited {
   static constexpr const char* name = "constant_torque";
   static constexpr bool active = true;
   static constexpr bool history = false;
-  struct Params {
-    double mu_r;  // rolling friction coefficient
-  };
-  static std::vector<MaterialKey> material_keys() {
-    return {{"rolling_friction", 0.0, 0.0, 1.0, "mu_r: rolling resistance torque mu_r R* |F_N|"}};
-  }
-  static Params mix(const Material& a, const Material& b) { return {std::min(a.coefficient("rolling_friction"), b.coefficient("rolling_friction"))}; }
+  static std::vector<MaterialKey> material_keys() { return {key("mu_r: rolling resistance torque mu_r R* |F_N|")}; }
   [[gnu::always_inline]] static inline void torque(const Params& p, const ContactCoefficients&, double fn, const double w[3], const double n[3],
                                                    double r_eff, double, double*, double m[3]) {
     const double wn = w[0] * n[0] + w[1] * n[1] + w[2] * n[2];

@@ -35,17 +35,11 @@ namespace porescale {
 
 namespace rolling {
 
-struct Epsd {
+struct Epsd : FrictionLimited {
   static constexpr const char* name = "epsd";
   static constexpr bool active = true;
   static constexpr bool history = true;
-  struct Params {
-    double mu_r;  // rolling friction coefficient
-  };
-  static std::vector<MaterialKey> material_keys() {
-    return {{"rolling_friction", 0.0, 0.0, 1.0, "mu_r: rolling spring-dashpot k_T R*^2, d_T R*^2 up to mu_r R* |F_N|"}};
-  }
-  static Params mix(const Material& a, const Material& b) { return {std::min(a.coefficient("rolling_friction"), b.coefficient("rolling_friction"))}; }
+  static std::vector<MaterialKey> material_keys() { return {key("mu_r: rolling spring-dashpot k_T R*^2, d_T R*^2 up to mu_r R* |F_N|")}; }
   // k_r, N m/rad, from the contact's tangential stiffness k_T
   static double rotational_stiffness(const Params&, double k_t, double r_eff) { return k_t * r_eff * r_eff; }
   [[gnu::always_inline]] static inline void torque(const Params& p, const ContactCoefficients& c, double fn, const double w[3],
