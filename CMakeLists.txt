@@ -38,6 +38,13 @@ if(PORELAB_NATIVE)
 endif()
 add_compile_options($<$<CONFIG:Release>:-O3> $<$<CONFIG:Release>:-fno-math-errno>)
 add_compile_definitions(PORELAB_VERSION="${PROJECT_VERSION}" $<$<CONFIG:Release>:EIGEN_NO_DEBUG>)
+# Code whose speed does not matter compiles at -O1 in Release: the tests, the command-line front
+# ends and the drivers (calibration, sweep runner, common I/O).  The engines (porescale, reservoir,
+# upscale tables) stay at -O3.  -O1 halves the build of those targets and no test or benchmark
+# runs slower (docs/decisions.md).
+function(porelab_light_optimisation target)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
 
 # Sanitizer builds (docs/validation.md "Sanitizer and fuzz builds").  Every library is shared, so
 # the link flags go on every target, not only the executables.

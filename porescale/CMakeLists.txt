@@ -48,3 +48,4 @@ add_executable(porescale_app app/main.cpp app/bench.cpp app/accuracy.cpp app/dem
 set_target_properties(porescale_app PROPERTIES OUTPUT_NAME porescale)
 target_compile_definitions(porescale_app PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(porescale_app PRIVATE porescale_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
+porelab_light_optimisation(porescale_app)
