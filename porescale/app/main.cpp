@@ -26,6 +26,7 @@
 #include "app/demo_scene.h"
 #include "engine/simulation.h"
 #include "lab/lab_test.h"
+#include "porelab/toml_reader.h"
 #include "run/runner.h"
 #include "scene/scene.h"
 

@@ -3,7 +3,6 @@
 // Which fields a contact law reads is stated in its header; validation happens where materials are
 // read from a scene (scene/scene.cpp), so a Material here is already checked.
 #pragma once
-#include <fmt/format.h>
 
 #include <map>
 #include <string>
@@ -36,7 +35,7 @@ struct Material {
   // A sub-model's coefficient; throws Error naming the material and the key when it was not read.
   double coefficient(const std::string& key) const {
     const auto it = model.find(key);
-    if (it == model.end()) throw Error(fmt::format("material '{}' has no coefficient '{}' (the contact law reads it)", name, key));
+    if (it == model.end()) throw Error("material '" + name + "' has no coefficient '" + key + "' (the contact law reads it)");
     return it->second;
   }
 };

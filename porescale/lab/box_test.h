@@ -31,6 +31,7 @@
 #include "lab/cell.h"
 #include "lab/lab_test.h"
 #include "lab/staged_test.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale::lab {
 

@@ -1,4 +1,5 @@
 #include "lab/cell.h"
+#include "porelab/toml_reader.h"
 
 #include <fmt/format.h>
 

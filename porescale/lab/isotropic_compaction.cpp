@@ -11,6 +11,7 @@
 #include "lab/box_test.h"
 #include "lab/cell.h"
 #include "lab/staged_test.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale::lab {
 namespace {

@@ -1,4 +1,5 @@
 #include "lab/lab_test.h"
+#include "porelab/toml_reader.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>

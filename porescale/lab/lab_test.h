@@ -28,7 +28,10 @@
 #include <vector>
 
 #include "engine/simulation.h"
-#include "porelab/toml_reader.h"
+
+namespace porelab {
+class TomlTable;  // porelab/toml_reader.h
+}
 
 namespace porescale {
 

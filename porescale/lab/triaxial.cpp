@@ -8,6 +8,7 @@
 
 #include "bond/bond_model.h"
 #include "lab/analysis.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale::lab {
 

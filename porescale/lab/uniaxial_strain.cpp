@@ -17,6 +17,7 @@
 #include "bond/bond_model.h"
 #include "pack/packing.h"
 #include "lab/box_test.h"
+#include "porelab/toml_reader.h"
 
 namespace porescale::lab {
 namespace {

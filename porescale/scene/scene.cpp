@@ -15,7 +15,6 @@
 #include "lab/lab_test.h"
 #include "scene/scene_groups.h"
 #include "scene/scene_particles.h"
-#include "porelab/text_file.h"
 #include "porelab/sha256.h"
 #include "porelab/text_file.h"
 #include "porelab/toml_reader.h"
@@ -274,6 +273,10 @@ void finalize_run_control(RunControl& r, const Simulation& sim, long expected_st
   if (r.series_every <= 0) r.series_every = std::max(1L, length / 1000);
   if (r.frame_every <= 0) r.frame_every = r.frames > 0 ? std::max(1L, length / r.frames) : 0;
   if (r.checkpoint_every <= 0) r.checkpoint_every = r.frame_every > 0 ? r.frame_every : length;
+}
+
+std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value) {
+  return porelab::override_toml_key(text, dotted_key, value);
 }
 
 }  // namespace porescale

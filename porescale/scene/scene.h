@@ -19,7 +19,6 @@
 #include <memory>
 #include <string>
 
-#include "porelab/toml_reader.h"
 
 #include "engine/simulation.h"
 
@@ -58,9 +57,7 @@ Scene load_scene(const std::string& path, Simulation& sim);
 Scene load_scene_text(const std::string& text, const std::string& path, Simulation& sim);
 
 // A scene key set to a TOML value (porelab::override_toml_key, common/porelab/toml_reader.h).
-inline std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value) {
-  return porelab::override_toml_key(text, dotted_key, value);
-}
+std::string override_scene_text(const std::string& text, const std::string& dotted_key, const std::string& value);
 
 // SHA-256 of what a scene is, for restarts: its parsed content with the run length and the
 // outputs left out ([run] steps, duration, threads and the [output] section), so that a run

@@ -293,8 +293,22 @@ uncertainty = 0.02
 )",
                                      kScene, calibrate::toml_number(peak)));
   const std::vector<std::string> argv{CALIBRATE_EXE, "run", (d / "twin.toml").string(), "--out", (d / "out").string(), "--no-plots"};
+  // killed as soon as three lab runs are complete, whatever the machine's speed, so that the
+  // rerun has finished runs to reuse and the ones in flight are cut short
+  const auto runs_completed = [&] {
+    long n = 0;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(d / "out" / "runs", ec)) {
+      try {
+        std::ifstream in(e.path() / "summary.json");
+        n += in && json::parse(in).value("status", "") == "completed";
+      } catch (const std::exception&) {  // a summary being written
+      }
+    }
+    return n;
+  };
   porelab_test::SpawnOptions killed;
-  killed.kill_after_s = 8;
+  killed.kill_when = [&] { return runs_completed() >= 3; };
   killed.timeout_s = 120;
   const porelab_test::Outcome first = porelab_test::spawn(argv, d, killed);
   ASSERT_TRUE(first.killed) << "the calibration ended before the kill: " << first.err;

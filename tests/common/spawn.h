@@ -1,7 +1,8 @@
 // Running a built program from a test: fork + execv (no shell), stdout and stderr to files in a
 // scratch directory, OMP_NUM_THREADS=1, optional extra environment and a file-size limit
 // (RLIMIT_FSIZE with SIGXFSZ ignored, so writes beyond it fail with EFBIG as on a full disk),
-// a wall-clock limit after which the child is killed, and the outcome: exit status or signal.
+// a wall-clock limit after which the child is killed, a kill after a set time or as soon as a
+// condition holds (fault injection), and the outcome: exit status or signal.
 #pragma once
 #include <fcntl.h>
 #include <signal.h>
@@ -13,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -26,6 +28,7 @@ struct SpawnOptions {
   long file_size_limit = -1;                               // bytes; -1: none
   std::vector<std::pair<std::string, std::string>> env;    // set in the child
   double kill_after_s = -1;                                // SIGKILL after this long (fault injection); -1: never
+  std::function<bool()> kill_when;                         // SIGKILL as soon as this holds (polled every 0.1 s)
 };
 
 struct Outcome {
@@ -64,9 +67,15 @@ inline Outcome spawn(const std::vector<std::string>& argv, const std::filesystem
   Outcome r;
   int status = 0;
   const auto start = std::chrono::steady_clock::now();
+  double polled = 0;
   while (waitpid(pid, &status, WNOHANG) == 0) {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (o.kill_after_s >= 0 && el >= o.kill_after_s) {
+    bool kill_now = o.kill_after_s >= 0 && el >= o.kill_after_s;
+    if (o.kill_when && el >= polled + 0.1) {
+      polled = el;
+      kill_now = kill_now || o.kill_when();
+    }
+    if (kill_now) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
       r.killed = true;
