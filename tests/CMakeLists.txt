@@ -18,10 +18,22 @@ function(porelab_test name source)
   endif()
   # ctest -j2 runs two tests at once on the 2-core CI machine: one OpenMP thread each unless a
   # test asks for more itself (test_threads), and passive waiting so oversubscribed threads do not spin.
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_NUM_THREADS=1"
-                       ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:passive"
-                       DISCOVERY_TIMEOUT 60)
+  if(T_LABEL STREQUAL "validate")
+    # built only by ./porelab validate (cmake --build --target porelab_validate), so its tests are
+    # listed from the source at configure time rather than discovered from the built program
+    set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    add_dependencies(porelab_validate ${name})
+    gtest_add_tests(TARGET ${name} SOURCES ${source} TEST_LIST listed)
+    set_tests_properties(${listed} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_NUM_THREADS=1"
+                         ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:passive")
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_NUM_THREADS=1"
+                         ENVIRONMENT_MODIFICATION "OMP_WAIT_POLICY=set:passive"
+                         DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
+# The programs of the long validation (label validate): ./porelab validate builds this target.
+add_custom_target(porelab_validate)
 
 porelab_test(test_hertz_impact porescale/test_hertz_impact.cpp LIBS porelab::porescale)
 porelab_test(test_force_derivative porescale/test_force_derivative.cpp LIBS porelab::porescale)
@@ -82,6 +94,9 @@ porelab_test(validate_lab_seed porescale/validate_lab_seed.cpp LIBS porelab::por
 target_compile_definitions(validate_lab_seed PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data" PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 # not a test: prints the seed-reproduction tables from what validate_lab_seed wrote (./porelab validate runs it)
 add_executable(validate_lab_report porescale/validate_lab_report.cpp)
+set_target_properties(validate_lab_report PROPERTIES EXCLUDE_FROM_ALL ON)
+add_dependencies(porelab_validate validate_lab_report)
+porelab_light_optimisation(validate_lab_report)
 target_link_libraries(validate_lab_report PRIVATE porelab::porescale nlohmann_json::nlohmann_json)
 target_compile_definitions(validate_lab_report PRIVATE PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 # The fuzz targets' inputs replayed as tests (tests/fuzz/CMakeLists.txt).
