@@ -198,6 +198,16 @@ TEST(CalibrationFile, TheRollingWorkflowChecks) {
   EXPECT_NO_THROW(calibrate::check_scenes(c));
 }
 
+TEST(CalibrationFile, TheStiffContactWorkflowChecks) {
+  const calibrate::CalibrationFile c = calibrate::read_calibration(std::string(PORELAB_DATA_DIR) + "/calibrations/entrada_joint_hertz.toml");
+  ASSERT_EQ(c.parameters.size(), 3u);
+  EXPECT_EQ(c.parameters[2].key, "material.rolling_friction");
+  EXPECT_EQ(c.targets.size(), 3u);
+  EXPECT_EQ(c.levels(), 2u);
+  EXPECT_DOUBLE_EQ(c.targets[2].value, 179e6);
+  EXPECT_NO_THROW(calibrate::check_scenes(c));
+}
+
 TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
   auto f = [](const std::vector<double>& x) { return (x[0] - 0.3) * (x[0] - 0.3) + (x[1] - 0.7) * (x[1] - 0.7); };
   calibrate::MinimizeOptions o;
