@@ -230,7 +230,7 @@ TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
 }
 
 // The twin: the model's own curve and peak at E_b = 4 GPa, sigma_c = 20 MPa; the calibration starts
-// at 6 GPa and 30 MPa.  Killed after 8 s, then run to the end, then run once more.
+// at 6 GPa and 30 MPa.  Killed once three runs are complete, then run to the end, then run once more.
 TEST(Twin, RecoversBondModulusAndStrengthAndResumesAfterAKill) {
   const fs::path d = porelab_test::scratch_dir("twin");
   const double e_true = 4e9, s_true = 20e6;
