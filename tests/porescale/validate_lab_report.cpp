@@ -26,19 +26,19 @@ double rel(double ours, double ref) { return 100.0 * (ours / ref - 1.0); }
 
 }  // namespace
 
-int main() {
-  std::ostringstream md;
+// The Table 5.2 comparison of the cases named PREFIX<sigma_3> and their Mohr-Coulomb line.
+static void triaxial_table(std::ostringstream& md, const std::string& prefix, const std::string& title) {
   struct Row {
     double s3, e_exp, e_dem, q_exp, q_dem, nu_exp, nu_dem, bi_dem;
   };
   const std::vector<Row> rows = {{0.69, 5.5, 6.5, 60, 59, 0.16, 0.20, 0.32}, {6.9, 12.4, 8.9, 115, 123, 0.19, 0.17, 0.22},
                                  {20.7, 14.4, 11.0, 179, 181, 0.20, 0.12, 0.08}};
-  md << "### Triaxial, seed Table 5.2 (tangent values at 40% of peak; seed DEM and experiment)\n\n";
+  md << "### Triaxial, seed Table 5.2, " << title << " (tangent values at 40% of peak; seed DEM and experiment)\n\n";
   md << "| sigma_3 MPa | E GPa ours | seed DEM | exp. | vs DEM | vs exp. | peak MPa ours | seed DEM | exp. | vs DEM | vs exp. | nu ours | "
         "nu (particles) | seed DEM | exp. | BI_p ours | seed (Table 5.4) | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<double> s3, s1;
   for (const Row& r : rows) {
-    const auto j = load(fmt::format("triaxial_{}", r.s3));
+    const auto j = load(fmt::format("{}{}", prefix, r.s3));
     if (!j) continue;
     const auto& t = (*j)["test"];
     const double E = 1e-9 * t["youngs_Pa"].get<double>(), q = 1e-6 * t["peak_Pa"].get<double>(), nu = t["poisson"];
@@ -61,6 +61,13 @@ int main() {
       md << fmt::format("| {} | {:.1f} | {:.1f} | {:.1f} | {:.3f} |\n", name, m.friction_angle_rad * 180 / M_PI, 1e-6 * m.cohesion_Pa,
                         1e-6 * m.ucs_Pa, m.r2);
   }
+}
+
+int main() {
+  std::ostringstream md;
+  triaxial_table(md, "triaxial_", "Table 5.1's set (triaxial_entrada.toml)");
+  md << "\n";
+  triaxial_table(md, "triaxial_hertz_", "the stiff-contact set (triaxial_entrada_hertz.toml)");
   md << "\n### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
   const std::vector<std::tuple<std::string, std::string, double, double>> bi = {
       {"lambda_0.2", "lambda 0.2", 0.69, 0.12},          {"lambda_0.4", "lambda 0.4", 0.69, 0.21},

@@ -6,6 +6,8 @@
 //   Triaxial (chapter 5, Table 5.2): sigma_3 = 0.69, 6.9, 20.7 MPa; completes with a post-peak
 //     drop; E and peak within a factor 2 of the seed's DEM (the packing is ours, porosity 0.40 vs 0.39);
 //     at 0.69 MPa, where the scene's moment_contribution was calibrated, the peak within 15%.
+//   Triaxial with the stiff-contact set (triaxial_entrada_hertz.toml): at every confinement the
+//     peak within 15% and E within 25% of the seed's DEM.
 //   Brittleness (Tables 5.3, 5.4): lambda 0.2, 0.4 and removal 5/10/15% at 0.69 MPa (plus removal at
 //     6.9 and 20.7 MPa); BI_p in [0, 1].
 //   Stressed dissolution (section 5.4.1, Fig. 5.9) at 30, 50, 70 MPa: eps_zz rises and
@@ -66,10 +68,10 @@ Target seed_dem(double s3) { return s3 < 1 ? Target{6.5, 59, 0.20} : s3 < 10 ? T
 // `seed_bi`: the seed's BI_p for this case; at or below 0.05 (near-ductile) a curve that hardens to
 // max_axial_strain (no post-peak, BI_p = 0 by Eq. 5.1) is accepted.
 void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pair<std::string, std::string>>& extra = {},
-              double seed_bi = 1.0) {
+              double seed_bi = 1.0, const std::string& scene = "triaxial_entrada.toml") {
   std::vector<std::pair<std::string, std::string>> sets = {{"test.confining_stress", fmt::format("\"{} MPa\"", s3_MPa)}};
   sets.insert(sets.end(), extra.begin(), extra.end());
-  const nlohmann::json j = run_case(name, "triaxial_entrada.toml", sets);
+  const nlohmann::json j = run_case(name, scene, sets);
   const auto& t = j["test"];
   ASSERT_TRUE(t["complete"].get<bool>()) << t.dump(1);
   const double E = t["youngs_Pa"].get<double>() * 1e-9, q = t["peak_Pa"].get<double>() * 1e-6;
@@ -81,25 +83,36 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
     EXPECT_TRUE(t["post_peak"].get<bool>());
   EXPECT_GE(t["BI_p"].get<double>(), 0.0);
   EXPECT_LE(t["BI_p"].get<double>(), 1.0);
-  if (extra.empty()) {
-    const Target d = seed_dem(s3_MPa);
-    EXPECT_GT(E, 0.5 * d.youngs_GPa);
-    EXPECT_LT(E, 2.0 * d.youngs_GPa);
-    EXPECT_GT(q, 0.5 * d.peak_MPa);
-    EXPECT_LT(q, 2.0 * d.peak_MPa);
-    // the scene's moment_contribution was calibrated on this case's peak (as the seed calibrated
-    // its parameters at 0.69 MPa): it must stay within 15% of the seed's DEM there
-    if (s3_MPa < 1) {
-      EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
-    }
+  if (!extra.empty()) return;
+  const Target d = seed_dem(s3_MPa);
+  if (scene == "triaxial_entrada_hertz.toml") {
+    // the stiff-contact set reproduces the seed's DEM at every confinement: peak within 15%, E within 25%
+    EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
+    EXPECT_LT(std::abs(E / d.youngs_GPa - 1), 0.25) << "E " << E << " GPa against the seed's " << d.youngs_GPa;
+    return;
+  }
+  // Table 5.1's set: a loose band (its friction angle is 32 degrees against the seed's 48)
+  EXPECT_GT(E, 0.5 * d.youngs_GPa);
+  EXPECT_LT(E, 2.0 * d.youngs_GPa);
+  EXPECT_GT(q, 0.5 * d.peak_MPa);
+  EXPECT_LT(q, 2.0 * d.peak_MPa);
+  // the scene's moment_contribution was calibrated on this case's peak (as the seed calibrated
+  // its parameters at 0.69 MPa): it must stay within 15% of the seed's DEM there
+  if (s3_MPa < 1) {
+    EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
   }
 }
+
+void triaxial_hertz(double s3_MPa) { triaxial(fmt::format("triaxial_hertz_{}", s3_MPa), s3_MPa, {}, 1.0, "triaxial_entrada_hertz.toml"); }
 
 }  // namespace
 
 TEST(SeedTriaxial, Confining0_69) { triaxial("triaxial_0.69", 0.69); }
 TEST(SeedTriaxial, Confining6_9) { triaxial("triaxial_6.9", 6.9); }
 TEST(SeedTriaxial, Confining20_7) { triaxial("triaxial_20.7", 20.7); }
+TEST(SeedTriaxialStiffContacts, Confining0_69) { triaxial_hertz(0.69); }
+TEST(SeedTriaxialStiffContacts, Confining6_9) { triaxial_hertz(6.9); }
+TEST(SeedTriaxialStiffContacts, Confining20_7) { triaxial_hertz(20.7); }
 TEST(SeedBrittleness, Lambda0_2) { triaxial("lambda_0.2", 0.69, {{"bonds.lambda", "0.2"}}); }
 TEST(SeedBrittleness, Lambda0_4) { triaxial("lambda_0.4", 0.69, {{"bonds.lambda", "0.4"}}); }
 TEST(SeedBrittleness, Removal5_0_69) { triaxial("removal_5_0.69", 0.69, {{"bonds.remove_fraction", "0.05"}}); }
