@@ -66,9 +66,10 @@ struct Target {
 Target seed_dem(double s3) { return s3 < 1 ? Target{6.5, 59, 0.20} : s3 < 10 ? Target{8.9, 123, 0.17} : Target{11.0, 181, 0.12}; }
 
 // `seed_bi`: the seed's BI_p for this case; at or below 0.05 (near-ductile) a curve that hardens to
-// max_axial_strain (no post-peak, BI_p = 0 by Eq. 5.1) is accepted.
+// max_axial_strain (no post-peak, BI_p = 0 by Eq. 5.1) is accepted.  `seed_bar`: the scene's set
+// reproduces the seed's DEM (peak within 15%, E within 25%); otherwise a loose band.
 void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pair<std::string, std::string>>& extra = {},
-              double seed_bi = 1.0, const std::string& scene = "triaxial_entrada.toml") {
+              double seed_bi = 1.0, const std::string& scene = "triaxial_entrada.toml", bool seed_bar = false) {
   std::vector<std::pair<std::string, std::string>> sets = {{"test.confining_stress", fmt::format("\"{} MPa\"", s3_MPa)}};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const nlohmann::json j = run_case(name, scene, sets);
@@ -85,8 +86,7 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
   EXPECT_LE(t["BI_p"].get<double>(), 1.0);
   if (!extra.empty()) return;
   const Target d = seed_dem(s3_MPa);
-  if (scene == "triaxial_entrada_hertz.toml") {
-    // the stiff-contact set reproduces the seed's DEM at every confinement: peak within 15%, E within 25%
+  if (seed_bar) {
     EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
     EXPECT_LT(std::abs(E / d.youngs_GPa - 1), 0.25) << "E " << E << " GPa against the seed's " << d.youngs_GPa;
     return;
@@ -103,7 +103,7 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
   }
 }
 
-void triaxial_hertz(double s3_MPa) { triaxial(fmt::format("triaxial_hertz_{}", s3_MPa), s3_MPa, {}, 1.0, "triaxial_entrada_hertz.toml"); }
+void triaxial_hertz(double s3_MPa) { triaxial(fmt::format("triaxial_hertz_{}", s3_MPa), s3_MPa, {}, 1.0, "triaxial_entrada_hertz.toml", true); }
 
 }  // namespace
 
