@@ -24,10 +24,10 @@ std::optional<nlohmann::json> load(const std::string& name) {
 
 double rel(double ours, double ref) { return 100.0 * (ours / ref - 1.0); }
 
-}  // namespace
-
-// The Table 5.2 comparison of the cases named PREFIX<sigma_3> and their Mohr-Coulomb line.
-static void triaxial_table(std::ostringstream& md, const std::string& prefix, const std::string& title) {
+// The Table 5.2 comparison of the cases named PREFIX<sigma_3> and their Mohr-Coulomb line; nothing
+// when none of them was run.
+void triaxial_table(std::ostringstream& out, const std::string& prefix, const std::string& title) {
+  std::ostringstream md;
   struct Row {
     double s3, e_exp, e_dem, q_exp, q_dem, nu_exp, nu_dem, bi_dem;
   };
@@ -61,14 +61,16 @@ static void triaxial_table(std::ostringstream& md, const std::string& prefix, co
       md << fmt::format("| {} | {:.1f} | {:.1f} | {:.1f} | {:.3f} |\n", name, m.friction_angle_rad * 180 / M_PI, 1e-6 * m.cohesion_Pa,
                         1e-6 * m.ucs_Pa, m.r2);
   }
+  if (!s3.empty()) out << md.str() << "\n";
 }
+
+}  // namespace
 
 int main() {
   std::ostringstream md;
   triaxial_table(md, "triaxial_", "Table 5.1's set (triaxial_entrada.toml)");
-  md << "\n";
   triaxial_table(md, "triaxial_hertz_", "the stiff-contact set (triaxial_entrada_hertz.toml)");
-  md << "\n### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
+  md << "### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
   const std::vector<std::tuple<std::string, std::string, double, double>> bi = {
       {"lambda_0.2", "lambda 0.2", 0.69, 0.12},          {"lambda_0.4", "lambda 0.4", 0.69, 0.21},
       {"triaxial_0.69", "lambda 0.8 (base)", 0.69, 0.32}, {"removal_5_0.69", "removal 5%", 0.69, 0.31},
