@@ -506,10 +506,11 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         mo.algorithm = c.options.algorithm;
         mo.lower.assign(c.parameters.size(), 0.0);
         mo.upper.assign(c.parameters.size(), 1.0);
-        mo.initial_step.assign(c.parameters.size(), 0.1);
+        const double first = level < c.fidelities.size() ? c.fidelities[level].initial_step : c.options.initial_step;
+        mo.initial_step.assign(c.parameters.size(), first);
         for (size_t k = 0; k < c.parameters.size(); ++k) {  // a first step that stays inside the box
           const double room = std::max(starts[s][k], 1 - starts[s][k]);
-          mo.initial_step[k] = std::min(0.1, 0.5 * room);
+          mo.initial_step[k] = std::min(first, 0.5 * room);
         }
         mo.xtol_rel = 0;
         mo.xtol_abs = c.options.xtol;

@@ -180,6 +180,8 @@ CalibrationFile read_calibration(const fs::path& path) {
   o.max_evaluations = cal.integer_in("max_evaluations", 60, 1, 1000000);
   o.xtol = positive(cal, "xtol", 1e-3);
   cal.require(o.xtol < 1, "xtol", "a fraction of each parameter's range: must be < 1");
+  o.initial_step = positive(cal, "initial_step", 0.1);
+  cal.require(o.initial_step <= 0.5, "initial_step", "a fraction of each parameter's range: must be <= 0.5");
   o.ftol_abs = cal.quantity("ftol_abs", porelab::dim::none, 0.0);
   cal.require(o.ftol_abs >= 0, "ftol_abs", "must be >= 0");
   o.stop_objective = cal.quantity("stop_objective", porelab::dim::none, 0.0);
@@ -387,6 +389,8 @@ CalibrationFile read_calibration(const fs::path& path) {
     if (!s && fl.scene_path.empty()) t.fail("set", "required (or scene): what makes this level coarse");
     if (s) fl.set = scene_sets(t, "set", *s);
     fl.max_evaluations = t.integer_in("max_evaluations", 1, 1000000);
+    fl.initial_step = positive(t, "initial_step", c.options.initial_step);
+    t.require(fl.initial_step <= 0.5, "initial_step", "a fraction of each parameter's range: must be <= 0.5");
     t.finish();
     for (auto& test : c.tests) {
       test.level_path.push_back(fl.scene_path.empty() ? test.scene_path : fl.scene_path);

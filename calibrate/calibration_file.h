@@ -12,6 +12,8 @@
 //   max_evaluations = 60   # of the last (full) level, over all its starts
 //   xtol = 1e-3            # stop when a step moves every parameter by less than this fraction of
 //                          # its range (of its log range on a log scale)
+//   initial_step = 0.1     # the local search's first step, as that fraction (at most half the room
+//                          # to the nearer bound)
 //   ftol_abs = 0           # stop when the objective changes by less than this
 //   stop_objective = 0     # stop once the objective is at or below this
 //   jacobian_step = 0.05   # relative change of each parameter for the residual Jacobian at the
@@ -57,6 +59,8 @@
 //   scene = "triaxial_small.toml"   # this level's base scene for every test (default: the test's own)
 //   set = { "test.axial_strain_rate" = "100 1/s" }   # and/or scene keys of every test at this level
 //   max_evaluations = 40
+//   initial_step = 0.1     # this level's first step (default: [calibration] initial_step); a finer
+//                          # level, starting at the coarse optimum, can take a smaller one
 //
 // Each [[test]]'s scene text is its base scene (or its level's) with [set], then the test's own
 // set, then (per level) the fidelity's set, then the parameters.  Checks, each a porelab::Error naming the file,
@@ -127,12 +131,13 @@ struct Fidelity {
   std::filesystem::path scene_path;  // empty: each test's own scene
   std::vector<SceneSet> set;
   long max_evaluations = 0;
+  double initial_step = 0;  // 0: the full level's
 };
 
 struct CalibrationOptions {
   std::string algorithm = "LN_BOBYQA";  // NLopt name
   long starts = 1, seed = 1, max_evaluations = 60;
-  double xtol = 1e-3, ftol_abs = 0, stop_objective = 0, jacobian_step = 0.05;
+  double xtol = 1e-3, initial_step = 0.1, ftol_abs = 0, stop_objective = 0, jacobian_step = 0.05;
   long jobs = 1, threads = 0;
 };
 

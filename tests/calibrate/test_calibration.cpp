@@ -7,9 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "calibration.h"
@@ -111,9 +113,13 @@ TEST(CalibrationFile, ReadsTheDocumentedKeysAndMakesTheScenes) {
                           "row = { confining_stress_MPa = 0.69 }\nuncertainty = 0.1\n"
                           "[[target]]\ntest = \"high\"\nquantity = \"peak_Pa\"\nfile = \"targets.csv\"\ncolumn = \"peak_MPa\"\n"
                           "row = { confining_stress_MPa = \"6.9 MPa\" }\n"
-                          "[[fidelity]]\nname = \"coarse\"\nset = { \"test.axial_strain_rate\" = \"2000 1/s\" }\nmax_evaluations = 5\n");
+                          "[[fidelity]]\nname = \"coarse\"\nset = { \"test.axial_strain_rate\" = \"2000 1/s\" }\nmax_evaluations = 5\n"
+                          "initial_step = 0.25\n");
   const calibrate::CalibrationFile c = calibrate::read_calibration(d / "c.toml");
   EXPECT_EQ(c.options.algorithm, "LN_SBPLX");
+  EXPECT_DOUBLE_EQ(c.options.initial_step, 0.1);  // the default of the full level
+  ASSERT_EQ(c.fidelities.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.fidelities[0].initial_step, 0.25);
   EXPECT_EQ(c.options.starts, 3);
   ASSERT_EQ(c.parameters.size(), 2u);
   EXPECT_DOUBLE_EQ(c.parameters[0].start, 4e9);  // geometric middle of 1 .. 16 GPa
@@ -268,6 +274,7 @@ scene = "{}"
 algorithm = "bobyqa"
 max_evaluations = 40
 xtol = 1e-4
+initial_step = 0.1
 jobs = 2
 threads = 1
 
@@ -353,6 +360,26 @@ uncertainty = 0.02
   EXPECT_GE(q[1]["upper_95"].get<double>(), s_true);
   EXPECT_TRUE(fs::exists(d / "out" / "best.toml"));
   EXPECT_NE(porelab_test::read_file(d / "out" / "best.toml").find("[bonds]\nyoungs = "), std::string::npos);
+
+  // the search's first step is initial_step of each parameter's log range: BOBYQA's first points
+  // after the start move one parameter each by that much
+  {
+    std::ifstream in(d / "out" / "trajectory.csv");
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::array<double, 2>> u;  // the first five evaluations in the unit box
+    while (u.size() < 5 && std::getline(in, line)) {
+      std::vector<double> v;
+      std::stringstream ss(line);
+      for (std::string f; std::getline(ss, f, ',');) v.push_back(std::stod(f));
+      u.push_back({std::log(v.at(4) / 1e9) / std::log(16.0), std::log(v.at(5) / 5e6) / std::log(16.0)});
+    }
+    ASSERT_EQ(u.size(), 5u);
+    double largest = 0;
+    for (size_t i = 1; i < u.size(); ++i)
+      for (int k = 0; k < 2; ++k) largest = std::max(largest, std::abs(u[i][k] - u[0][k]));
+    EXPECT_NEAR(largest, 0.1, 1e-6);
+  }
 
   // once more: every run comes from the store, the same optimum to the last bit
   const porelab_test::Outcome third = porelab_test::spawn(argv, d, to_end);
