@@ -64,29 +64,44 @@ void triaxial_table(std::ostringstream& out, const std::string& prefix, const st
   if (!s3.empty()) out << md.str() << "\n";
 }
 
+// The Tables 5.3/5.4 comparison of the cases PREFIX{lambda,removal}_..., with the intact rows from
+// the Table 5.2 cases BASE<sigma_3>; nothing when none of them was run.
+void brittleness_table(std::ostringstream& out, const std::string& prefix, const std::string& base, const std::string& title) {
+  struct Row {
+    std::string file, label;
+    double s3, seed;
+  };
+  const std::vector<Row> rows = {{prefix + "lambda_0.2", "lambda 0.2", 0.69, 0.12},      {prefix + "lambda_0.4", "lambda 0.4", 0.69, 0.21},
+                                 {base + "0.69", "lambda 0.8 (base)", 0.69, 0.32},        {prefix + "removal_5_0.69", "removal 5%", 0.69, 0.31},
+                                 {prefix + "removal_10_0.69", "removal 10%", 0.69, 0.27}, {prefix + "removal_15_0.69", "removal 15%", 0.69, 0.30},
+                                 {base + "6.9", "removal 0%", 6.9, 0.22},                 {prefix + "removal_5_6.9", "removal 5%", 6.9, 0.17},
+                                 {prefix + "removal_10_6.9", "removal 10%", 6.9, 0.18},   {prefix + "removal_15_6.9", "removal 15%", 6.9, 0.17},
+                                 {base + "20.7", "removal 0%", 20.7, 0.08},               {prefix + "removal_5_20.7", "removal 5%", 20.7, 0.03},
+                                 {prefix + "removal_10_20.7", "removal 10%", 20.7, 0.02}, {prefix + "removal_15_20.7", "removal 15%", 20.7, 0.03}};
+  std::ostringstream md;
+  md << "### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4, " << title
+     << "\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
+  bool any = false;
+  for (const Row& r : rows) {
+    const auto j = load(r.file);
+    if (!j) continue;
+    any = any || r.file.rfind(base, 0) != 0;
+    const auto& t = (*j)["test"];
+    md << fmt::format("| {} | {} | {:.3f} | {} | {:.1f} | {:.4f} | {:.0f} |\n", r.label, r.s3, t["BI_p"].get<double>(), r.seed,
+                      1e-6 * t["peak_Pa"].get<double>(), t["strain_at_peak"].get<double>(), (*j)["wall_s"].get<double>());
+  }
+  if (any) out << md.str() << "\n";
+}
+
 }  // namespace
 
 int main() {
   std::ostringstream md;
   triaxial_table(md, "triaxial_", "Table 5.1's set (triaxial_entrada.toml)");
   triaxial_table(md, "triaxial_hertz_", "the stiff-contact set (triaxial_entrada_hertz.toml)");
-  md << "### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
-  const std::vector<std::tuple<std::string, std::string, double, double>> bi = {
-      {"lambda_0.2", "lambda 0.2", 0.69, 0.12},          {"lambda_0.4", "lambda 0.4", 0.69, 0.21},
-      {"triaxial_0.69", "lambda 0.8 (base)", 0.69, 0.32}, {"removal_5_0.69", "removal 5%", 0.69, 0.31},
-      {"removal_10_0.69", "removal 10%", 0.69, 0.27},    {"removal_15_0.69", "removal 15%", 0.69, 0.30},
-      {"triaxial_6.9", "removal 0%", 6.9, 0.22},         {"removal_5_6.9", "removal 5%", 6.9, 0.17},
-      {"removal_10_6.9", "removal 10%", 6.9, 0.18},      {"removal_15_6.9", "removal 15%", 6.9, 0.17},
-      {"triaxial_20.7", "removal 0%", 20.7, 0.08},       {"removal_5_20.7", "removal 5%", 20.7, 0.03},
-      {"removal_10_20.7", "removal 10%", 20.7, 0.02},    {"removal_15_20.7", "removal 15%", 20.7, 0.03}};
-  for (const auto& [file, label, s, seed] : bi) {
-    const auto j = load(file);
-    if (!j) continue;
-    const auto& t = (*j)["test"];
-    md << fmt::format("| {} | {} | {:.3f} | {} | {:.1f} | {:.4f} | {:.0f} |\n", label, s, t["BI_p"].get<double>(), seed,
-                      1e-6 * t["peak_Pa"].get<double>(), t["strain_at_peak"].get<double>(), (*j)["wall_s"].get<double>());
-  }
-  md << "\n### Stressed cement dissolution, seed section 5.4.1 / Fig. 5.9 (reduced 1 mm cube)\n\n| sigma_zz MPa | lambda | eps_zz | sigma_xx/sigma_xx0 |\n|---|---|---|---|\n";
+  brittleness_table(md, "", "triaxial_", "Table 5.1's set (triaxial_entrada.toml)");
+  brittleness_table(md, "hertz_", "triaxial_hertz_", "the stiff-contact set (triaxial_entrada_hertz.toml)");
+  md << "### Stressed cement dissolution, seed section 5.4.1 / Fig. 5.9 (reduced 1 mm cube)\n\n| sigma_zz MPa | lambda | eps_zz | sigma_xx/sigma_xx0 |\n|---|---|---|---|\n";
   for (int s : {30, 50, 70}) {
     const auto j = load(fmt::format("dissolution_{}", s));
     if (!j) continue;

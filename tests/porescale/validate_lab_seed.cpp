@@ -9,7 +9,7 @@
 //   Triaxial with the stiff-contact set (triaxial_entrada_hertz.toml): at every confinement the
 //     peak within 15% and E within 25% of the seed's DEM.
 //   Brittleness (Tables 5.3, 5.4): lambda 0.2, 0.4 and removal 5/10/15% at 0.69 MPa (plus removal at
-//     6.9 and 20.7 MPa); BI_p in [0, 1].
+//     6.9 and 20.7 MPa); BI_p in [0, 1]; with the stiff-contact set, BI_p within 0.10 of the seed's.
 //   Stressed dissolution (section 5.4.1, Fig. 5.9) at 30, 50, 70 MPa: eps_zz rises and
 //     sigma_xx/sigma_xx0 falls as lambda falls, eps_zz at lambda 0.4 rises with sigma_zz.
 //   Uniaxial strain of crushable agglomerates (section 6.3, reduced): porosity falls with stress,
@@ -65,9 +65,13 @@ struct Target {
 // seed Table 5.2, DEM columns
 Target seed_dem(double s3) { return s3 < 1 ? Target{6.5, 59, 0.20} : s3 < 10 ? Target{8.9, 123, 0.17} : Target{11.0, 181, 0.12}; }
 
+// The stiff-contact set's bar on the brittleness cases: |BI_p - the seed's| (Tables 5.3, 5.4)
+constexpr double kBrittlenessBar = 0.10;
+
 // `seed_bi`: the seed's BI_p for this case; at or below 0.05 (near-ductile) a curve that hardens to
 // max_axial_strain (no post-peak, BI_p = 0 by Eq. 5.1) is accepted.  `seed_bar`: the scene's set
-// reproduces the seed's DEM (peak within 15%, E within 25%); otherwise a loose band.
+// reproduces the seed's DEM (peak within 15%, E within 25%; a brittleness case: BI_p within
+// kBrittlenessBar of seed_bi); otherwise a loose band.
 void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pair<std::string, std::string>>& extra = {},
               double seed_bi = 1.0, const std::string& scene = "triaxial_entrada.toml", bool seed_bar = false) {
   std::vector<std::pair<std::string, std::string>> sets = {{"test.confining_stress", fmt::format("\"{} MPa\"", s3_MPa)}};
@@ -84,7 +88,10 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
     EXPECT_TRUE(t["post_peak"].get<bool>());
   EXPECT_GE(t["BI_p"].get<double>(), 0.0);
   EXPECT_LE(t["BI_p"].get<double>(), 1.0);
-  if (!extra.empty()) return;
+  if (!extra.empty()) {
+    if (seed_bar) EXPECT_NEAR(t["BI_p"].get<double>(), seed_bi, kBrittlenessBar) << "BI_p against the seed's Tables 5.3/5.4";
+    return;
+  }
   const Target d = seed_dem(s3_MPa);
   if (seed_bar) {
     EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
@@ -105,6 +112,11 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
 
 void triaxial_hertz(double s3_MPa) { triaxial(fmt::format("triaxial_hertz_{}", s3_MPa), s3_MPa, {}, 1.0, "triaxial_entrada_hertz.toml", true); }
 
+// A brittleness case of the stiff-contact set: `seed_bi` the seed's BI_p of this case (Tables 5.3, 5.4)
+void brittleness_hertz(const std::string& name, double s3_MPa, const std::string& key, const std::string& value, double seed_bi) {
+  triaxial("hertz_" + name, s3_MPa, {{key, value}}, seed_bi, "triaxial_entrada_hertz.toml", true);
+}
+
 }  // namespace
 
 TEST(SeedTriaxial, Confining0_69) { triaxial("triaxial_0.69", 0.69); }
@@ -124,6 +136,17 @@ TEST(SeedBrittleness, Removal15_6_9) { triaxial("removal_15_6.9", 6.9, {{"bonds.
 TEST(SeedBrittleness, Removal5_20_7) { triaxial("removal_5_20.7", 20.7, {{"bonds.remove_fraction", "0.05"}}, 0.03); }
 TEST(SeedBrittleness, Removal10_20_7) { triaxial("removal_10_20.7", 20.7, {{"bonds.remove_fraction", "0.10"}}, 0.02); }
 TEST(SeedBrittleness, Removal15_20_7) { triaxial("removal_15_20.7", 20.7, {{"bonds.remove_fraction", "0.15"}}, 0.03); }
+TEST(SeedBrittlenessStiffContacts, Lambda0_2) { brittleness_hertz("lambda_0.2", 0.69, "bonds.lambda", "0.2", 0.12); }
+TEST(SeedBrittlenessStiffContacts, Lambda0_4) { brittleness_hertz("lambda_0.4", 0.69, "bonds.lambda", "0.4", 0.21); }
+TEST(SeedBrittlenessStiffContacts, Removal5_0_69) { brittleness_hertz("removal_5_0.69", 0.69, "bonds.remove_fraction", "0.05", 0.31); }
+TEST(SeedBrittlenessStiffContacts, Removal10_0_69) { brittleness_hertz("removal_10_0.69", 0.69, "bonds.remove_fraction", "0.10", 0.27); }
+TEST(SeedBrittlenessStiffContacts, Removal15_0_69) { brittleness_hertz("removal_15_0.69", 0.69, "bonds.remove_fraction", "0.15", 0.30); }
+TEST(SeedBrittlenessStiffContacts, Removal5_6_9) { brittleness_hertz("removal_5_6.9", 6.9, "bonds.remove_fraction", "0.05", 0.17); }
+TEST(SeedBrittlenessStiffContacts, Removal10_6_9) { brittleness_hertz("removal_10_6.9", 6.9, "bonds.remove_fraction", "0.10", 0.18); }
+TEST(SeedBrittlenessStiffContacts, Removal15_6_9) { brittleness_hertz("removal_15_6.9", 6.9, "bonds.remove_fraction", "0.15", 0.17); }
+TEST(SeedBrittlenessStiffContacts, Removal5_20_7) { brittleness_hertz("removal_5_20.7", 20.7, "bonds.remove_fraction", "0.05", 0.03); }
+TEST(SeedBrittlenessStiffContacts, Removal10_20_7) { brittleness_hertz("removal_10_20.7", 20.7, "bonds.remove_fraction", "0.10", 0.02); }
+TEST(SeedBrittlenessStiffContacts, Removal15_20_7) { brittleness_hertz("removal_15_20.7", 20.7, "bonds.remove_fraction", "0.15", 0.03); }
 
 namespace {
 void dissolution(double s_MPa) {
