@@ -131,7 +131,7 @@ struct Fidelity {
   std::filesystem::path scene_path;  // empty: each test's own scene
   std::vector<SceneSet> set;
   long max_evaluations = 0;
-  double initial_step = 0;  // 0: the full level's
+  double initial_step = 0.1;  // read with [calibration] initial_step as its default
 };
 
 struct CalibrationOptions {
