@@ -244,7 +244,15 @@ json jacobian_report(const CalibrationFile& c, const Evaluation& best, const std
   for (const auto& cv : c.curves) add(cv.test, "curve " + cv.lab_y + " (mean)");
   j["sensitivity"] = sens;
   j["step_SI"] = step;
-  const Eigen::MatrixXd A = J.transpose() * J;
+  // J^T J of the Jacobian in relative changes (column k times |theta_k|), so that parameters of
+  // different units (Pa and dimensionless) are compared on one scale; the covariance is scaled back
+  Eigen::VectorXd D(static_cast<long>(p));
+  for (size_t k = 0; k < p; ++k) {
+    const Parameter& pa = c.parameters[k];
+    D(static_cast<long>(k)) = best.x[k] != 0 ? std::abs(best.x[k]) : pa.upper - pa.lower;
+  }
+  const Eigen::MatrixXd Js = J * D.asDiagonal();
+  const Eigen::MatrixXd A = Js.transpose() * Js;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
   const Eigen::VectorXd ev = eig.eigenvalues();
   const double emax = ev.maxCoeff(), emin = ev.minCoeff();
@@ -264,7 +272,7 @@ json jacobian_report(const CalibrationFile& c, const Evaluation& best, const std
     flags.push_back("no intervals: " + j["error"].get<std::string>());
     return j;
   }
-  const Eigen::MatrixXd C = A.inverse();
+  const Eigen::MatrixXd C = D.asDiagonal() * A.inverse() * D.asDiagonal();
   json params = json::array();
   for (size_t k = 0; k < p; ++k) {
     const Parameter& pa = c.parameters[k];
