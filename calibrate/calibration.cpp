@@ -15,6 +15,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "gauss_newton.h"
 #include "minimize.h"
 #include "objective.h"
 #include "porelab/interrupt.h"
@@ -244,35 +245,25 @@ json jacobian_report(const CalibrationFile& c, const Evaluation& best, const std
   for (const auto& cv : c.curves) add(cv.test, "curve " + cv.lab_y + " (mean)");
   j["sensitivity"] = sens;
   j["step_SI"] = step;
-  // J^T J of the Jacobian in relative changes (column k times |theta_k|), so that parameters of
-  // different units (Pa and dimensionless) are compared on one scale; the covariance is scaled back
-  Eigen::VectorXd D(static_cast<long>(p));
+  Eigen::VectorXd theta(static_cast<long>(p)), range(static_cast<long>(p));
   for (size_t k = 0; k < p; ++k) {
-    const Parameter& pa = c.parameters[k];
-    D(static_cast<long>(k)) = best.x[k] != 0 ? std::abs(best.x[k]) : pa.upper - pa.lower;
+    theta(static_cast<long>(k)) = best.x[k];
+    range(static_cast<long>(k)) = c.parameters[k].upper - c.parameters[k].lower;
   }
-  const Eigen::MatrixXd Js = J * D.asDiagonal();
-  const Eigen::MatrixXd A = Js.transpose() * Js;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
-  const Eigen::VectorXd ev = eig.eigenvalues();
-  const double emax = ev.maxCoeff(), emin = ev.minCoeff();
-  j["jtj_condition"] = emin > 0 ? emax / emin : INFINITY;
-  if (!(emin > 1e-12 * emax) || m < p) {
-    // the directions the data leave free: the eigenvectors of the (near-)zero eigenvalues
+  const GaussNewton gn = gauss_newton(J, theta, range);
+  j["jtj_condition"] = gn.condition;
+  if (gn.singular) {
     std::string combos;
-    long free = 0;
-    for (long e = 0; e < static_cast<long>(p); ++e) {
-      if (ev(e) > 1e-12 * emax && !(m < p && e < static_cast<long>(p - m))) continue;
+    for (size_t f = 0; f < gn.free.size(); ++f) {
       std::string combo;
-      for (size_t k = 0; k < p; ++k) combo += fmt::format("{}{:+.3f} {}", k ? " " : "", eig.eigenvectors()(static_cast<long>(k), e), c.parameters[k].key);
-      combos += (free++ ? "; " : "") + combo;
+      for (size_t k = 0; k < p; ++k) combo += fmt::format("{}{:+.3f} {}", k ? " " : "", gn.free[f](static_cast<long>(k)), c.parameters[k].key);
+      combos += (f ? "; " : "") + combo;
     }
-    j["error"] = fmt::format("J^T J is singular: the data ({} residuals) fix {} of the {} parameter directions; free: {}", m,
-                             static_cast<long>(p) - free, p, combos);
+    j["error"] = fmt::format("J^T J is singular: the data ({} residuals) fix {} of the {} parameter directions; free: {}", m, p - gn.free.size(), p, combos);
     flags.push_back("no intervals: " + j["error"].get<std::string>());
     return j;
   }
-  const Eigen::MatrixXd C = D.asDiagonal() * A.inverse() * D.asDiagonal();
+  const Eigen::MatrixXd& C = gn.covariance;
   json params = json::array();
   for (size_t k = 0; k < p; ++k) {
     const Parameter& pa = c.parameters[k];

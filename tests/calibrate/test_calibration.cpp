@@ -16,6 +16,7 @@
 
 #include "calibration.h"
 #include "calibration_file.h"
+#include "gauss_newton.h"
 #include "lab_data.h"
 #include "objective.h"
 #include "minimize.h"
@@ -212,6 +213,49 @@ TEST(CalibrationFile, TheStiffContactWorkflowChecks) {
   EXPECT_EQ(c.levels(), 2u);
   EXPECT_DOUBLE_EQ(c.targets[2].value, 179e6);
   EXPECT_NO_THROW(calibrate::check_scenes(c));
+}
+
+// Gauss-Newton covariance C = (J^T J)^-1 for a modulus in Pa beside a dimensionless friction: in SI
+// J^T J spans 18 orders of magnitude (its eigenvalue ratio far below 1e-12) although the fit is
+// regular; in relative changes it is, and C equals D (Js^T Js)^-1 D from the 2x2 inverse by hand.
+TEST(GaussNewton, MixedUnitsAreRegularAndFreeDirectionsAreNamed) {
+  const double E = 2e9, mu = 0.4;
+  Eigen::MatrixXd Js(3, 2);  // d r / d ln theta
+  Js << 1.0, 0.5, 0.3, 1.0, 0.2, 0.2;
+  Eigen::MatrixXd J(3, 2);  // d r / d theta, SI
+  J.col(0) = Js.col(0) / E;
+  J.col(1) = Js.col(1) / mu;
+  const Eigen::Vector2d theta(E, mu), range(1e10, 1.0);
+  {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> si(J.transpose() * J);
+    ASSERT_LT(si.eigenvalues().minCoeff(), 1e-12 * si.eigenvalues().maxCoeff());  // the trap in SI
+  }
+  const calibrate::GaussNewton g = calibrate::gauss_newton(J, theta, range);
+  ASSERT_FALSE(g.singular);
+  EXPECT_TRUE(g.free.empty());
+  // (Js^T Js) = [[a, b], [b, d]] and its inverse by hand
+  const double a = 1.0 + 0.09 + 0.04, b = 0.5 + 0.3 + 0.04, d = 0.25 + 1.0 + 0.04, det = a * d - b * b;
+  EXPECT_NEAR(g.covariance(0, 0), E * E * d / det, 1e-10 * E * E * d / det);
+  EXPECT_NEAR(g.covariance(1, 1), mu * mu * a / det, 1e-10 * mu * mu * a / det);
+  EXPECT_NEAR(g.covariance(0, 1), -E * mu * b / det, 1e-10 * E * mu * b / det);
+  EXPECT_NEAR(g.condition, (a + d + std::sqrt((a - d) * (a - d) + 4 * b * b)) / (a + d - std::sqrt((a - d) * (a - d) + 4 * b * b)), 1e-9);
+
+  // proportional columns (in relative changes): one free direction, (2, -1)/sqrt(5) up to its sign
+  Eigen::MatrixXd K(3, 2);
+  K << 1.0 / E, 2.0 / mu, 2.0 / E, 4.0 / mu, 0.5 / E, 1.0 / mu;
+  const calibrate::GaussNewton s = calibrate::gauss_newton(K, theta, range);
+  ASSERT_TRUE(s.singular);
+  ASSERT_EQ(s.free.size(), 1u);
+  EXPECT_NEAR(std::abs(s.free[0].dot(Eigen::Vector2d(2, -1) / std::sqrt(5.0))), 1.0, 1e-9);
+  EXPECT_TRUE(std::isinf(s.condition));
+
+  // one residual for two parameters; a zero parameter is scaled by its range
+  Eigen::MatrixXd R(1, 2);
+  R << 3.0 / 1e10, 4.0 / mu;
+  const calibrate::GaussNewton u = calibrate::gauss_newton(R, Eigen::Vector2d(0.0, mu), range);
+  ASSERT_TRUE(u.singular);
+  ASSERT_EQ(u.free.size(), 1u);
+  EXPECT_NEAR(std::abs(u.free[0].dot(Eigen::Vector2d(4, -3) / 5.0)), 1.0, 1e-9);
 }
 
 TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
