@@ -98,7 +98,7 @@ set_target_properties(validate_lab_report PROPERTIES EXCLUDE_FROM_ALL ON)
 add_dependencies(porelab_validate validate_lab_report)
 porelab_light_optimisation(validate_lab_report)
 target_link_libraries(validate_lab_report PRIVATE porelab::porescale nlohmann_json::nlohmann_json)
-target_compile_definitions(validate_lab_report PRIVATE PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
+target_compile_definitions(validate_lab_report PRIVATE PORELAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data" PORELAB_BUILD_DIR="${PROJECT_BINARY_DIR}")
 # The fuzz targets' inputs replayed as tests (tests/fuzz/CMakeLists.txt).
 add_subdirectory(fuzz)
 

@@ -1,7 +1,7 @@
 // The comparison tables of the seed reproduction, from the summaries the validation
 // cases (validate_lab_seed.cpp) wrote to build/validation/: Markdown on stdout and in
-// build/validation/report.md.  Cases not run are left out.  Targets: data/reference/*.csv (seed
-// Tables 5.2-5.4).
+// build/validation/report.md.  Cases not run are left out.  Targets (seed_targets.h): seed Table 5.2
+// from data/labs/entrada_triaxial.csv, Tables 5.3-5.4 from data/reference/brittleness_targets.csv.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -11,10 +11,12 @@
 #include <sstream>
 
 #include "lab/analysis.h"
+#include "seed_targets.h"
 
 namespace {
 
 const std::filesystem::path kOut = std::filesystem::path(PORELAB_BUILD_DIR) / "validation";
+const std::filesystem::path kData = PORELAB_DATA_DIR;
 
 std::optional<nlohmann::json> load(const std::string& name) {
   std::ifstream in(kOut / (name + ".json"));
@@ -28,32 +30,30 @@ double rel(double ours, double ref) { return 100.0 * (ours / ref - 1.0); }
 // when none of them was run.
 void triaxial_table(std::ostringstream& out, const std::string& prefix, const std::string& title) {
   std::ostringstream md;
-  struct Row {
-    double s3, e_exp, e_dem, q_exp, q_dem, nu_exp, nu_dem, bi_dem;
-  };
-  const std::vector<Row> rows = {{0.69, 5.5, 6.5, 60, 59, 0.16, 0.20, 0.32}, {6.9, 12.4, 8.9, 115, 123, 0.19, 0.17, 0.22},
-                                 {20.7, 14.4, 11.0, 179, 181, 0.20, 0.12, 0.08}};
+  const std::vector<seed_targets::Triaxial> rows = seed_targets::triaxial(kData);
   md << "### Triaxial, seed Table 5.2, " << title << " (tangent values at 40% of peak; seed DEM and experiment)\n\n";
   md << "| sigma_3 MPa | E GPa ours | seed DEM | exp. | vs DEM | vs exp. | peak MPa ours | seed DEM | exp. | vs DEM | vs exp. | nu ours | "
         "nu (particles) | seed DEM | exp. | BI_p ours | seed (Table 5.4) | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<double> s3, s1;
-  for (const Row& r : rows) {
-    const auto j = load(fmt::format("{}{}", prefix, r.s3));
+  for (const seed_targets::Triaxial& r : rows) {
+    const auto j = load(fmt::format("{}{}", prefix, r.s3_MPa));
     if (!j) continue;
+    const double bi_dem = seed_targets::brittleness(kData, "removed_percent", 0, r.s3_MPa);
     const auto& t = (*j)["test"];
     const double E = 1e-9 * t["youngs_Pa"].get<double>(), q = 1e-6 * t["peak_Pa"].get<double>(), nu = t["poisson"];
     md << fmt::format("| {} | {:.2f} | {} | {} | {:+.0f}% | {:+.0f}% | {:.1f} | {} | {} | {:+.0f}% | {:+.0f}% | {:.3f} | {:.3f} | {} | {} | {:.3f} | {} | {:.0f} |\n",
-                      r.s3, E, r.e_dem, r.e_exp, rel(E, r.e_dem), rel(E, r.e_exp), q, r.q_dem, r.q_exp, rel(q, r.q_dem), rel(q, r.q_exp), nu,
-                      t["poisson_particles"].get<double>(), r.nu_dem, r.nu_exp, t["BI_p"].get<double>(), r.bi_dem, (*j)["wall_s"].get<double>());
-    s3.push_back(r.s3 * 1e6);
+                      r.s3_MPa, E, r.youngs_dem_GPa, r.youngs_exp_GPa, rel(E, r.youngs_dem_GPa), rel(E, r.youngs_exp_GPa), q, r.peak_dem_MPa,
+                      r.peak_exp_MPa, rel(q, r.peak_dem_MPa), rel(q, r.peak_exp_MPa), nu, t["poisson_particles"].get<double>(), r.poisson_dem,
+                      r.poisson_exp, t["BI_p"].get<double>(), bi_dem, (*j)["wall_s"].get<double>());
+    s3.push_back(r.s3_MPa * 1e6);
     s1.push_back(t["peak_sigma1_Pa"].get<double>());
   }
   if (s3.size() >= 2) {
     const auto mc = porescale::lab::fit_mohr_coulomb(s3, s1);
     std::vector<double> d3, d1, e3, e1;
-    for (const Row& r : rows) {
-      d3.push_back(r.s3 * 1e6), d1.push_back((r.q_dem + r.s3) * 1e6);
-      e3.push_back(r.s3 * 1e6), e1.push_back((r.q_exp + r.s3) * 1e6);
+    for (const seed_targets::Triaxial& r : rows) {
+      d3.push_back(r.s3_MPa * 1e6), d1.push_back((r.peak_dem_MPa + r.s3_MPa) * 1e6);
+      e3.push_back(r.s3_MPa * 1e6), e1.push_back((r.peak_exp_MPa + r.s3_MPa) * 1e6);
     }
     const auto md_dem = porescale::lab::fit_mohr_coulomb(d3, d1), md_exp = porescale::lab::fit_mohr_coulomb(e3, e1);
     md << "\n| Mohr-Coulomb (Eq. 2.37) | friction angle deg | cohesion MPa | UCS MPa | r^2 |\n|---|---|---|---|---|\n";
@@ -69,15 +69,18 @@ void triaxial_table(std::ostringstream& out, const std::string& prefix, const st
 void brittleness_table(std::ostringstream& out, const std::string& prefix, const std::string& base, const std::string& title) {
   struct Row {
     std::string file, label;
-    double s3, seed;
+    double s3;
+    std::string varied;
+    double value;
   };
-  const std::vector<Row> rows = {{prefix + "lambda_0.2", "lambda 0.2", 0.69, 0.12},      {prefix + "lambda_0.4", "lambda 0.4", 0.69, 0.21},
-                                 {base + "0.69", "lambda 0.8 (base)", 0.69, 0.32},        {prefix + "removal_5_0.69", "removal 5%", 0.69, 0.31},
-                                 {prefix + "removal_10_0.69", "removal 10%", 0.69, 0.27}, {prefix + "removal_15_0.69", "removal 15%", 0.69, 0.30},
-                                 {base + "6.9", "removal 0%", 6.9, 0.22},                 {prefix + "removal_5_6.9", "removal 5%", 6.9, 0.17},
-                                 {prefix + "removal_10_6.9", "removal 10%", 6.9, 0.18},   {prefix + "removal_15_6.9", "removal 15%", 6.9, 0.17},
-                                 {base + "20.7", "removal 0%", 20.7, 0.08},               {prefix + "removal_5_20.7", "removal 5%", 20.7, 0.03},
-                                 {prefix + "removal_10_20.7", "removal 10%", 20.7, 0.02}, {prefix + "removal_15_20.7", "removal 15%", 20.7, 0.03}};
+  std::vector<Row> rows = {{prefix + "lambda_0.2", "lambda 0.2", 0.69, "lambda", 0.2},
+                           {prefix + "lambda_0.4", "lambda 0.4", 0.69, "lambda", 0.4},
+                           {base + "0.69", "lambda 0.8 (base)", 0.69, "lambda", 0.8}};
+  for (const char* s3 : {"0.69", "6.9", "20.7"})
+    for (int removed : {0, 5, 10, 15})
+      if (removed || std::string(s3) != "0.69")
+        rows.push_back({removed ? fmt::format("{}removal_{}_{}", prefix, removed, s3) : base + s3, fmt::format("removal {}%", removed), std::stod(s3),
+                        "removed_percent", static_cast<double>(removed)});
   std::ostringstream md;
   md << "### Brittleness BI_p (Eq. 5.1), seed Tables 5.3 and 5.4, " << title
      << "\n\n| case | sigma_3 MPa | BI_p ours | seed | peak MPa | strain at peak | wall s |\n|---|---|---|---|---|---|---|\n";
@@ -87,7 +90,8 @@ void brittleness_table(std::ostringstream& out, const std::string& prefix, const
     if (!j) continue;
     any = any || r.file.rfind(base, 0) != 0;
     const auto& t = (*j)["test"];
-    md << fmt::format("| {} | {} | {:.3f} | {} | {:.1f} | {:.4f} | {:.0f} |\n", r.label, r.s3, t["BI_p"].get<double>(), r.seed,
+    md << fmt::format("| {} | {} | {:.3f} | {} | {:.1f} | {:.4f} | {:.0f} |\n", r.label, r.s3, t["BI_p"].get<double>(),
+                      seed_targets::brittleness(kData, r.varied, r.value, r.s3),
                       1e-6 * t["peak_Pa"].get<double>(), t["strain_at_peak"].get<double>(), (*j)["wall_s"].get<double>());
   }
   if (any) out << md.str() << "\n";

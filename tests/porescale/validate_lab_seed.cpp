@@ -25,6 +25,7 @@
 
 #include "run/runner.h"
 #include "scene/scene.h"
+#include "seed_targets.h"
 
 using namespace porescale;
 
@@ -59,21 +60,24 @@ nlohmann::json run_case(const std::string& name, const std::string& scene, const
   return j;
 }
 
-struct Target {
-  double youngs_GPa, peak_MPa, poisson;
-};
-// seed Table 5.2, DEM columns
-Target seed_dem(double s3) { return s3 < 1 ? Target{6.5, 59, 0.20} : s3 < 10 ? Target{8.9, 123, 0.17} : Target{11.0, 181, 0.12}; }
+// The seed's BI_p of a case that sets `key` to `value` (Tables 5.3, 5.4; data/reference/brittleness_targets.csv)
+double seed_bi(const std::string& key, const std::string& value, double s3_MPa) {
+  if (key == "bonds.lambda") return seed_targets::brittleness(kData, "lambda", std::stod(value), s3_MPa);
+  if (key == "bonds.remove_fraction") return seed_targets::brittleness(kData, "removed_percent", 100 * std::stod(value), s3_MPa);
+  throw std::runtime_error("no seed BI_p for " + key);
+}
 
 // The stiff-contact set's bar on the brittleness cases: |BI_p - the seed's| (Tables 5.3, 5.4)
 constexpr double kBrittlenessBar = 0.10;
 
-// `seed_bi`: the seed's BI_p for this case; at or below 0.05 (near-ductile) a curve that hardens to
-// max_axial_strain (no post-peak, BI_p = 0 by Eq. 5.1) is accepted.  `seed_bar`: the scene's set
-// reproduces the seed's DEM (peak within 15%, E within 25%; a brittleness case: BI_p within
-// kBrittlenessBar of seed_bi); otherwise a loose band.
+// `extra`: at most one key of a brittleness case (bonds.lambda or bonds.remove_fraction), whose seed
+// BI_p is looked up; at or below 0.05 (near-ductile) a curve that hardens to max_axial_strain (no
+// post-peak, BI_p = 0 by Eq. 5.1) is accepted.  `seed_bar`: the scene's set reproduces the seed's
+// DEM (peak within 15%, E within 25%; a brittleness case: BI_p within kBrittlenessBar of the
+// seed's); otherwise a loose band.
 void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pair<std::string, std::string>>& extra = {},
-              double seed_bi = 1.0, const std::string& scene = "triaxial_entrada.toml", bool seed_bar = false) {
+              const std::string& scene = "triaxial_entrada.toml", bool seed_bar = false) {
+  const double bi = extra.empty() ? seed_targets::brittleness(kData, "removed_percent", 0, s3_MPa) : seed_bi(extra[0].first, extra[0].second, s3_MPa);
   std::vector<std::pair<std::string, std::string>> sets = {{"test.confining_stress", fmt::format("\"{} MPa\"", s3_MPa)}};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const nlohmann::json j = run_case(name, scene, sets);
@@ -82,39 +86,39 @@ void triaxial(const std::string& name, double s3_MPa, const std::vector<std::pai
   const double E = t["youngs_Pa"].get<double>() * 1e-9, q = t["peak_Pa"].get<double>() * 1e-6;
   std::printf("%s: sigma_3 %g MPa: E %.3g GPa, peak %.4g MPa, nu %.3g, BI_p %.3g, wall %.0f s\n", name.c_str(), s3_MPa, E, q,
               t["poisson"].get<double>(), t["BI_p"].get<double>(), j["wall_s"].get<double>());
-  if (seed_bi <= 0.05 && !t["post_peak"].get<bool>())
+  if (bi <= 0.05 && !t["post_peak"].get<bool>())
     EXPECT_EQ(t["BI_p"].get<double>(), 0.0) << "a hardening curve has no brittleness";
   else
     EXPECT_TRUE(t["post_peak"].get<bool>());
   EXPECT_GE(t["BI_p"].get<double>(), 0.0);
   EXPECT_LE(t["BI_p"].get<double>(), 1.0);
   if (!extra.empty()) {
-    if (seed_bar) EXPECT_NEAR(t["BI_p"].get<double>(), seed_bi, kBrittlenessBar) << "BI_p against the seed's Tables 5.3/5.4";
+    if (seed_bar) EXPECT_NEAR(t["BI_p"].get<double>(), bi, kBrittlenessBar) << "BI_p against the seed's Tables 5.3/5.4";
     return;
   }
-  const Target d = seed_dem(s3_MPa);
+  const seed_targets::Triaxial d = seed_targets::triaxial_at(kData, s3_MPa);  // Table 5.2
   if (seed_bar) {
-    EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
-    EXPECT_LT(std::abs(E / d.youngs_GPa - 1), 0.25) << "E " << E << " GPa against the seed's " << d.youngs_GPa;
+    EXPECT_LT(std::abs(q / d.peak_dem_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_dem_MPa;
+    EXPECT_LT(std::abs(E / d.youngs_dem_GPa - 1), 0.25) << "E " << E << " GPa against the seed's " << d.youngs_dem_GPa;
     return;
   }
   // Table 5.1's set: a loose band (its friction angle is 32 degrees against the seed's 48)
-  EXPECT_GT(E, 0.5 * d.youngs_GPa);
-  EXPECT_LT(E, 2.0 * d.youngs_GPa);
-  EXPECT_GT(q, 0.5 * d.peak_MPa);
-  EXPECT_LT(q, 2.0 * d.peak_MPa);
+  EXPECT_GT(E, 0.5 * d.youngs_dem_GPa);
+  EXPECT_LT(E, 2.0 * d.youngs_dem_GPa);
+  EXPECT_GT(q, 0.5 * d.peak_dem_MPa);
+  EXPECT_LT(q, 2.0 * d.peak_dem_MPa);
   // the scene's moment_contribution was calibrated on this case's peak (as the seed calibrated
   // its parameters at 0.69 MPa): it must stay within 15% of the seed's DEM there
   if (s3_MPa < 1) {
-    EXPECT_LT(std::abs(q / d.peak_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_MPa;
+    EXPECT_LT(std::abs(q / d.peak_dem_MPa - 1), 0.15) << "peak " << q << " MPa against the seed's " << d.peak_dem_MPa;
   }
 }
 
-void triaxial_hertz(double s3_MPa) { triaxial(fmt::format("triaxial_hertz_{}", s3_MPa), s3_MPa, {}, 1.0, "triaxial_entrada_hertz.toml", true); }
+void triaxial_hertz(double s3_MPa) { triaxial(fmt::format("triaxial_hertz_{}", s3_MPa), s3_MPa, {}, "triaxial_entrada_hertz.toml", true); }
 
-// A brittleness case of the stiff-contact set: `seed_bi` the seed's BI_p of this case (Tables 5.3, 5.4)
-void brittleness_hertz(const std::string& name, double s3_MPa, const std::string& key, const std::string& value, double seed_bi) {
-  triaxial("hertz_" + name, s3_MPa, {{key, value}}, seed_bi, "triaxial_entrada_hertz.toml", true);
+// A brittleness case of the stiff-contact set, held to the seed's BI_p of this case
+void brittleness_hertz(const std::string& name, double s3_MPa, const std::string& key, const std::string& value) {
+  triaxial("hertz_" + name, s3_MPa, {{key, value}}, "triaxial_entrada_hertz.toml", true);
 }
 
 }  // namespace
@@ -133,20 +137,20 @@ TEST(SeedBrittleness, Removal15_0_69) { triaxial("removal_15_0.69", 0.69, {{"bon
 TEST(SeedBrittleness, Removal5_6_9) { triaxial("removal_5_6.9", 6.9, {{"bonds.remove_fraction", "0.05"}}); }
 TEST(SeedBrittleness, Removal10_6_9) { triaxial("removal_10_6.9", 6.9, {{"bonds.remove_fraction", "0.10"}}); }
 TEST(SeedBrittleness, Removal15_6_9) { triaxial("removal_15_6.9", 6.9, {{"bonds.remove_fraction", "0.15"}}); }
-TEST(SeedBrittleness, Removal5_20_7) { triaxial("removal_5_20.7", 20.7, {{"bonds.remove_fraction", "0.05"}}, 0.03); }
-TEST(SeedBrittleness, Removal10_20_7) { triaxial("removal_10_20.7", 20.7, {{"bonds.remove_fraction", "0.10"}}, 0.02); }
-TEST(SeedBrittleness, Removal15_20_7) { triaxial("removal_15_20.7", 20.7, {{"bonds.remove_fraction", "0.15"}}, 0.03); }
-TEST(SeedBrittlenessStiffContacts, Lambda0_2) { brittleness_hertz("lambda_0.2", 0.69, "bonds.lambda", "0.2", 0.12); }
-TEST(SeedBrittlenessStiffContacts, Lambda0_4) { brittleness_hertz("lambda_0.4", 0.69, "bonds.lambda", "0.4", 0.21); }
-TEST(SeedBrittlenessStiffContacts, Removal5_0_69) { brittleness_hertz("removal_5_0.69", 0.69, "bonds.remove_fraction", "0.05", 0.31); }
-TEST(SeedBrittlenessStiffContacts, Removal10_0_69) { brittleness_hertz("removal_10_0.69", 0.69, "bonds.remove_fraction", "0.10", 0.27); }
-TEST(SeedBrittlenessStiffContacts, Removal15_0_69) { brittleness_hertz("removal_15_0.69", 0.69, "bonds.remove_fraction", "0.15", 0.30); }
-TEST(SeedBrittlenessStiffContacts, Removal5_6_9) { brittleness_hertz("removal_5_6.9", 6.9, "bonds.remove_fraction", "0.05", 0.17); }
-TEST(SeedBrittlenessStiffContacts, Removal10_6_9) { brittleness_hertz("removal_10_6.9", 6.9, "bonds.remove_fraction", "0.10", 0.18); }
-TEST(SeedBrittlenessStiffContacts, Removal15_6_9) { brittleness_hertz("removal_15_6.9", 6.9, "bonds.remove_fraction", "0.15", 0.17); }
-TEST(SeedBrittlenessStiffContacts, Removal5_20_7) { brittleness_hertz("removal_5_20.7", 20.7, "bonds.remove_fraction", "0.05", 0.03); }
-TEST(SeedBrittlenessStiffContacts, Removal10_20_7) { brittleness_hertz("removal_10_20.7", 20.7, "bonds.remove_fraction", "0.10", 0.02); }
-TEST(SeedBrittlenessStiffContacts, Removal15_20_7) { brittleness_hertz("removal_15_20.7", 20.7, "bonds.remove_fraction", "0.15", 0.03); }
+TEST(SeedBrittleness, Removal5_20_7) { triaxial("removal_5_20.7", 20.7, {{"bonds.remove_fraction", "0.05"}}); }
+TEST(SeedBrittleness, Removal10_20_7) { triaxial("removal_10_20.7", 20.7, {{"bonds.remove_fraction", "0.10"}}); }
+TEST(SeedBrittleness, Removal15_20_7) { triaxial("removal_15_20.7", 20.7, {{"bonds.remove_fraction", "0.15"}}); }
+TEST(SeedBrittlenessStiffContacts, Lambda0_2) { brittleness_hertz("lambda_0.2", 0.69, "bonds.lambda", "0.2"); }
+TEST(SeedBrittlenessStiffContacts, Lambda0_4) { brittleness_hertz("lambda_0.4", 0.69, "bonds.lambda", "0.4"); }
+TEST(SeedBrittlenessStiffContacts, Removal5_0_69) { brittleness_hertz("removal_5_0.69", 0.69, "bonds.remove_fraction", "0.05"); }
+TEST(SeedBrittlenessStiffContacts, Removal10_0_69) { brittleness_hertz("removal_10_0.69", 0.69, "bonds.remove_fraction", "0.10"); }
+TEST(SeedBrittlenessStiffContacts, Removal15_0_69) { brittleness_hertz("removal_15_0.69", 0.69, "bonds.remove_fraction", "0.15"); }
+TEST(SeedBrittlenessStiffContacts, Removal5_6_9) { brittleness_hertz("removal_5_6.9", 6.9, "bonds.remove_fraction", "0.05"); }
+TEST(SeedBrittlenessStiffContacts, Removal10_6_9) { brittleness_hertz("removal_10_6.9", 6.9, "bonds.remove_fraction", "0.10"); }
+TEST(SeedBrittlenessStiffContacts, Removal15_6_9) { brittleness_hertz("removal_15_6.9", 6.9, "bonds.remove_fraction", "0.15"); }
+TEST(SeedBrittlenessStiffContacts, Removal5_20_7) { brittleness_hertz("removal_5_20.7", 20.7, "bonds.remove_fraction", "0.05"); }
+TEST(SeedBrittlenessStiffContacts, Removal10_20_7) { brittleness_hertz("removal_10_20.7", 20.7, "bonds.remove_fraction", "0.10"); }
+TEST(SeedBrittlenessStiffContacts, Removal15_20_7) { brittleness_hertz("removal_15_20.7", 20.7, "bonds.remove_fraction", "0.15"); }
 
 namespace {
 void dissolution(double s_MPa) {
