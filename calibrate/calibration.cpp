@@ -419,16 +419,17 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   const auto t0 = std::chrono::steady_clock::now();
   const porelab::InterruptGuard guard(true);
   RunCalibrationOptions o = options;
-  // the last level run: the full one unless --level names a coarse one
-  size_t last = c.levels() - 1;
-  if (!o.level.empty()) {
-    std::string names;
-    for (size_t l = 0; l < c.levels(); ++l) {
-      if (c.level_name(l) == o.level) last = l;
-      names += (l ? ", " : "") + c.level_name(l);
-    }
-    if (c.level_name(last) != o.level) throw Error(fmt::format("--level '{}': {} has no such level (levels: {})", o.level, c.path.string(), names));
-  }
+  // the levels run: from the coarsest (or --from's) to the full one (or --level's)
+  std::string names;
+  for (size_t l = 0; l < c.levels(); ++l) names += (l ? ", " : "") + c.level_name(l);
+  auto level_index = [&](const std::string& option, const std::string& name) {
+    for (size_t l = 0; l < c.levels(); ++l)
+      if (c.level_name(l) == name) return l;
+    throw Error(fmt::format("{} '{}': {} has no such level (levels: {})", option, name, c.path.string(), names));
+  };
+  const size_t last = o.level.empty() ? c.levels() - 1 : level_index("--level", o.level);
+  const size_t first = o.from.empty() ? 0 : level_index("--from", o.from);
+  if (first > last) throw Error(fmt::format("--from '{}' is finer than --level '{}' (levels, coarse to full: {})", o.from, o.level, names));
   const porelab::OutputDir claim(o.out, {}, false);  // the lock; what is there is judged here
   const bool ours = fs::exists(o.out / "report.json") || fs::exists(o.out / "trajectory.csv");
   if (!ours && !o.overwrite)
@@ -449,6 +450,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   report["calibration_text"] = c.text;
   report["porelab_version"] = PORELAB_VERSION;
   report["algorithm"] = c.options.algorithm;
+  report["first_level"] = c.level_name(first);
   report["last_level"] = c.level_name(last);
   report["started"] = porelab::utc_now();
   report["run_store"] = store.dir().string();
@@ -465,7 +467,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   std::string status = "completed";
   std::function<void()> finish_level;  // closes the level being searched (also when it is cut short)
   try {
-    for (size_t level = 0; level <= last; ++level) {
+    for (size_t level = first; level <= last; ++level) {
       LevelResult& L = levels.emplace_back();  // a level cut short by Ctrl-C stays in the report with what it did
       L.name = c.level_name(level);
       const auto tl = std::chrono::steady_clock::now();
@@ -480,9 +482,9 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       // starts in [0, 1]^p: the file's (or the previous level's optimum), then a Latin hypercube
       std::vector<std::vector<double>> starts;
       std::vector<double> u0;
-      for (size_t k = 0; k < c.parameters.size(); ++k) u0.push_back(c.parameters[k].to_unit(level == 0 ? c.parameters[k].start : x_best[k]));
+      for (size_t k = 0; k < c.parameters.size(); ++k) u0.push_back(c.parameters[k].to_unit(level == first ? c.parameters[k].start : x_best[k]));
       starts.push_back(u0);
-      if (level == 0 && c.options.starts > 1)
+      if (level == first && c.options.starts > 1)
         for (auto& u : latin_hypercube(static_cast<size_t>(c.options.starts - 1), c.parameters.size(), static_cast<uint64_t>(c.options.seed)))
           starts.push_back(u);
       const long per_start = std::max(1L, budget / static_cast<long>(starts.size()));
@@ -579,7 +581,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
                   {"optimum", x_json(c, L.best_x.empty() ? x_best : L.best_x)}, {"nlopt_status", L.status}});
   report["levels"] = lv;
   json diffs = json::array();
-  if (status == "completed" && levels.size() == last + 1 && levels.size() > 1)
+  if (status == "completed" && levels.size() == last - first + 1 && levels.size() > 1)
     for (size_t l = 0; l + 1 < levels.size(); ++l) {
       json rel = json::object();
       for (size_t k = 0; k < c.parameters.size(); ++k)

@@ -44,6 +44,8 @@ struct RunCalibrationOptions {
   bool progress = false;        // a line per evaluation on stderr
   std::string level;            // stop after this level (its optimum gets the Jacobian and the
                                 // predictions); empty: every level up to the full one
+  std::string from;             // start at this level, from the parameters' start values (the
+                                // coarser levels skipped: a single-fidelity run); empty: the coarsest
 };
 
 struct CalibrationOutcome {

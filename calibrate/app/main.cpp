@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", o.overwrite, "Use a DIR that holds other files");
   run->add_flag("--quiet,-q", quiet, "No line per evaluation");
   run->add_flag("--no-plots", no_plots, "Do not draw the figures");
+  run->add_option("--from", o.from, "Start at this level from the parameters' start values, the coarser levels skipped (full: single-fidelity)");
   run->add_option("--level", o.level, "Stop after this level (a [[fidelity]] name, or full); a later run to the full level reuses its runs");
   auto* check = app.add_subcommand("check", "Validate a calibration file and load its scenes at the bounds (runs nothing)");
   check->add_option("calibration", path, "Calibration file (TOML)")->required()->check(CLI::ExistingFile);
