@@ -337,6 +337,15 @@ std::string report_markdown(const CalibrationFile& c, const json& r) {
                               c.name, c.path.string(), r["algorithm"].get<std::string>(), r["evaluations"].get<long>(), r["runs_made"].get<long>(),
                               r["status"].get<std::string>(), r["started"].get<std::string>(), r["finished"].get<std::string>(),
                               r["last_level"].get<std::string>());
+  std::string given;  // the command-line options that change the search
+  for (const char* k : {"from", "level", "max_evaluations", "initial_step"}) {
+    const json& v = r["command_line"][k];
+    if (v.is_null() || (v.is_string() && v.get<std::string>().empty())) continue;
+    std::string name = k;
+    std::replace(name.begin(), name.end(), '_', '-');
+    given += fmt::format(" --{} {}", name, v.is_string() ? v.get<std::string>() : v.dump());
+  }
+  if (!given.empty()) s += "Command-line options:" + given + "\n\n";
   // a table header: the leading columns, then one per parameter
   auto header = [&](const std::vector<std::string>& lead) {
     std::string h = "|", rule = "|";
@@ -450,6 +459,10 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   report["calibration_text"] = c.text;
   report["porelab_version"] = PORELAB_VERSION;
   report["algorithm"] = c.options.algorithm;
+  const long full_budget = o.max_evaluations > 0 ? o.max_evaluations : c.options.max_evaluations;
+  const double full_step = o.initial_step > 0 ? o.initial_step : c.options.initial_step;
+  report["command_line"] = {{"from", o.from}, {"level", o.level}, {"max_evaluations", o.max_evaluations > 0 ? json(o.max_evaluations) : json(nullptr)},
+                            {"initial_step", o.initial_step > 0 ? json(o.initial_step) : json(nullptr)}};
   report["first_level"] = c.level_name(first);
   report["last_level"] = c.level_name(last);
   report["started"] = porelab::utc_now();
@@ -478,7 +491,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         L.wall_s = seconds_since(tl);
         std::tie(L.distinct_runs, L.run_wall_s) = cal.take_level_runs();
       };
-      const long budget = level < c.fidelities.size() ? c.fidelities[level].max_evaluations : c.options.max_evaluations;
+      const long budget = level < c.fidelities.size() ? c.fidelities[level].max_evaluations : full_budget;
       // starts in [0, 1]^p: the file's (or the previous level's optimum), then a Latin hypercube
       std::vector<std::vector<double>> starts;
       std::vector<double> u0;
@@ -507,7 +520,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         mo.algorithm = c.options.algorithm;
         mo.lower.assign(c.parameters.size(), 0.0);
         mo.upper.assign(c.parameters.size(), 1.0);
-        const double first = level < c.fidelities.size() ? c.fidelities[level].initial_step : c.options.initial_step;
+        const double first = level < c.fidelities.size() ? c.fidelities[level].initial_step : full_step;
         mo.initial_step.assign(c.parameters.size(), first);
         for (size_t k = 0; k < c.parameters.size(); ++k) {  // a first step that stays inside the box
           const double room = std::max(starts[s][k], 1 - starts[s][k]);

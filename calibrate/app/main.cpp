@@ -1,5 +1,6 @@
 // calibrate: fitting scene keys (DEM micro-parameters) to lab data with NLopt (docs/calibration.md).
-//   calibrate run CALIB.toml --out DIR [--jobs K] [--threads T] [--cache DIR2] [--level NAME] [--overwrite] [--quiet]
+//   calibrate run CALIB.toml --out DIR [--jobs K] [--threads T] [--cache DIR2] [--from NAME] [--level NAME]
+//                 [--max-evaluations N] [--initial-step F] [--overwrite] [--quiet] [--no-plots]
 //   calibrate check CALIB.toml     reads the file and loads every scene at the bounds, runs nothing
 // Calibration files: calibrate/calibration_file.h; DIR layout and resume: calibrate/calibration.h.
 // Exit status: 0 done; 2 bad input (the message names file, line and key) or a DIR that cannot be
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "No line per evaluation");
   run->add_flag("--no-plots", no_plots, "Do not draw the figures");
   run->add_option("--from", o.from, "Start at this level from the parameters' start values, the coarser levels skipped (full: single-fidelity)");
+  run->add_option("--max-evaluations", o.max_evaluations, "The full level's budget (default: [calibration] max_evaluations)")->check(CLI::Range(1L, 1000000L));
+  run->add_option("--initial-step", o.initial_step, "The full level's first step, a fraction of each range (default: [calibration] initial_step)")
+      ->check(CLI::Range(1e-9, 0.5));
   run->add_option("--level", o.level, "Stop after this level (a [[fidelity]] name, or full); a later run to the full level reuses its runs");
   auto* check = app.add_subcommand("check", "Validate a calibration file and load its scenes at the bounds (runs nothing)");
   check->add_option("calibration", path, "Calibration file (TOML)")->required()->check(CLI::ExistingFile);

@@ -435,18 +435,18 @@ uncertainty = 0.02
 
   // single fidelity: with a coarse level in the file, --from full skips it and starts the full
   // level from the parameters' start values (its first evaluation is the twin's first, replayed
-  // from the store)
+  // from the store); --max-evaluations overrides the file's budget
   std::string levels = porelab::read_text_file(d / "twin.toml", "calibration");
-  levels.replace(levels.find("max_evaluations = 40"), 20, "max_evaluations = 1");
   levels += "\n[[fidelity]]\nname = \"coarse\"\nset = { \"test.axial_strain_rate\" = \"2000 1/s\" }\nmax_evaluations = 5\n";
   write(d / "levels.toml", levels);
   const porelab_test::Outcome single = porelab_test::spawn(
       {CALIBRATE_EXE, "run", (d / "levels.toml").string(), "--out", (d / "single").string(), "--cache", (d / "out" / "runs").string(), "--from", "full",
-       "--no-plots"},
+       "--max-evaluations", "1", "--no-plots"},
       d, to_end);
   ASSERT_EQ(single.code, 0) << single.err;
   const json rs = read_json(d / "single" / "report.json");
   EXPECT_EQ(rs["first_level"], "full");
+  EXPECT_EQ(rs["command_line"]["max_evaluations"], 1);
   ASSERT_EQ(rs["levels"].size(), 1u);
   EXPECT_EQ(rs["levels"][0]["name"], "full");
   EXPECT_EQ(rs["levels"][0]["evaluations"].get<long>(), 1);
