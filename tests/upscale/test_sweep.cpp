@@ -208,6 +208,55 @@ TEST(Sweep, ResumeAfterKillKeepsFinishedPointsAndGivesTheSameTables) {
   fs::remove_all(ref.parent_path());
 }
 
+// An edited sweep: a value inserted before the one already run moves the finished point to index
+// 1 (the same files, not run again) and runs only the new one; the tables are those of a fresh
+// sweep of the edited file.  A finished point caught between its moves (points/.moving/<hash>) is
+// found there.  A sweep that would drop a finished point is refused.
+TEST(Sweep, AnEditedSweepKeepsItsFinishedPointsUnderTheirNewIndex) {
+  const fs::path base = fresh_dir("edited");
+  fs::create_directories(base);
+  auto sweep_file = [&](const std::string& name, const std::string& values) {
+    const fs::path f = base / name;
+    std::ofstream(f) << "[sweep]\nname = \"edited\"\nscene = \"" << (kData / "oedometer_tiny.toml").string()
+                     << "\"\n[set]\n\"output.frames\" = 1\n[axes]\n\"test.unload_to\" = [" << values << "]\n";
+    return f.string();
+  };
+  const std::string one = sweep_file("one.toml", "\"5 MPa\""), two = sweep_file("two.toml", "\"2 MPa\", \"5 MPa\""),
+                    other = sweep_file("other.toml", "\"2 MPa\"");
+  const fs::path out = base / "out", ref = base / "ref", caught = base / "caught";
+  std::string err;
+  ASSERT_EQ(run_upscale({"run", one, "--out", out.string(), "--threads", "1"}, base / "one.log", &err), 0) << err;
+  const FileId before = file_id(out / "points/0000/summary.json");
+  ASSERT_EQ(run_upscale({"run", two, "--out", out.string(), "--threads", "1"}, base / "two.log", &err), 0) << err;
+  const FileId after = file_id(out / "points/0001/summary.json");
+  EXPECT_EQ(before.inode, after.inode) << "the finished point was run again";
+  EXPECT_EQ(before.mtime.tv_nsec, after.mtime.tv_nsec);
+  const json m = read_json(out / "manifest.json");
+  ASSERT_EQ(m["extended"].size(), 1u);
+  EXPECT_EQ(m["extended"][0]["kept"], 1);
+  EXPECT_EQ(m["points"][0]["status"], "completed");
+  EXPECT_EQ(m["points"][1]["values"]["test.unload_to"], "5 MPa");
+  EXPECT_FALSE(fs::exists(out / "points" / ".moving"));
+  ASSERT_EQ(run_upscale({"run", two, "--out", ref.string(), "--threads", "1"}, base / "ref.log", &err), 0) << err;
+  for (const char* t : {"uniaxial_strain_test.unload_to_2_MPa", "uniaxial_strain_test.unload_to_5_MPa"}) expect_same_table(ref, out, t);
+
+  // killed between the moves: the finished point waits in points/.moving/<hash>
+  ASSERT_EQ(run_upscale({"run", one, "--out", caught.string(), "--threads", "1"}, base / "caught.log", &err), 0) << err;
+  const std::string hash = read_json(caught / "manifest.json")["points"][0]["scene_sha256"];
+  fs::create_directories(caught / "points" / ".moving");
+  fs::rename(caught / "points/0000", caught / "points/.moving" / hash);
+  const FileId waiting = file_id(caught / "points/.moving" / hash / "summary.json");
+  ASSERT_EQ(run_upscale({"run", two, "--out", caught.string(), "--threads", "1"}, base / "caught2.log", &err), 0) << err;
+  EXPECT_EQ(file_id(caught / "points/0001/summary.json").inode, waiting.inode);
+  EXPECT_EQ(read_json(caught / "manifest.json")["extended"][0]["kept"], 1);
+
+  // dropping the 5 MPa point would lose it
+  EXPECT_EQ(run_upscale({"run", other, "--out", out.string()}, base / "other.log", &err), 2);
+  EXPECT_NE(err.find("1 of its completed points are not points of this sweep"), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(out / "points/0001/summary.json"));
+  fs::remove_all(base.parent_path());
+}
+
 // Bad sweep files: exit 2, the message names the file, the line and the key, and --out is not created.
 // mpirun -n 2: rank 0 and rank 1 each run one of the two replicates; the tables are those of the
 // serial sweep, column for column and attribute for attribute (but the creation date).

@@ -10,6 +10,7 @@
 #include <deque>
 #include <fstream>
 #include <list>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -160,10 +161,40 @@ SweepOutcome SweepRunner::run() {
       old = json();
     }
   }
-  if (have_old && !same && !options_.overwrite)
-    throw Error(fmt::format("output directory '{}' holds the manifest of another sweep ({}); give --overwrite to replace it, or choose "
+  // An edited sweep (an axis value or a replicate added, points reordered) whose points include
+  // every completed point of the earlier manifest (the same scene hash) extends it: those points
+  // are kept, moved to their new index, and only the others run.  The moves go through
+  // points/.moving/<hash>, which a later invocation also looks in, so a kill between them loses no
+  // finished point.
+  const fs::path staging = dir / "points" / ".moving";
+  std::vector<fs::path> carried(n);  // per point of this sweep: where its earlier completed run is
+  std::vector<double> carried_wall(n, 0.0);
+  size_t kept_old = 0, lost_old = 0;
+  if (have_old && !same && old.is_object() && old.contains("points") && old["points"].is_array()) {
+    std::map<std::string, size_t> by_hash;
+    for (size_t i = 0; i < n; ++i) by_hash.emplace(sweep_.points[i].scene_sha256, i);
+    for (const auto& op : old["points"]) {
+      if (!op.is_object() || op.value("status", "") != "completed" || !op.contains("index") || !op["index"].is_number_unsigned()) continue;
+      const std::string hash = op.value("scene_sha256", "");
+      const auto at = by_hash.find(hash);
+      const fs::path was = dir / point_dir(op["index"].get<size_t>());
+      const fs::path src = completed_run(was, hash) ? was : completed_run(staging / hash, hash) ? staging / hash : fs::path();
+      if (src.empty()) continue;  // no longer on disk: nothing to keep
+      if (at == by_hash.end()) {
+        ++lost_old;
+        continue;
+      }
+      carried[at->second] = src;
+      carried_wall[at->second] = op.value("wall_s", 0.0);
+      ++kept_old;
+    }
+  }
+  const bool extend = have_old && !same && !options_.overwrite && kept_old > 0 && lost_old == 0;
+  if (have_old && !same && !extend && !options_.overwrite)
+    throw Error(fmt::format("output directory '{}' holds the manifest of another sweep ({}{}); give --overwrite to replace it, or choose "
                             "another --out",
-                            dir.string(), old.is_object() ? fmt::format("'{}' from {}", old.value("name", "?"), old.value("sweep_path", "?")) : "unreadable"));
+                            dir.string(), old.is_object() ? fmt::format("'{}' from {}", old.value("name", "?"), old.value("sweep_path", "?")) : "unreadable",
+                            lost_old ? fmt::format(": {} of its completed points are not points of this sweep", lost_old) : ""));
   if (!have_old && fs::exists(dir / "points") && !options_.overwrite)
     throw Error(fmt::format("output directory '{}' holds points/ but no {}; give --overwrite to replace it, or choose another --out",
                             dir.string(), kManifest));
@@ -173,7 +204,21 @@ SweepOutcome SweepRunner::run() {
       if (f.is_string() && fs::path(f.get<std::string>()).filename() == f.get<std::string>()) fs::remove(dir / f.get<std::string>());
   fs::remove(dir / kTablesFile);
   const bool resume = same && !options_.overwrite;
-  if (!resume) {
+  if (extend) {
+    fs::create_directories(staging);
+    for (size_t i = 0; i < n; ++i)
+      if (!carried[i].empty() && carried[i].parent_path() != staging) {
+        const fs::path to = staging / sweep_.points[i].scene_sha256;
+        fs::remove_all(to);
+        fs::rename(carried[i], to);
+        carried[i] = to;
+      }
+    for (const auto& entry : fs::directory_iterator(dir / "points"))
+      if (entry.path() != staging) fs::remove_all(entry.path());
+    for (size_t i = 0; i < n; ++i)
+      if (!carried[i].empty()) fs::rename(carried[i], dir / point_dir(i));
+    fs::remove_all(staging);
+  } else if (!resume) {
     fs::remove_all(dir / "points");
     fs::remove(dir / kManifest);
   }
@@ -188,6 +233,12 @@ SweepOutcome SweepRunner::run() {
       state[i].wall_s = old["points"][i].value("wall_s", 0.0);
       ++outcome.kept;
     }
+  for (size_t i = 0; extend && i < n; ++i)
+    if (!carried[i].empty()) {
+      state[i].status = "completed";
+      state[i].wall_s = carried_wall[i];
+      ++outcome.kept;
+    }
 
   json manifest;
   manifest["format"] = "porelab upscale sweep manifest 1";
@@ -198,9 +249,11 @@ SweepOutcome SweepRunner::run() {
   manifest["test_kind"] = sweep_.test_kind;
   manifest["porelab_version"] = PORELAB_VERSION;
   manifest["commit"] = PORELAB_COMMIT;
-  manifest["started"] = resume ? old.value("started", porelab::utc_now()) : porelab::utc_now();
-  manifest["resumed"] = resume && old.contains("resumed") ? old["resumed"] : json::array();
+  manifest["started"] = resume || extend ? old.value("started", porelab::utc_now()) : porelab::utc_now();
+  manifest["resumed"] = (resume || extend) && old.contains("resumed") ? old["resumed"] : json::array();
   if (resume) manifest["resumed"].push_back(porelab::utc_now());
+  manifest["extended"] = (resume || extend) && old.contains("extended") ? old["extended"] : json::array();
+  if (extend) manifest["extended"].push_back({{"date", porelab::utc_now()}, {"kept", kept_old}, {"earlier_sweep_text", old.value("sweep_text", "")}});
   manifest["replicates"] = sweep_.replicates;
   manifest["tables"] = sweep_.tables;
   manifest["axes"] = json::array();

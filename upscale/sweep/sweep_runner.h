@@ -7,15 +7,21 @@
 //                       every point: index, dir, values (as written), replicate, seed, scene_text,
 //                       scene_sha256, status (pending | running | completed | failed |
 //                       interrupted), message, wall_s, rank (the MPI rank that ran it, 0 without
-//                       MPI); rewritten atomically on every change
+//                       MPI); resumed (dates), extended (date, points kept, the earlier sweep's
+//                       text); rewritten atomically on every change
 //   DIR/points/NNNN/    the point's porescale run (summary.json, run.h5, series.csv, ...)
 //   DIR/tables.h5       every table (groups tables/<name>), DIR/<name>.csv one file per table
 // DIR is claimed with porelab::OutputDir (a second sweep into it is refused).  A DIR holding the
 // manifest of the same sweep (same point hashes, in order) is resumed: a point whose manifest
 // status is completed and whose summary.json says completed, with the run.h5 scene text hashing
 // to the point's hash, is kept; every other point is run again (its directory overwritten).  A
-// DIR holding another sweep's manifest, or points/ without a manifest, is refused unless
-// `overwrite` (which removes the earlier points, tables and manifest; other files stay).
+// DIR holding the manifest of an edited sweep (an axis value or replicate added, points in
+// another order) whose points include every completed point of the manifest (by scene hash) is
+// extended: those points are kept, moved to their new index (points/NNNN), the manifest's
+// `extended` lists when and the earlier sweep text, and only the new points run.  A DIR holding
+// another sweep's manifest (one that would drop a completed point, or none completed), or points/
+// without a manifest, is refused unless `overwrite` (which removes the earlier points, tables and
+// manifest; other files stay).
 // Ctrl-C (SIGINT/SIGTERM; one porelab::InterruptGuard for the sweep): no new point starts, the
 // running points stop after their current step with status interrupted, no tables are written;
 // rerunning resumes.  A point that throws (unstable, a stage that never equilibrates) is failed
