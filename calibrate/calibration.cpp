@@ -72,7 +72,8 @@ class Calibrator {
     for (size_t n = 0; n < xs.size(); ++n)
       for (size_t k = 0; k < c_.tests.size(); ++k) {
         if (c_.tests[k].predict != predict) continue;
-        requests.push_back({c_.scene_text(k, level, xs[n]), c_.scene_path(k, level)});
+        const auto known = last_wall_.find({level, k});  // the test's last run time at this level
+        requests.push_back({c_.scene_text(k, level, xs[n]), c_.scene_path(k, level), known == last_wall_.end() ? 0.0 : known->second});
         which.emplace_back(n, k);
       }
     const std::vector<StoredRun> runs = store_.run(requests, stop_);
@@ -96,6 +97,7 @@ class Calibrator {
         continue;
       }
       e.tests[k] = test_misfit(c_, k, runs[r].dir);
+      if (e.tests[k].run_wall_s > 0) last_wall_[{level, k}] = e.tests[k].run_wall_s;
       if (level_runs_.emplace(runs[r].sha256).second) level_run_wall_ += e.tests[k].run_wall_s;
     }
     const double wall = seconds_since(t0) / static_cast<double>(std::max<size_t>(1, xs.size()));
@@ -149,6 +151,7 @@ class Calibrator {
 
  private:
   std::set<std::string> level_runs_;
+  std::map<std::pair<size_t, size_t>, double> last_wall_;  // (level, test): the wall time of its last run
   double level_run_wall_ = 0;
   const CalibrationFile& c_;
   const RunCalibrationOptions& o_;

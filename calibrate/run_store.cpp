@@ -14,6 +14,13 @@ namespace calibrate {
 
 namespace fs = std::filesystem;
 
+std::vector<size_t> longest_first(const std::vector<double>& expected_s) {
+  std::vector<size_t> order(expected_s.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return expected_s[a] > expected_s[b]; });
+  return order;
+}
+
 RunStore::RunStore(fs::path dir, int jobs, int threads) : dir_(std::move(dir)), jobs_(std::max(1, jobs)), threads_(threads) {
   fs::create_directories(dir_);
 }
@@ -32,6 +39,13 @@ std::vector<StoredRun> RunStore::run(const std::vector<SceneRequest>& requests, 
     } else if (first.emplace(r.sha256, i).second) {
       todo.push_back(i);
     }
+  }
+  {
+    std::vector<double> expected;
+    for (size_t i : todo) expected.push_back(requests[i].expected_s);
+    std::vector<size_t> sorted;
+    for (size_t at : longest_first(expected)) sorted.push_back(todo[at]);
+    todo = std::move(sorted);
   }
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int at_once = std::min<int>(jobs_, static_cast<int>(std::max<size_t>(1, todo.size())));

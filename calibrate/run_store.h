@@ -2,7 +2,9 @@
 // the hash>/ holds the porescale run (summary.json, run.h5, series.csv) of that exact scene, made
 // by upscale's scene runner (sweep/scene_run.h).  A scene already completed there is not run again
 // (a restart, a second objective or another calibration sharing the store reuses it); a run
-// left half-written by Ctrl-C or kill -9 is run again.  `jobs` runs at once, one std::thread each.
+// left half-written by Ctrl-C or kill -9 is run again.  `jobs` runs at once, one std::thread each,
+// the longest expected first (so that with fewer jobs than runs the last to finish is a short
+// one: longest-processing-time-first scheduling); the results do not depend on the order.
 #pragma once
 #include <atomic>
 #include <filesystem>
@@ -14,7 +16,12 @@ namespace calibrate {
 struct SceneRequest {
   std::string text;
   std::filesystem::path scene_path;  // relative file names in the scene resolve from here
+  double expected_s = 0;             // an estimate of its run time (0: unknown, run in request order)
 };
+
+// The order in which to start runs of these expected times: longest first, ties (and unknowns) in
+// the given order.
+std::vector<size_t> longest_first(const std::vector<double>& expected_s);
 
 struct StoredRun {
   std::filesystem::path dir;

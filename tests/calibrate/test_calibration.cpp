@@ -19,6 +19,7 @@
 #include "gauss_newton.h"
 #include "lab_data.h"
 #include "objective.h"
+#include "run_store.h"
 #include "minimize.h"
 #include <fmt/format.h>
 
@@ -256,6 +257,15 @@ TEST(GaussNewton, MixedUnitsAreRegularAndFreeDirectionsAreNamed) {
   ASSERT_TRUE(u.singular);
   ASSERT_EQ(u.free.size(), 1u);
   EXPECT_NEAR(std::abs(u.free[0].dot(Eigen::Vector2d(4, -3) / 5.0)), 1.0, 1e-9);
+}
+
+// The runs of an evaluation start longest first (the tests' last run times), unknowns and ties in
+// request order: with two jobs, runs of 39, 50 and 74 s end after 89 s instead of 113.
+TEST(RunStore, LongestExpectedRunStartsFirst) {
+  EXPECT_EQ(calibrate::longest_first({39, 50, 74}), (std::vector<size_t>{2, 1, 0}));
+  EXPECT_EQ(calibrate::longest_first({0, 5, 2, 5, 0}), (std::vector<size_t>{1, 3, 2, 0, 4}));
+  EXPECT_EQ(calibrate::longest_first({0, 0, 0}), (std::vector<size_t>{0, 1, 2}));
+  EXPECT_TRUE(calibrate::longest_first({}).empty());
 }
 
 TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
