@@ -98,7 +98,7 @@ class Calibrator {
       }
       e.tests[k] = test_misfit(c_, k, runs[r].dir);
       if (e.tests[k].run_wall_s > 0) last_wall_[{level, k}] = e.tests[k].run_wall_s;
-      if (level_runs_.emplace(runs[r].sha256).second) level_run_wall_ += e.tests[k].run_wall_s;
+      if (level_runs_[level].emplace(runs[r].sha256).second) level_run_wall_[level] += e.tests[k].run_wall_s;
     }
     const double wall = seconds_since(t0) / static_cast<double>(std::max<size_t>(1, xs.size()));
     for (Evaluation& e : out) {
@@ -136,23 +136,24 @@ class Calibrator {
     trajectory_->row(row);
     if (o_.progress)
       fmt::print(stderr, "calibrate: {} evaluation {} ({}): objective {:.6g}{}, {} new run(s)\n", c_.level_name(level), evaluations_,
-                 phase == 0 ? "search" : phase == 1 ? "Jacobian" : "prediction", e.objective, e.failed ? " (a run failed)" : "", e.new_runs);
+                 phase == 0 ? "search" : phase == 1 ? "Jacobian" : phase == 2 ? "prediction" : "surrogate", e.objective, e.failed ? " (a run failed)" : "", e.new_runs);
   }
 
   long evaluations() const { return evaluations_; }
-  // the distinct lab runs since the last call, and their own wall time summed (what they cost
-  // when they were made, also when this invocation took them from the store)
-  std::pair<long, double> take_level_runs() {
-    const std::pair<long, double> r{static_cast<long>(level_runs_.size()), level_run_wall_};
+  // per level: the distinct lab runs since the last call, and their own wall time summed (what
+  // they cost when they were made, also when this invocation took them from the store)
+  std::map<size_t, std::pair<long, double>> take_level_runs() {
+    std::map<size_t, std::pair<long, double>> r;
+    for (const auto& [level, runs] : level_runs_) r[level] = {static_cast<long>(runs.size()), level_run_wall_[level]};
     level_runs_.clear();
-    level_run_wall_ = 0;
+    level_run_wall_.clear();
     return r;
   }
 
  private:
-  std::set<std::string> level_runs_;
+  std::map<size_t, std::set<std::string>> level_runs_;
   std::map<std::pair<size_t, size_t>, double> last_wall_;  // (level, test): the wall time of its last run
-  double level_run_wall_ = 0;
+  std::map<size_t, double> level_run_wall_;
   const CalibrationFile& c_;
   const RunCalibrationOptions& o_;
   RunStore& store_;
@@ -175,11 +176,14 @@ std::vector<std::vector<double>> latin_hypercube(size_t n, size_t p, uint64_t se
 }
 
 struct LevelResult {
-  std::string name;
+  std::string name, method = "local";  // local | space_mapping
   std::vector<double> best_x;
   double best = HUGE_VAL;
   long evaluations = 0, runs = 0, distinct_runs = 0;
   double wall_s = 0, run_wall_s = 0;
+  long own_evaluations = 0;                       // space mapping: the evaluations at this level
+  long surrogate_runs = 0;                        // space mapping: distinct coarse runs
+  double surrogate_run_wall_s = 0;
   std::vector<std::string> status;  // per start
 };
 
@@ -370,6 +374,13 @@ std::string report_markdown(const CalibrationFile& c, const json& r) {
     for (const auto& p : c.parameters) s += fmt::format(" {:.6g} |", l["optimum"][p.key].get<double>());
     s += "\n";
   }
+  for (const auto& l : r["levels"])
+    if (l.value("method", "local") == "space_mapping")
+      s += fmt::format("\nLevel {} by space mapping: {} evaluations of its own ({} lab runs, {:.1f} s of lab-run time), {} of the corrected coarse "
+                       "model ({} coarse lab runs, {:.1f} s); stopped: {}.\n",
+                       l["name"].get<std::string>(), l["own_evaluations"].get<long>(), l["distinct_runs"].get<long>(), l["run_wall_s"].get<double>(),
+                       l["surrogate_evaluations"].get<long>(), l["surrogate_distinct_runs"].get<long>(), l["surrogate_run_wall_s"].get<double>(),
+                       l["nlopt_status"].back().get<std::string>());
   if (const json& a = r["jacobian_and_prediction_runs"]; a.is_object())
     s += fmt::format("\nAfter the search, the Jacobian and the predictions: {} lab runs, {:.1f} s of lab-run time.\n", a["distinct_runs"].get<long>(),
                      a["run_wall_s"].get<double>());
@@ -488,55 +499,125 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       L.name = c.level_name(level);
       const auto tl = std::chrono::steady_clock::now();
       const long runs_before = store.runs_made(), evals_before = cal.evaluations();
-      finish_level = [&, tl, runs_before, evals_before] {
+      finish_level = [&, tl, runs_before, evals_before, level] {
         L.evaluations = cal.evaluations() - evals_before;
         L.runs = store.runs_made() - runs_before;
         L.wall_s = seconds_since(tl);
-        std::tie(L.distinct_runs, L.run_wall_s) = cal.take_level_runs();
+        for (const auto& [at, runs] : cal.take_level_runs()) {
+          if (at == level) {
+            std::tie(L.distinct_runs, L.run_wall_s) = runs;
+          } else {  // the coarse runs of space mapping
+            L.surrogate_runs += runs.first;
+            L.surrogate_run_wall_s += runs.second;
+          }
+        }
       };
       const long budget = level < c.fidelities.size() ? c.fidelities[level].max_evaluations : full_budget;
-      // starts in [0, 1]^p: the file's (or the previous level's optimum), then a Latin hypercube
-      std::vector<std::vector<double>> starts;
-      std::vector<double> u0;
-      for (size_t k = 0; k < c.parameters.size(); ++k) u0.push_back(c.parameters[k].to_unit(level == first ? c.parameters[k].start : x_best[k]));
-      starts.push_back(u0);
-      if (level == first && c.options.starts > 1)
-        for (auto& u : latin_hypercube(static_cast<size_t>(c.options.starts - 1), c.parameters.size(), static_cast<uint64_t>(c.options.seed)))
-          starts.push_back(u);
-      const long per_start = std::max(1L, budget / static_cast<long>(starts.size()));
-      for (size_t s = 0; s < starts.size(); ++s) {
-        auto to_x = [&](const std::vector<double>& u) {
-          std::vector<double> x(u.size());
-          for (size_t k = 0; k < u.size(); ++k) x[k] = c.parameters[k].from_unit(u[k]);
-          return x;
-        };
-        auto f = [&](const std::vector<double>& u) {
-          Evaluation e = cal.evaluate(level, {to_x(u)}, 0, static_cast<long>(s)).front();
-          if (e.objective < L.best) {
-            L.best = e.objective;
-            L.best_x = e.x;
-            if (level == last) best_eval = e;
-          }
-          return e.objective;
-        };
+      auto to_x = [&](const std::vector<double>& u) {
+        std::vector<double> x(u.size());
+        for (size_t k = 0; k < u.size(); ++k) x[k] = c.parameters[k].from_unit(u[k]);
+        return x;
+      };
+      auto to_u = [&](const std::vector<double>& x) {
+        std::vector<double> u(x.size());
+        for (size_t k = 0; k < x.size(); ++k) u[k] = c.parameters[k].to_unit(x[k]);
+        return u;
+      };
+      // the local search's options from u0 in [0, 1]^p
+      auto local_options = [&](const std::vector<double>& u0, long evaluations, double first) {
         MinimizeOptions mo;
         mo.algorithm = c.options.algorithm;
         mo.lower.assign(c.parameters.size(), 0.0);
         mo.upper.assign(c.parameters.size(), 1.0);
-        const double first = level < c.fidelities.size() ? c.fidelities[level].initial_step : full_step;
         mo.initial_step.assign(c.parameters.size(), first);
         for (size_t k = 0; k < c.parameters.size(); ++k) {  // a first step that stays inside the box
-          const double room = std::max(starts[s][k], 1 - starts[s][k]);
+          const double room = std::max(u0[k], 1 - u0[k]);
           mo.initial_step[k] = std::min(first, 0.5 * room);
         }
         mo.xtol_rel = 0;
         mo.xtol_abs = c.options.xtol;
         mo.ftol_abs = c.options.ftol_abs;
         if (c.options.stop_objective > 0) mo.stop_value = c.options.stop_objective;
-        mo.max_evaluations = static_cast<int>(per_start);
+        mo.max_evaluations = static_cast<int>(evaluations);
         mo.seed = static_cast<unsigned long>(c.options.seed);
-        const MinimizeResult r = minimize(f, starts[s], mo);
-        L.status.push_back(r.status);
+        return mo;
+      };
+      const double first_step = level < c.fidelities.size() ? c.fidelities[level].initial_step : full_step;
+      const std::vector<double> x0 = level == first ? c.starts() : x_best;
+      if (level == c.fidelities.size() && c.options.refine == "space_mapping") {
+        // output space mapping: the coarse model, corrected by the residual difference at the
+        // latest full evaluation, stands in for the full model
+        L.method = "space_mapping";
+        const size_t coarse = level - 1;
+        std::vector<double> x = x0;
+        std::vector<std::vector<double>> visited;
+        std::string stop = "MAXEVAL";
+        while (L.own_evaluations < budget) {
+          const Evaluation F = cal.evaluate(level, {x}, 0, L.own_evaluations).front();
+          ++L.own_evaluations;
+          visited.push_back(to_u(x));
+          if (F.objective < L.best) {
+            L.best = F.objective;
+            L.best_x = F.x;
+            if (level == last) best_eval = F;
+          }
+          if (F.failed) {
+            stop = "FULL_RUN_FAILED";
+            break;
+          }
+          if (c.options.stop_objective > 0 && F.objective <= c.options.stop_objective) {
+            stop = "STOPVAL_REACHED";
+            break;
+          }
+          const Evaluation C = cal.evaluate(coarse, {x}, 3, L.own_evaluations - 1).front();
+          if (C.failed) {
+            stop = "COARSE_RUN_FAILED";
+            break;
+          }
+          std::vector<double> d(F.residuals.size());
+          for (size_t i = 0; i < d.size(); ++i) d[i] = F.residuals[i] - C.residuals[i];
+          auto corrected = [&](const std::vector<double>& u) {
+            const Evaluation e = cal.evaluate(coarse, {to_x(u)}, 3, L.own_evaluations - 1).front();
+            if (e.failed) return kFailedObjective;
+            double sum = 0;
+            for (size_t i = 0; i < d.size(); ++i) sum += (e.residuals[i] + d[i]) * (e.residuals[i] + d[i]);
+            return sum;
+          };
+          const std::vector<double> u = to_u(x);
+          const MinimizeResult r = minimize(corrected, u, local_options(u, c.fidelities[coarse].max_evaluations, first_step));
+          double moved = 0;
+          for (size_t k = 0; k < u.size(); ++k) moved = std::max(moved, std::abs(r.x[k] - u[k]));
+          if (moved <= c.options.xtol) {
+            stop = "XTOL_REACHED";
+            break;
+          }
+          if (std::any_of(visited.begin(), visited.end(), [&](const std::vector<double>& v) { return v == r.x; })) {
+            stop = "CYCLE";
+            break;
+          }
+          x = to_x(r.x);
+        }
+        L.status.push_back("SPACE_MAPPING_" + stop);
+      } else {
+        // starts in [0, 1]^p: the file's (or the previous level's optimum), then a Latin hypercube
+        std::vector<std::vector<double>> starts{to_u(x0)};
+        if (level == first && c.options.starts > 1)
+          for (auto& u : latin_hypercube(static_cast<size_t>(c.options.starts - 1), c.parameters.size(), static_cast<uint64_t>(c.options.seed)))
+            starts.push_back(u);
+        const long per_start = std::max(1L, budget / static_cast<long>(starts.size()));
+        for (size_t s = 0; s < starts.size(); ++s) {
+          auto f = [&](const std::vector<double>& u) {
+            Evaluation e = cal.evaluate(level, {to_x(u)}, 0, static_cast<long>(s)).front();
+            if (e.objective < L.best) {
+              L.best = e.objective;
+              L.best_x = e.x;
+              if (level == last) best_eval = e;
+            }
+            return e.objective;
+          };
+          const MinimizeResult r = minimize(f, starts[s], local_options(starts[s], per_start, first_step));
+          L.status.push_back(r.status);
+        }
       }
       x_best = L.best_x;
       finish_level();
@@ -581,7 +662,11 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       levels.back().status.push_back("INTERRUPTED");
     }
   }
-  const std::pair<long, double> after = cal.take_level_runs();  // the Jacobian's and the predictions' runs
+  std::pair<long, double> after{0, 0.0};  // the Jacobian's and the predictions' runs
+  for (const auto& [at, runs] : cal.take_level_runs()) {
+    after.first += runs.first;
+    after.second += runs.second;
+  }
   // the report, from what was done
   report["status"] = status;
   report["finished"] = porelab::utc_now();
@@ -594,7 +679,14 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   for (const auto& L : levels)
     lv.push_back({{"name", L.name}, {"evaluations", L.evaluations}, {"runs", L.runs}, {"distinct_runs", L.distinct_runs}, {"wall_s", L.wall_s},
                   {"run_wall_s", L.run_wall_s}, {"objective", std::isfinite(L.best) ? json(L.best) : json(nullptr)},
-                  {"optimum", x_json(c, L.best_x.empty() ? x_best : L.best_x)}, {"nlopt_status", L.status}});
+                  {"optimum", x_json(c, L.best_x.empty() ? x_best : L.best_x)}, {"nlopt_status", L.status}, {"method", L.method}});
+  for (size_t l = 0; l < levels.size(); ++l)
+    if (levels[l].method == "space_mapping") {
+      lv[l]["own_evaluations"] = levels[l].own_evaluations;
+      lv[l]["surrogate_evaluations"] = levels[l].evaluations - levels[l].own_evaluations;
+      lv[l]["surrogate_distinct_runs"] = levels[l].surrogate_runs;
+      lv[l]["surrogate_run_wall_s"] = levels[l].surrogate_run_wall_s;
+    }
   report["levels"] = lv;
   json diffs = json::array();
   if (status == "completed" && levels.size() == last - first + 1 && levels.size() > 1)

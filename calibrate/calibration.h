@@ -7,8 +7,8 @@
 //   DIR/runs/<hash>/        every lab run, by scene SHA-256 (a restart reuses every finished one;
 //                           `cache` may point elsewhere to share runs between calibrations)
 //   DIR/trajectory.csv      one row per evaluation: evaluation_1, level_1, start_1, phase_1
-//                           (0 search, 1 Jacobian, 2 prediction), the parameters (SI, the unit in
-//                           the name), objective_1, new_runs_1, failed_runs_1, wall_s, then each
+//                           (0 search, 1 Jacobian, 2 prediction, 3 a coarse run of space mapping),
+//                           the parameters (SI, the unit in the name), objective_1, new_runs_1, failed_runs_1, wall_s, then each
 //                           target's simulated value (target_N_<quantity>) and each curve's RMS
 //                           misfit (curve_N_rms_1)
 //   DIR/best.toml           the optimum as a scene fragment ready to paste, with its intervals

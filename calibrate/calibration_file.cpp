@@ -188,6 +188,10 @@ CalibrationFile read_calibration(const fs::path& path) {
   cal.require(o.stop_objective >= 0, "stop_objective", "must be >= 0 (the objective is a sum of squares)");
   o.jacobian_step = positive(cal, "jacobian_step", 0.05);
   cal.require(o.jacobian_step <= 0.5, "jacobian_step", "a relative change: must be <= 0.5");
+  o.refine = cal.string("refine", "local");
+  if (o.refine != "local" && o.refine != "space_mapping") cal.fail("refine", "expected \"local\" or \"space_mapping\"");
+  if (o.refine == "space_mapping" && fidelities.empty())
+    cal.fail("refine", "space_mapping corrects a coarse model by the full one: give a [[fidelity]] level");
   o.jobs = cal.integer_in("jobs", 1, 1, 256, "lab runs at once");
   o.threads = cal.integer_in("threads", 0, 0, 1024, "engine threads per run (0: cores / jobs)");
   cal.finish();

@@ -16,6 +16,12 @@
 //                          # to the nearer bound)
 //   ftol_abs = 0           # stop when the objective changes by less than this
 //   stop_objective = 0     # stop once the objective is at or below this
+//   refine = "local"       # how the full level refines the coarse optimum: local (the algorithm,
+//                          # started there) | space_mapping (needs a [[fidelity]]: at each full
+//                          # evaluation x_k the coarse model's residuals are corrected by the
+//                          # difference r_full(x_k) - r_coarse(x_k), the corrected coarse model is
+//                          # minimised (BOBYQA, the coarse level's budget) to x_k+1, until a step
+//                          # moves less than xtol or max_evaluations full evaluations are spent)
 //   jacobian_step = 0.05   # relative change of each parameter for the residual Jacobian at the
 //                          # optimum (central differences): sensitivities and intervals
 //   jobs = 2               # lab runs at once;  threads = 0: engine threads per run (0: cores / jobs)
@@ -139,6 +145,7 @@ struct CalibrationOptions {
   long starts = 1, seed = 1, max_evaluations = 60;
   double xtol = 1e-3, initial_step = 0.1, ftol_abs = 0, stop_objective = 0, jacobian_step = 0.05;
   long jobs = 1, threads = 0;
+  std::string refine = "local";  // local | space_mapping
 };
 
 struct CalibrationFile {

@@ -289,6 +289,85 @@ TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
   EXPECT_EQ(calibrate::nlopt_algorithm_name("direct_l"), "GN_DIRECT_L");
 }
 
+// Space mapping on the twin: E and peak of the model itself at E_b = 4 GPa, sigma_c = 20 MPa as
+// the data (2%); the coarse level is the same sample loaded three times faster (its optimum 11% off
+// the truth).  From the coarse optimum, the full level by space mapping recovers both within 2% in
+// at most 6 full evaluations (a local BOBYQA refinement from the same point takes 13; measured,
+// docs/calibration.md), each full evaluation followed by a search of the corrected coarse model.
+TEST(Twin, SpaceMappingRefinesTheCoarseOptimumInAFewFullEvaluations) {
+  const fs::path d = porelab_test::scratch_dir("space_mapping");
+  {
+    const std::string text = porelab::read_text_file(kScene, "scene");
+    const std::atomic<bool> stop{false};
+    const auto r = upscale::sweep::run_scene_text(text, kScene, d / "truth", 1, 1, stop);
+    ASSERT_EQ(r.status, "completed") << r.message;
+  }
+  const json truth = read_json(d / "truth" / "summary.json");
+  write(d / "sm.toml", fmt::format(R"([calibration]
+scene = "{}"
+max_evaluations = 12
+xtol = 0.002
+refine = "space_mapping"
+threads = 1
+
+[[parameter]]
+key = "bonds.youngs"
+lower = "1 GPa"
+upper = "16 GPa"
+start = "6 GPa"
+scale = "log"
+
+[[parameter]]
+key = "bonds.tensile_strength"
+lower = "5 MPa"
+upper = "80 MPa"
+start = "30 MPa"
+scale = "log"
+
+[[test]]
+name = "0.69 MPa"
+
+[[target]]
+test = "0.69 MPa"
+quantity = "youngs_Pa"
+value = {}
+uncertainty = 0.02
+
+[[target]]
+test = "0.69 MPa"
+quantity = "peak_Pa"
+value = {}
+uncertainty = 0.02
+
+[[fidelity]]
+name = "coarse"
+set = {{ "test.axial_strain_rate" = "3000 1/s" }}
+max_evaluations = 40
+)",
+                                   kScene, calibrate::toml_number(truth["test"]["youngs_Pa"].get<double>()),
+                                   calibrate::toml_number(truth["test"]["peak_Pa"].get<double>())));
+  porelab_test::SpawnOptions o;
+  o.timeout_s = 300;
+  const porelab_test::Outcome run =
+      porelab_test::spawn({CALIBRATE_EXE, "run", (d / "sm.toml").string(), "--out", (d / "out").string(), "--no-plots"}, d, o);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const json r = read_json(d / "out" / "report.json");
+  ASSERT_EQ(r["levels"].size(), 2u);
+  const json& full = r["levels"][1];
+  EXPECT_EQ(full["method"], "space_mapping");
+  EXPECT_EQ(full["nlopt_status"].back(), "SPACE_MAPPING_XTOL_REACHED");
+  EXPECT_LE(full["own_evaluations"].get<long>(), 6);
+  EXPECT_EQ(full["distinct_runs"].get<long>(), full["own_evaluations"].get<long>());
+  EXPECT_GT(full["surrogate_evaluations"].get<long>(), 0);
+  const double coarse_e = r["levels"][0]["optimum"]["bonds.youngs"].get<double>();
+  EXPECT_GT(std::abs(coarse_e / 4e9 - 1), 0.05) << "the coarse level should be biased for the test to mean anything";
+  EXPECT_NEAR(r["optimum"]["bonds.youngs"].get<double>() / 4e9, 1.0, 0.02);
+  EXPECT_NEAR(r["optimum"]["bonds.tensile_strength"].get<double>() / 20e6, 1.0, 0.02);
+  // the trajectory marks the coarse runs of space mapping as phase 3 at the coarse level
+  const std::string traj = porelab_test::read_file(d / "out" / "trajectory.csv");
+  EXPECT_NE(traj.find(",0,0,3,"), std::string::npos);
+}
+
 // The twin: the model's own curve and peak at E_b = 4 GPa, sigma_c = 20 MPa; the calibration starts
 // at 6 GPa and 30 MPa.  Killed once three runs are complete, then run to the end, then run once more.
 TEST(Twin, RecoversBondModulusAndStrengthAndResumesAfterAKill) {
