@@ -544,7 +544,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       };
       const double first_step = level < c.fidelities.size() ? c.fidelities[level].initial_step : full_step;
       const std::vector<double> x0 = level == first ? c.starts() : x_best;
-      if (level == c.fidelities.size() && c.options.refine == "space_mapping") {
+      if (level == c.fidelities.size() && level > first && c.options.refine == "space_mapping") {  // --from full: local
         // output space mapping: the coarse model, corrected by the residual difference at the
         // latest full evaluation, stands in for the full model
         L.method = "space_mapping";

@@ -45,7 +45,8 @@ struct RunCalibrationOptions {
   std::string level;            // stop after this level (its optimum gets the Jacobian and the
                                 // predictions); empty: every level up to the full one
   std::string from;             // start at this level, from the parameters' start values (the
-                                // coarser levels skipped: a single-fidelity run); empty: the coarsest
+                                // coarser levels skipped, and with them space mapping: a
+                                // single-fidelity run); empty: the coarsest
   long max_evaluations = 0;     // override of [calibration] max_evaluations (the full level's budget; 0: the file's)
   double initial_step = 0;      // override of [calibration] initial_step (the full level's first step; 0: the file's)
 };

@@ -526,6 +526,7 @@ uncertainty = 0.02
   // level from the parameters' start values (its first evaluation is the twin's first, replayed
   // from the store); --max-evaluations overrides the file's budget
   std::string levels = porelab::read_text_file(d / "twin.toml", "calibration");
+  levels.replace(levels.find("algorithm = \"bobyqa\""), 20, "algorithm = \"bobyqa\"\nrefine = \"space_mapping\"");  // not without the coarse level
   levels += "\n[[fidelity]]\nname = \"coarse\"\nset = { \"test.axial_strain_rate\" = \"2000 1/s\" }\nmax_evaluations = 5\n";
   write(d / "levels.toml", levels);
   const porelab_test::Outcome single = porelab_test::spawn(
@@ -538,6 +539,7 @@ uncertainty = 0.02
   EXPECT_EQ(rs["command_line"]["max_evaluations"], 1);
   ASSERT_EQ(rs["levels"].size(), 1u);
   EXPECT_EQ(rs["levels"][0]["name"], "full");
+  EXPECT_EQ(rs["levels"][0]["method"], "local");
   EXPECT_EQ(rs["levels"][0]["evaluations"].get<long>(), 1);
   EXPECT_EQ(rs["levels"][0]["runs"].get<long>(), 0) << "the start's run is the twin's";
   EXPECT_EQ(rs["levels"][0]["optimum"]["bonds.youngs"].get<double>(), 6e9);
