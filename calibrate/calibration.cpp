@@ -257,7 +257,7 @@ json jacobian_report(const CalibrationFile& c, const Evaluation& best, const std
     theta(static_cast<long>(k)) = best.x[k];
     range(static_cast<long>(k)) = c.parameters[k].upper - c.parameters[k].lower;
   }
-  const GaussNewton gn = gauss_newton(J, theta, range);
+  const GaussNewton gn = gauss_newton(J, theta, range, Eigen::Map<const Eigen::VectorXd>(best.residuals.data(), static_cast<long>(m)));
   j["jtj_condition"] = gn.condition;
   if (gn.singular) {
     std::string combos;
@@ -283,7 +283,15 @@ json jacobian_report(const CalibrationFile& c, const Evaluation& best, const std
       lo = x - 1.96 * sd;
       hi = x + 1.96 * sd;
     }
-    params.push_back({{"key", pa.key}, {"value", x}, {"std", sd}, {"lower_95", lo}, {"upper_95", hi}, {"relative_std", x != 0 ? sd / std::abs(x) : NAN}});
+    const double step = gn.step(static_cast<long>(k));
+    params.push_back({{"key", pa.key}, {"value", x}, {"std", sd}, {"lower_95", lo}, {"upper_95", hi}, {"relative_std", x != 0 ? sd / std::abs(x) : NAN},
+                      {"gauss_newton_step", step}});
+    // the linearised misfit's minimum lies farther than the uncertainty: the search stopped short
+    // (or the misfit is rough at the Jacobian's step)
+    if (std::abs(step) > 1.96 * sd)
+      flags.push_back(fmt::format("a Gauss-Newton step from the optimum moves {} by {:+.3g} ({:+.1f}%), more than its 95% half-interval: the search "
+                                  "may have stopped short of the minimum",
+                                  pa.key, step, x != 0 ? 100 * step / x : NAN));
   }
   j["parameters"] = params;
   json corr = json::array();
@@ -392,16 +400,16 @@ std::string report_markdown(const CalibrationFile& c, const json& r) {
       s += "\n";
     }
   }
-  s += "\n## Optimum\n\n| parameter | value | 95% interval | relative std |\n|---|---|---|---|\n";
+  s += "\n## Optimum\n\n| parameter | value | 95% interval | relative std | Gauss-Newton step |\n|---|---|---|---|---|\n";
   const json& jac = r["jacobian"];
   for (size_t k = 0; k < c.parameters.size(); ++k) {
     const double v = r["optimum"][c.parameters[k].key].get<double>();
     if (jac.contains("parameters")) {
       const json& q = jac["parameters"][k];
-      s += fmt::format("| {} | {:.6g} {} | {:.4g} .. {:.4g} | {:.2g} |\n", c.parameters[k].key, v, c.parameters[k].unit, q["lower_95"].get<double>(),
-                       q["upper_95"].get<double>(), q["relative_std"].get<double>());
+      s += fmt::format("| {} | {:.6g} {} | {:.4g} .. {:.4g} | {:.2g} | {:+.3g} |\n", c.parameters[k].key, v, c.parameters[k].unit, q["lower_95"].get<double>(),
+                       q["upper_95"].get<double>(), q["relative_std"].get<double>(), q.value("gauss_newton_step", NAN));
     } else {
-      s += fmt::format("| {} | {:.6g} {} | — | — |\n", c.parameters[k].key, v, c.parameters[k].unit);
+      s += fmt::format("| {} | {:.6g} {} | — | — | — |\n", c.parameters[k].key, v, c.parameters[k].unit);
     }
   }
   if (jac.contains("sensitivity")) {

@@ -4,7 +4,7 @@
 
 namespace calibrate {
 
-GaussNewton gauss_newton(const Eigen::MatrixXd& J, const Eigen::VectorXd& theta, const Eigen::VectorXd& scale) {
+GaussNewton gauss_newton(const Eigen::MatrixXd& J, const Eigen::VectorXd& theta, const Eigen::VectorXd& scale, const Eigen::VectorXd& r) {
   const long m = J.rows(), p = J.cols();
   Eigen::VectorXd D(p);
   for (long k = 0; k < p; ++k) D(k) = theta(k) != 0 ? std::abs(theta(k)) : scale(k);
@@ -23,6 +23,7 @@ GaussNewton gauss_newton(const Eigen::MatrixXd& J, const Eigen::VectorXd& theta,
     return g;
   }
   g.covariance = D.asDiagonal() * A.inverse() * D.asDiagonal();
+  if (r.size() == m) g.step = -g.covariance * (J.transpose() * r);
   return g;
 }
 

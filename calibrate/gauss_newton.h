@@ -7,6 +7,9 @@
 // eigenvalue is below 1e-12 of its largest, or when there are fewer residuals than parameters;
 // the directions the data leave free are then its eigenvectors of those eigenvalues, in relative
 // components (unit vectors of J_s's column space).
+// With the residuals r at theta, the Gauss-Newton step delta = -C J^T r is the move to the
+// minimum of the linearised misfit (zero at a converged optimum; for residuals linear in theta it
+// lands on the least-squares solution).
 // Limits: linearisation about the optimum; no prior, no bound constraints.
 #pragma once
 #include <Eigen/Dense>
@@ -19,9 +22,12 @@ struct GaussNewton {
   bool singular = false;
   Eigen::MatrixXd covariance;             // p x p, SI; empty when singular
   std::vector<Eigen::VectorXd> free;      // relative components of the free directions
+  Eigen::VectorXd step;                   // the Gauss-Newton step, SI; empty when singular or no r
 };
 
 // `scale`: per parameter, the value used for D where theta_k = 0 (its range).
-GaussNewton gauss_newton(const Eigen::MatrixXd& J, const Eigen::VectorXd& theta, const Eigen::VectorXd& scale);
+// `r`: the residuals at theta (empty: no step).
+GaussNewton gauss_newton(const Eigen::MatrixXd& J, const Eigen::VectorXd& theta, const Eigen::VectorXd& scale,
+                         const Eigen::VectorXd& r = Eigen::VectorXd());
 
 }  // namespace calibrate

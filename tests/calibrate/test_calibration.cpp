@@ -241,6 +241,19 @@ TEST(GaussNewton, MixedUnitsAreRegularAndFreeDirectionsAreNamed) {
   EXPECT_NEAR(g.covariance(0, 1), -E * mu * b / det, 1e-10 * E * mu * b / det);
   EXPECT_NEAR(g.condition, (a + d + std::sqrt((a - d) * (a - d) + 4 * b * b)) / (a + d - std::sqrt((a - d) * (a - d) + 4 * b * b)), 1e-9);
 
+  // residuals linear in theta, r = J (theta - theta*) + e with e orthogonal to J's columns: the
+  // Gauss-Newton step lands on theta*
+  {
+    const Eigen::Vector2d target(2.5e9, 0.35);
+    Eigen::Vector3d e = Eigen::Vector3d(0.1, -0.2, 0.3);
+    e -= Js * (Js.transpose() * Js).ldlt().solve(Js.transpose() * e);  // the part of e no theta can fit
+    const Eigen::VectorXd r = J * (theta - target) + e;
+    const calibrate::GaussNewton h = calibrate::gauss_newton(J, theta, range, r);
+    ASSERT_EQ(h.step.size(), 2);
+    EXPECT_NEAR((theta + h.step)(0), target(0), 1e-6 * target(0));
+    EXPECT_NEAR((theta + h.step)(1), target(1), 1e-9);
+  }
+
   // proportional columns (in relative changes): one free direction, (2, -1)/sqrt(5) up to its sign
   Eigen::MatrixXd K(3, 2);
   K << 1.0 / E, 2.0 / mu, 2.0 / E, 4.0 / mu, 0.5 / E, 1.0 / mu;
