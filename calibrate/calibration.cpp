@@ -52,6 +52,21 @@ struct Evaluation {
   long new_runs = 0, failed_runs = 0;
 };
 
+// What a set of distinct lab runs cost: how many, their own wall times summed (what they took when
+// they were made, also when this invocation took them from the store), their particle-steps.
+struct RunCost {
+  long runs = 0;
+  double wall_s = 0, particle_steps = 0;
+  RunCost& operator+=(const RunCost& o) {
+    runs += o.runs;
+    wall_s += o.wall_s;
+    particle_steps += o.particle_steps;
+    return *this;
+  }
+};
+
+json cost_json(const RunCost& r) { return {{"distinct_runs", r.runs}, {"run_wall_s", r.wall_s}, {"particle_steps", r.particle_steps}}; }
+
 class Calibrator {
  public:
   Calibrator(const CalibrationFile& c, const RunCalibrationOptions& o, RunStore& store)
@@ -98,7 +113,10 @@ class Calibrator {
       }
       e.tests[k] = test_misfit(c_, k, runs[r].dir);
       if (e.tests[k].run_wall_s > 0) last_wall_[{level, k}] = e.tests[k].run_wall_s;
-      if (level_runs_[level].emplace(runs[r].sha256).second) level_run_wall_[level] += e.tests[k].run_wall_s;
+      if (level_runs_[level].emplace(runs[r].sha256).second) {
+        level_cost_[level].wall_s += e.tests[k].run_wall_s;
+        level_cost_[level].particle_steps += e.tests[k].run_particle_steps;
+      }
     }
     const double wall = seconds_since(t0) / static_cast<double>(std::max<size_t>(1, xs.size()));
     for (Evaluation& e : out) {
@@ -140,20 +158,22 @@ class Calibrator {
   }
 
   long evaluations() const { return evaluations_; }
-  // per level: the distinct lab runs since the last call, and their own wall time summed (what
-  // they cost when they were made, also when this invocation took them from the store)
-  std::map<size_t, std::pair<long, double>> take_level_runs() {
-    std::map<size_t, std::pair<long, double>> r;
-    for (const auto& [level, runs] : level_runs_) r[level] = {static_cast<long>(runs.size()), level_run_wall_[level]};
+  // per level: what the distinct lab runs since the last call cost
+  std::map<size_t, RunCost> take_level_runs() {
+    std::map<size_t, RunCost> r;
+    for (const auto& [level, runs] : level_runs_) {
+      r[level] = level_cost_[level];
+      r[level].runs = static_cast<long>(runs.size());
+    }
     level_runs_.clear();
-    level_run_wall_.clear();
+    level_cost_.clear();
     return r;
   }
 
  private:
   std::map<size_t, std::set<std::string>> level_runs_;
   std::map<std::pair<size_t, size_t>, double> last_wall_;  // (level, test): the wall time of its last run
-  std::map<size_t, double> level_run_wall_;
+  std::map<size_t, RunCost> level_cost_;
   const CalibrationFile& c_;
   const RunCalibrationOptions& o_;
   RunStore& store_;
@@ -179,11 +199,11 @@ struct LevelResult {
   std::string name, method = "local";  // local | space_mapping
   std::vector<double> best_x;
   double best = HUGE_VAL;
-  long evaluations = 0, runs = 0, distinct_runs = 0;
-  double wall_s = 0, run_wall_s = 0;
-  long own_evaluations = 0;                       // space mapping: the evaluations at this level
-  long surrogate_runs = 0;                        // space mapping: distinct coarse runs
-  double surrogate_run_wall_s = 0;
+  long evaluations = 0, runs = 0;
+  double wall_s = 0;
+  RunCost cost;                 // the distinct runs at this level
+  long own_evaluations = 0;     // space mapping: the evaluations at this level
+  RunCost surrogate;            // space mapping: the distinct coarse runs
   std::vector<std::string> status;  // per start
 };
 
@@ -374,24 +394,25 @@ std::string report_markdown(const CalibrationFile& c, const json& r) {
     }
     return h + "\n" + rule + "\n";
   };
-  s += "## Levels\n\n" + header({"level", "evaluations", "lab runs", "made here", "lab-run time s", "wall s here", "objective"});
+  s += "## Levels\n\n" + header({"level", "evaluations", "lab runs", "made here", "lab-run time s", "particle-steps", "wall s here", "objective"});
   for (const auto& l : r["levels"]) {
-    s += fmt::format("| {} | {} | {} | {} | {:.1f} | {:.1f} | {} |", l["name"].get<std::string>(), l["evaluations"].get<long>(),
-                     l["distinct_runs"].get<long>(), l["runs"].get<long>(), l["run_wall_s"].get<double>(), l["wall_s"].get<double>(),
+    s += fmt::format("| {} | {} | {} | {} | {:.1f} | {:.3g} | {:.1f} | {} |", l["name"].get<std::string>(), l["evaluations"].get<long>(),
+                     l["distinct_runs"].get<long>(), l["runs"].get<long>(), l["run_wall_s"].get<double>(), l.value("particle_steps", 0.0),
+                     l["wall_s"].get<double>(),
                      l["objective"].is_number() ? fmt::format("{:.6g}", l["objective"].get<double>()) : "—");
     for (const auto& p : c.parameters) s += fmt::format(" {:.6g} |", l["optimum"][p.key].get<double>());
     s += "\n";
   }
   for (const auto& l : r["levels"])
     if (l.value("method", "local") == "space_mapping")
-      s += fmt::format("\nLevel {} by space mapping: {} evaluations of its own ({} lab runs, {:.1f} s of lab-run time), {} of the corrected coarse "
-                       "model ({} coarse lab runs, {:.1f} s); stopped: {}.\n",
+      s += fmt::format("\nLevel {} by space mapping: {} evaluations of its own ({} lab runs, {:.1f} s of lab-run time, {:.3g} particle-steps), {} "
+                       "of the corrected coarse model ({} coarse lab runs, {:.1f} s, {:.3g} particle-steps); stopped: {}.\n",
                        l["name"].get<std::string>(), l["own_evaluations"].get<long>(), l["distinct_runs"].get<long>(), l["run_wall_s"].get<double>(),
-                       l["surrogate_evaluations"].get<long>(), l["surrogate_distinct_runs"].get<long>(), l["surrogate_run_wall_s"].get<double>(),
-                       l["nlopt_status"].back().get<std::string>());
+                       l["particle_steps"].get<double>(), l["surrogate_evaluations"].get<long>(), l["surrogate_distinct_runs"].get<long>(),
+                       l["surrogate_run_wall_s"].get<double>(), l["surrogate_particle_steps"].get<double>(), l["nlopt_status"].back().get<std::string>());
   if (const json& a = r["jacobian_and_prediction_runs"]; a.is_object())
-    s += fmt::format("\nAfter the search, the Jacobian and the predictions: {} lab runs, {:.1f} s of lab-run time.\n", a["distinct_runs"].get<long>(),
-                     a["run_wall_s"].get<double>());
+    s += fmt::format("\nAfter the search, the Jacobian and the predictions: {} lab runs, {:.1f} s of lab-run time, {:.3g} particle-steps.\n",
+                     a["distinct_runs"].get<long>(), a["run_wall_s"].get<double>(), a.value("particle_steps", 0.0));
   if (r.contains("level_differences") && !r["level_differences"].empty()) {
     s += "\nOptimum of each coarse level against the full one (relative difference):\n\n";
     for (const auto& d : r["level_differences"]) {
@@ -511,14 +532,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         L.evaluations = cal.evaluations() - evals_before;
         L.runs = store.runs_made() - runs_before;
         L.wall_s = seconds_since(tl);
-        for (const auto& [at, runs] : cal.take_level_runs()) {
-          if (at == level) {
-            std::tie(L.distinct_runs, L.run_wall_s) = runs;
-          } else {  // the coarse runs of space mapping
-            L.surrogate_runs += runs.first;
-            L.surrogate_run_wall_s += runs.second;
-          }
-        }
+        for (const auto& [at, runs] : cal.take_level_runs()) (at == level ? L.cost : L.surrogate) += runs;  // else: space mapping's coarse runs
       };
       const long budget = level < c.fidelities.size() ? c.fidelities[level].max_evaluations : full_budget;
       auto to_x = [&](const std::vector<double>& u) {
@@ -670,11 +684,8 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       levels.back().status.push_back("INTERRUPTED");
     }
   }
-  std::pair<long, double> after{0, 0.0};  // the Jacobian's and the predictions' runs
-  for (const auto& [at, runs] : cal.take_level_runs()) {
-    after.first += runs.first;
-    after.second += runs.second;
-  }
+  RunCost after;  // the Jacobian's and the predictions' runs
+  for (const auto& [at, runs] : cal.take_level_runs()) after += runs;
   // the report, from what was done
   report["status"] = status;
   report["finished"] = porelab::utc_now();
@@ -684,17 +695,19 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   report["objective"] = best_eval.x.empty() ? NAN : best_eval.objective;
   report["optimum"] = x_json(c, best_eval.x.empty() ? x_best : best_eval.x);
   json lv = json::array();
-  for (const auto& L : levels)
-    lv.push_back({{"name", L.name}, {"evaluations", L.evaluations}, {"runs", L.runs}, {"distinct_runs", L.distinct_runs}, {"wall_s", L.wall_s},
-                  {"run_wall_s", L.run_wall_s}, {"objective", std::isfinite(L.best) ? json(L.best) : json(nullptr)},
-                  {"optimum", x_json(c, L.best_x.empty() ? x_best : L.best_x)}, {"nlopt_status", L.status}, {"method", L.method}});
-  for (size_t l = 0; l < levels.size(); ++l)
-    if (levels[l].method == "space_mapping") {
-      lv[l]["own_evaluations"] = levels[l].own_evaluations;
-      lv[l]["surrogate_evaluations"] = levels[l].evaluations - levels[l].own_evaluations;
-      lv[l]["surrogate_distinct_runs"] = levels[l].surrogate_runs;
-      lv[l]["surrogate_run_wall_s"] = levels[l].surrogate_run_wall_s;
+  for (const auto& L : levels) {
+    json l = cost_json(L.cost);
+    l.update({{"name", L.name}, {"evaluations", L.evaluations}, {"runs", L.runs}, {"wall_s", L.wall_s},
+              {"objective", std::isfinite(L.best) ? json(L.best) : json(nullptr)}, {"optimum", x_json(c, L.best_x.empty() ? x_best : L.best_x)},
+              {"nlopt_status", L.status}, {"method", L.method}});
+    if (L.method == "space_mapping") {
+      l["own_evaluations"] = L.own_evaluations;
+      l["surrogate_evaluations"] = L.evaluations - L.own_evaluations;
+      const json surrogate = cost_json(L.surrogate);
+      for (const auto& [k, v] : surrogate.items()) l["surrogate_" + k] = v;
     }
+    lv.push_back(l);
+  }
   report["levels"] = lv;
   json diffs = json::array();
   if (status == "completed" && levels.size() == last - first + 1 && levels.size() > 1)
@@ -705,7 +718,7 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
       diffs.push_back({{"level", levels[l].name}, {"relative", rel}});
     }
   report["level_differences"] = diffs;
-  report["jacobian_and_prediction_runs"] = {{"distinct_runs", after.first}, {"run_wall_s", after.second}};
+  report["jacobian_and_prediction_runs"] = cost_json(after);
   report["jacobian"] = jac;
   report["fit"] = best_eval.x.empty() ? json::array() : fit_table(c, best_eval, false);
   report["prediction"] = prediction;

@@ -41,6 +41,7 @@ TestMisfit test_misfit(const CalibrationFile& c, size_t k, const std::filesystem
   }
   const nlohmann::json test = summary.value("test", nlohmann::json::object());
   m.run_wall_s = summary.value("wall_s", 0.0);
+  m.run_particle_steps = summary.value("particles", 0.0) * summary.value("steps", 0.0);
   for (const auto& g : c.targets) {
     if (g.test != k) continue;
     if (!test.contains(g.quantity) || !test[g.quantity].is_number()) {

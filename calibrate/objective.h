@@ -23,6 +23,7 @@ struct TestMisfit {
   std::vector<double> misfit;     // per target: (s - d) / |d|; per curve: the RMS of (s(x_i) - y_i) / max|y|
   std::vector<std::string> labels;  // per entry: "youngs_Pa" or "curve deviatoric_stress_MPa"
   double run_wall_s = 0;            // the run's own wall time (its summary), also when it came from the store
+  double run_particle_steps = 0;    // its particles x steps (the summary's): a cost that no machine changes
 };
 
 // The misfit of test `k`'s data against the completed run in `dir`.
