@@ -59,6 +59,33 @@ json read_json(const fs::path& p) {
 
 const std::string kScene = std::string(PORELAB_TEST_DATA_DIR) + "/calibrate/twin_triaxial.toml";
 
+// The twin's free parameters (E_b, sigma_c, from 6 GPa and 30 MPa) and its one test.
+const char* const kTwinParameters = R"([[parameter]]
+key = "bonds.youngs"
+lower = "1 GPa"
+upper = "16 GPa"
+start = "6 GPa"
+scale = "log"
+
+[[parameter]]
+key = "bonds.tensile_strength"
+lower = "5 MPa"
+upper = "80 MPa"
+start = "30 MPa"
+scale = "log"
+
+[[test]]
+name = "0.69 MPa"
+)";
+
+// The twin's truth (E_b = 4 GPa, sigma_c = 20 MPa: the scene as written) into DIR/truth.
+void run_truth(const fs::path& d) {
+  const std::string text = porelab::read_text_file(kScene, "scene");
+  const std::atomic<bool> stop{false};
+  const auto r = upscale::sweep::run_scene_text(text, kScene, d / "truth", 1, 1, stop);
+  ASSERT_EQ(r.status, "completed") << r.message;
+}
+
 }  // namespace
 
 TEST(LabData, ColumnsInSIFromTheirUnits) {
@@ -309,12 +336,7 @@ TEST(Minimize, SeededGlobalSearchRepeatsAndErrorsPassThrough) {
 // docs/calibration.md), each full evaluation followed by a search of the corrected coarse model.
 TEST(Twin, SpaceMappingRefinesTheCoarseOptimumInAFewFullEvaluations) {
   const fs::path d = porelab_test::scratch_dir("space_mapping");
-  {
-    const std::string text = porelab::read_text_file(kScene, "scene");
-    const std::atomic<bool> stop{false};
-    const auto r = upscale::sweep::run_scene_text(text, kScene, d / "truth", 1, 1, stop);
-    ASSERT_EQ(r.status, "completed") << r.message;
-  }
+  ASSERT_NO_FATAL_FAILURE(run_truth(d));
   const json truth = read_json(d / "truth" / "summary.json");
   write(d / "sm.toml", fmt::format(R"([calibration]
 scene = "{}"
@@ -323,23 +345,7 @@ xtol = 0.002
 refine = "space_mapping"
 threads = 1
 
-[[parameter]]
-key = "bonds.youngs"
-lower = "1 GPa"
-upper = "16 GPa"
-start = "6 GPa"
-scale = "log"
-
-[[parameter]]
-key = "bonds.tensile_strength"
-lower = "5 MPa"
-upper = "80 MPa"
-start = "30 MPa"
-scale = "log"
-
-[[test]]
-name = "0.69 MPa"
-
+{}
 [[target]]
 test = "0.69 MPa"
 quantity = "youngs_Pa"
@@ -357,7 +363,7 @@ name = "coarse"
 set = {{ "test.axial_strain_rate" = "3000 1/s" }}
 max_evaluations = 40
 )",
-                                   kScene, calibrate::toml_number(truth["test"]["youngs_Pa"].get<double>()),
+                                   kScene, kTwinParameters, calibrate::toml_number(truth["test"]["youngs_Pa"].get<double>()),
                                    calibrate::toml_number(truth["test"]["peak_Pa"].get<double>())));
   porelab_test::SpawnOptions o;
   o.timeout_s = 300;
@@ -386,12 +392,7 @@ max_evaluations = 40
 TEST(Twin, RecoversBondModulusAndStrengthAndResumesAfterAKill) {
   const fs::path d = porelab_test::scratch_dir("twin");
   const double e_true = 4e9, s_true = 20e6;
-  {
-    std::string text = porelab::read_text_file(kScene, "scene");
-    const std::atomic<bool> stop{false};
-    const auto r = upscale::sweep::run_scene_text(text, kScene, d / "truth", 1, 1, stop);
-    ASSERT_EQ(r.status, "completed") << r.message;
-  }
+  ASSERT_NO_FATAL_FAILURE(run_truth(d));
   // the lab data: 20 points of the truth's q - axial strain curve up to its peak, and the peak (the
   // curve past the peak follows the order in which bonds break, too rough a function of the
   // parameters for a local search)
@@ -424,23 +425,7 @@ initial_step = 0.1
 jobs = 2
 threads = 1
 
-[[parameter]]
-key = "bonds.youngs"
-lower = "1 GPa"
-upper = "16 GPa"
-start = "6 GPa"
-scale = "log"
-
-[[parameter]]
-key = "bonds.tensile_strength"
-lower = "5 MPa"
-upper = "80 MPa"
-start = "30 MPa"
-scale = "log"
-
-[[test]]
-name = "0.69 MPa"
-
+{}
 [[curve]]
 test = "0.69 MPa"
 file = "curve.csv"
@@ -454,7 +439,7 @@ quantity = "peak_Pa"
 value = {}
 uncertainty = 0.02
 )",
-                                     kScene, calibrate::toml_number(peak)));
+                                     kScene, kTwinParameters, calibrate::toml_number(peak)));
   const std::vector<std::string> argv{CALIBRATE_EXE, "run", (d / "twin.toml").string(), "--out", (d / "out").string(), "--no-plots"};
   // killed as soon as three lab runs are complete, whatever the machine's speed, so that the
   // rerun has finished runs to reuse and the ones in flight are cut short
