@@ -571,13 +571,13 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         // latest full evaluation, stands in for the full model
         L.method = "space_mapping";
         const size_t coarse = level - 1;
-        std::vector<double> x = x0;
+        std::vector<double> ux = to_u(x0), x = x0;  // the point in the unit box, and in SI
         std::vector<std::vector<double>> visited;
         std::string stop = "MAXEVAL";
         while (L.own_evaluations < budget) {
           const Evaluation F = cal.evaluate(level, {x}, 0, L.own_evaluations).front();
           ++L.own_evaluations;
-          visited.push_back(to_u(x));
+          visited.push_back(ux);
           if (F.objective < L.best) {
             L.best = F.objective;
             L.best_x = F.x;
@@ -605,10 +605,9 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
             for (size_t i = 0; i < d.size(); ++i) sum += (e.residuals[i] + d[i]) * (e.residuals[i] + d[i]);
             return sum;
           };
-          const std::vector<double> u = to_u(x);
-          const MinimizeResult r = minimize(corrected, u, local_options(u, c.fidelities[coarse].max_evaluations, first_step));
+          const MinimizeResult r = minimize(corrected, ux, local_options(ux, c.fidelities[coarse].max_evaluations, first_step));
           double moved = 0;
-          for (size_t k = 0; k < u.size(); ++k) moved = std::max(moved, std::abs(r.x[k] - u[k]));
+          for (size_t k = 0; k < ux.size(); ++k) moved = std::max(moved, std::abs(r.x[k] - ux[k]));
           if (moved <= c.options.xtol) {
             stop = "XTOL_REACHED";
             break;
@@ -617,7 +616,8 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
             stop = "CYCLE";
             break;
           }
-          x = to_x(r.x);
+          ux = r.x;
+          x = to_x(ux);
         }
         L.status.push_back("SPACE_MAPPING_" + stop);
       } else {

@@ -6,7 +6,8 @@
 // DIR layout:
 //   DIR/runs/<hash>/        every lab run, by scene SHA-256 (a restart reuses every finished one;
 //                           `cache` may point elsewhere to share runs between calibrations)
-//   DIR/trajectory.csv      one row per evaluation: evaluation_1, level_1, start_1, phase_1
+//   DIR/trajectory.csv      one row per evaluation: evaluation_1, level_1, start_1 (the start of a
+//                           multi-start; space mapping: its iteration), phase_1
 //                           (0 search, 1 Jacobian, 2 prediction, 3 a coarse run of space mapping),
 //                           the parameters (SI, the unit in the name), objective_1, new_runs_1, failed_runs_1, wall_s, then each
 //                           target's simulated value (target_N_<quantity>) and each curve's RMS
