@@ -748,4 +748,67 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
   return {status, report};
 }
 
+std::string compare_reports(const std::vector<fs::path>& dirs) {
+  std::vector<json> reports;
+  std::vector<std::string> keys;  // every optimum key, in first-seen order
+  for (const auto& d : dirs) {
+    json r;
+    try {
+      std::ifstream in(d / "report.json");
+      if (!in) throw std::runtime_error("cannot open it");
+      r = json::parse(in);
+      if (!r.contains("levels") || !r["levels"].is_array() || !r.contains("optimum")) throw std::runtime_error("not a calibration report");
+    } catch (const std::exception& e) {
+      throw Error(fmt::format("'{}': {}", (d / "report.json").string(), e.what()));
+    }
+    for (const auto& [k, v] : r["optimum"].items())
+      if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+    reports.push_back(std::move(r));
+  }
+  std::string s = "| calibration | status | levels | evaluations last / coarse | lab runs last / coarse / Jacobian+predictions | particle-steps last / "
+                  "coarse / Jacobian+predictions | lab-run time s | objective |";
+  std::string rule = "|---|---|---|---|---|---|---|---|";
+  for (const auto& k : keys) {
+    s += " " + k + " |";
+    rule += "---|";
+  }
+  s += "\n" + rule + "\n";
+  for (size_t n = 0; n < dirs.size(); ++n) {
+    const json& r = reports[n];
+    const json& levels = r["levels"];
+    long evals_last = 0, evals_coarse = 0, runs_last = 0, runs_coarse = 0;
+    double ps_last = 0, ps_coarse = 0, wall = 0;
+    std::string names;
+    for (size_t l = 0; l < levels.size(); ++l) {
+      const json& L = levels[l];
+      const bool last = l + 1 == levels.size();
+      const bool sm = L.value("method", "local") == "space_mapping";
+      names += fmt::format("{}{}{}", l ? " → " : "", L.value("name", "?"), sm ? " (space mapping)" : "");
+      const long own = sm ? L.value("own_evaluations", 0L) : L.value("evaluations", 0L);
+      (last ? evals_last : evals_coarse) += own;
+      (last ? runs_last : runs_coarse) += L.value("distinct_runs", 0L);
+      (last ? ps_last : ps_coarse) += L.value("particle_steps", 0.0);
+      wall += L.value("run_wall_s", 0.0);
+      if (sm) {
+        evals_coarse += L.value("surrogate_evaluations", 0L);
+        runs_coarse += L.value("surrogate_distinct_runs", 0L);
+        ps_coarse += L.value("surrogate_particle_steps", 0.0);
+        wall += L.value("surrogate_run_wall_s", 0.0);
+      }
+    }
+    const json after = r.value("jacobian_and_prediction_runs", json::object());
+    wall += after.value("run_wall_s", 0.0);
+    const json objective = r.value("objective", json());
+    s += fmt::format("| {} | {} | {} | {} / {} | {} / {} / {} | {:.3g} / {:.3g} / {:.3g} | {:.0f} | {} |", dirs[n].string(), r.value("status", "?"), names,
+                     evals_last, evals_coarse, runs_last, runs_coarse, after.value("distinct_runs", 0L), ps_last, ps_coarse,
+                     after.value("particle_steps", 0.0), wall, objective.is_number() ? fmt::format("{:.6g}", objective.get<double>()) : "—");
+    for (const auto& k : keys) {
+      const json& v = r["optimum"].contains(k) ? r["optimum"][k] : json();
+      s += v.is_number() ? fmt::format(" {:.6g} |", v.get<double>()) : " — |";
+    }
+    s += "\n";
+  }
+  return s;
+}
+
 }  // namespace calibrate

@@ -59,4 +59,11 @@ struct CalibrationOutcome {
 
 CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibrationOptions& options);
 
+// `calibrate compare DIR...`: one Markdown row per calibration output directory (its report.json):
+// the levels run and the last one's method, the search evaluations, distinct lab runs and
+// particle-steps at the last level and at the coarser ones (space mapping's corrected-coarse
+// searches included), the Jacobian's and predictions' runs, the lab-run time, the objective and
+// the optimum.  A directory without a readable report.json is an Error naming it.
+std::string compare_reports(const std::vector<std::filesystem::path>& dirs);
+
 }  // namespace calibrate

@@ -2,6 +2,7 @@
 //   calibrate run CALIB.toml --out DIR [--jobs K] [--threads T] [--cache DIR2] [--from NAME] [--level NAME]
 //                 [--max-evaluations N] [--initial-step F] [--overwrite] [--quiet] [--no-plots]
 //   calibrate check CALIB.toml     reads the file and loads every scene at the bounds, runs nothing
+//   calibrate compare DIR...       one table row per calibration: what each level cost, the optimum
 // Calibration files: calibrate/calibration_file.h; DIR layout and resume: calibrate/calibration.h.
 // Exit status: 0 done; 2 bad input (the message names file, line and key) or a DIR that cannot be
 // used; 130 interrupted (rerun the same command to resume: finished runs are reused).
@@ -55,8 +56,16 @@ int main(int argc, char** argv) {
   run->add_option("--level", o.level, "Stop after this level (a [[fidelity]] name, or full); a later run to the full level reuses its runs");
   auto* check = app.add_subcommand("check", "Validate a calibration file and load its scenes at the bounds (runs nothing)");
   check->add_option("calibration", path, "Calibration file (TOML)")->required()->check(CLI::ExistingFile);
+  std::vector<std::string> compared;
+  auto* compare = app.add_subcommand("compare", "One table row per calibration output directory: what each level cost, objective, optimum");
+  compare->add_option("dirs", compared, "Output directories of calibrate run")->required();
   if (const auto rc = porelab::parse_command_line(app, argc, argv, "calibrate")) return *rc;
   try {
+    if (*compare) {
+      std::vector<std::filesystem::path> dirs(compared.begin(), compared.end());
+      std::cout << calibrate::compare_reports(dirs);
+      return 0;
+    }
     const calibrate::CalibrationFile c = calibrate::read_calibration(path);
     calibrate::check_scenes(c);
     if (*check) {

@@ -542,4 +542,10 @@ uncertainty = 0.02
   EXPECT_EQ(rs["levels"][0]["runs"].get<long>(), 0) << "the start's run is the twin's";
   EXPECT_EQ(rs["levels"][0]["optimum"]["bonds.youngs"].get<double>(), 6e9);
   EXPECT_EQ(rs["levels"][0]["optimum"]["bonds.tensile_strength"].get<double>(), 30e6);
+
+  // calibrate compare: a row per calibration, its evaluations at the last level and the coarser ones
+  const std::string table = calibrate::compare_reports({d / "out", d / "single"});
+  EXPECT_NE(table.find(fmt::format("| {} | completed | full | {} / 0 |", (d / "out").string(), evaluations - 4)), std::string::npos) << table;
+  EXPECT_NE(table.find(fmt::format("| {} | completed | full | 1 / 0 | 1 / 0 / 4 |", (d / "single").string())), std::string::npos) << table;
+  EXPECT_THROW(calibrate::compare_reports({d}), porelab::Error);
 }
