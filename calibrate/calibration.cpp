@@ -571,7 +571,9 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         // latest full evaluation, stands in for the full model
         L.method = "space_mapping";
         const size_t coarse = level - 1;
-        std::vector<double> ux = to_u(x0), x = x0;  // the point in the unit box, and in SI
+        // the point in the unit box, and in SI through it (as the local search writes its points:
+        // the first full evaluation is the same scene as a local refinement's first)
+        std::vector<double> ux = to_u(x0), x = to_x(ux);
         std::vector<std::vector<double>> visited;
         std::string stop = "MAXEVAL";
         while (L.own_evaluations < budget) {
