@@ -50,6 +50,7 @@ struct Evaluation {
   bool failed = false;
   std::string failure;
   long new_runs = 0, failed_runs = 0;
+  double corrected = NAN;  // space mapping: the objective of the residuals plus the correction
 };
 
 // What a set of distinct lab runs cost: how many, their own wall times summed (what they took when
@@ -80,7 +81,9 @@ class Calibrator {
   }
 
   // Runs the tests (fit ones, or the predict ones) of each point at a level, all at once.
-  std::vector<Evaluation> evaluate(size_t level, const std::vector<std::vector<double>>& xs, int phase, long start, bool predict = false) {
+  // `correction` (space mapping): added to each point's residuals for Evaluation::corrected.
+  std::vector<Evaluation> evaluate(size_t level, const std::vector<std::vector<double>>& xs, int phase, long start, bool predict = false,
+                                   const std::vector<double>* correction = nullptr) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<SceneRequest> requests;
     std::vector<std::pair<size_t, size_t>> which;  // (point, test)
@@ -126,6 +129,10 @@ class Calibrator {
       e.objective = 0;
       for (double r : e.residuals) e.objective += r * r;
       if (e.failed) e.objective = kFailedObjective;
+      if (correction && !e.failed) {
+        e.corrected = 0;
+        for (size_t i = 0; i < e.residuals.size(); ++i) e.corrected += (e.residuals[i] + (*correction)[i]) * (e.residuals[i] + (*correction)[i]);
+      }
       record(level, start, phase, e, wall);
     }
     return out;
@@ -153,8 +160,9 @@ class Calibrator {
     row.insert(row.end(), curve_values.begin(), curve_values.end());
     trajectory_->row(row);
     if (o_.progress)
-      fmt::print(stderr, "calibrate: {} evaluation {} ({}): objective {:.6g}{}, {} new run(s)\n", c_.level_name(level), evaluations_,
-                 phase == 0 ? "search" : phase == 1 ? "Jacobian" : phase == 2 ? "prediction" : "surrogate", e.objective, e.failed ? " (a run failed)" : "", e.new_runs);
+      fmt::print(stderr, "calibrate: {} evaluation {} ({}): objective {:.6g}{}{}, {} new run(s)\n", c_.level_name(level), evaluations_,
+                 phase == 0 ? "search" : phase == 1 ? "Jacobian" : phase == 2 ? "prediction" : "surrogate", e.objective,
+                 std::isnan(e.corrected) ? "" : fmt::format(" (corrected {:.6g})", e.corrected), e.failed ? " (a run failed)" : "", e.new_runs);
   }
 
   long evaluations() const { return evaluations_; }
@@ -601,11 +609,8 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
           std::vector<double> d(F.residuals.size());
           for (size_t i = 0; i < d.size(); ++i) d[i] = F.residuals[i] - C.residuals[i];
           auto corrected = [&](const std::vector<double>& u) {
-            const Evaluation e = cal.evaluate(coarse, {to_x(u)}, 3, L.own_evaluations - 1).front();
-            if (e.failed) return kFailedObjective;
-            double sum = 0;
-            for (size_t i = 0; i < d.size(); ++i) sum += (e.residuals[i] + d[i]) * (e.residuals[i] + d[i]);
-            return sum;
+            const Evaluation e = cal.evaluate(coarse, {to_x(u)}, 3, L.own_evaluations - 1, false, &d).front();
+            return e.failed ? kFailedObjective : e.corrected;
           };
           const MinimizeResult r = minimize(corrected, ux, local_options(ux, c.fidelities[coarse].max_evaluations, first_step));
           double moved = 0;
