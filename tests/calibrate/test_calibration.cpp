@@ -78,6 +78,11 @@ scale = "log"
 name = "0.69 MPa"
 )";
 
+// A scalar target of the twin's test at 2% uncertainty.
+std::string twin_target(const std::string& quantity, double value) {
+  return fmt::format("[[target]]\ntest = \"0.69 MPa\"\nquantity = \"{}\"\nvalue = {}\nuncertainty = 0.02\n", quantity, calibrate::toml_number(value));
+}
+
 // The twin's truth (E_b = 4 GPa, sigma_c = 20 MPa: the scene as written) into DIR/truth.
 void run_truth(const fs::path& d) {
   const std::string text = porelab::read_text_file(kScene, "scene");
@@ -346,25 +351,15 @@ refine = "space_mapping"
 threads = 1
 
 {}
-[[target]]
-test = "0.69 MPa"
-quantity = "youngs_Pa"
-value = {}
-uncertainty = 0.02
-
-[[target]]
-test = "0.69 MPa"
-quantity = "peak_Pa"
-value = {}
-uncertainty = 0.02
-
+{}
+{}
 [[fidelity]]
 name = "coarse"
 set = {{ "test.axial_strain_rate" = "3000 1/s" }}
 max_evaluations = 40
 )",
-                                   kScene, kTwinParameters, calibrate::toml_number(truth["test"]["youngs_Pa"].get<double>()),
-                                   calibrate::toml_number(truth["test"]["peak_Pa"].get<double>())));
+                                   kScene, kTwinParameters, twin_target("youngs_Pa", truth["test"]["youngs_Pa"].get<double>()),
+                                   twin_target("peak_Pa", truth["test"]["peak_Pa"].get<double>())));
   porelab_test::SpawnOptions o;
   o.timeout_s = 300;
   const porelab_test::Outcome run =
@@ -433,13 +428,8 @@ x = "axial_strain_percent"
 y = "deviatoric_stress_MPa"
 uncertainty = 0.02
 
-[[target]]
-test = "0.69 MPa"
-quantity = "peak_Pa"
-value = {}
-uncertainty = 0.02
-)",
-                                     kScene, kTwinParameters, calibrate::toml_number(peak)));
+{})",
+                                     kScene, kTwinParameters, twin_target("peak_Pa", peak)));
   const std::vector<std::string> argv{CALIBRATE_EXE, "run", (d / "twin.toml").string(), "--out", (d / "out").string(), "--no-plots"};
   // killed as soon as three lab runs are complete, whatever the machine's speed, so that the
   // rerun has finished runs to reuse and the ones in flight are cut short
