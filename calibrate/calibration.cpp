@@ -554,15 +554,15 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
         return u;
       };
       // the local search's options from u0 in [0, 1]^p
-      auto local_options = [&](const std::vector<double>& u0, long evaluations, double first) {
+      auto local_options = [&](const std::vector<double>& u0, long evaluations, double step) {
         MinimizeOptions mo;
         mo.algorithm = c.options.algorithm;
         mo.lower.assign(c.parameters.size(), 0.0);
         mo.upper.assign(c.parameters.size(), 1.0);
-        mo.initial_step.assign(c.parameters.size(), first);
+        mo.initial_step.assign(c.parameters.size(), step);
         for (size_t k = 0; k < c.parameters.size(); ++k) {  // a first step that stays inside the box
           const double room = std::max(u0[k], 1 - u0[k]);
-          mo.initial_step[k] = std::min(first, 0.5 * room);
+          mo.initial_step[k] = std::min(step, 0.5 * room);
         }
         mo.xtol_rel = 0;
         mo.xtol_abs = c.options.xtol;

@@ -9,9 +9,9 @@
 //   DIR/trajectory.csv      one row per evaluation: evaluation_1, level_1, start_1 (the start of a
 //                           multi-start; space mapping: its iteration), phase_1
 //                           (0 search, 1 Jacobian, 2 prediction, 3 a coarse run of space mapping),
-//                           the parameters (SI, the unit in the name), objective_1, new_runs_1, failed_runs_1, wall_s, then each
-//                           target's simulated value (target_N_<quantity>) and each curve's RMS
-//                           misfit (curve_N_rms_1)
+//                           the parameters (SI, the unit in the name), objective_1, new_runs_1,
+//                           failed_runs_1, wall_s, then each target's simulated value
+//                           (target_N_<quantity>) and each curve's RMS misfit (curve_N_rms_1)
 //   DIR/best.toml           the optimum as a scene fragment ready to paste, with its intervals
 //   DIR/sensitivity.csv     d ln s_i / d ln theta_j at the optimum, per target / curve and parameter
 //   DIR/report.json, report.md   levels (evaluations, runs, wall time, optimum, how far the levels'
