@@ -40,7 +40,7 @@ TestMisfit test_misfit(const CalibrationFile& c, size_t k, const std::filesystem
     summary = nlohmann::json::parse(in);
   }
   const nlohmann::json test = summary.value("test", nlohmann::json::object());
-  m.run_wall_s = summary.value("wall_s", 0.0);
+  m.run_wall_s = summary.value("wall_total_s", summary.value("wall_s", 0.0));  // a continued run's attempts together
   m.run_particle_steps = summary.value("particles", 0.0) * summary.value("steps", 0.0);
   for (const auto& g : c.targets) {
     if (g.test != k) continue;

@@ -72,7 +72,7 @@ target_compile_definitions(test_bad_input PRIVATE PORESCALE_EXE="$<TARGET_FILE:p
 add_dependencies(test_bad_input porescale_app reservoir_app upscale_app calibrate_app)
 porelab_test(test_faults porescale/test_faults.cpp LIBS porelab::common nlohmann_json::nlohmann_json)
 target_compile_definitions(test_faults PRIVATE PORESCALE_EXE="$<TARGET_FILE:porescale_app>" RESERVOIR_EXE="$<TARGET_FILE:reservoir_app>"
-                           UPSCALE_EXE="$<TARGET_FILE:upscale_app>")
+                           UPSCALE_EXE="$<TARGET_FILE:upscale_app>" PORELAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(test_faults porescale_app reservoir_app upscale_app)
 porelab_test(test_validate_convergence porescale/test_validate_convergence.cpp LIBS porelab::porescale LABEL validate)
 porelab_test(test_cvode_smoke reservoir/test_cvode_smoke.cpp LIBS porelab::reservoir)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -93,6 +94,39 @@ const std::vector<double>& SeriesWriter::column(const std::string& name) const {
 
 void SeriesWriter::write_h5(h5::Group& g) const {
   for (size_t c = 0; c < kept_.size(); ++c) g.write(names_[c], kept_[c]).set_attribute("unit", series_unit(names_[c]));
+}
+
+SeriesRows read_series_csv(const std::filesystem::path& csv) {
+  errno = 0;
+  std::ifstream in(csv, std::ios::binary);
+  if (!in) throw Error(fmt::format("series '{}': cannot read it: {}", csv.string(), errno ? std::strerror(errno) : "open failed"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  SeriesRows out;
+  size_t at = text.find('\n');
+  if (at == std::string::npos || at == 0) throw Error(fmt::format("series '{}': no header row", csv.string()));
+  for (size_t b = 0; b <= at;) {
+    const size_t e = std::min(text.find(',', b), at);
+    out.columns.push_back(text.substr(b, e - b));
+    b = e + 1;
+  }
+  for (size_t b = at + 1; b < text.size();) {
+    const size_t eol = text.find('\n', b);
+    if (eol == std::string::npos) break;  // no newline: cut off
+    std::vector<double> row;
+    const char* p = text.data() + b;
+    const char* const end = text.data() + eol;
+    while (p <= end && row.size() < out.columns.size()) {
+      double v;
+      const auto [q, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc() || (q != end && *q != ',')) break;
+      row.push_back(v);
+      p = q + 1;
+    }
+    if (row.size() != out.columns.size() || p != end + 1) break;
+    out.rows.push_back(std::move(row));
+    b = eol + 1;
+  }
+  return out;
 }
 
 }  // namespace porelab

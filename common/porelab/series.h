@@ -58,4 +58,15 @@ class SeriesWriter {
   long rows_ = 0;
 };
 
+// The rows of a series CSV as SeriesWriter wrote them, read back exactly (the shortest text of each
+// double reads back to the same double): the header's columns, then every row up to the first that
+// is incomplete or does not read (the line a killed writer left half-written ends the rows; a line
+// without its newline counts as incomplete).  Error naming the file when it cannot be read or has
+// no header.
+struct SeriesRows {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+};
+SeriesRows read_series_csv(const std::filesystem::path& csv);
+
 }  // namespace porelab

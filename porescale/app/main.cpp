@@ -1,5 +1,6 @@
 // porescale: run, check and benchmark pore-scale DEM scenes.
 //   porescale run SCENE.toml --out DIR [--overwrite] [--restart OLD [--allow-scene-change]] [--steps N] [--threads N]
+//                 [--continue] [--checkpoint-interval SECONDS]
 //   porescale check SCENE.toml
 //   porescale bench [--threads 1,2] [--peers] [--bonded]
 //   porescale accuracy [--csv FILE]
@@ -10,6 +11,7 @@
 #include <fmt/ranges.h>
 
 #include <CLI/CLI.hpp>
+#include <omp.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -72,6 +74,9 @@ std::string scene_text_with(const std::string& path, const std::vector<std::stri
 }
 
 int run_command(const std::string& scene_path, const std::string& scene_text, const RunOptions& o, int threads) {
+  // --threads also bounds the packing the scene builds while loading (OpenMP's default otherwise:
+  // more threads than free cores makes libgomp's waiting threads spin against the busy ones)
+  if (threads > 0) omp_set_num_threads(threads);
   Simulation sim;
   Scene scene = scene_text.empty() ? load_scene(scene_path, sim) : load_scene_text(scene_text, scene_path, sim);
   if (threads > 0) sim.settings().threads = threads;  // the command line over the scene
@@ -103,6 +108,14 @@ int main(int argc, char** argv) {
   run->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in --out (else refused)");
   run->add_flag("--allow-scene-change", allow_scene_change, "With --restart: continue although the scene differs from the checkpoint's")
       ->needs(restart_option);
+  bool continue_run = false;
+  double checkpoint_interval = 0;
+  run->add_flag("--continue", continue_run,
+                "An unfinished run of this scene in --out (killed, or interrupted) goes on from its last checkpoint, keeping its "
+                "series; without a checkpoint it starts again")
+      ->excludes(restart_option);
+  run->add_option("--checkpoint-interval", checkpoint_interval, "Also write a checkpoint each time this many seconds of wall time have passed")
+      ->check(CLI::PositiveNumber);
   std::vector<std::string> sets;
   run->add_option("--set", sets, "Override a scene key: section.key=value (TOML value, e.g. test.confining_stress='\"6.9 MPa\"'); repeatable");
 
@@ -154,6 +167,8 @@ int main(int argc, char** argv) {
       o.progress = !quiet;
       o.overwrite = overwrite;
       o.allow_scene_change = allow_scene_change;
+      o.continue_in_place = continue_run;
+      o.checkpoint_interval_s = checkpoint_interval;
       return run_command(scene_path, sets.empty() ? "" : scene_text_with(scene_path, sets), o, threads);
     }
     if (*check) {

@@ -65,10 +65,10 @@ void RunWriter::set_series_columns(std::vector<std::string> names) {
   file_.flush();
 }
 
-void RunWriter::append_series(const std::vector<double>& row) {
+void RunWriter::append_series(const std::vector<double>& row, bool flush) {
   if (!series_) throw Error("output: append_series before set_series_columns");
-  series_->row(row);
-  file_.flush();
+  series_->row(row, flush);
+  if (flush) file_.flush();
 }
 
 void RunWriter::write_frame(const Simulation& sim) {

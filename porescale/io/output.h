@@ -59,8 +59,9 @@ class RunWriter {
 
   // Declares the time-series columns, once (a repeated call with the same names is a no-op).
   void set_series_columns(std::vector<std::string> names_with_units);
-  // One value per declared column, in order.
-  void append_series(const std::vector<double>& row);
+  // One value per declared column, in order; flushed to both files unless `flush` is false (then
+  // flush() after a block of rows).
+  void append_series(const std::vector<double>& row, bool flush = true);
   // Writes frames/NNNNNN for the current state (particles, walls and their surfaces, bonds and
   // the broken bonds so far when the scene has bonds), flushes, then rewrites run.xdmf.
   void write_frame(const Simulation& sim);

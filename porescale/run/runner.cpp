@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <unistd.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <utility>
 
 #include "bond/bond_io.h"
@@ -15,6 +17,7 @@
 #include "lab/lab_test.h"
 #include "porelab/interrupt.h"
 #include "porelab/output_dir.h"
+#include "porelab/series.h"
 
 namespace porescale {
 namespace {
@@ -73,9 +76,13 @@ std::vector<double> series_row(const Simulation& sim, const LabTest* test) {
 // with 17 significant digits); the scene's identity hash beside it.
 const char* kLabState = "lab_test_state";
 const char* kSceneHash = "scene_sha256";
+const char* kRunWall = "run_wall_s";  // the run's wall time up to the checkpoint, over every attempt
+const char* kSeriesRows = "series_rows";  // the series rows written up to the checkpoint
 
 // The outputs of a run directory (OutputDir refuses to replace them without --overwrite).
-const std::vector<std::string> kOutputs = {"run.h5", "series.csv", "run.xdmf", "summary.json", "checkpoint.h5"};
+// series.continuing.csv: the rows of a run being continued in place, kept until they are written
+// again (run_scene).
+const std::vector<std::string> kOutputs = {"run.h5", "series.csv", "run.xdmf", "summary.json", "checkpoint.h5", "series.continuing.csv"};
 
 // The checkpoint a --restart names: DIR, DIR/checkpoint.h5, or DIR/run.h5 (its checkpoint.h5
 // beside it).
@@ -115,6 +122,69 @@ void restore(Scene& scene, Simulation& sim, const RunOptions& options) {
   }
 }
 
+// The status in DIR/summary.json ("" when there is none or it does not read).
+std::string summary_status(const std::filesystem::path& dir) {
+  try {
+    std::ifstream in(dir / "summary.json");
+    return in ? nlohmann::json::parse(in).value("status", "") : "";
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+// "running" (killed), "interrupted", or no summary although the directory holds a checkpoint (killed
+// while a continuation replaced the earlier outputs).
+bool unfinished(const std::filesystem::path& dir) {
+  const std::string status = summary_status(dir);
+  std::error_code ec;
+  return status == "running" || status == "interrupted" || (status.empty() && std::filesystem::exists(dir / "checkpoint.h5", ec));
+}
+
+// An unfinished run in `dir` that continue_in_place takes up: its checkpoint (sealed, of this
+// scene), the checkpoint's step and wall time, and the series rows up to that step, all of them (as
+// many as the checkpoint counted), from series.continuing.csv when an earlier continuation left it
+// (killed before it had written them again), else from series.csv.
+struct Continuation {
+  std::filesystem::path checkpoint, series_file;
+  long step = 0;
+  double wall_s = 0.0;
+  porelab::SeriesRows series;
+};
+
+std::optional<Continuation> continuation(const Scene& scene, const std::filesystem::path& dir) {
+  if (!unfinished(dir)) return std::nullopt;
+  try {
+    Continuation c;
+    int64_t rows_then = -1;
+    c.checkpoint = dir / "checkpoint.h5";
+    {
+      const porelab::h5::File f = porelab::h5::File::open(c.checkpoint, porelab::h5::File::Mode::read);
+      const porelab::h5::Group g = f.group("checkpoint");
+      g.verify_seal("checkpoint");
+      if (!g.has_attribute(kSceneHash) || g.string_attribute(kSceneHash) != scene_identity(scene.text, scene.path)) return std::nullopt;
+      c.step = static_cast<long>(g.int_attribute("steps"));
+      if (g.has_attribute(kRunWall)) c.wall_s = g.double_attribute(kRunWall);
+      if (g.has_attribute(kSeriesRows)) rows_then = g.int_attribute(kSeriesRows);
+    }
+    std::error_code ec;
+    c.series_file = dir / "series.continuing.csv";
+    if (!std::filesystem::exists(c.series_file, ec)) c.series_file = dir / "series.csv";
+    c.series = porelab::read_series_csv(c.series_file);
+    const auto col = std::find(c.series.columns.begin(), c.series.columns.end(), "step_1");
+    if (col == c.series.columns.end()) return std::nullopt;
+    const size_t k = static_cast<size_t>(col - c.series.columns.begin());
+    auto& rows = c.series.rows;
+    rows.erase(std::find_if(rows.begin(), rows.end(), [&](const std::vector<double>& r) { return r[k] > static_cast<double>(c.step); }),
+               rows.end());
+    // a checkpoint without the count (an earlier porelab's) is taken up only after a clean
+    // interruption, which flushed every row
+    if (rows_then < 0 ? summary_status(dir) != "interrupted" : static_cast<int64_t>(rows.size()) != rows_then) return std::nullopt;
+    return c;
+  } catch (const std::exception&) {
+    return std::nullopt;  // no checkpoint, a damaged one, no series: run again from the start
+  }
+}
+
 nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const RunResult& res, const std::string& error) {
   nlohmann::json j;
   j["status"] = res.status;
@@ -136,6 +206,8 @@ nlohmann::json summary_json(const Scene& scene, const Simulation& sim, const Run
   j["skin_m"] = sim.skin();
   j["threads"] = sim.threads();
   j["wall_s"] = res.wall_s;
+  j["wall_total_s"] = res.wall_total_s;
+  if (res.continued_from_step >= 0) j["continued_from_step"] = res.continued_from_step;
   j["steps_per_s"] = res.wall_s > 0 ? static_cast<double>(res.steps) / res.wall_s : 0.0;
   j["particle_steps_per_s"] = res.wall_s > 0 ? static_cast<double>(res.steps) * static_cast<double>(sim.particles().size()) / res.wall_s : 0.0;
   j["neighbour_builds"] = sim.neighbor_builds();
@@ -207,12 +279,21 @@ std::string prepare(Scene& scene, Simulation& sim, const RunOptions& options) {
 // "running" until the run ends, run.h5 / series.csv / run.xdmf (RunWriter), checkpoint.h5.
 class RunOutputs {
  public:
+  // `earlier_series`: a continued run's rows (series.csv or series.continuing.csv), kept through the
+  // claim as series.continuing.csv until they are written again (done_continuing).
   RunOutputs(const Scene& scene, const Simulation& sim, const RunOptions& options, const std::filesystem::path& restart_file,
-             const LabTest* test)
-      : claim_(options.out, kOutputs, options.overwrite, {restart_file}),
+             const LabTest* test, double prior_wall_s, const std::filesystem::path& earlier_series)
+      : claim_(options.out, kOutputs, options.overwrite, {restart_file, earlier_series}),
         dir_(options.out),
         test_(test),
-        identity_(scene_identity(scene.text, scene.path)) {
+        identity_(scene_identity(scene.text, scene.path)),
+        prior_wall_s_(prior_wall_s),
+        start_(clock::now()),
+        last_checkpoint_(start_) {
+    if (!earlier_series.empty() && earlier_series != continuing()) {
+      std::filesystem::rename(earlier_series, continuing());
+      porelab::sync_path(dir_);
+    }
     // until the run ends, the summary says it is running (a killed run leaves it so)
     nlohmann::json j;
     j["status"] = "running";
@@ -227,9 +308,17 @@ class RunOutputs {
     writer_->set_series_columns(series_columns(sim, test));
   }
   std::filesystem::path summary() const { return dir_ / "summary.json"; }
+  std::filesystem::path continuing() const { return dir_ / "series.continuing.csv"; }
   std::filesystem::path run_file() const { return dir_ / "run.h5"; }
 
   void row(const Simulation& sim) { writer_->append_series(series_row(sim, test_)); }
+  // A continued run's earlier rows, written again, then its series.continuing.csv removed.
+  void earlier_rows(const std::vector<std::vector<double>>& rows) {
+    for (const auto& r : rows) writer_->append_series(r, false);
+    writer_->flush();
+    std::filesystem::remove(continuing());
+  }
+  const std::vector<std::string>& columns() const { return writer_->series_columns(); }
   // a frame, with the intact bonds and the broken ones so far when the scene has bonds (the run's
   // whole break record, bond_breaks, is written once at the end: breaks())
   void frame(const Simulation& sim) { writer_->write_frame(sim); }
@@ -239,9 +328,14 @@ class RunOutputs {
   void checkpoint(const Simulation& sim) {
     write_checkpoint(dir_ / "checkpoint.h5", sim, [&](porelab::h5::Group& c) {
       c.set_attribute(kSceneHash, identity_);
+      c.set_attribute(kRunWall, wall_total_s());
+      c.set_attribute(kSeriesRows, static_cast<int64_t>(writer_->series_rows()));
       if (test_) c.set_attribute(kLabState, test_->state().dump());
     });
+    last_checkpoint_ = clock::now();
   }
+  double seconds_since_checkpoint() const { return std::chrono::duration<double>(clock::now() - last_checkpoint_).count(); }
+  double wall_total_s() const { return prior_wall_s_ + std::chrono::duration<double>(clock::now() - start_).count(); }
   void flush() { writer_->flush(); }
 
  private:
@@ -249,6 +343,9 @@ class RunOutputs {
   std::filesystem::path dir_;
   const LabTest* test_;
   std::string identity_;
+  using clock = std::chrono::steady_clock;
+  double prior_wall_s_;
+  clock::time_point start_, last_checkpoint_;
   std::unique_ptr<RunWriter> writer_;
 };
 
@@ -286,20 +383,42 @@ class ProgressLine {
 
 RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
   const porelab::InterruptGuard guard(options.install_signal_handlers);
+  // An unfinished run of this scene in `out` goes on from its own checkpoint; one that cannot is
+  // replaced (it is unfinished: nothing completed is lost).
+  RunOptions opt = options;
+  std::optional<Continuation> cont;
+  if (options.continue_in_place && options.restart.empty()) {
+    cont = continuation(scene, options.out);
+    if (cont) opt.restart = cont->checkpoint;
+    if (cont || unfinished(options.out)) opt.overwrite = true;
+  }
   // The checkpoint is read into memory before anything in the output directory is touched (it
   // may be that directory's own checkpoint, which then stays until a new one replaces it).
-  const std::filesystem::path restart_file = options.restart.empty() ? std::filesystem::path() : checkpoint_of(options.restart);
-  const std::string initial_error = prepare(scene, sim, options);
+  const std::filesystem::path restart_file = opt.restart.empty() ? std::filesystem::path() : checkpoint_of(opt.restart);
+  const std::string initial_error = prepare(scene, sim, opt);
   LabTest* test = scene.test.get();
   finalize_run_control(scene.run, sim, test ? test->expected_steps(sim) : 0);
   const RunControl& rc = scene.run;
   long target = rc.steps;
-  if (!options.restart.empty() && options.extra_steps >= 0) target = sim.steps() + options.extra_steps;
+  if (!opt.restart.empty() && opt.extra_steps >= 0) target = sim.steps() + opt.extra_steps;
 
-  RunOutputs out(scene, sim, options, restart_file, test);
+  // an earlier series whose columns are not this run's (it cannot be: same scene) is not kept
+  const bool rows_again = cont && !cont->series.rows.empty() && cont->series.columns == series_columns(sim, test);
+  RunOutputs out(scene, sim, opt, restart_file, test, cont ? cont->wall_s : 0.0, rows_again ? cont->series_file : std::filesystem::path());
   RunResult res;
   res.summary = out.summary();
-  out.row(sim);
+  long last_row_step = sim.steps();
+  if (rows_again) {
+    // the earlier rows again, and not the checkpoint's state as a row of its own: an uninterrupted
+    // run has a row there only if the earlier attempt wrote one
+    out.earlier_rows(cont->series.rows);
+    const size_t k = static_cast<size_t>(std::find(out.columns().begin(), out.columns().end(), "step_1") - out.columns().begin());
+    last_row_step = static_cast<long>(cont->series.rows.back()[k]);
+    res.continued_from_step = cont->step;
+  } else {
+    out.row(sim);
+    if (cont) res.continued_from_step = cont->step;
+  }
   if (rc.frame_every > 0 || !initial_error.empty()) out.frame(sim);
 
   // the last good state, restored when the run goes unstable
@@ -310,7 +429,6 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
 
   std::string error = initial_error, output_error;  // output_error: an output that could not be written
   bool test_done = false;
-  long last_row_step = sim.steps();
   {
     ProgressLine progress(options.progress);
     try {
@@ -330,6 +448,8 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
           }
           if (rc.frame_every > 0 && (s % rc.frame_every == 0 || s == target)) out.frame(sim);
           if (rc.checkpoint_every > 0 && s % rc.checkpoint_every == 0 && s != target) out.checkpoint(sim);
+          else if (opt.checkpoint_interval_s > 0 && (s & 63) == 0 && s != target && out.seconds_since_checkpoint() >= opt.checkpoint_interval_s)
+            out.checkpoint(sim);
         } catch (const Error& e) {
           throw OutputFailure(e.what());
         }
@@ -375,6 +495,7 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     out.breaks(sim);
   });
   if (res.status != "unstable") attempt([&] { out.checkpoint(sim); });  // also "failed": a good state to inspect or continue
+  res.wall_total_s = out.wall_total_s();
   attempt([&] { out.flush(); });
   if (!output_error.empty()) {
     res.status = "failed";

@@ -11,6 +11,9 @@
 //             symbolic link planted as an output or as the lock is never followed;
 //   restart   a checkpoint of another scene is refused (unless --allow-scene-change); a restart
 //             leaves no file in TMPDIR;
+//   continue  a run killed at seeded moments and continued in place (--continue, wall-time
+//             checkpoints) each time ends with the uninterrupted run's series, bit for bit (falling
+//             spheres; a bonded triaxial lab test); a finished run is not continued over;
 //   damage    checkpoints, table files and run.h5 files read by source = "frame", with a flipped
 //             bit (seeded): refused with exit 2 or read, never a signal or a hang.
 #include <gtest/gtest.h>
@@ -21,9 +24,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,12 +50,12 @@ namespace {
 
 // 125 spheres falling onto a floor: many frames and checkpoints in a run of about two seconds
 // (the default 30,000 steps).
-std::string scene(long steps = 30000, const std::string& name = "faults") {
+std::string scene(long steps = 30000, const std::string& name = "faults", bool step_checkpoints = true) {
   return "[run]\nname = \"" + name + "\"\nsteps = " + std::to_string(steps) + R"(
 seed = 1
 [output]
 frame_every = 250
-checkpoint_every = 500
+)" + std::string(step_checkpoints ? "checkpoint_every = 500\n" : "") + R"(
 [gravity]
 acceleration = [0, 0, "-9.81 m/s^2"]
 [contact]
@@ -316,6 +321,113 @@ TEST(Faults, RestartChecksTheSceneAndUsesNoTemporaryFiles) {
                              dir);
   EXPECT_EQ(same.code, 0) << same.err;
   EXPECT_EQ(status_of(dir / "out"), "completed");
+}
+
+namespace {
+
+nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(porelab_test::read_file(dir / "summary.json")); }
+
+// run.h5's series, column by column.
+std::map<std::string, std::vector<double>> h5_series(const fs::path& dir) {
+  const porelab::h5::File f = porelab::h5::File::open(dir / "run.h5");
+  const porelab::h5::Group g = f.group("series");
+  std::map<std::string, std::vector<double>> out;
+  for (const auto& n : g.children()) out[n] = g.read<double>(n);
+  return out;
+}
+
+// The scene run straight into `straight`, then into `continued` killed (SIGKILL) at `kills` seeded
+// moments of the straight run's span, each attempt a --continue with a checkpoint every 20 ms of
+// wall time, and a last --continue to the end.  Returns how many attempts were killed after a
+// checkpoint was written (so that the next one continued from it).
+int kill_and_continue(const fs::path& sc, const fs::path& dir, int kills, unsigned seed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto base = args({PORESCALE_EXE, "run", sc.string(), "--quiet", "--threads", "1"});
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const Outcome s = spawn(with({"--out", (dir / "straight").string()}), dir);
+  EXPECT_EQ(s.code, 0) << s.err;
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> moment(0.2 * total, 0.8 * total);
+  const auto cont = with({"--out", (dir / "continued").string(), "--continue", "--checkpoint-interval", "0.02"});
+  int from_checkpoint = 0;
+  for (int k = 0; k < kills; ++k) {
+    SpawnOptions o;
+    o.kill_after_s = moment(rng);
+    const Outcome r = spawn(cont, dir, o);
+    if (!r.killed) {
+      EXPECT_EQ(r.code, 0) << "attempt " << k << ": " << r.err;
+      break;  // finished before the moment
+    }
+    // (no summary: killed while the continuation replaced the earlier outputs)
+    const bool summary = fs::exists(dir / "continued" / "summary.json");
+    if (summary && status_of(dir / "continued") == "completed") break;  // killed while it exited
+    from_checkpoint += summary && fs::exists(dir / "continued" / "checkpoint.h5") && status_of(dir / "continued") == "running";
+  }
+  if (!fs::exists(dir / "continued" / "summary.json") || status_of(dir / "continued") != "completed") {
+    const Outcome r = spawn(cont, dir);
+    EXPECT_EQ(r.code, 0) << r.err;
+  }
+  return from_checkpoint;
+}
+
+// The first line in which two texts differ (-1: none).
+long first_different_line(const std::string& a, const std::string& b) {
+  std::istringstream x(a), y(b);
+  std::string lx, ly;
+  for (long n = 1;; ++n) {
+    const bool gx = static_cast<bool>(std::getline(x, lx)), gy = static_cast<bool>(std::getline(y, ly));
+    if (!gx && !gy) return -1;
+    if (gx != gy || lx != ly) return n;
+  }
+}
+
+void expect_same_run(const fs::path& a, const fs::path& b) {
+  EXPECT_EQ(first_different_line(porelab_test::read_file(a / "series.csv"), porelab_test::read_file(b / "series.csv")), -1)
+      << "series.csv differs from that line on (continued from step " << summary_of(b).value("continued_from_step", -1L) << ")";
+  const auto ha = h5_series(a), hb = h5_series(b);
+  ASSERT_EQ(ha.size(), hb.size());
+  for (const auto& [name, x] : ha) {  // bit for bit (NaN included)
+    const std::vector<double>& y = hb.at(name);
+    EXPECT_TRUE(x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0) << "run.h5 series " << name;
+  }
+  const nlohmann::json sa = summary_of(a), sb = summary_of(b);
+  EXPECT_EQ(sb["status"], "completed");
+  for (const char* k : {"steps", "time_s", "kinetic_energy_J", "elastic_energy_J", "contacts_per_particle", "walls", "test", "bonds"})
+    EXPECT_EQ(sa.value(k, nlohmann::json()), sb.value(k, nlohmann::json())) << k;
+  // and the last attempt went on from a checkpoint rather than from the start
+  EXPECT_TRUE(sb.contains("continued_from_step"));
+  EXPECT_LT(sb["steps_this_run"].get<long>(), sb["steps"].get<long>());
+  EXPECT_GE(sb["wall_total_s"].get<double>(), sb["wall_s"].get<double>());
+}
+
+}  // namespace
+
+TEST(Faults, KilledRunsContinueInPlaceToTheUninterruptedSeries) {
+  {  // 125 spheres falling onto a floor, checkpoints by wall time only
+    const fs::path dir = porelab_test::scratch_dir("continue_spheres");
+    const fs::path sc = write(dir / "scene.toml", scene(30000, "faults", false));
+    SCOPED_TRACE("falling spheres");
+    const int continued = kill_and_continue(sc, dir, 4, 20261222);
+    EXPECT_GE(continued, 1) << "no attempt was killed after its first checkpoint";
+    expect_same_run(dir / "straight", dir / "continued");
+    // a finished run is not continued over (nor replaced) without --overwrite
+    const std::string before = porelab_test::read_file(dir / "continued" / "series.csv");
+    const Outcome again = spawn(args({PORESCALE_EXE, "run", sc.string(), "--out", (dir / "continued").string(), "--continue", "--quiet"}), dir);
+    EXPECT_EQ(again.code, 2);
+    EXPECT_EQ(porelab_test::read_file(dir / "continued" / "series.csv"), before);
+  }
+  {  // a bonded triaxial lab test (its stages, servo walls and curve ride in the checkpoint)
+    const fs::path dir = porelab_test::scratch_dir("continue_triaxial");
+    const fs::path sc = write(dir / "scene.toml", porelab_test::read_file(fs::path(PORELAB_TEST_DATA_DIR) / "calibrate" / "twin_triaxial.toml"));
+    SCOPED_TRACE("triaxial");
+    EXPECT_GE(kill_and_continue(sc, dir, 3, 7), 1) << "no attempt was killed after its first checkpoint";
+    expect_same_run(dir / "straight", dir / "continued");
+  }
 }
 
 TEST(Faults, DamagedCheckpointsAndTablesAreRefusedNeverCrash) {

@@ -10,12 +10,16 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstring>
+#include <limits>
+#include <iterator>
 #include <sstream>
 
 #include "engine/simulation.h"
 #include "core/types.h"
 #include "porelab/h5.h"
 #include "io/output.h"
+#include "porelab/series.h"
 #include "wall/wall.h"
 
 using namespace porescale;
@@ -104,6 +108,40 @@ TEST(RunWriter, UnitsFromColumnNames) {
   EXPECT_EQ(porelab::series_unit("porosity_1"), "1");
   EXPECT_THROW(porelab::series_unit("porosity"), porelab::Error);
   EXPECT_EQ(RunWriter::frame_name(42), "000042");
+}
+
+// A continued run reads its earlier rows back from series.csv: every double exactly (extremes,
+// subnormals, NaN and infinities included), up to the first row a killed writer left incomplete.
+TEST(RunWriter, SeriesRowsReadBackBitForBitUpToAnIncompleteLine) {
+  const fs::path dir = scratch_dir("series_rows");
+  const std::vector<std::vector<double>> rows = {{0.0, -0.0, 1.0 / 3.0},
+                                                 {std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::max(), -2.5e-308},
+                                                 {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                                                  -std::numeric_limits<double>::infinity()},
+                                                 {6.02214076e23, 0.1 + 0.2, -1e-300}};
+  {
+    porelab::SeriesWriter w(dir / "series.csv", {"time_s", "a_Pa", "b_1"});
+    for (const auto& r : rows) w.row(r);
+  }
+  auto same_bits = [](const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  };
+  porelab::SeriesRows back = porelab::read_series_csv(dir / "series.csv");
+  EXPECT_EQ(back.columns, (std::vector<std::string>{"time_s", "a_Pa", "b_1"}));
+  ASSERT_EQ(back.rows.size(), rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) EXPECT_TRUE(same_bits(back.rows[k], rows[k])) << "row " << k;
+  // what a kill leaves at the end: a cut-off row (no newline), a row cut inside a number, a row
+  // with a value too many or one that does not read: the rows before it only
+  std::ifstream in(dir / "series.csv", std::ios::binary);
+  const std::string whole((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const std::string tail : {"1,2", "1,2,3", "1,2,\n1,2,3\n", "1,2,3,4\n1,2,3\n", "1,x,3\n1,2,3\n", "1,,3\n1,2,3\n"}) {
+    std::ofstream(dir / "cut.csv", std::ios::binary) << whole << tail;
+    back = porelab::read_series_csv(dir / "cut.csv");
+    EXPECT_EQ(back.rows.size(), rows.size()) << "tail '" << tail << "'";
+  }
+  std::ofstream(dir / "empty.csv", std::ios::binary) << "";
+  EXPECT_THROW(porelab::read_series_csv(dir / "empty.csv"), porelab::Error);
+  EXPECT_THROW(porelab::read_series_csv(dir / "none.csv"), porelab::Error);
 }
 
 TEST(RunWriter, WritesSeriesFramesCsvAndXdmf) {

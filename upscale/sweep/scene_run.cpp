@@ -34,7 +34,9 @@ SceneRunResult run_scene_text(const std::string& scene_text, const std::filesyst
     }
     porescale::RunOptions o;
     o.out = dir;
-    o.overwrite = true;  // the caller's own directory: a half-written earlier attempt is replaced
+    o.overwrite = true;  // the caller's own directory: a half-written earlier attempt is replaced,
+    o.continue_in_place = true;  // or continued from its last checkpoint
+    o.checkpoint_interval_s = kCheckpointInterval_s;
     o.progress = false;
     o.install_signal_handlers = false;
     const porescale::RunResult r = porescale::run_scene(scene, sim, o);

@@ -4,6 +4,9 @@
 // and for the engine unless `threads` (> 0) or the scene's [run] threads says otherwise.  Nothing
 // is thrown: an unstable run, a lab test that cannot go on or a scene refused at load is
 // "failed" with its message; `stop` (set while the scene loads) gives "interrupted".
+// A run left unfinished in DIR by kill -9 or Ctrl-C goes on from its last checkpoint, written every
+// kCheckpointInterval_s of wall time (run/runner.h, continue_in_place: the outputs equal an
+// uninterrupted run's, but for run.h5's frames before the checkpoint).
 // completed_run: DIR holds a completed run of exactly this scene (summary.json says completed,
 // and the scene text run.h5 keeps hashes to `scene_sha256`), so it need not run again.
 #pragma once
@@ -12,6 +15,8 @@
 #include <string>
 
 namespace upscale::sweep {
+
+inline constexpr double kCheckpointInterval_s = 300.0;
 
 struct SceneRunResult {
   std::string status = "pending", message;  // completed | failed | interrupted
