@@ -146,7 +146,7 @@ bool unfinished(const std::filesystem::path& dir) {
 // (killed before it had written them again), else from series.csv.
 struct Continuation {
   std::filesystem::path checkpoint, series_file;
-  long step = 0;
+  long step = 0, last_row_step = -1;  // the checkpoint's step, the last kept row's
   double wall_s = 0.0;
   porelab::SeriesRows series;
 };
@@ -179,6 +179,7 @@ std::optional<Continuation> continuation(const Scene& scene, const std::filesyst
     // a checkpoint without the count (an earlier porelab's) is taken up only after a clean
     // interruption, which flushed every row
     if (rows_then < 0 ? summary_status(dir) != "interrupted" : static_cast<int64_t>(rows.size()) != rows_then) return std::nullopt;
+    if (!rows.empty()) c.last_row_step = static_cast<long>(rows.back()[k]);
     return c;
   } catch (const std::exception&) {
     return std::nullopt;  // no checkpoint, a damaged one, no series: run again from the start
@@ -280,7 +281,7 @@ std::string prepare(Scene& scene, Simulation& sim, const RunOptions& options) {
 class RunOutputs {
  public:
   // `earlier_series`: a continued run's rows (series.csv or series.continuing.csv), kept through the
-  // claim as series.continuing.csv until they are written again (done_continuing).
+  // claim as series.continuing.csv until they are written again (earlier_rows).
   RunOutputs(const Scene& scene, const Simulation& sim, const RunOptions& options, const std::filesystem::path& restart_file,
              const LabTest* test, double prior_wall_s, const std::filesystem::path& earlier_series)
       : claim_(options.out, kOutputs, options.overwrite, {restart_file, earlier_series}),
@@ -318,7 +319,6 @@ class RunOutputs {
     writer_->flush();
     std::filesystem::remove(continuing());
   }
-  const std::vector<std::string>& columns() const { return writer_->series_columns(); }
   // a frame, with the intact bonds and the broken ones so far when the scene has bonds (the run's
   // whole break record, bond_breaks, is written once at the end: breaks())
   void frame(const Simulation& sim) { writer_->write_frame(sim); }
@@ -412,13 +412,11 @@ RunResult run_scene(Scene& scene, Simulation& sim, const RunOptions& options) {
     // the earlier rows again, and not the checkpoint's state as a row of its own: an uninterrupted
     // run has a row there only if the earlier attempt wrote one
     out.earlier_rows(cont->series.rows);
-    const size_t k = static_cast<size_t>(std::find(out.columns().begin(), out.columns().end(), "step_1") - out.columns().begin());
-    last_row_step = static_cast<long>(cont->series.rows.back()[k]);
-    res.continued_from_step = cont->step;
+    last_row_step = cont->last_row_step;
   } else {
     out.row(sim);
-    if (cont) res.continued_from_step = cont->step;
   }
+  if (cont) res.continued_from_step = cont->step;
   if (rc.frame_every > 0 || !initial_error.empty()) out.frame(sim);
 
   // the last good state, restored when the run goes unstable
