@@ -23,6 +23,7 @@
 #include "porelab/series.h"
 #include "porelab/types.h"
 #include "run_store.h"
+#include "sweep/scene_run.h"
 
 namespace calibrate {
 
@@ -502,7 +503,8 @@ CalibrationOutcome run_calibration(const CalibrationFile& c, const RunCalibratio
     }
   const long jobs = o.jobs > 0 ? o.jobs : c.options.jobs;
   const long threads = o.threads >= 0 ? o.threads : c.options.threads;
-  RunStore store(o.cache.empty() ? o.out / "runs" : o.cache, static_cast<int>(jobs), static_cast<int>(threads));
+  RunStore store(o.cache.empty() ? o.out / "runs" : o.cache, static_cast<int>(jobs), static_cast<int>(threads),
+                 o.checkpoint_interval_s > 0 ? o.checkpoint_interval_s : upscale::sweep::kCheckpointInterval_s);
   json report;
   report["format"] = "porelab calibration report 1";
   report["name"] = c.name;

@@ -50,6 +50,7 @@ struct RunCalibrationOptions {
                                 // single-fidelity run); empty: the coarsest
   long max_evaluations = 0;     // override of [calibration] max_evaluations (the full level's budget; 0: the file's)
   double initial_step = 0;      // override of [calibration] initial_step (the full level's first step; 0: the file's)
+  double checkpoint_interval_s = 0;  // wall time between a lab run's checkpoints (0: the run store's, 300 s)
 };
 
 struct CalibrationOutcome {

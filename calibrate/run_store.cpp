@@ -21,7 +21,8 @@ std::vector<size_t> longest_first(const std::vector<double>& expected_s) {
   return order;
 }
 
-RunStore::RunStore(fs::path dir, int jobs, int threads) : dir_(std::move(dir)), jobs_(std::max(1, jobs)), threads_(threads) {
+RunStore::RunStore(fs::path dir, int jobs, int threads, double checkpoint_interval_s)
+    : dir_(std::move(dir)), jobs_(std::max(1, jobs)), threads_(threads), checkpoint_interval_s_(checkpoint_interval_s) {
   fs::create_directories(dir_);
 }
 
@@ -66,7 +67,8 @@ std::vector<StoredRun> RunStore::run(const std::vector<SceneRequest>& requests, 
         r.message = "interrupted before the run started";
         continue;
       }
-      const upscale::sweep::SceneRunResult res = upscale::sweep::run_scene_text(requests[i].text, requests[i].scene_path, r.dir, threads_, share, stop);
+      const upscale::sweep::SceneRunResult res = upscale::sweep::run_scene_text(requests[i].text, requests[i].scene_path, r.dir, threads_, share, stop,
+                                                                                   checkpoint_interval_s_);
       r.status = res.status;
       r.message = res.message;
       r.wall_s = res.wall_s;

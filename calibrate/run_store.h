@@ -32,7 +32,9 @@ struct StoredRun {
 
 class RunStore {
  public:
-  RunStore(std::filesystem::path dir, int jobs, int threads);
+  // checkpoint_interval_s: wall time between a run's checkpoints (a run cut short by a kill goes on
+  // from its last one: upscale/sweep/scene_run.h)
+  RunStore(std::filesystem::path dir, int jobs, int threads, double checkpoint_interval_s);
   // Every request's run (in order), running the ones not in the store.
   std::vector<StoredRun> run(const std::vector<SceneRequest>& requests, const std::atomic<bool>& stop);
   const std::filesystem::path& dir() const { return dir_; }
@@ -41,6 +43,7 @@ class RunStore {
  private:
   std::filesystem::path dir_;
   int jobs_, threads_;
+  double checkpoint_interval_s_;
   long made_ = 0;
 };
 

@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
   run->add_option("--max-evaluations", o.max_evaluations, "The full level's budget (default: [calibration] max_evaluations)")->check(CLI::Range(1L, 1000000L));
   run->add_option("--initial-step", o.initial_step, "The full level's first step, a fraction of each range (default: [calibration] initial_step)")
       ->check(CLI::Range(1e-9, 0.5));
+  run->add_option("--checkpoint-interval", o.checkpoint_interval_s,
+                  "Seconds of wall time between a lab run's checkpoints (default 300; a killed calibration continues its runs from them)")
+      ->check(CLI::Range(1e-3, 1e9));
   run->add_option("--level", o.level, "Stop after this level (a [[fidelity]] name, or full); a later run to the full level reuses its runs");
   auto* check = app.add_subcommand("check", "Validate a calibration file and load its scenes at the bounds (runs nothing)");
   check->add_option("calibration", path, "Calibration file (TOML)")->required()->check(CLI::ExistingFile);

@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
                 "series; without a checkpoint it starts again")
       ->excludes(restart_option);
   run->add_option("--checkpoint-interval", checkpoint_interval, "Also write a checkpoint each time this many seconds of wall time have passed")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-3, 1e9));
   std::vector<std::string> sets;
   run->add_option("--set", sets, "Override a scene key: section.key=value (TOML value, e.g. test.confining_stress='\"6.9 MPa\"'); repeatable");
 

@@ -3,7 +3,8 @@
 // made by the model itself on a ~120-sphere bonded triaxial sample with known bond modulus and
 // tensile strength (4 GPa, 20 MPa): its pre-peak curve and its peak, recovered from a start 50% off within 2%, the 95% intervals
 // holding the truth; the calibration killed (SIGKILL) part-way and rerun reuses every finished
-// run and ends at the identical optimum, and a third run makes no run at all.
+// run, continues the one cut short from its checkpoint and ends at the identical optimum, and a
+// third run makes no run at all.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -383,7 +384,8 @@ max_evaluations = 40
 }
 
 // The twin: the model's own curve and peak at E_b = 4 GPa, sigma_c = 20 MPa; the calibration starts
-// at 6 GPa and 30 MPa.  Killed once three runs are complete, then run to the end, then run once more.
+// at 6 GPa and 30 MPa.  Killed once three runs are complete and a fourth has a checkpoint, then
+// run to the end (that run continued from its checkpoint), then run once more.
 TEST(Twin, RecoversBondModulusAndStrengthAndResumesAfterAKill) {
   const fs::path d = porelab_test::scratch_dir("twin");
   const double e_true = 4e9, s_true = 20e6;
@@ -430,23 +432,25 @@ uncertainty = 0.02
 
 {})",
                                      kScene, kTwinParameters, twin_target("peak_Pa", peak)));
-  const std::vector<std::string> argv{CALIBRATE_EXE, "run", (d / "twin.toml").string(), "--out", (d / "out").string(), "--no-plots"};
-  // killed as soon as three lab runs are complete, whatever the machine's speed, so that the
-  // rerun has finished runs to reuse and the ones in flight are cut short
-  const auto runs_completed = [&] {
+  // a checkpoint every 50 ms of a run's wall time, so that the run a kill cuts short has one
+  const std::vector<std::string> argv{CALIBRATE_EXE, "run", (d / "twin.toml").string(), "--out", (d / "out").string(), "--no-plots",
+                                      "--checkpoint-interval", "0.05"};
+  // killed as soon as three lab runs are complete and the next one has written a checkpoint,
+  // whatever the machine's speed, so that the rerun has finished runs to reuse and one to continue
+  const auto runs_with = [&](const std::string& status, bool checkpoint) {
     long n = 0;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(d / "out" / "runs", ec)) {
       try {
         std::ifstream in(e.path() / "summary.json");
-        n += in && json::parse(in).value("status", "") == "completed";
+        n += in && json::parse(in).value("status", "") == status && (!checkpoint || fs::exists(e.path() / "checkpoint.h5"));
       } catch (const std::exception&) {  // a summary being written
       }
     }
     return n;
   };
   porelab_test::SpawnOptions killed;
-  killed.kill_when = [&] { return runs_completed() >= 3; };
+  killed.kill_when = [&] { return runs_with("completed", false) >= 3 && runs_with("running", true) >= 1; };
   killed.timeout_s = 120;
   const porelab_test::Outcome first = porelab_test::spawn(argv, d, killed);
   ASSERT_TRUE(first.killed) << "the calibration ended before the kill: " << first.err;
@@ -467,8 +471,12 @@ uncertainty = 0.02
   const json r2 = read_json(d / "out" / "report.json");
   ASSERT_EQ(r2["status"], "completed");
   const long evaluations = r2["evaluations"].get<long>(), made = r2["runs_made"].get<long>();
-  // the rerun replays the evaluations before the kill from the store
+  // the rerun replays the evaluations before the kill from the store, and continues the run the
+  // kill cut short from its checkpoint
   EXPECT_LE(made, evaluations - finished_before + 1);
+  long continued = 0;
+  for (const auto& e : fs::directory_iterator(d / "out" / "runs")) continued += read_json(e.path() / "summary.json").contains("continued_from_step");
+  EXPECT_GE(continued, 1) << "no run went on from the checkpoint of the one the kill cut short";
   const double e = r2["optimum"]["bonds.youngs"].get<double>(), s = r2["optimum"]["bonds.tensile_strength"].get<double>();
   EXPECT_NEAR(e / e_true, 1.0, 0.02) << "E_b " << e;
   EXPECT_NEAR(s / s_true, 1.0, 0.02) << "sigma_c " << s;

@@ -67,6 +67,10 @@ int run_upscale(int argc, char** argv, const upscale::sweep::MpiRanks& mpi) {
       ->check(CLI::Range(1, 4096));
   run->add_flag("--overwrite", o.overwrite, "Replace the outputs of another (or the same) sweep in --out instead of refusing (resuming)");
   run->add_flag("--progress", progress, "Progress line on stderr even when it is not a terminal");
+  run->add_option("--checkpoint-interval", o.checkpoint_interval_s,
+                  "Seconds of wall time between a point's checkpoints (a killed sweep continues its points from them)")
+      ->check(CLI::Range(1e-3, 1e9))
+      ->capture_default_str();
   std::string which, table_out = "data/tables";
   auto* table = app.add_subcommand("table", "Write a closed-form table in the table schema of docs/tables.md (CSV + HDF5)");
   table->add_option("which", which, "ewing-bank")->required()->check(CLI::IsMember({"ewing-bank"}));

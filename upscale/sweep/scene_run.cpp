@@ -14,7 +14,7 @@
 namespace upscale::sweep {
 
 SceneRunResult run_scene_text(const std::string& scene_text, const std::filesystem::path& scene_path, const std::filesystem::path& dir,
-                              int threads, int share, const std::atomic<bool>& stop) {
+                              int threads, int share, const std::atomic<bool>& stop, double checkpoint_interval_s) {
   SceneRunResult result;
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -36,7 +36,7 @@ SceneRunResult run_scene_text(const std::string& scene_text, const std::filesyst
     o.out = dir;
     o.overwrite = true;  // the caller's own directory: a half-written earlier attempt is replaced,
     o.continue_in_place = true;  // or continued from its last checkpoint
-    o.checkpoint_interval_s = kCheckpointInterval_s;
+    o.checkpoint_interval_s = checkpoint_interval_s;
     o.progress = false;
     o.install_signal_handlers = false;
     const porescale::RunResult r = porescale::run_scene(scene, sim, o);

@@ -5,7 +5,7 @@
 // is thrown: an unstable run, a lab test that cannot go on or a scene refused at load is
 // "failed" with its message; `stop` (set while the scene loads) gives "interrupted".
 // A run left unfinished in DIR by kill -9 or Ctrl-C goes on from its last checkpoint, written every
-// kCheckpointInterval_s of wall time (run/runner.h, continue_in_place: the outputs equal an
+// `checkpoint_interval_s` of wall time (run/runner.h, continue_in_place: the outputs equal an
 // uninterrupted run's, but for run.h5's frames before the checkpoint).
 // completed_run: DIR holds a completed run of exactly this scene (summary.json says completed,
 // and the scene text run.h5 keeps hashes to `scene_sha256`), so it need not run again.
@@ -24,7 +24,7 @@ struct SceneRunResult {
 };
 
 SceneRunResult run_scene_text(const std::string& scene_text, const std::filesystem::path& scene_path, const std::filesystem::path& dir,
-                              int threads, int share, const std::atomic<bool>& stop);
+                              int threads, int share, const std::atomic<bool>& stop, double checkpoint_interval_s = kCheckpointInterval_s);
 
 bool completed_run(const std::filesystem::path& dir, const std::string& scene_sha256);
 

@@ -69,7 +69,8 @@ std::string format_seconds(double s) {
 // unless options.threads is given); its outcome in `result`.
 void run_point(const Sweep& sweep, const RunnerOptions& options, const fs::path& dir, int share, const std::atomic<bool>& stop,
                const Point& p, PointState& result) {
-  const SceneRunResult r = run_scene_text(p.scene_text, sweep.scene_path, dir / point_dir(p.index), options.threads, share, stop);
+  const SceneRunResult r =
+      run_scene_text(p.scene_text, sweep.scene_path, dir / point_dir(p.index), options.threads, share, stop, options.checkpoint_interval_s);
   result.status = r.status;
   result.message = r.message;
   result.wall_s = r.wall_s;

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "sweep/mpi_ranks.h"
+#include "sweep/scene_run.h"
 #include "sweep/sweep_file.h"
 
 namespace upscale::sweep {
@@ -47,6 +48,7 @@ struct RunnerOptions {
                       // the packing a scene builds uses this (or cores / jobs) too
   bool overwrite = false;
   bool progress = false;  // a progress line on stderr
+  double checkpoint_interval_s = kCheckpointInterval_s;  // a point's checkpoints, in wall time (a kill loses at most this of each)
   const MpiRanks* mpi = nullptr;  // the ranks of an mpirun job (null or one rank: this process alone)
 };
 
